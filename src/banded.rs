@@ -1,0 +1,454 @@
+//! Banded LDLᵀ: the factorisation behind every shift, count and harmonic solve.
+//!
+//! A conductor is a chain, so with the natural node-by-node numbering its matrices are
+//! banded with a half-bandwidth of three (four or five with a suspended absorber inside an
+//! element). The band *is* the symbolic factorisation: it is derived once from the
+//! [`Pattern`](crate::sparse::Pattern) and reused for every shift σ, every frequency ω and
+//! every Newton step. Factoring costs O(n b²) and storage O(n b), with no fill outside the band.
+//!
+//! The factorisation is unpivoted, so it is exactly what Sylvester's law of inertia needs:
+//! for real symmetric A = L D Lᵀ the number of negative entries of D equals the number of
+//! negative eigenvalues of A, and for A = K − σM that is the number of eigenvalues of
+//! (K, M) below σ. A pivot that is tiny against its row (σ sitting on an eigenvalue to
+//! round-off) is reported as [`Breakdown`] so the caller can move σ, rather than trusted.
+//!
+//! ```
+//! use spanfe::banded::{BandMatrix, BandLdl};
+//! // tridiag(−1, 2, −1) of order 4 shifted by σ = 1: eigenvalues 2 − 2cos(jπ/5) − 1
+//! let mut a = BandMatrix::<f64>::zeros(4, 1);
+//! for i in 0..4 {
+//!     a.set(i, i, 1.0);
+//!     if i > 0 { a.set(i, i - 1, -1.0); }
+//! }
+//! let f = BandLdl::factor(a.clone()).unwrap();
+//! assert_eq!(f.negative_pivots(), 2); // 2 − 2cos(jπ/5) < 1 for j = 1, 2 only
+//! let mut x = vec![1.0, 0.0, 0.0, 1.0];
+//! f.solve_in_place(&mut x);
+//! let ax0 = a.get(0, 0) * x[0] + a.get(0, 1) * x[1];
+//! assert!((ax0 - 1.0).abs() < 1e-12);
+//! ```
+
+use crate::sparse::{Pattern, SymCsc};
+use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub, SubAssign};
+
+/// The arithmetic the banded factorisation needs: real `f64` and complex [`C64`].
+pub trait Scalar:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + AddAssign
+    + SubAssign
+    + Send
+    + Sync
+    + std::fmt::Debug
+    + 'static
+{
+    /// Additive identity.
+    fn zero() -> Self;
+    /// Embeds a real number.
+    fn from_real(x: f64) -> Self;
+    /// Absolute value |x|.
+    fn modulus(self) -> f64;
+}
+
+impl Scalar for f64 {
+    fn zero() -> Self {
+        0.0
+    }
+    fn from_real(x: f64) -> Self {
+        x
+    }
+    fn modulus(self) -> f64 {
+        self.abs()
+    }
+}
+
+/// A complex number (re + i·im) for the harmonic solves.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct C64 {
+    /// Real part.
+    pub re: f64,
+    /// Imaginary part.
+    pub im: f64,
+}
+
+impl C64 {
+    /// re + i·im.
+    pub const fn new(re: f64, im: f64) -> Self {
+        Self { re, im }
+    }
+    /// |z|.
+    pub fn abs(self) -> f64 {
+        self.re.hypot(self.im)
+    }
+    /// arg z in (−π, π] (rad).
+    pub fn arg(self) -> f64 {
+        self.im.atan2(self.re)
+    }
+    /// Complex conjugate.
+    pub fn conj(self) -> Self {
+        Self::new(self.re, -self.im)
+    }
+    /// z · s for real s.
+    pub fn scale(self, s: f64) -> Self {
+        Self::new(self.re * s, self.im * s)
+    }
+}
+
+impl Add for C64 {
+    type Output = C64;
+    fn add(self, o: C64) -> C64 {
+        C64::new(self.re + o.re, self.im + o.im)
+    }
+}
+impl Sub for C64 {
+    type Output = C64;
+    fn sub(self, o: C64) -> C64 {
+        C64::new(self.re - o.re, self.im - o.im)
+    }
+}
+impl Mul for C64 {
+    type Output = C64;
+    fn mul(self, o: C64) -> C64 {
+        C64::new(
+            self.re * o.re - self.im * o.im,
+            self.re * o.im + self.im * o.re,
+        )
+    }
+}
+impl Div for C64 {
+    type Output = C64;
+    fn div(self, o: C64) -> C64 {
+        // Smith's algorithm: no overflow for large |o|
+        if o.re.abs() >= o.im.abs() {
+            let r = o.im / o.re;
+            let d = o.re + o.im * r;
+            C64::new((self.re + self.im * r) / d, (self.im - self.re * r) / d)
+        } else {
+            let r = o.re / o.im;
+            let d = o.re * r + o.im;
+            C64::new((self.re * r + self.im) / d, (self.im * r - self.re) / d)
+        }
+    }
+}
+impl Neg for C64 {
+    type Output = C64;
+    fn neg(self) -> C64 {
+        C64::new(-self.re, -self.im)
+    }
+}
+impl AddAssign for C64 {
+    fn add_assign(&mut self, o: C64) {
+        *self = *self + o;
+    }
+}
+impl SubAssign for C64 {
+    fn sub_assign(&mut self, o: C64) {
+        *self = *self - o;
+    }
+}
+
+impl Scalar for C64 {
+    fn zero() -> Self {
+        C64::new(0.0, 0.0)
+    }
+    fn from_real(x: f64) -> Self {
+        C64::new(x, 0.0)
+    }
+    fn modulus(self) -> f64 {
+        self.abs()
+    }
+}
+
+/// A symmetric band matrix, lower triangle stored row by row: row i holds columns
+/// i − b ..= i in `b + 1` slots (the first slots of the first rows are unused zeros).
+#[derive(Debug, Clone)]
+pub struct BandMatrix<S> {
+    n: usize,
+    b: usize,
+    data: Vec<S>,
+}
+
+impl<S: Scalar> BandMatrix<S> {
+    /// Zero n×n band matrix of half-bandwidth `b`.
+    pub fn zeros(n: usize, b: usize) -> Self {
+        Self {
+            n,
+            b,
+            data: vec![S::zero(); n * (b + 1)],
+        }
+    }
+
+    /// Σ cᵢ Aᵢ for sparse symmetric Aᵢ sharing one pattern, stored in the pattern's band.
+    pub fn from_terms(pattern: &Pattern, terms: &[(&SymCsc, S)]) -> Self {
+        let n = pattern.dim();
+        let b = pattern.half_bandwidth();
+        let mut band = Self::zeros(n, b);
+        band.fill_from_terms(pattern, terms);
+        band
+    }
+
+    /// Overwrites the values with Σ cᵢ Aᵢ (same pattern, same band): no allocation.
+    pub fn fill_from_terms(&mut self, pattern: &Pattern, terms: &[(&SymCsc, S)]) {
+        self.data.iter_mut().for_each(|v| *v = S::zero());
+        let (cp, ri) = (pattern.col_ptr(), pattern.row_idx());
+        for j in 0..self.n {
+            for k in cp[j]..cp[j + 1] {
+                let i = ri[k];
+                if i >= j {
+                    let mut v = S::zero();
+                    for (a, c) in terms {
+                        v += *c * S::from_real(a.values()[k]);
+                    }
+                    let o = self.offset(i, j);
+                    self.data[o] = v;
+                }
+            }
+        }
+    }
+
+    #[inline]
+    fn offset(&self, i: usize, j: usize) -> usize {
+        debug_assert!(j <= i && i - j <= self.b);
+        i * (self.b + 1) + self.b - (i - j)
+    }
+
+    /// Sets entry (i, j) with j ≤ i ≤ j + b (and so its mirror).
+    pub fn set(&mut self, i: usize, j: usize, v: S) {
+        let o = self.offset(i, j);
+        self.data[o] = v;
+    }
+
+    /// Entry (i, j) of the symmetric matrix (zero outside the band).
+    pub fn get(&self, i: usize, j: usize) -> S {
+        let (i, j) = if i >= j { (i, j) } else { (j, i) };
+        if i - j > self.b {
+            S::zero()
+        } else {
+            self.data[self.offset(i, j)]
+        }
+    }
+
+    /// Dimension.
+    pub fn dim(&self) -> usize {
+        self.n
+    }
+
+    /// Half-bandwidth.
+    pub fn half_bandwidth(&self) -> usize {
+        self.b
+    }
+}
+
+/// A pivot too small to trust: the matrix is singular to working precision at this shift.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Breakdown {
+    /// Row of the tiny pivot.
+    pub row: usize,
+    /// |d| / (size of the row's contributions).
+    pub relative_pivot: f64,
+}
+
+/// Relative pivot size below which [`BandLdl::factor`] reports a [`Breakdown`].
+pub const PIVOT_TOLERANCE: f64 = 1e-13;
+
+/// The factors L (unit lower, banded) and D (diagonal) of A = L D Lᵀ.
+#[derive(Debug, Clone)]
+pub struct BandLdl<S> {
+    n: usize,
+    b: usize,
+    /// Row-major like [`BandMatrix`]; the diagonal slot of row i holds dᵢ.
+    data: Vec<S>,
+}
+
+impl<S: Scalar> BandLdl<S> {
+    /// Factors `a` in place (its storage becomes the factor).
+    pub fn factor(a: BandMatrix<S>) -> Result<Self, Breakdown> {
+        let BandMatrix { n, b, mut data } = a;
+        let w = b + 1;
+        let mut t = vec![S::zero(); b];
+        for i in 0..n {
+            let lo = i.saturating_sub(b);
+            let row = i * w + b - i; // data[row + j] is entry (i, j)
+            let mut scale = data[row + i].modulus();
+            let mut d = data[row + i];
+            for j in lo..i {
+                let rj = j * w + b - j;
+                let mut s = data[row + j];
+                for k in lo..j {
+                    s -= t[k - lo] * data[rj + k];
+                }
+                t[j - lo] = s;
+                let l = s / data[rj + j];
+                data[row + j] = l;
+                let c = s * l;
+                scale += c.modulus();
+                d -= c;
+            }
+            if d.modulus() <= PIVOT_TOLERANCE * scale || d.modulus() == 0.0 {
+                return Err(Breakdown {
+                    row: i,
+                    relative_pivot: if scale > 0.0 {
+                        d.modulus() / scale
+                    } else {
+                        0.0
+                    },
+                });
+            }
+            data[row + i] = d;
+        }
+        Ok(Self { n, b, data })
+    }
+
+    /// Solves A x = rhs, overwriting `x` (which holds rhs on entry).
+    pub fn solve_in_place(&self, x: &mut [S]) {
+        let (n, b, w) = (self.n, self.b, self.b + 1);
+        assert_eq!(x.len(), n);
+        for i in 0..n {
+            let lo = i.saturating_sub(b);
+            let row = i * w + b - i;
+            let mut s = x[i];
+            for j in lo..i {
+                s -= self.data[row + j] * x[j];
+            }
+            x[i] = s;
+        }
+        for i in 0..n {
+            x[i] = x[i] / self.data[i * w + b];
+        }
+        for i in (0..n).rev() {
+            let xi = x[i];
+            let lo = i.saturating_sub(b);
+            let row = i * w + b - i;
+            for j in lo..i {
+                x[j] -= self.data[row + j] * xi;
+            }
+        }
+    }
+
+    /// Dimension.
+    pub fn dim(&self) -> usize {
+        self.n
+    }
+
+    /// Pivot dᵢ.
+    pub fn pivot(&self, i: usize) -> S {
+        self.data[i * (self.b + 1) + self.b]
+    }
+}
+
+impl BandLdl<f64> {
+    /// Number of negative pivots: by Sylvester's law of inertia, the number of negative
+    /// eigenvalues of A.
+    pub fn negative_pivots(&self) -> usize {
+        (0..self.n).filter(|&i| self.pivot(i) < 0.0).count()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn random_band(n: usize, b: usize, seed: u64, shift: f64) -> BandMatrix<f64> {
+        let mut s = seed;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut a = BandMatrix::zeros(n, b);
+        for i in 0..n {
+            for j in i.saturating_sub(b)..=i {
+                let v = if i == j { 4.0 + next() - shift } else { next() };
+                a.set(i, j, v);
+            }
+        }
+        a
+    }
+
+    fn band_mul(a: &BandMatrix<f64>, x: &[f64]) -> Vec<f64> {
+        let n = a.dim();
+        (0..n)
+            .map(|i| (0..n).map(|j| a.get(i, j) * x[j]).sum())
+            .collect()
+    }
+
+    #[test]
+    fn solve_reproduces_the_right_hand_side() {
+        for &(n, b, shift) in &[(1, 0, 0.0), (7, 2, 0.0), (40, 3, 3.5), (60, 5, 4.2)] {
+            let a = random_band(n, b, 7 + n as u64, shift);
+            let f = BandLdl::factor(a.clone()).unwrap();
+            let rhs: Vec<f64> = (0..n).map(|i| (i as f64).sin() + 0.3).collect();
+            let mut x = rhs.clone();
+            f.solve_in_place(&mut x);
+            let r = band_mul(&a, &x);
+            for (ri, bi) in r.iter().zip(&rhs) {
+                assert!((ri - bi).abs() < 1e-9, "n={n} b={b}: {ri} vs {bi}");
+            }
+        }
+    }
+
+    #[test]
+    fn inertia_equals_the_count_of_negative_eigenvalues() {
+        // tridiag(−1, 2, −1): eigenvalues 2 − 2cos(jπ/(n+1)), known exactly
+        let n = 50;
+        for &sigma in &[0.01, 0.5, 1.0 + 1e-3, 2.7, 3.99] {
+            let mut a = BandMatrix::zeros(n, 1);
+            for i in 0..n {
+                a.set(i, i, 2.0 - sigma);
+                if i > 0 {
+                    a.set(i, i - 1, -1.0);
+                }
+            }
+            let want = (1..=n)
+                .filter(|&j| {
+                    2.0 - 2.0 * (j as f64 * std::f64::consts::PI / (n + 1) as f64).cos() < sigma
+                })
+                .count();
+            assert_eq!(
+                BandLdl::factor(a).unwrap().negative_pivots(),
+                want,
+                "σ = {sigma}"
+            );
+        }
+    }
+
+    #[test]
+    fn singular_shift_is_reported_not_trusted() {
+        let mut a = BandMatrix::zeros(2, 1);
+        a.set(0, 0, 1.0);
+        a.set(1, 0, 1.0);
+        a.set(1, 1, 1.0);
+        assert!(BandLdl::factor(a).is_err());
+    }
+
+    #[test]
+    fn complex_symmetric_solve() {
+        let n = 30;
+        let mut a = BandMatrix::<C64>::zeros(n, 2);
+        for i in 0..n {
+            a.set(i, i, C64::new(3.0 - 0.1 * i as f64, 0.2));
+            if i > 0 {
+                a.set(i, i - 1, C64::new(-1.0, 0.05));
+            }
+            if i > 1 {
+                a.set(i, i - 2, C64::new(0.3, 0.0));
+            }
+        }
+        let f = BandLdl::factor(a.clone()).unwrap();
+        let rhs: Vec<C64> = (0..n).map(|i| C64::new(1.0, i as f64 * 0.1)).collect();
+        let mut x = rhs.clone();
+        f.solve_in_place(&mut x);
+        for i in 0..n {
+            let mut s = C64::zero();
+            for j in 0..n {
+                s += a.get(i, j) * x[j];
+            }
+            assert!((s - rhs[i]).abs() < 1e-10);
+        }
+    }
+}

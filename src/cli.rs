@@ -1,0 +1,257 @@
+//! The command line: parse arguments, read files, run a job, format, write, and map every
+//! error to its exit code (2 bad input, 1 failed computation).
+
+use crate::error::{Error, InputError};
+use crate::modal::{Method, Request, Settings};
+use crate::modal_table;
+use crate::model::Model;
+use crate::report::{self, Format};
+use std::path::{Path, PathBuf};
+
+const USAGE: &str = "usage: spanfe <command> MODEL [options]
+
+commands:
+  modes MODEL [--count N | --band F_LO:F_HI] [--solver auto|dense|lanczos]
+              [--export-matrices DIR]
+      natural frequencies, nodes, antinodes and loop lengths (default: the lowest 12 modes)
+
+options for every command:
+  --format table|csv|json   output format (default table)
+  --output FILE             write the result to FILE (whole or not at all) instead of stdout";
+
+/// Parsed `--key value` options and positional arguments of one command.
+struct Args {
+    command: String,
+    positional: Vec<String>,
+    options: Vec<(String, String)>,
+}
+
+const CLI: &str = "command line";
+
+fn usage_error(key: &str, reason: impl Into<String>) -> Error {
+    Error::Input(InputError::new(CLI, key, reason))
+}
+
+impl Args {
+    fn parse(argv: &[String], known: &[&str]) -> Result<Args, Error> {
+        let mut it = argv.iter();
+        let command = it.next().cloned().unwrap_or_default();
+        let mut positional = Vec::new();
+        let mut options = Vec::new();
+        while let Some(a) = it.next() {
+            if let Some(name) = a.strip_prefix("--") {
+                let (name, inline) = match name.split_once('=') {
+                    Some((n, v)) => (n.to_string(), Some(v.to_string())),
+                    None => (name.to_string(), None),
+                };
+                if !known.contains(&name.as_str()) {
+                    return Err(usage_error(
+                        &format!("--{name}"),
+                        format!("unknown option for `{command}` (try --help)"),
+                    ));
+                }
+                let value = match inline {
+                    Some(v) => v,
+                    None => it
+                        .next()
+                        .cloned()
+                        .ok_or_else(|| usage_error(&format!("--{name}"), "needs a value"))?,
+                };
+                if options.iter().any(|(n, _)| *n == name) {
+                    return Err(usage_error(&format!("--{name}"), "given twice"));
+                }
+                options.push((name, value));
+            } else {
+                positional.push(a.clone());
+            }
+        }
+        Ok(Args {
+            command,
+            positional,
+            options,
+        })
+    }
+
+    fn get(&self, name: &str) -> Option<&str> {
+        self.options
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.as_str())
+    }
+
+    fn model_path(&self) -> Result<PathBuf, Error> {
+        match self.positional.as_slice() {
+            [one] => Ok(PathBuf::from(one)),
+            [] => Err(usage_error(
+                "MODEL",
+                format!("`{}` needs a model file", self.command),
+            )),
+            more => Err(usage_error(
+                "MODEL",
+                format!("expected one model file, got {}", more.len()),
+            )),
+        }
+    }
+
+    fn format(&self) -> Result<Format, Error> {
+        match self.get("format") {
+            None => Ok(Format::Table),
+            Some(s) => Format::parse(s).ok_or_else(|| {
+                usage_error(
+                    "--format",
+                    format!("expected table, csv or json (got '{s}')"),
+                )
+            }),
+        }
+    }
+
+    fn positive_integer(&self, name: &str) -> Result<Option<usize>, Error> {
+        match self.get(name) {
+            None => Ok(None),
+            Some(s) => match s.parse::<usize>() {
+                Ok(n) if n > 0 => Ok(Some(n)),
+                _ => Err(usage_error(
+                    &format!("--{name}"),
+                    format!("expected a positive integer (got '{s}')"),
+                )),
+            },
+        }
+    }
+}
+
+fn parse_band(s: &str) -> Result<Request, Error> {
+    let bad = || {
+        usage_error(
+            "--band",
+            format!("expected F_LO:F_HI in Hz with 0 ≤ F_LO < F_HI (got '{s}')"),
+        )
+    };
+    let (a, b) = s.split_once(':').ok_or_else(bad)?;
+    let lo: f64 = a.trim().parse().map_err(|_| bad())?;
+    let hi: f64 = b.trim().parse().map_err(|_| bad())?;
+    if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && hi > lo) {
+        return Err(bad());
+    }
+    Ok(Request::Band {
+        lo_hz: lo,
+        hi_hz: hi,
+    })
+}
+
+/// Writes the rendered output to `--output` or stdout.
+fn emit(args: &Args, text: String) -> Result<(), Error> {
+    match args.get("output") {
+        Some(path) => report::write_atomic(Path::new(path), text.as_bytes()).map_err(|e| {
+            Error::Input(InputError::new(
+                path,
+                "",
+                format!("cannot write the output: {e}"),
+            ))
+        }),
+        None => {
+            use std::io::Write;
+            let mut out = std::io::stdout().lock();
+            // a closed pipe (e.g. `| head`) is not an error of ours
+            let _ = out.write_all(text.as_bytes());
+            Ok(())
+        }
+    }
+}
+
+fn cmd_modes(argv: &[String]) -> Result<(), Error> {
+    let args = Args::parse(
+        argv,
+        &[
+            "count",
+            "band",
+            "format",
+            "output",
+            "solver",
+            "export-matrices",
+        ],
+    )?;
+    let path = args.model_path()?;
+    let format = args.format()?;
+    let count = args.positive_integer("count")?;
+    let request = match (count, args.get("band")) {
+        (Some(_), Some(_)) => {
+            return Err(usage_error("--band", "give --count or --band, not both"))
+        }
+        (Some(n), None) => Request::Lowest(n),
+        (None, Some(b)) => parse_band(b)?,
+        (None, None) => Request::Lowest(12),
+    };
+    let mut settings = Settings::default();
+    if let Some(s) = args.get("solver") {
+        settings.method = match s {
+            "auto" => Method::Auto,
+            "dense" => Method::Dense,
+            "lanczos" => Method::Lanczos,
+            _ => {
+                return Err(usage_error(
+                    "--solver",
+                    format!("expected auto, dense or lanczos (got '{s}')"),
+                ))
+            }
+        };
+    }
+    let model = Model::from_file(&path)?;
+    let table = modal_table::analyse(&model, request, &settings)?;
+    if let Some(dir) = args.get("export-matrices") {
+        export_matrices(Path::new(dir), &table.system)?;
+    }
+    let text = match format {
+        Format::Json => {
+            let mut s = serde_json::to_string_pretty(&report::modes_json(&model, &table))
+                .expect("JSON of plain data");
+            s.push('\n');
+            s
+        }
+        Format::Csv => report::modes_csv(&model, &table),
+        Format::Table => report::modes_table(&model, &table),
+    };
+    emit(&args, text)
+}
+
+fn export_matrices(dir: &Path, sys: &crate::assembly::System) -> Result<(), Error> {
+    let io = |e: std::io::Error| {
+        Error::Input(InputError::new(
+            dir.display().to_string(),
+            "",
+            format!("cannot write matrices: {e}"),
+        ))
+    };
+    std::fs::create_dir_all(dir).map_err(io)?;
+    for (name, m) in [("K.mtx", &sys.k), ("M.mtx", &sys.m)] {
+        let mut buf = Vec::new();
+        m.write_matrix_market(&mut buf).map_err(io)?;
+        report::write_atomic(&dir.join(name), &buf).map_err(io)?;
+    }
+    Ok(())
+}
+
+/// Runs the command line `argv` (without the program name); returns the exit code.
+pub fn run(argv: &[String]) -> i32 {
+    let result = match argv.first().map(String::as_str) {
+        None | Some("--help") | Some("-h") | Some("help") => {
+            println!("{USAGE}");
+            Ok(())
+        }
+        Some("--version") | Some("-V") => {
+            println!("spanfe {}", env!("CARGO_PKG_VERSION"));
+            Ok(())
+        }
+        Some("modes") => cmd_modes(argv),
+        Some(other) => Err(usage_error(
+            "",
+            format!("unknown command `{other}` (try --help)"),
+        )),
+    };
+    match result {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("spanfe: {e}");
+            e.exit_code()
+        }
+    }
+}

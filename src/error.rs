@@ -1,0 +1,110 @@
+//! Errors, split by who must act: the author of an input file ([`InputError`], exit code 2)
+//! or the numerics ([`SolveError`], exit code 1).
+
+use std::fmt;
+
+/// A bad input: a model file, a command-line argument, a measured-data file.
+///
+/// Displayed as one line: `FILE: KEY: REASON` (or `FILE:LINE:COL: REASON` for syntax errors).
+#[derive(Debug, Clone, PartialEq)]
+pub struct InputError {
+    /// The file (or `command line`) the bad value came from.
+    pub file: String,
+    /// The dotted key path (`conductor.tension`, `attachments[1].position`), or
+    /// `line:column` for a syntax error, or the option name for a command-line error.
+    pub key: String,
+    /// What is wrong and, where it helps, what would be right.
+    pub reason: String,
+}
+
+impl InputError {
+    /// Builds an input error from its three parts.
+    pub fn new(file: impl Into<String>, key: impl Into<String>, reason: impl Into<String>) -> Self {
+        Self {
+            file: file.into(),
+            key: key.into(),
+            reason: reason.into(),
+        }
+    }
+}
+
+impl fmt::Display for InputError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        // one line, always: newlines inside a reason are flattened
+        let reason = self.reason.replace('\n', " ");
+        if self.key.is_empty() {
+            write!(f, "{}: {}", self.file, reason)
+        } else {
+            write!(f, "{}: {}: {}", self.file, self.key, reason)
+        }
+    }
+}
+
+impl std::error::Error for InputError {}
+
+/// A computation that could not deliver a trustworthy answer: a singular matrix, a solver
+/// that did not converge, an eigen-solve that returned fewer modes than the inertia count.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolveError {
+    /// What failed and what was tried.
+    pub reason: String,
+}
+
+impl SolveError {
+    /// Builds a solve error from a message.
+    pub fn new(reason: impl Into<String>) -> Self {
+        Self {
+            reason: reason.into(),
+        }
+    }
+}
+
+impl fmt::Display for SolveError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "solve failed: {}", self.reason.replace('\n', " "))
+    }
+}
+
+impl std::error::Error for SolveError {}
+
+/// Any error a command can end with; its [`Error::exit_code`] is what the CLI returns.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Error {
+    /// Bad input (exit code 2).
+    Input(InputError),
+    /// Failed computation (exit code 1).
+    Solve(SolveError),
+}
+
+impl Error {
+    /// Process exit code: 2 for bad input, 1 for a failed computation.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            Error::Input(_) => 2,
+            Error::Solve(_) => 1,
+        }
+    }
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::Input(e) => e.fmt(f),
+            Error::Solve(e) => e.fmt(f),
+        }
+    }
+}
+
+impl std::error::Error for Error {}
+
+impl From<InputError> for Error {
+    fn from(e: InputError) -> Self {
+        Error::Input(e)
+    }
+}
+
+impl From<SolveError> for Error {
+    fn from(e: SolveError) -> Self {
+        Error::Solve(e)
+    }
+}

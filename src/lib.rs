@@ -1,0 +1,68 @@
+//! # spanfe — vibration of tensioned conductors and the devices that ride on them
+//!
+//! A finite-element engine for the transverse vibration of an overhead-line conductor
+//! between two supports, carrying point masses, suspended spring–mass–damper absorbers and
+//! mobile damping robots.
+//!
+//! ## The model
+//!
+//! The conductor is an Euler–Bernoulli beam under tension T (N), with bending rigidity EI
+//! (N m²) and mass m (kg/m), on a span of length L (m), pinned or clamped at each end:
+//!
+//! ```text
+//! m ẅ + EI w'''' − T w'' = f(x, t)                          (conductor, 0 < x < L)
+//! m_i ẅ(x_r)                                                 (in-span robot mass at x_r)
+//! m_d ÿ + c (ẏ − ẇ(x_r)) + k (y − w(x_r)) = 0                (suspended absorber)
+//! ```
+//!
+//! It is discretised with cubic Hermite elements (w and θ = w' at each node,
+//! [`element`]), assembled into sparse K and M ([`assembly`], [`sparse`]) and solved with
+//! a banded LDLᵀ ([`banded`]) that also counts eigenvalues by Sylvester's law of inertia.
+//! [`modal`] finds every mode in a band and proves none is missing; [`modal_table`] reads
+//! each mode's nodes, antinodes and loops; [`analytic`] holds the closed forms it is
+//! checked against.
+//!
+//! ## Example: the lowest modes of a pinned span with a point mass
+//!
+//! ```
+//! use spanfe::{model::Model, modal::{Request, Settings}, modal_table};
+//! let model = Model::from_toml_str(r#"
+//!     [conductor]
+//!     length = 7.32
+//!     mass_per_length = 0.3493
+//!     tension = 872.0
+//!     diameter = 0.0144
+//!     youngs_modulus = 71e9
+//!     [supports]
+//!     left = "pinned"
+//!     right = "pinned"
+//!     [[attachments]]
+//!     position = 3.66      # midspan: a node of every even mode
+//!     mass = 0.383
+//! "#, "example.toml").unwrap();
+//! let table = modal_table::analyse(&model, Request::Lowest(4), &Settings::default()).unwrap();
+//! let f: Vec<f64> = table.rows.iter().map(|r| r.frequency_hz).collect();
+//! // mode 2 has a node under the mass: its frequency is the bare span's 7.2450 Hz
+//! assert!((f[1] - 7.2450).abs() < 1e-3);
+//! // mode 1 has its antinode there: the mass lowers it below the bare 3.4665 Hz
+//! assert!(f[0] < 3.40);
+//! assert_eq!(table.rows[1].nodes_m.len(), 1);
+//! ```
+//!
+//! Units are SI throughout (m, kg, N, Pa, s, Hz); positions are metres from the left support.
+
+#![warn(missing_docs)]
+
+pub mod analytic;
+pub mod assembly;
+pub mod banded;
+pub mod cli;
+pub mod element;
+pub mod error;
+pub mod mesh;
+pub mod modal;
+pub mod modal_table;
+pub mod model;
+pub mod report;
+pub mod shape;
+pub mod sparse;

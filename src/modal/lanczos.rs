@@ -1,0 +1,248 @@
+//! Shift-invert Lanczos for the eigenpairs of (K, M) inside one slice [a, b) of λ = ω².
+//!
+//! With the shift σ inside the slice and A = (K − σM)⁻¹ M, which is self-adjoint in the M
+//! inner product, the eigenvalues λ near σ become the extreme θ = 1/(λ − σ) of A, which
+//! Lanczos finds first. The basis is kept M-orthogonal by full reorthogonalisation (two
+//! classical Gram–Schmidt passes every step), so there are no ghost copies, and converged
+//! vectors of earlier runs are *locked*: a restart from a fresh random vector, kept
+//! M-orthogonal to them, finds the remaining copies of a repeated eigenvalue. The slice's
+//! exact eigenvalue count (from Sylvester's inertia at a and b) says when to stop.
+
+use super::tridiag;
+use crate::banded::BandLdl;
+use crate::sparse::SymCsc;
+
+/// A converged eigenpair: λ = ω² (rad²/s²) and the M-normalised vector.
+#[derive(Debug, Clone)]
+pub struct Pair {
+    /// Eigenvalue λ = ω² (rad²/s²), as the Rayleigh quotient of `vector`.
+    pub lambda: f64,
+    /// Eigenvector, φᵀMφ = 1.
+    pub vector: Vec<f64>,
+}
+
+/// Tuning of one slice solve.
+#[derive(Debug, Clone, Copy)]
+pub struct LanczosSettings {
+    /// A Ritz pair is converged when its residual bound β|s| ≤ `tol`·|θ|.
+    pub tol: f64,
+    /// Fresh-start restarts allowed after the first run.
+    pub restarts: usize,
+    /// Seed of the deterministic start vectors.
+    pub seed: u64,
+}
+
+impl Default for LanczosSettings {
+    fn default() -> Self {
+        Self {
+            tol: 1e-10,
+            restarts: 4,
+            seed: 0x5eed_5a7e_u64,
+        }
+    }
+}
+
+/// Deterministic xorshift generator for start vectors.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
+    y.iter_mut().zip(x).for_each(|(yi, xi)| *yi += alpha * xi);
+}
+
+/// The M-orthonormal vectors a new Lanczos vector must be orthogonal to: the run's own
+/// basis `q` (with `mq` = M q) and the locked eigenvectors.
+struct Basis {
+    n: usize,
+    q: Vec<f64>,
+    mq: Vec<f64>,
+}
+
+impl Basis {
+    fn with_capacity(n: usize, cols: usize) -> Self {
+        Self {
+            n,
+            q: Vec::with_capacity(n * cols),
+            mq: Vec::with_capacity(n * cols),
+        }
+    }
+    fn len(&self) -> usize {
+        self.q.len() / self.n
+    }
+    fn col(&self, j: usize) -> &[f64] {
+        &self.q[j * self.n..(j + 1) * self.n]
+    }
+    fn mcol(&self, j: usize) -> &[f64] {
+        &self.mq[j * self.n..(j + 1) * self.n]
+    }
+    fn push(&mut self, v: &[f64], mv: &[f64]) {
+        self.q.extend_from_slice(v);
+        self.mq.extend_from_slice(mv);
+    }
+    /// r ← r − Σ qⱼ (Mqⱼ)ᵀ r, twice (CGS2).
+    fn orthogonalise(&self, r: &mut [f64], h: &mut Vec<f64>) {
+        for _ in 0..2 {
+            h.clear();
+            h.extend((0..self.len()).map(|j| dot(self.mcol(j), r)));
+            for (j, hj) in h.iter().enumerate() {
+                axpy(-hj, self.col(j), r);
+            }
+        }
+    }
+}
+
+/// Relative distance from a slice edge within which a computed eigenvalue may belong to
+/// either side (the inertia count decides).
+const EDGE_FUZZ: f64 = 1e-10;
+
+/// Finds the `expected` eigenpairs with λ in [a, b) using the factorisation `f` of K − σM.
+///
+/// Returns them sorted by λ, or an error message naming how many were found.
+#[allow(clippy::too_many_arguments)]
+pub fn slice(
+    k: &SymCsc,
+    m: &SymCsc,
+    f: &BandLdl<f64>,
+    sigma: f64,
+    (a, b): (f64, f64),
+    expected: usize,
+    settings: &LanczosSettings,
+) -> Result<Vec<Pair>, String> {
+    let n = k.dim();
+    let mut locked = Basis::with_capacity(n, expected);
+    let mut found: Vec<Pair> = Vec::with_capacity(expected);
+    let mut rng = Rng(settings.seed | 1);
+    let mut h = Vec::new();
+    let mut r = vec![0.0; n];
+    let mut mr = vec![0.0; n];
+    let in_slice = |lambda: f64| lambda >= a && lambda < b;
+    let fuzz = EDGE_FUZZ * b.abs().max(a.abs());
+    let in_window = |lambda: f64| lambda >= a - fuzz && lambda < b + fuzz;
+    let edge_distance = |lambda: f64| (lambda - a).abs().min((lambda - b).abs());
+    for _run in 0..=settings.restarts {
+        let remaining = expected - found.len();
+        let room = n - locked.len();
+        if remaining == 0 || room == 0 {
+            break;
+        }
+        let max_steps = room.min(3 * remaining + 40 + 2 * locked.len());
+        let mut basis = Basis::with_capacity(n, max_steps + 1);
+        // start vector: random, M-orthogonal to the locked vectors, M-normalised
+        r.iter_mut().for_each(|v| *v = rng.next());
+        locked.orthogonalise(&mut r, &mut h);
+        m.mul_vec(&r, &mut mr);
+        let nrm = dot(&r, &mr).sqrt();
+        if nrm == 0.0 {
+            break;
+        }
+        r.iter_mut().for_each(|v| *v /= nrm);
+        mr.iter_mut().for_each(|v| *v /= nrm);
+        basis.push(&r, &mr);
+        let mut alpha: Vec<f64> = Vec::new();
+        let mut beta: Vec<f64> = Vec::new();
+        let mut next_check = remaining.min(max_steps).max(1);
+        let accepted: Option<(tridiag::TridiagEigen, Vec<usize>)>;
+        loop {
+            let j = basis.len() - 1;
+            // r = (K − σM)⁻¹ M q_j
+            r.copy_from_slice(basis.mcol(j));
+            f.solve_in_place(&mut r);
+            let aj = dot(basis.mcol(j), &r);
+            alpha.push(aj);
+            axpy(-aj, basis.col(j), &mut r);
+            if j > 0 {
+                axpy(-beta[j - 1], basis.col(j - 1), &mut r);
+            }
+            basis.orthogonalise(&mut r, &mut h);
+            locked.orthogonalise(&mut r, &mut h);
+            m.mul_vec(&r, &mut mr);
+            let bj = dot(&r, &mr).max(0.0).sqrt();
+            let steps = j + 1;
+            let exhausted = steps >= max_steps
+                || bj <= 1e-13 * aj.abs().max(beta.last().copied().unwrap_or(0.0));
+            if steps >= next_check || exhausted {
+                let te = tridiag::eigen(&alpha, &beta, &[j]).ok_or("tridiagonal QL failed")?;
+                let converged = |i: &usize| {
+                    let theta = te.values[*i];
+                    theta != 0.0 && (bj * te.rows[0][*i]).abs() <= settings.tol * theta.abs()
+                };
+                let lambda_of = |i: usize| sigma + 1.0 / te.values[i];
+                let mut good: Vec<usize> = (0..te.values.len())
+                    .filter(converged)
+                    .filter(|&i| in_slice(lambda_of(i)))
+                    .collect();
+                if exhausted && good.len() < remaining {
+                    // an eigenvalue within round-off of an edge may compute just outside
+                    // the slice the inertia count put it in: take the nearest such
+                    let mut edge: Vec<usize> = (0..te.values.len())
+                        .filter(converged)
+                        .filter(|&i| !in_slice(lambda_of(i)) && in_window(lambda_of(i)))
+                        .collect();
+                    edge.sort_by(|&p, &q| {
+                        edge_distance(lambda_of(p)).total_cmp(&edge_distance(lambda_of(q)))
+                    });
+                    good.extend(edge.into_iter().take(remaining - good.len()));
+                }
+                if good.len() >= remaining || exhausted {
+                    accepted = Some((te, good));
+                    break;
+                }
+                next_check = steps + (steps / 8).max(2);
+            }
+            beta.push(bj);
+            r.iter_mut().for_each(|v| *v /= bj);
+            mr.iter_mut().for_each(|v| *v /= bj);
+            basis.push(&r, &mr);
+        }
+        let (_, good) = accepted.expect("the loop only ends by accepting");
+        if good.is_empty() {
+            continue;
+        }
+        // Ritz vectors x = Q s for the converged in-slice θ
+        let steps = alpha.len();
+        let all_rows: Vec<usize> = (0..steps).collect();
+        let full = tridiag::eigen(&alpha, &beta, &all_rows).ok_or("tridiagonal QL failed")?;
+        let mut kx = vec![0.0; n];
+        for &i in &good {
+            let mut x = vec![0.0; n];
+            for (jj, row) in full.rows.iter().enumerate() {
+                axpy(row[i], basis.col(jj), &mut x);
+            }
+            m.mul_vec(&x, &mut mr);
+            let nrm = dot(&x, &mr).sqrt();
+            x.iter_mut().for_each(|v| *v /= nrm);
+            mr.iter_mut().for_each(|v| *v /= nrm);
+            k.mul_vec(&x, &mut kx);
+            let lambda = dot(&x, &kx);
+            locked.push(&x, &mr);
+            found.push(Pair { lambda, vector: x });
+        }
+        if found.len() >= expected {
+            break;
+        }
+    }
+    if found.len() != expected {
+        return Err(format!(
+            "Lanczos found {} of the {} eigenvalues in [{:.6e}, {:.6e}) rad²/s² after {} restarts",
+            found.len(),
+            expected,
+            a,
+            b,
+            settings.restarts
+        ));
+    }
+    found.sort_by(|p, q| p.lambda.total_cmp(&q.lambda));
+    Ok(found)
+}

@@ -1,0 +1,452 @@
+//! The prestressed generalized eigenproblem K φ = ω² M φ: the lowest N modes, or every mode
+//! in a frequency band, none missed.
+//!
+//! *Counting.* For any shift σ, the number of negative pivots of an LDLᵀ of K − σM is the
+//! number of eigenvalues below σ (Sylvester's law of inertia), so the count of modes in a
+//! band [f_lo, f_hi) is known exactly before any eigenvector is computed, and so is each
+//! mode's rank n in the whole spectrum. Every solve is checked against that count; a solver
+//! that returns fewer fails loudly.
+//!
+//! *Slicing.* A band is cut into slices of about [`Settings::modes_per_slice`] modes
+//! (counted at every cut), and each slice is solved by shift-invert Lanczos about its own
+//! centre ([`lanczos`]), in parallel with rayon. Small slices keep the cost of full
+//! reorthogonalisation, which grows with the square of the basis size, low.
+//!
+//! *Dense path.* Systems of at most [`Settings::dense_limit`] unknowns are solved whole by
+//! a dense symmetric eigensolver ([`dense`]), which is also the cross-check of the sparse
+//! path in the tests.
+
+pub mod dense;
+pub mod lanczos;
+pub mod tridiag;
+
+use crate::assembly::System;
+use crate::banded::{BandLdl, BandMatrix};
+use crate::error::SolveError;
+use rayon::prelude::*;
+use std::f64::consts::PI;
+
+/// Which modes to compute.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Request {
+    /// The lowest `count` modes.
+    Lowest(usize),
+    /// Every mode with frequency in [lo, hi] (Hz).
+    Band {
+        /// Lower edge (Hz).
+        lo_hz: f64,
+        /// Upper edge (Hz).
+        hi_hz: f64,
+    },
+}
+
+/// Which eigensolver to use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// Dense below [`Settings::dense_limit`] unknowns, sliced Lanczos above.
+    Auto,
+    /// Dense generalized eigen-decomposition of the whole system.
+    Dense,
+    /// Shift-invert Lanczos on the banded factorisation, slice by slice.
+    Lanczos,
+}
+
+impl Method {
+    /// Name used in reports.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Method::Auto => "auto",
+            Method::Dense => "dense",
+            Method::Lanczos => "lanczos",
+        }
+    }
+}
+
+/// Eigen-solve settings with documented defaults.
+#[derive(Debug, Clone, Copy)]
+pub struct Settings {
+    /// Solver choice (default [`Method::Auto`]).
+    pub method: Method,
+    /// Largest system solved densely under [`Method::Auto`] (default 120 unknowns).
+    pub dense_limit: usize,
+    /// Target number of modes per Lanczos slice (default 10).
+    pub modes_per_slice: usize,
+    /// Lanczos convergence and restarts.
+    pub lanczos: lanczos::LanczosSettings,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            method: Method::Auto,
+            dense_limit: 120,
+            modes_per_slice: 10,
+            lanczos: lanczos::LanczosSettings::default(),
+        }
+    }
+}
+
+/// One computed mode.
+#[derive(Debug, Clone)]
+pub struct Mode {
+    /// Rank in the whole spectrum (1 = lowest).
+    pub n: usize,
+    /// λ = ω² (rad²/s²).
+    pub lambda: f64,
+    /// Eigenvector over the system's unknowns, φᵀMφ = 1, first loop positive.
+    pub vector: Vec<f64>,
+    /// Relative residual ‖Kφ − λMφ‖ / ‖Kφ‖.
+    pub residual: f64,
+}
+
+impl Mode {
+    /// Circular frequency ω (rad/s).
+    pub fn omega(&self) -> f64 {
+        self.lambda.max(0.0).sqrt()
+    }
+    /// Frequency f = ω/2π (Hz).
+    pub fn frequency_hz(&self) -> f64 {
+        self.omega() / (2.0 * PI)
+    }
+}
+
+/// The inertia count behind a result: how many eigenvalues lie below each end.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Certificate {
+    /// Shift actually used at the lower end (rad²/s²), after any nudge off an eigenvalue.
+    pub sigma_lo: f64,
+    /// Shift actually used at the upper end (rad²/s²).
+    pub sigma_hi: f64,
+    /// Eigenvalues below `sigma_lo`.
+    pub below_lo: usize,
+    /// Eigenvalues below `sigma_hi`.
+    pub below_hi: usize,
+}
+
+impl Certificate {
+    /// Number of modes the count says lie in [sigma_lo, sigma_hi).
+    pub fn expected(&self) -> usize {
+        self.below_hi - self.below_lo
+    }
+}
+
+/// The result of an eigen-solve.
+#[derive(Debug, Clone)]
+pub struct Spectrum {
+    /// Modes, ascending in frequency.
+    pub modes: Vec<Mode>,
+    /// The solver that ran.
+    pub method: Method,
+    /// Number of Lanczos slices (0 on the dense path).
+    pub slices: usize,
+    /// The count the modes were checked against.
+    pub certificate: Certificate,
+}
+
+/// Shift a frequency (Hz) to λ = ω².
+pub fn lambda_of_hz(f_hz: f64) -> f64 {
+    (2.0 * PI * f_hz).powi(2)
+}
+
+/// Factors K − σM, moving σ by a few parts in 10¹⁰ when it sits on an eigenvalue to
+/// working precision. Returns the factor and the σ used.
+pub fn factor_shifted(sys: &System, sigma: f64) -> Result<(BandLdl<f64>, f64), SolveError> {
+    let pattern = sys.k.pattern();
+    let mut s = sigma;
+    for attempt in 0..8 {
+        let band = BandMatrix::from_terms(pattern, &[(&sys.k, 1.0), (&sys.m, -s)]);
+        match BandLdl::factor(band) {
+            Ok(f) => return Ok((f, s)),
+            Err(_) => {
+                let step = 1e-10 * (attempt as f64 + 1.0) * sigma.abs().max(1e-300);
+                s = if attempt % 2 == 0 {
+                    sigma + step
+                } else {
+                    sigma - step
+                };
+            }
+        }
+    }
+    Err(SolveError::new(format!(
+        "K − σM is singular at σ = {sigma:.6e} rad²/s² and at every nudge tried: the stiffness is degenerate"
+    )))
+}
+
+/// Number of eigenvalues of (K, M) below σ (Sylvester's law of inertia), and the σ used.
+pub fn count_below(sys: &System, sigma: f64) -> Result<(usize, f64), SolveError> {
+    if sigma <= 0.0 {
+        // K is positive definite: nothing lies below a non-positive shift
+        return Ok((0, sigma));
+    }
+    let (f, s) = factor_shifted(sys, sigma)?;
+    Ok((f.negative_pivots(), s))
+}
+
+/// Solves for the requested modes.
+pub fn solve(sys: &System, request: Request, settings: &Settings) -> Result<Spectrum, SolveError> {
+    let n = sys.len();
+    let method = match settings.method {
+        Method::Auto if n <= settings.dense_limit => Method::Dense,
+        Method::Auto => Method::Lanczos,
+        m => m,
+    };
+    let (sigma_lo, sigma_hi) = match request {
+        Request::Band { lo_hz, hi_hz } => (lambda_of_hz(lo_hz), lambda_of_hz(hi_hz)),
+        Request::Lowest(count) => (0.0, shift_above_lowest(sys, count)?),
+    };
+    let (below_lo, s_lo) = count_below(sys, sigma_lo)?;
+    let (below_hi, s_hi) = count_below(sys, sigma_hi)?;
+    let certificate = Certificate {
+        sigma_lo: s_lo,
+        sigma_hi: s_hi,
+        below_lo,
+        below_hi,
+    };
+    let (mut modes, slices) = match method {
+        Method::Dense => (dense_modes(sys, &certificate)?, 0),
+        _ => sliced_modes(sys, &certificate, settings)?,
+    };
+    if modes.len() != certificate.expected() {
+        return Err(SolveError::new(format!(
+            "{} returned {} modes where the inertia count says {}",
+            method.as_str(),
+            modes.len(),
+            certificate.expected()
+        )));
+    }
+    if let Request::Lowest(count) = request {
+        modes.truncate(count);
+    }
+    for mode in &mut modes {
+        finish_mode(sys, mode);
+    }
+    Ok(Spectrum {
+        modes,
+        method,
+        slices,
+        certificate,
+    })
+}
+
+/// A shift σ with at least `count` eigenvalues below it (and not many more).
+fn shift_above_lowest(sys: &System, count: usize) -> Result<f64, SolveError> {
+    if count == 0 {
+        return Ok(0.0);
+    }
+    if count > sys.len() {
+        return Err(SolveError::new(format!(
+            "asked for {count} modes but the discretised system has only {} unknowns",
+            sys.len()
+        )));
+    }
+    // λ_count ≤ the count-th Rayleigh quotient bound is not at hand: grow σ geometrically
+    let mut sigma = rayleigh_guess(sys, count);
+    let mut below = count_below(sys, sigma)?.0;
+    let mut grow = 0;
+    while below < count {
+        sigma *= 2.0;
+        below = count_below(sys, sigma)?.0;
+        grow += 1;
+        if grow > 200 {
+            return Err(SolveError::new("could not bracket the requested modes"));
+        }
+    }
+    // trim: bisect down while the count stays ≥ count, for at most a few steps
+    let slack = (count / 5).max(2);
+    let mut lo = 0.0;
+    for _ in 0..30 {
+        if below <= count + slack {
+            break;
+        }
+        let mid = 0.5 * (lo + sigma);
+        let c = count_below(sys, mid)?.0;
+        if c >= count {
+            sigma = mid;
+            below = c;
+        } else {
+            lo = mid;
+        }
+    }
+    Ok(sigma)
+}
+
+/// A first guess of λ just above mode `count`: the bare span's string/beam estimate from the
+/// system's own stiffness-to-mass ratio along the conductor.
+fn rayleigh_guess(sys: &System, count: usize) -> f64 {
+    // mean diagonal ratio is a crude but scale-correct estimate of the top of the
+    // spectrum; the lowest modes sit near (count/dofs)² of it for a chain
+    let n = sys.len() as f64;
+    let ratio: f64 = (0..sys.len())
+        .map(|i| sys.k.get(i, i) / sys.m.get(i, i).max(f64::MIN_POSITIVE))
+        .sum::<f64>()
+        / n;
+    let frac = ((count as f64 + 1.0) / n).min(1.0);
+    (ratio * frac * frac * 0.5).max(f64::MIN_POSITIVE)
+}
+
+fn dense_modes(sys: &System, cert: &Certificate) -> Result<Vec<Mode>, SolveError> {
+    let pairs = dense::all_eigenpairs(&sys.k, &sys.m)?;
+    // the ranks come from the inertia count; the dense spectrum must agree with it
+    let below = |s: f64| pairs.iter().filter(|p| p.0 < s).count();
+    if below(cert.sigma_lo) != cert.below_lo || below(cert.sigma_hi) != cert.below_hi {
+        return Err(SolveError::new(format!(
+            "dense spectrum disagrees with the inertia count: {} / {} below the band edges, count says {} / {}",
+            below(cert.sigma_lo),
+            below(cert.sigma_hi),
+            cert.below_lo,
+            cert.below_hi
+        )));
+    }
+    Ok(pairs
+        .into_iter()
+        .enumerate()
+        .skip(cert.below_lo)
+        .take(cert.expected())
+        .map(|(i, (lambda, vector))| Mode {
+            n: i + 1,
+            lambda,
+            vector,
+            residual: 0.0,
+        })
+        .collect())
+}
+
+/// A slice [a, b) of λ with the count of eigenvalues below each edge.
+#[derive(Debug, Clone, Copy)]
+struct Slice {
+    a: f64,
+    b: f64,
+    below_a: usize,
+    below_b: usize,
+}
+
+fn sliced_modes(
+    sys: &System,
+    cert: &Certificate,
+    settings: &Settings,
+) -> Result<(Vec<Mode>, usize), SolveError> {
+    let total = cert.expected();
+    if total == 0 {
+        return Ok((Vec::new(), 0));
+    }
+    let per = settings.modes_per_slice.max(1);
+    // cut uniformly in frequency (a taut span's modes are nearly evenly spaced there)
+    let pieces = total.div_ceil(per);
+    let (f_lo, f_hi) = (cert.sigma_lo.max(0.0).sqrt(), cert.sigma_hi.sqrt());
+    let interior: Vec<f64> = (1..pieces)
+        .map(|i| (f_lo + (f_hi - f_lo) * i as f64 / pieces as f64).powi(2))
+        .collect();
+    let counts: Vec<(usize, f64)> = interior
+        .par_iter()
+        .map(|&s| count_below(sys, s))
+        .collect::<Result<_, _>>()?;
+    let mut edges: Vec<(f64, usize)> = vec![(cert.sigma_lo, cert.below_lo)];
+    edges.extend(counts.iter().map(|&(c, s)| (s, c)));
+    edges.push((cert.sigma_hi, cert.below_hi));
+    // split any slice that came out much fuller than planned
+    let mut slices: Vec<Slice> = Vec::new();
+    let mut stack: Vec<Slice> = edges
+        .windows(2)
+        .rev()
+        .map(|w| Slice {
+            a: w[0].0,
+            b: w[1].0,
+            below_a: w[0].1,
+            below_b: w[1].1,
+        })
+        .collect();
+    while let Some(s) = stack.pop() {
+        let count = s.below_b - s.below_a;
+        if count == 0 {
+            continue;
+        }
+        if count > 2 * per && s.b - s.a > 1e-9 * s.b {
+            let mid = 0.25 * (s.a.sqrt() + s.b.sqrt()).powi(2);
+            let (c, m) = count_below(sys, mid)?;
+            stack.push(Slice {
+                a: m,
+                b: s.b,
+                below_a: c,
+                below_b: s.below_b,
+            });
+            stack.push(Slice {
+                a: s.a,
+                b: m,
+                below_a: s.below_a,
+                below_b: c,
+            });
+        } else {
+            slices.push(s);
+        }
+    }
+    let results: Vec<Vec<Mode>> = slices
+        .par_iter()
+        .enumerate()
+        .map(|(i, s)| solve_slice(sys, s, settings, i as u64))
+        .collect::<Result<_, _>>()?;
+    Ok((results.into_iter().flatten().collect(), slices.len()))
+}
+
+fn solve_slice(
+    sys: &System,
+    s: &Slice,
+    settings: &Settings,
+    index: u64,
+) -> Result<Vec<Mode>, SolveError> {
+    let expected = s.below_b - s.below_a;
+    let center = 0.5 * (s.a + s.b);
+    let (f, sigma) = factor_shifted(sys, center)?;
+    let mut ls = settings.lanczos;
+    ls.seed = ls
+        .seed
+        .wrapping_add(index.wrapping_mul(0x9e37_79b9_7f4a_7c15));
+    let pairs = lanczos::slice(&sys.k, &sys.m, &f, sigma, (s.a, s.b), expected, &ls)
+        .map_err(SolveError::new)?;
+    Ok(pairs
+        .into_iter()
+        .enumerate()
+        .map(|(i, p)| Mode {
+            n: s.below_a + i + 1,
+            lambda: p.lambda,
+            vector: p.vector,
+            residual: 0.0,
+        })
+        .collect())
+}
+
+/// Applies the sign convention (first loop from the left positive) and computes the residual.
+fn finish_mode(sys: &System, mode: &mut Mode) {
+    let v = &mut mode.vector;
+    let wmax = sys
+        .dofs
+        .w
+        .iter()
+        .flatten()
+        .map(|&d| v[d].abs())
+        .fold(0.0, f64::max);
+    let first = sys
+        .dofs
+        .w
+        .iter()
+        .flatten()
+        .map(|&d| v[d])
+        .find(|x| x.abs() > 1e-3 * wmax)
+        .or_else(|| v.iter().copied().find(|x| *x != 0.0))
+        .unwrap_or(1.0);
+    if first < 0.0 {
+        v.iter_mut().for_each(|x| *x = -*x);
+    }
+    let n = v.len();
+    let mut kv = vec![0.0; n];
+    let mut mv = vec![0.0; n];
+    sys.k.mul_vec(v, &mut kv);
+    sys.m.mul_vec(v, &mut mv);
+    let knorm = kv.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let rnorm = kv
+        .iter()
+        .zip(&mv)
+        .map(|(k, m)| (k - mode.lambda * m).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    mode.residual = if knorm > 0.0 { rnorm / knorm } else { 0.0 };
+}

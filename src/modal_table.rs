@@ -1,0 +1,209 @@
+//! The modal table of a model: the job behind `spanfe modes`.
+//!
+//! Chooses the mesh for the modes asked for, assembles, solves with the inertia
+//! certificate, and reads every mode's shape: nodes, antinodes, loop lengths, modal mass,
+//! amplitude at each device, and, for a bare span, the string and beam formulas beside it.
+//! If the highest mode found lies above the frequency the automatic mesh was designed for,
+//! the mesh is refined and the job repeated, so the accuracy the table states is the
+//! accuracy it has.
+
+use crate::analytic;
+use crate::assembly::System;
+use crate::error::SolveError;
+use crate::mesh::{self, MeshChoice};
+use crate::modal::{self, Certificate, Method, Request, Settings};
+use crate::model::{Model, Support};
+use crate::shape;
+
+/// A device's share of one mode.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DeviceAmplitude {
+    /// Attachment label.
+    pub name: String,
+    /// Position (m).
+    pub position_m: f64,
+    /// Conductor displacement at the device over the largest along the span (signed).
+    pub relative_amplitude: f64,
+    /// Absorber mass displacement over the largest conductor displacement, when present.
+    pub absorber_relative_amplitude: Option<f64>,
+}
+
+/// One row of the modal table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModeRow {
+    /// Rank in the whole spectrum (1 = lowest).
+    pub n: usize,
+    /// Natural frequency (Hz).
+    pub frequency_hz: f64,
+    /// String formula n/(2L)·√(T/m) (Hz), for a bare span.
+    pub string_hz: Option<f64>,
+    /// Tensioned-beam formula (Hz): pinned–pinned closed form or the exact clamped–clamped
+    /// root, for a bare span with equal ends.
+    pub beam_hz: Option<f64>,
+    /// Interior zero crossings of the conductor (m).
+    pub nodes_m: Vec<f64>,
+    /// Largest |w| of each loop (m).
+    pub antinodes_m: Vec<f64>,
+    /// Loop lengths (m).
+    pub loop_lengths_m: Vec<f64>,
+    /// Modal mass for the shape scaled to a largest conductor displacement of 1 (kg).
+    pub modal_mass_kg: f64,
+    /// Estimated relative discretisation error of the frequency.
+    pub estimated_error: f64,
+    /// Relative residual ‖Kφ − λMφ‖/‖Kφ‖ of the computed pair.
+    pub residual: f64,
+    /// Amplitude at each device, in model order.
+    pub devices: Vec<DeviceAmplitude>,
+}
+
+/// A finished modal analysis.
+#[derive(Debug, Clone)]
+pub struct ModalTable {
+    /// The mesh used and why.
+    pub mesh: MeshChoice,
+    /// Number of unknowns of the system.
+    pub dofs: usize,
+    /// Solver used.
+    pub method: Method,
+    /// Lanczos slices (0 on the dense path).
+    pub slices: usize,
+    /// Inertia certificate of the modes returned.
+    pub certificate: Certificate,
+    /// What was asked.
+    pub request: Request,
+    /// Rows in ascending frequency.
+    pub rows: Vec<ModeRow>,
+    /// The discretised system (for shapes, plots and exports).
+    pub system: System,
+    /// The modes' vectors, in row order.
+    pub vectors: Vec<Vec<f64>>,
+}
+
+impl ModalTable {
+    /// Largest estimated relative frequency error over the rows.
+    pub fn estimated_error(&self) -> f64 {
+        self.rows
+            .iter()
+            .map(|r| r.estimated_error)
+            .fold(0.0, f64::max)
+    }
+}
+
+/// A frequency (Hz) at or above mode `count` of the model, for designing the mesh.
+fn design_frequency_for_lowest(model: &Model, count: usize) -> f64 {
+    let c = &model.conductor;
+    let n = count + model.absorber_count() + 1;
+    let pinned = analytic::pinned_beam_frequency_hz(
+        n,
+        c.length_m,
+        c.tension_n,
+        c.flexural_rigidity_nm2,
+        c.mass_per_length_kg_m,
+    );
+    let clamped = analytic::clamped_beam_frequency_hz(
+        n,
+        c.length_m,
+        c.tension_n,
+        c.flexural_rigidity_nm2,
+        c.mass_per_length_kg_m,
+    );
+    pinned.max(clamped)
+}
+
+/// Runs the modal job for `model`.
+pub fn analyse(
+    model: &Model,
+    request: Request,
+    settings: &Settings,
+) -> Result<ModalTable, SolveError> {
+    let mut design = match request {
+        Request::Lowest(n) => design_frequency_for_lowest(model, n),
+        Request::Band { hi_hz, .. } => hi_hz,
+    };
+    for _attempt in 0..4 {
+        let choice = mesh::choose(model, design);
+        let system = System::assemble(model, choice.mesh.clone());
+        let spectrum = modal::solve(&system, request, settings)?;
+        let f_top = spectrum.modes.last().map_or(0.0, |m| m.frequency_hz());
+        if !choice.fixed_by_model && f_top > design * 1.0001 {
+            design = f_top * 1.05;
+            continue;
+        }
+        let rows = spectrum
+            .modes
+            .iter()
+            .map(|m| row(model, &system, &choice, m))
+            .collect();
+        let vectors = spectrum.modes.into_iter().map(|m| m.vector).collect();
+        return Ok(ModalTable {
+            dofs: system.len(),
+            mesh: choice,
+            method: spectrum.method,
+            slices: spectrum.slices,
+            certificate: spectrum.certificate,
+            request,
+            rows,
+            system,
+            vectors,
+        });
+    }
+    Err(SolveError::new(
+        "the automatic mesh did not settle after 4 refinements",
+    ))
+}
+
+/// The string and beam formula frequencies of mode `n` for a bare span.
+pub fn formula_frequencies(model: &Model, n: usize) -> (Option<f64>, Option<f64>) {
+    if !model.is_bare() {
+        return (None, None);
+    }
+    let c = &model.conductor;
+    let (l, t, ei, m) = (
+        c.length_m,
+        c.tension_n,
+        c.flexural_rigidity_nm2,
+        c.mass_per_length_kg_m,
+    );
+    let string = (t > 0.0).then(|| analytic::string_frequency_hz(n, l, t, m));
+    let beam = match (model.left, model.right) {
+        (Support::Pinned, Support::Pinned) => {
+            Some(analytic::pinned_beam_frequency_hz(n, l, t, ei, m))
+        }
+        (Support::Clamped, Support::Clamped) => {
+            Some(analytic::clamped_beam_frequency_hz(n, l, t, ei, m))
+        }
+        _ => None,
+    };
+    (string, beam)
+}
+
+fn row(model: &Model, sys: &System, choice: &MeshChoice, mode: &modal::Mode) -> ModeRow {
+    let f = shape::features(sys, &mode.vector);
+    let wmax = f.max_abs.max(f64::MIN_POSITIVE);
+    let devices = model
+        .attachments
+        .iter()
+        .zip(&sys.attachments)
+        .enumerate()
+        .map(|(i, (a, pc))| DeviceAmplitude {
+            name: a.name.clone(),
+            position_m: a.position_m,
+            relative_amplitude: pc.displacement(&mode.vector) / wmax,
+            absorber_relative_amplitude: sys.dofs.absorber[i].map(|d| mode.vector[d] / wmax),
+        })
+        .collect();
+    let (string_hz, beam_hz) = formula_frequencies(model, mode.n);
+    ModeRow {
+        n: mode.n,
+        frequency_hz: mode.frequency_hz(),
+        string_hz,
+        beam_hz,
+        nodes_m: f.nodes_m,
+        antinodes_m: f.antinodes_m,
+        loop_lengths_m: f.loop_lengths_m,
+        modal_mass_kg: 1.0 / (wmax * wmax),
+        estimated_error: choice.estimated_error_at(model, mode.frequency_hz()),
+        residual: mode.residual,
+        devices,
+    }
+}

@@ -1,0 +1,685 @@
+//! The model file: a TOML description of one conductor span and what it carries, read and
+//! checked into a [`Model`] whose every number is known to be physically meaningful.
+//!
+//! Reading is strict: unknown keys are errors, every value is range-checked, and each error
+//! names the file, the dotted key and the reason in one line (syntax errors give
+//! `line:column`). Integers are accepted wherever a real number is expected.
+//!
+//! ```
+//! let text = r#"
+//! name = "demo"
+//! [conductor]
+//! length = 10.0
+//! mass_per_length = 1.0
+//! tension = 1000.0
+//! flexural_rigidity = 10.0
+//! [supports]
+//! left = "pinned"
+//! right = "clamped"
+//! [[attachments]]
+//! position = 2.5
+//! mass = 0.2
+//! "#;
+//! let model = spanfe::model::Model::from_toml_str(text, "demo.toml").unwrap();
+//! assert_eq!(model.attachments.len(), 1);
+//! assert_eq!(model.conductor.flexural_rigidity_nm2, 10.0);
+//! ```
+
+use crate::error::InputError;
+use std::path::Path;
+
+/// How an end of the span is held.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Support {
+    /// Displacement held, rotation free (simply supported).
+    Pinned,
+    /// Displacement and rotation held.
+    Clamped,
+}
+
+impl Support {
+    /// The spelling used in model files.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Support::Pinned => "pinned",
+            Support::Clamped => "clamped",
+        }
+    }
+}
+
+/// The conductor's properties, resolved to the rigidities the element uses.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Conductor {
+    /// Span length, support to support (m).
+    pub length_m: f64,
+    /// Mass per unit length (kg/m).
+    pub mass_per_length_kg_m: f64,
+    /// Tension (N); the horizontal component at the supports when gravity prestress is on.
+    pub tension_n: f64,
+    /// Outer diameter (m), when given.
+    pub diameter_m: Option<f64>,
+    /// Young's modulus (Pa), when given.
+    pub youngs_modulus_pa: Option<f64>,
+    /// Bending stiffness EI (N m²): `flexural_rigidity`, or E·π·D⁴/64 of a solid circle.
+    pub flexural_rigidity_nm2: f64,
+    /// Axial stiffness EA (N): `axial_rigidity`, or E·π·D²/4; `None` when neither is given.
+    pub axial_rigidity_n: Option<f64>,
+}
+
+/// Mesh controls. Without them the engine picks the mesh from the modes asked for.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeshSettings {
+    /// Fixed number of elements, overriding the automatic choice.
+    pub elements: Option<usize>,
+    /// Target relative frequency error of the highest mode of interest (default
+    /// [`MeshSettings::DEFAULT_TOLERANCE`]).
+    pub tolerance: f64,
+    /// Put a mesh node at every attachment and force position (default true). When false the
+    /// devices couple through the element shape functions wherever they fall.
+    pub align_to_devices: bool,
+}
+
+impl MeshSettings {
+    /// Default target relative frequency error of the automatic mesh.
+    pub const DEFAULT_TOLERANCE: f64 = 1e-7;
+}
+
+impl Default for MeshSettings {
+    fn default() -> Self {
+        Self {
+            elements: None,
+            tolerance: Self::DEFAULT_TOLERANCE,
+            align_to_devices: true,
+        }
+    }
+}
+
+/// A suspended spring–mass–damper hanging from the conductor.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Absorber {
+    /// Suspended mass (kg).
+    pub mass_kg: f64,
+    /// Spring stiffness between conductor and mass (N/m).
+    pub stiffness_n_m: f64,
+    /// Viscous dashpot in parallel with the spring (N s/m).
+    pub damping_n_s_m: f64,
+}
+
+impl Absorber {
+    /// Natural frequency of the absorber on a fixed base (Hz): √(k/m)/2π.
+    pub fn natural_frequency_hz(&self) -> f64 {
+        (self.stiffness_n_m / self.mass_kg).sqrt() / (2.0 * std::f64::consts::PI)
+    }
+}
+
+/// A device on the conductor: a point mass, a suspended absorber, or both (a robot).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Attachment {
+    /// Label used in reports (`attachment N` when the file gives none).
+    pub name: String,
+    /// Position from the left support (m), strictly inside the span.
+    pub position_m: f64,
+    /// Mass carried rigidly by the conductor (kg), 0 when absent.
+    pub mass_kg: f64,
+    /// Suspended absorber, when present.
+    pub absorber: Option<Absorber>,
+}
+
+/// The conductor's own damping.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Damping {
+    /// Viscous ratio applied to every mode of the conductor (dimensionless).
+    pub modal_ratio: Option<f64>,
+    /// Rayleigh mass coefficient α of C = αM + βK (1/s).
+    pub rayleigh_alpha: Option<f64>,
+    /// Rayleigh stiffness coefficient β of C = αM + βK (s).
+    pub rayleigh_beta: Option<f64>,
+    /// Hysteretic loss factor η on the bending stiffness (harmonic analysis only).
+    pub loss_factor: Option<f64>,
+}
+
+/// Gravity prestress settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Gravity {
+    /// Gravitational acceleration (m/s²).
+    pub g_m_s2: f64,
+}
+
+/// A harmonic point force F = amplitude · sin(2π f t).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Force {
+    /// Position from the left support (m), strictly inside the span.
+    pub position_m: f64,
+    /// Amplitude (N).
+    pub amplitude_n: f64,
+    /// Frequency (Hz).
+    pub frequency_hz: f64,
+}
+
+/// A validated model: every quantity is finite and in its physical range.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Model {
+    /// Title of the model.
+    pub name: String,
+    /// The file the model was read from (for messages), or a label.
+    pub source: String,
+    /// The conductor.
+    pub conductor: Conductor,
+    /// Left end (x = 0).
+    pub left: Support,
+    /// Right end (x = L).
+    pub right: Support,
+    /// Mesh controls.
+    pub mesh: MeshSettings,
+    /// Devices on the conductor, in file order.
+    pub attachments: Vec<Attachment>,
+    /// Conductor damping, when given.
+    pub damping: Option<Damping>,
+    /// Gravity prestress, when given.
+    pub gravity: Option<Gravity>,
+    /// Harmonic point forces.
+    pub forces: Vec<Force>,
+}
+
+impl Model {
+    /// Reads and checks a model file.
+    pub fn from_file(path: &Path) -> Result<Model, InputError> {
+        let label = path.display().to_string();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| InputError::new(&label, "", format!("cannot read the file: {e}")))?;
+        Self::from_toml_str(&text, &label)
+    }
+
+    /// Parses and checks model text; `source` names the file in error messages.
+    pub fn from_toml_str(text: &str, source: &str) -> Result<Model, InputError> {
+        let root: toml::Table = text
+            .parse::<toml::Table>()
+            .map_err(|e| syntax_error(source, text, &e))?;
+        let mut top = Fields::new(
+            source,
+            "",
+            &root,
+            &[
+                "name",
+                "conductor",
+                "supports",
+                "mesh",
+                "attachments",
+                "damping",
+                "gravity",
+                "forces",
+            ],
+        )?;
+        let name = top.string("name")?.unwrap_or_else(|| file_stem(source));
+        let conductor = read_conductor(&mut top.required_table(
+            "conductor",
+            &[
+                "length",
+                "mass_per_length",
+                "tension",
+                "diameter",
+                "youngs_modulus",
+                "flexural_rigidity",
+                "axial_rigidity",
+            ],
+        )?)?;
+        let (left, right) = {
+            let mut s = top.required_table("supports", &["left", "right"])?;
+            let left = read_support(&mut s, "left")?;
+            let right = read_support(&mut s, "right")?;
+            (left, right)
+        };
+        let mesh = match top.table("mesh", &["elements", "tolerance", "align_to_devices"])? {
+            Some(mut t) => read_mesh(&mut t)?,
+            None => MeshSettings::default(),
+        };
+        let mut attachments = Vec::new();
+        for (i, mut t) in top
+            .array_of_tables("attachments", &["name", "position", "mass", "absorber"])?
+            .into_iter()
+            .enumerate()
+        {
+            attachments.push(read_attachment(&mut t, i, conductor.length_m)?);
+        }
+        let damping = match top.table(
+            "damping",
+            &[
+                "modal_ratio",
+                "rayleigh_alpha",
+                "rayleigh_beta",
+                "loss_factor",
+            ],
+        )? {
+            Some(mut t) => Some(read_damping(&mut t)?),
+            None => None,
+        };
+        let gravity = match top.table("gravity", &["g"])? {
+            Some(mut t) => {
+                let g = t.required_f64("g")?;
+                t.check(g > 0.0, "g", g, "must be > 0 (m/s²)")?;
+                Some(Gravity { g_m_s2: g })
+            }
+            None => None,
+        };
+        let mut forces = Vec::new();
+        for mut t in top.array_of_tables("forces", &["position", "amplitude", "frequency"])? {
+            let position = t.required_f64("position")?;
+            t.check_inside("position", position, conductor.length_m)?;
+            let amplitude = t.required_f64("amplitude")?;
+            let frequency = t.required_f64("frequency")?;
+            t.check(frequency > 0.0, "frequency", frequency, "must be > 0 (Hz)")?;
+            forces.push(Force {
+                position_m: position,
+                amplitude_n: amplitude,
+                frequency_hz: frequency,
+            });
+        }
+        Ok(Model {
+            name,
+            source: source.to_string(),
+            conductor,
+            left,
+            right,
+            mesh,
+            attachments,
+            damping,
+            gravity,
+            forces,
+        })
+    }
+
+    /// Total mass of the conductor between the supports (kg).
+    pub fn span_mass_kg(&self) -> f64 {
+        self.conductor.mass_per_length_kg_m * self.conductor.length_m
+    }
+
+    /// Number of suspended absorbers (each adds one degree of freedom).
+    pub fn absorber_count(&self) -> usize {
+        self.attachments
+            .iter()
+            .filter(|a| a.absorber.is_some())
+            .count()
+    }
+
+    /// True for a span with no devices.
+    pub fn is_bare(&self) -> bool {
+        self.attachments.is_empty()
+    }
+}
+
+fn file_stem(source: &str) -> String {
+    Path::new(source)
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| source.to_string())
+}
+
+/// Turns a TOML syntax error into `file:line:col: message`.
+fn syntax_error(source: &str, text: &str, e: &toml::de::Error) -> InputError {
+    let key = match e.span() {
+        Some(span) => {
+            let before = &text[..span.start.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+            format!("{line}:{col}")
+        }
+        None => String::new(),
+    };
+    let reason = format!("TOML syntax error: {}", e.message().trim());
+    InputError {
+        file: source.to_string(),
+        key,
+        reason,
+    }
+}
+
+fn read_conductor(t: &mut Fields<'_>) -> Result<Conductor, InputError> {
+    let length = t.required_f64("length")?;
+    let mass = t.required_f64("mass_per_length")?;
+    let tension = t.required_f64("tension")?;
+    let diameter = t.f64("diameter")?;
+    let modulus = t.f64("youngs_modulus")?;
+    let given_ei = t.f64("flexural_rigidity")?;
+    let given_ea = t.f64("axial_rigidity")?;
+    t.check(length > 0.0, "length", length, "must be > 0 (m)")?;
+    t.check(mass > 0.0, "mass_per_length", mass, "must be > 0 (kg/m)")?;
+    t.check(tension >= 0.0, "tension", tension, "must be ≥ 0 (N)")?;
+    if let Some(d) = diameter {
+        t.check(d > 0.0, "diameter", d, "must be > 0 (m)")?;
+    }
+    if let Some(e) = modulus {
+        t.check(e > 0.0, "youngs_modulus", e, "must be > 0 (Pa)")?;
+    }
+    let solid = |power: i32, divisor: f64| match (diameter, modulus) {
+        (Some(d), Some(e)) => Some(e * std::f64::consts::PI * d.powi(power) / divisor),
+        _ => None,
+    };
+    let ei = match given_ei {
+        Some(ei) => {
+            t.check(ei >= 0.0, "flexural_rigidity", ei, "must be ≥ 0 (N m²)")?;
+            ei
+        }
+        None => solid(4, 64.0).ok_or_else(|| {
+            t.error(
+                "flexural_rigidity",
+                "missing: give flexural_rigidity (N m²), or both diameter and youngs_modulus",
+            )
+        })?,
+    };
+    let ea = match given_ea {
+        Some(ea) => {
+            t.check(ea > 0.0, "axial_rigidity", ea, "must be > 0 (N)")?;
+            Some(ea)
+        }
+        None => solid(2, 4.0),
+    };
+    if tension <= 0.0 && ei <= 0.0 {
+        return Err(t.error(
+            "tension",
+            "tension and flexural rigidity are both zero: the span has no stiffness",
+        ));
+    }
+    Ok(Conductor {
+        length_m: length,
+        mass_per_length_kg_m: mass,
+        tension_n: tension,
+        diameter_m: diameter,
+        youngs_modulus_pa: modulus,
+        flexural_rigidity_nm2: ei,
+        axial_rigidity_n: ea,
+    })
+}
+
+fn read_support(t: &mut Fields<'_>, key: &str) -> Result<Support, InputError> {
+    match t.required_string(key)?.as_str() {
+        "pinned" => Ok(Support::Pinned),
+        "clamped" => Ok(Support::Clamped),
+        other => Err(t.error(
+            key,
+            &format!("unknown support \"{other}\": expected \"pinned\" or \"clamped\""),
+        )),
+    }
+}
+
+fn read_mesh(t: &mut Fields<'_>) -> Result<MeshSettings, InputError> {
+    let elements = match t.integer("elements")? {
+        Some(n) if (1..=2_000_000).contains(&n) => Some(n as usize),
+        Some(n) => {
+            return Err(t.error(
+                "elements",
+                &format!("must be between 1 and 2000000 (got {n})"),
+            ))
+        }
+        None => None,
+    };
+    let tolerance = match t.f64("tolerance")? {
+        Some(tol) => {
+            t.check(
+                tol > 0.0 && tol < 0.1,
+                "tolerance",
+                tol,
+                "must be in (0, 0.1): a relative frequency error",
+            )?;
+            tol
+        }
+        None => MeshSettings::DEFAULT_TOLERANCE,
+    };
+    let align = t.boolean("align_to_devices")?.unwrap_or(true);
+    Ok(MeshSettings {
+        elements,
+        tolerance,
+        align_to_devices: align,
+    })
+}
+
+fn read_attachment(
+    t: &mut Fields<'_>,
+    index: usize,
+    length: f64,
+) -> Result<Attachment, InputError> {
+    let name = t
+        .string("name")?
+        .unwrap_or_else(|| format!("attachment {}", index + 1));
+    let position = t.required_f64("position")?;
+    t.check_inside("position", position, length)?;
+    let mass = match t.f64("mass")? {
+        Some(m) => {
+            t.check(m > 0.0, "mass", m, "must be > 0 (kg)")?;
+            m
+        }
+        None => 0.0,
+    };
+    let absorber = match t.table("absorber", &["mass", "stiffness", "damping"])? {
+        Some(mut a) => {
+            let m = a.required_f64("mass")?;
+            a.check(m > 0.0, "mass", m, "must be > 0 (kg)")?;
+            let k = a.required_f64("stiffness")?;
+            a.check(k > 0.0, "stiffness", k, "must be > 0 (N/m)")?;
+            let c = a.f64("damping")?.unwrap_or(0.0);
+            a.check(c >= 0.0, "damping", c, "must be ≥ 0 (N s/m)")?;
+            Some(Absorber {
+                mass_kg: m,
+                stiffness_n_m: k,
+                damping_n_s_m: c,
+            })
+        }
+        None => None,
+    };
+    if mass == 0.0 && absorber.is_none() {
+        return Err(t.error("mass", "an attachment needs a mass, an absorber, or both"));
+    }
+    Ok(Attachment {
+        name,
+        position_m: position,
+        mass_kg: mass,
+        absorber,
+    })
+}
+
+fn read_damping(t: &mut Fields<'_>) -> Result<Damping, InputError> {
+    let mut d = Damping::default();
+    if let Some(z) = t.f64("modal_ratio")? {
+        t.check(
+            (0.0..1.0).contains(&z),
+            "modal_ratio",
+            z,
+            "must be in [0, 1)",
+        )?;
+        d.modal_ratio = Some(z);
+    }
+    if let Some(a) = t.f64("rayleigh_alpha")? {
+        t.check(a >= 0.0, "rayleigh_alpha", a, "must be ≥ 0 (1/s)")?;
+        d.rayleigh_alpha = Some(a);
+    }
+    if let Some(b) = t.f64("rayleigh_beta")? {
+        t.check(b >= 0.0, "rayleigh_beta", b, "must be ≥ 0 (s)")?;
+        d.rayleigh_beta = Some(b);
+    }
+    if let Some(eta) = t.f64("loss_factor")? {
+        t.check(
+            (0.0..1.0).contains(&eta),
+            "loss_factor",
+            eta,
+            "must be in [0, 1)",
+        )?;
+        d.loss_factor = Some(eta);
+    }
+    Ok(d)
+}
+
+/// A view of one TOML table that rejects unknown keys when it is made and names every
+/// key by its full dotted path.
+struct Fields<'a> {
+    file: &'a str,
+    path: String,
+    table: &'a toml::Table,
+}
+
+impl<'a> Fields<'a> {
+    /// Wraps `table`, rejecting at once any key not in `known`.
+    fn new(
+        file: &'a str,
+        path: impl Into<String>,
+        table: &'a toml::Table,
+        known: &[&str],
+    ) -> Result<Self, InputError> {
+        let fields = Self {
+            file,
+            path: path.into(),
+            table,
+        };
+        if let Some(key) = table.keys().find(|k| !known.contains(&k.as_str())) {
+            return Err(fields.error(
+                key,
+                &format!("unknown key (known here: {})", known.join(", ")),
+            ));
+        }
+        Ok(fields)
+    }
+
+    fn key_path(&self, key: &str) -> String {
+        if self.path.is_empty() {
+            key.to_string()
+        } else {
+            format!("{}.{}", self.path, key)
+        }
+    }
+
+    fn error(&self, key: &str, reason: &str) -> InputError {
+        InputError::new(self.file, self.key_path(key), reason)
+    }
+
+    fn get(&self, key: &str) -> Option<&'a toml::Value> {
+        self.table.get(key)
+    }
+
+    fn f64(&mut self, key: &str) -> Result<Option<f64>, InputError> {
+        let v = match self.get(key) {
+            None => return Ok(None),
+            Some(toml::Value::Float(x)) => *x,
+            Some(toml::Value::Integer(i)) => *i as f64,
+            Some(other) => {
+                return Err(self.error(
+                    key,
+                    &format!("expected a number, found {}", other.type_str()),
+                ))
+            }
+        };
+        if !v.is_finite() {
+            return Err(self.error(key, &format!("must be a finite number (got {v})")));
+        }
+        Ok(Some(v))
+    }
+
+    fn required_f64(&mut self, key: &str) -> Result<f64, InputError> {
+        self.f64(key)?
+            .ok_or_else(|| self.error(key, "missing (a number is required)"))
+    }
+
+    fn integer(&mut self, key: &str) -> Result<Option<i64>, InputError> {
+        match self.get(key) {
+            None => Ok(None),
+            Some(toml::Value::Integer(i)) => Ok(Some(*i)),
+            Some(other) => Err(self.error(
+                key,
+                &format!("expected an integer, found {}", other.type_str()),
+            )),
+        }
+    }
+
+    fn boolean(&mut self, key: &str) -> Result<Option<bool>, InputError> {
+        match self.get(key) {
+            None => Ok(None),
+            Some(toml::Value::Boolean(b)) => Ok(Some(*b)),
+            Some(other) => Err(self.error(
+                key,
+                &format!("expected true or false, found {}", other.type_str()),
+            )),
+        }
+    }
+
+    fn string(&mut self, key: &str) -> Result<Option<String>, InputError> {
+        match self.get(key) {
+            None => Ok(None),
+            Some(toml::Value::String(s)) => Ok(Some(s.clone())),
+            Some(other) => Err(self.error(
+                key,
+                &format!("expected a string, found {}", other.type_str()),
+            )),
+        }
+    }
+
+    fn required_string(&mut self, key: &str) -> Result<String, InputError> {
+        self.string(key)?
+            .ok_or_else(|| self.error(key, "missing (a string is required)"))
+    }
+
+    fn table(&mut self, key: &str, known: &[&str]) -> Result<Option<Fields<'a>>, InputError> {
+        match self.get(key) {
+            None => Ok(None),
+            Some(toml::Value::Table(t)) => {
+                Fields::new(self.file, self.key_path(key), t, known).map(Some)
+            }
+            Some(other) => Err(self.error(
+                key,
+                &format!("expected a table, found {}", other.type_str()),
+            )),
+        }
+    }
+
+    fn required_table(&mut self, key: &str, known: &[&str]) -> Result<Fields<'a>, InputError> {
+        self.table(key, known)?
+            .ok_or_else(|| self.error(key, &format!("missing table [{}]", self.key_path(key))))
+    }
+
+    fn array_of_tables(
+        &mut self,
+        key: &str,
+        known: &[&str],
+    ) -> Result<Vec<Fields<'a>>, InputError> {
+        match self.get(key) {
+            None => Ok(Vec::new()),
+            Some(toml::Value::Array(items)) => {
+                let mut out = Vec::with_capacity(items.len());
+                for (i, item) in items.iter().enumerate() {
+                    let path = format!("{}[{}]", self.key_path(key), i + 1);
+                    match item {
+                        toml::Value::Table(t) => out.push(Fields::new(self.file, path, t, known)?),
+                        other => {
+                            return Err(InputError::new(
+                                self.file,
+                                path,
+                                format!("expected a table, found {}", other.type_str()),
+                            ))
+                        }
+                    }
+                }
+                Ok(out)
+            }
+            Some(other) => Err(self.error(
+                key,
+                &format!(
+                    "expected an array of tables ([[{key}]]), found {}",
+                    other.type_str()
+                ),
+            )),
+        }
+    }
+
+    fn check(&self, ok: bool, key: &str, value: f64, rule: &str) -> Result<(), InputError> {
+        if ok {
+            Ok(())
+        } else {
+            Err(self.error(key, &format!("{rule} (got {value})")))
+        }
+    }
+
+    fn check_inside(&self, key: &str, x: f64, length: f64) -> Result<(), InputError> {
+        self.check(
+            x > 0.0 && x < length,
+            key,
+            x,
+            &format!("must lie strictly inside the span, 0 < x < {length} m"),
+        )
+    }
+}

@@ -1,0 +1,208 @@
+//! Reading a deflected shape: w(x) between nodes from the Hermite shape functions, its zero
+//! crossings (the *nodes* of a mode), the extremum of each loop between them (the
+//! *antinodes*), and the loop lengths.
+//!
+//! Zero crossings and extrema are found inside each element from the element's own cubic,
+//! not from nodal values, so they are as accurate as the displacement field itself.
+
+use crate::assembly::System;
+use crate::element;
+
+/// Where a shape crosses zero and peaks.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShapeFeatures {
+    /// Interior zero crossings of w (m from the left support), ascending.
+    pub nodes_m: Vec<f64>,
+    /// Position of the largest |w| in each loop (m), one per loop.
+    pub antinodes_m: Vec<f64>,
+    /// Signed w at each antinode (same units as the shape).
+    pub antinode_values: Vec<f64>,
+    /// Loop lengths (m): distances between consecutive supports/nodes.
+    pub loop_lengths_m: Vec<f64>,
+    /// Largest |w| along the span.
+    pub max_abs: f64,
+}
+
+/// The cubic w(ξ) = c0 + c1 ξ + c2 ξ² + c3 ξ³ of one element from its nodal values.
+fn cubic(v: [f64; 4], h: f64) -> [f64; 4] {
+    let [w1, t1, w2, t2] = v;
+    [
+        w1,
+        h * t1,
+        -3.0 * w1 - 2.0 * h * t1 + 3.0 * w2 - h * t2,
+        2.0 * w1 + h * t1 - 2.0 * w2 + h * t2,
+    ]
+}
+
+fn eval(c: &[f64; 4], xi: f64) -> f64 {
+    ((c[3] * xi + c[2]) * xi + c[1]) * xi + c[0]
+}
+
+/// Roots of the derivative 3c3 ξ² + 2c2 ξ + c1 inside (0, 1).
+fn stationary_points(c: &[f64; 4]) -> Vec<f64> {
+    let (a, b, cc) = (3.0 * c[3], 2.0 * c[2], c[1]);
+    let mut out = Vec::new();
+    let scale = a.abs() + b.abs() + cc.abs();
+    if scale == 0.0 {
+        return out;
+    }
+    if a.abs() <= 1e-14 * scale {
+        if b != 0.0 {
+            out.push(-cc / b);
+        }
+    } else {
+        let disc = b * b - 4.0 * a * cc;
+        if disc >= 0.0 {
+            let q = -0.5 * (b + disc.sqrt().copysign(b));
+            out.push(q / a);
+            if q != 0.0 {
+                out.push(cc / q);
+            }
+        }
+    }
+    out.retain(|x| *x > 0.0 && *x < 1.0);
+    out
+}
+
+/// Finds nodes, antinodes and loops of the conductor part of the DOF vector `u`.
+///
+/// A crossing counts when w changes sign between points where |w| exceeds
+/// `1e-9 · max|w|`; crossings within 10⁻⁹ L of a support are the support itself.
+pub fn features(sys: &System, u: &[f64]) -> ShapeFeatures {
+    let mesh = &sys.mesh;
+    let length = mesh.length();
+    // candidates: element cubics, extrema inside elements and at nodes
+    let mut extrema: Vec<(f64, f64)> = Vec::new(); // (x, w)
+    let mut cubics = Vec::with_capacity(mesh.elements());
+    for e in 0..mesh.elements() {
+        let h = mesh.element_length(e);
+        let c = cubic(sys.element_values(u, e), h);
+        for xi in stationary_points(&c) {
+            extrema.push((mesh.x[e] + xi * h, eval(&c, xi)));
+        }
+        extrema.push((mesh.x[e], c[0]));
+        cubics.push(c);
+    }
+    let last = cubics.last().map(|c| eval(c, 1.0)).unwrap_or(0.0);
+    extrema.push((length, last));
+    let max_abs = extrema.iter().fold(0.0f64, |m, &(_, w)| m.max(w.abs()));
+    let floor = 1e-9 * max_abs;
+
+    // zero crossings: scan element by element, subdividing each cubic at its stationary
+    // points so that each piece is monotone and holds at most one root
+    let mut nodes = Vec::new();
+    let mut prev_sign = 0i8;
+    for (e, c) in cubics.iter().enumerate() {
+        let h = mesh.element_length(e);
+        let mut cuts = vec![0.0];
+        cuts.extend(stationary_points(c));
+        cuts.push(1.0);
+        cuts.sort_by(f64::total_cmp);
+        for w in cuts.windows(2) {
+            let (p, q) = (w[0], w[1]);
+            let (wp, wq) = (eval(c, p), eval(c, q));
+
+            let sign_of = |v: f64| {
+                if v > floor {
+                    1i8
+                } else if v < -floor {
+                    -1
+                } else {
+                    0
+                }
+            };
+            if prev_sign == 0 {
+                prev_sign = sign_of(wp);
+            }
+            let sq = sign_of(wq);
+            if sq != 0 && prev_sign != 0 && sq != prev_sign {
+                // the sign left `prev_sign` by q; bisect for the last point still carrying it
+                // (w(p) may itself be a round-off-sized value of either sign)
+                let (mut lo, mut hi) = (p, q);
+                let s_lo = f64::from(prev_sign);
+                for _ in 0..60 {
+                    let mid = 0.5 * (lo + hi);
+                    if eval(c, mid) * s_lo > 0.0 {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                let x = mesh.x[e] + 0.5 * (lo + hi) * h;
+                if x > 1e-9 * length && x < length * (1.0 - 1e-9) {
+                    nodes.push(x);
+                }
+            }
+            if sq != 0 {
+                prev_sign = sq;
+            }
+        }
+    }
+    // loops between supports and nodes; antinode = largest |w| inside each loop
+    let mut bounds = vec![0.0];
+    bounds.extend(&nodes);
+    bounds.push(length);
+    let mut antinodes = Vec::new();
+    let mut values = Vec::new();
+    for w in bounds.windows(2) {
+        let best = extrema
+            .iter()
+            .filter(|(x, _)| *x >= w[0] && *x <= w[1])
+            .fold((0.5 * (w[0] + w[1]), 0.0f64), |best, &(x, v)| {
+                if v.abs() > best.1.abs() {
+                    (x, v)
+                } else {
+                    best
+                }
+            });
+        antinodes.push(best.0);
+        values.push(best.1);
+    }
+    ShapeFeatures {
+        loop_lengths_m: bounds.windows(2).map(|w| w[1] - w[0]).collect(),
+        nodes_m: nodes,
+        antinodes_m: antinodes,
+        antinode_values: values,
+        max_abs,
+    }
+}
+
+/// w at `count` evenly spaced stations including both supports: (x, w) pairs.
+pub fn sample(sys: &System, u: &[f64], count: usize) -> Vec<(f64, f64)> {
+    let length = sys.mesh.length();
+    let count = count.max(2);
+    (0..count)
+        .map(|i| {
+            let x = length * i as f64 / (count - 1) as f64;
+            (x, sys.displacement_at(u, x))
+        })
+        .collect()
+}
+
+/// Slope dw/dx at `x` for the DOF vector `u`.
+pub fn slope_at(sys: &System, u: &[f64], x: f64) -> f64 {
+    let (e, xi) = sys.mesh.locate(x);
+    let d = element::shape_dx(xi, sys.mesh.element_length(e));
+    sys.element_values(u, e)
+        .iter()
+        .zip(d)
+        .map(|(v, n)| v * n)
+        .sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cubic_reproduces_the_shape_functions() {
+        let h = 0.7;
+        let v = [0.3, -1.2, 0.8, 2.0];
+        let c = cubic(v, h);
+        for &xi in &[0.0, 0.3, 0.77, 1.0] {
+            let n = element::shape(xi, h);
+            let w: f64 = n.iter().zip(v).map(|(a, b)| a * b).sum();
+            assert!((eval(&c, xi) - w).abs() < 1e-14);
+        }
+    }
+}

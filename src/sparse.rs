@@ -1,0 +1,248 @@
+//! Compressed sparse column storage for the symmetric global matrices.
+//!
+//! K, M and C of one discretisation share a single [`Pattern`] (both triangles stored), so
+//! combinations such as K − σM or K + iωC − ω²M are formed value by value without
+//! re-deriving any structure. The pattern also yields the half-bandwidth that sizes the
+//! banded factorisation in [`crate::banded`].
+
+use std::io::Write;
+use std::sync::Arc;
+
+/// The nonzero structure of a symmetric n×n matrix, both triangles, columns sorted.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pattern {
+    n: usize,
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+}
+
+impl Pattern {
+    /// Builds the pattern from (row, column) pairs; each pair is mirrored, duplicates merge.
+    pub fn from_pairs(n: usize, pairs: impl IntoIterator<Item = (usize, usize)>) -> Pattern {
+        let mut cols: Vec<Vec<usize>> = vec![Vec::new(); n];
+        for (i, j) in pairs {
+            assert!(i < n && j < n, "pattern entry ({i}, {j}) outside {n}×{n}");
+            cols[j].push(i);
+            if i != j {
+                cols[i].push(j);
+            }
+        }
+        let mut col_ptr = Vec::with_capacity(n + 1);
+        let mut row_idx = Vec::new();
+        col_ptr.push(0);
+        for mut c in cols {
+            c.sort_unstable();
+            c.dedup();
+            row_idx.extend_from_slice(&c);
+            col_ptr.push(row_idx.len());
+        }
+        Pattern {
+            n,
+            col_ptr,
+            row_idx,
+        }
+    }
+
+    /// Matrix dimension.
+    pub fn dim(&self) -> usize {
+        self.n
+    }
+
+    /// Stored entries (both triangles).
+    pub fn nnz(&self) -> usize {
+        self.row_idx.len()
+    }
+
+    /// Largest |i − j| over the stored entries.
+    pub fn half_bandwidth(&self) -> usize {
+        (0..self.n)
+            .flat_map(|j| self.column_rows(j).iter().map(move |&i| i.abs_diff(j)))
+            .max()
+            .unwrap_or(0)
+    }
+
+    /// Row indices stored in column `j`, ascending.
+    pub fn column_rows(&self, j: usize) -> &[usize] {
+        &self.row_idx[self.col_ptr[j]..self.col_ptr[j + 1]]
+    }
+
+    /// Index into the value array of entry (i, j), if it is in the pattern.
+    pub fn position(&self, i: usize, j: usize) -> Option<usize> {
+        let start = self.col_ptr[j];
+        self.column_rows(j)
+            .binary_search(&i)
+            .ok()
+            .map(|p| start + p)
+    }
+
+    /// Column pointer array (length n + 1).
+    pub fn col_ptr(&self) -> &[usize] {
+        &self.col_ptr
+    }
+
+    /// Row index array (length nnz).
+    pub fn row_idx(&self) -> &[usize] {
+        &self.row_idx
+    }
+}
+
+/// A symmetric sparse matrix: a shared [`Pattern`] and one value per stored entry.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SymCsc {
+    pattern: Arc<Pattern>,
+    values: Vec<f64>,
+}
+
+impl SymCsc {
+    /// All-zero matrix on `pattern`.
+    pub fn zeros(pattern: Arc<Pattern>) -> SymCsc {
+        let values = vec![0.0; pattern.nnz()];
+        SymCsc { pattern, values }
+    }
+
+    /// The shared structure.
+    pub fn pattern(&self) -> &Arc<Pattern> {
+        &self.pattern
+    }
+
+    /// The stored values, in pattern order.
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+
+    /// Matrix dimension.
+    pub fn dim(&self) -> usize {
+        self.pattern.n
+    }
+
+    /// Adds `v` to entries (i, j) and (j, i) (once on the diagonal).
+    ///
+    /// # Panics
+    /// If (i, j) is not in the pattern: the pattern is built from the same connectivity, so
+    /// that is a bug in the caller, not an input error.
+    pub fn add_sym(&mut self, i: usize, j: usize, v: f64) {
+        let p = self
+            .pattern
+            .position(i, j)
+            .expect("entry outside the sparse pattern");
+        self.values[p] += v;
+        if i != j {
+            let q = self
+                .pattern
+                .position(j, i)
+                .expect("entry outside the sparse pattern");
+            self.values[q] += v;
+        }
+    }
+
+    /// Entry (i, j), zero outside the pattern.
+    pub fn get(&self, i: usize, j: usize) -> f64 {
+        self.pattern.position(i, j).map_or(0.0, |p| self.values[p])
+    }
+
+    /// y = A x.
+    pub fn mul_vec(&self, x: &[f64], y: &mut [f64]) {
+        let p = &self.pattern;
+        debug_assert_eq!(x.len(), p.n);
+        y.iter_mut().for_each(|v| *v = 0.0);
+        for j in 0..p.n {
+            let xj = x[j];
+            for k in p.col_ptr[j]..p.col_ptr[j + 1] {
+                y[p.row_idx[k]] += self.values[k] * xj;
+            }
+        }
+    }
+
+    /// xᵀ A y.
+    pub fn bilinear(&self, x: &[f64], y: &[f64]) -> f64 {
+        let p = &self.pattern;
+        let mut s = 0.0;
+        for j in 0..p.n {
+            let mut c = 0.0;
+            for k in p.col_ptr[j]..p.col_ptr[j + 1] {
+                c += self.values[k] * x[p.row_idx[k]];
+            }
+            s += c * y[j];
+        }
+        s
+    }
+
+    /// a·self + b·other, both on the same pattern.
+    pub fn combine(&self, a: f64, other: &SymCsc, b: f64) -> SymCsc {
+        assert!(Arc::ptr_eq(&self.pattern, &other.pattern) || self.pattern == other.pattern);
+        let values = self
+            .values
+            .iter()
+            .zip(&other.values)
+            .map(|(x, y)| a * x + b * y)
+            .collect();
+        SymCsc {
+            pattern: self.pattern.clone(),
+            values,
+        }
+    }
+
+    /// Dense copy, row-major (for the small-system path and for tests only).
+    pub fn to_dense(&self) -> Vec<Vec<f64>> {
+        let n = self.dim();
+        let mut d = vec![vec![0.0; n]; n];
+        let p = &self.pattern;
+        for j in 0..n {
+            for k in p.col_ptr[j]..p.col_ptr[j + 1] {
+                d[p.row_idx[k]][j] = self.values[k];
+            }
+        }
+        d
+    }
+
+    /// Writes the lower triangle in MatrixMarket `coordinate real symmetric` form.
+    pub fn write_matrix_market(&self, out: &mut impl Write) -> std::io::Result<()> {
+        let p = &self.pattern;
+        let lower: usize = (0..p.n)
+            .map(|j| p.column_rows(j).iter().filter(|&&i| i >= j).count())
+            .sum();
+        writeln!(out, "%%MatrixMarket matrix coordinate real symmetric")?;
+        writeln!(out, "{} {} {}", p.n, p.n, lower)?;
+        for j in 0..p.n {
+            for k in p.col_ptr[j]..p.col_ptr[j + 1] {
+                let i = p.row_idx[k];
+                if i >= j {
+                    writeln!(out, "{} {} {:e}", i + 1, j + 1, self.values[k])?;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn assembly_mirrors_and_products_match_dense() {
+        let pattern = Arc::new(Pattern::from_pairs(
+            3,
+            [(0, 0), (1, 0), (1, 1), (2, 1), (2, 2)],
+        ));
+        assert_eq!(pattern.half_bandwidth(), 1);
+        let mut a = SymCsc::zeros(pattern);
+        a.add_sym(0, 0, 2.0);
+        a.add_sym(1, 0, -1.0);
+        a.add_sym(1, 1, 2.0);
+        a.add_sym(2, 1, -1.0);
+        a.add_sym(2, 2, 2.0);
+        let d = a.to_dense();
+        assert_eq!(d[0][1], -1.0);
+        assert_eq!(d[1][0], -1.0);
+        let x = [1.0, 2.0, 3.0];
+        let mut y = [0.0; 3];
+        a.mul_vec(&x, &mut y);
+        assert_eq!(y, [0.0, 0.0, 4.0]);
+        assert_eq!(a.bilinear(&x, &x), 12.0);
+        let mut mm = Vec::new();
+        a.write_matrix_market(&mut mm).unwrap();
+        let text = String::from_utf8(mm).unwrap();
+        assert!(text.starts_with("%%MatrixMarket matrix coordinate real symmetric\n3 3 5\n"));
+    }
+}
