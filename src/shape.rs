@@ -142,21 +142,20 @@ pub fn features(sys: &System, u: &[f64]) -> ShapeFeatures {
     let mut bounds = vec![0.0];
     bounds.extend(&nodes);
     bounds.push(length);
-    let mut antinodes = Vec::new();
-    let mut values = Vec::new();
-    for w in bounds.windows(2) {
-        let best = extrema
-            .iter()
-            .filter(|(x, _)| *x >= w[0] && *x <= w[1])
-            .fold((0.5 * (w[0] + w[1]), 0.0f64), |best, &(x, v)| {
-                if v.abs() > best.1.abs() {
-                    (x, v)
-                } else {
-                    best
-                }
-            });
-        antinodes.push(best.0);
-        values.push(best.1);
+    // one sweep over the extrema, sorted by position, assigns each to its loop
+    extrema.sort_by(|p, q| p.0.total_cmp(&q.0));
+    let loops = bounds.len() - 1;
+    let mut antinodes: Vec<f64> = bounds.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
+    let mut values = vec![0.0f64; loops];
+    let mut l = 0;
+    for &(x, v) in &extrema {
+        while l + 1 < loops && x > bounds[l + 1] {
+            l += 1;
+        }
+        if v.abs() > values[l].abs() {
+            values[l] = v;
+            antinodes[l] = x;
+        }
     }
     ShapeFeatures {
         loop_lengths_m: bounds.windows(2).map(|w| w[1] - w[0]).collect(),

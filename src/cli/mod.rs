@@ -20,7 +20,7 @@ options for every command:
   --output FILE             write the result to FILE (whole or not at all) instead of stdout";
 
 /// Parsed `--key value` options and positional arguments of one command.
-struct Args {
+pub(crate) struct Args {
     command: String,
     positional: Vec<String>,
     options: Vec<(String, String)>,
@@ -28,12 +28,12 @@ struct Args {
 
 const CLI: &str = "command line";
 
-fn usage_error(key: &str, reason: impl Into<String>) -> Error {
+pub(crate) fn usage_error(key: &str, reason: impl Into<String>) -> Error {
     Error::Input(InputError::new(CLI, key, reason))
 }
 
 impl Args {
-    fn parse(argv: &[String], known: &[&str]) -> Result<Args, Error> {
+    pub(crate) fn parse(argv: &[String], known: &[&str]) -> Result<Args, Error> {
         let mut it = argv.iter();
         let command = it.next().cloned().unwrap_or_default();
         let mut positional = Vec::new();
@@ -72,14 +72,14 @@ impl Args {
         })
     }
 
-    fn get(&self, name: &str) -> Option<&str> {
+    pub(crate) fn get(&self, name: &str) -> Option<&str> {
         self.options
             .iter()
             .find(|(n, _)| n == name)
             .map(|(_, v)| v.as_str())
     }
 
-    fn model_path(&self) -> Result<PathBuf, Error> {
+    pub(crate) fn model_path(&self) -> Result<PathBuf, Error> {
         match self.positional.as_slice() {
             [one] => Ok(PathBuf::from(one)),
             [] => Err(usage_error(
@@ -93,7 +93,7 @@ impl Args {
         }
     }
 
-    fn format(&self) -> Result<Format, Error> {
+    pub(crate) fn format(&self) -> Result<Format, Error> {
         match self.get("format") {
             None => Ok(Format::Table),
             Some(s) => Format::parse(s).ok_or_else(|| {
@@ -105,7 +105,7 @@ impl Args {
         }
     }
 
-    fn positive_integer(&self, name: &str) -> Result<Option<usize>, Error> {
+    pub(crate) fn positive_integer(&self, name: &str) -> Result<Option<usize>, Error> {
         match self.get(name) {
             None => Ok(None),
             Some(s) => match s.parse::<usize>() {
@@ -139,7 +139,7 @@ fn parse_band(s: &str) -> Result<Request, Error> {
 }
 
 /// Writes the rendered output to `--output` or stdout.
-fn emit(args: &Args, text: String) -> Result<(), Error> {
+pub(crate) fn emit(args: &Args, text: String) -> Result<(), Error> {
     match args.get("output") {
         Some(path) => report::write_atomic(Path::new(path), text.as_bytes()).map_err(|e| {
             Error::Input(InputError::new(
