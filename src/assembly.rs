@@ -210,6 +210,7 @@ impl System {
             );
             add_block(&mut m, &d, &element::mass(h, c.mass_per_length_kg_m));
         }
+        let (k_conductor, m_conductor) = (k.clone(), m.clone());
         let outer = |n: &[f64; 4], s: f64| -> element::Matrix4 {
             let mut o = [[0.0; 4]; 4];
             for a in 0..4 {
@@ -242,9 +243,63 @@ impl System {
             k,
             m,
             c_devices: cd,
+            k_conductor,
+            m_conductor,
+            ei_nm2: c.flexural_rigidity_nm2,
+            tension_n: c.tension_n,
+            absorber_stiffness: model
+                .attachments
+                .iter()
+                .map(|a| a.absorber.as_ref().map(|b| b.stiffness_n_m))
+                .collect(),
             attachments,
             forces,
         }
+    }
+
+    /// The stiffness energy uᵀKu (J for u in m, ×2), summed element by element from
+    /// curvatures and slopes rather than from K's entries.
+    ///
+    /// K's bending entries are ~EI/h³ and cancel for a smooth u, so uᵀKu formed from them
+    /// loses digits as (kh)⁻⁴; in curvature form, EI h/3 (κ₁² + κ₁κ₂ + κ₂²) with
+    /// κ₁,₂ = ∓(6Δw/h − (4,2)θ₁ − (2,4)θ₂)/h, only a first difference remains. The
+    /// tension part ∫T w'² uses three-point Gauss, exact for the quartic integrand.
+    pub fn stiffness_energy(&self, u: &[f64]) -> f64 {
+        let g = [
+            (0.5 - 0.5 * 0.6f64.sqrt(), 5.0 / 18.0),
+            (0.5, 8.0 / 18.0),
+            (0.5 + 0.5 * 0.6f64.sqrt(), 5.0 / 18.0),
+        ];
+        let mut e = 0.0;
+        for el in 0..self.mesh.elements() {
+            let h = self.mesh.element_length(el);
+            let [w1, t1, w2, t2] = self.element_values(u, el);
+            let chord = (w2 - w1) / h;
+            let k1 = (6.0 * chord - 4.0 * t1 - 2.0 * t2) / h;
+            let k2 = (-6.0 * chord + 2.0 * t1 + 4.0 * t2) / h;
+            e += self.ei_nm2 * h / 3.0 * (k1 * k1 + k1 * k2 + k2 * k2);
+            if self.tension_n != 0.0 {
+                let mut s = 0.0;
+                for (xi, wt) in g {
+                    let d = element::shape_dx(xi, h);
+                    let slope = d[0] * w1 + d[1] * t1 + d[2] * w2 + d[3] * t2;
+                    s += wt * slope * slope;
+                }
+                e += self.tension_n * h * s;
+            }
+        }
+        for ((pc, y), k) in self
+            .attachments
+            .iter()
+            .zip(&self.dofs.absorber)
+            .zip(&self.absorber_stiffness)
+        {
+            if let (Some(y), Some(k)) = (y, k) {
+                let stretch = u[*y] - pc.displacement(u);
+                e += k * stretch * stretch;
+            }
+        }
+        e
     }
 
     /// Number of unknowns.

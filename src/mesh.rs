@@ -13,8 +13,15 @@
 //! ε(k, h) ≈ ½ · (EI k⁴ · C_B (kh)⁴ + T k² · C_S (kh)⁶) / (EI k⁴ + T k²)
 //! ```
 //!
-//! (bending converges as h⁴, tension as h⁶). The mesh is refined until ε at the highest
-//! frequency of interest is below the model's tolerance.
+//! (bending converges as h⁴, tension as h⁶; C_B = 1/720 and C_S = 1/30240 are the limits
+//! measured as kh → 0, and the estimate is conservative for larger kh). The mesh is refined
+//! until ε at the highest frequency of interest is below the model's tolerance.
+//!
+//! A clamped end of a taut conductor has a bending boundary layer of width ℓ_b = √(EI/T),
+//! much shorter than a wavelength on a real line. It holds a share ℓ_b/L of the strain
+//! energy, so elements of length h_b there add ≈ ½ C_B (h_b/ℓ_b)⁴ ℓ_b/L to ε. The automatic
+//! mesh grades geometrically (ratio [`GRADING_RATIO`]) from h_b at the clamp up to h, with h_b
+//! chosen to keep that term below the tolerance too.
 
 use crate::analytic;
 use crate::model::Model;
@@ -22,7 +29,12 @@ use crate::model::Model;
 /// Constant of the bending part of the error model (calibrated, see the tests).
 pub const ERROR_CONSTANT_BENDING: f64 = 1.0 / 720.0;
 /// Constant of the tension part of the error model (calibrated, see the tests).
-pub const ERROR_CONSTANT_TENSION: f64 = 1.0 / 6048.0;
+pub const ERROR_CONSTANT_TENSION: f64 = 1.0 / 30240.0;
+/// Growth ratio of consecutive element lengths in a graded boundary-layer zone.
+pub const GRADING_RATIO: f64 = 1.5;
+/// Factor on the boundary-layer element length from the energy-share estimate, calibrated
+/// on clamped spans with L√(T/EI) up to 300 against the exact roots (tests/modal.rs).
+pub const BOUNDARY_LAYER_SAFETY: f64 = 0.5;
 /// Fewest elements the automatic choice uses.
 pub const MIN_ELEMENTS: usize = 8;
 /// Most elements the automatic choice uses (beyond this round-off outgrows the gain).
@@ -161,6 +173,40 @@ pub fn breakpoints(model: &Model) -> Vec<f64> {
         .collect()
 }
 
+/// Extra node positions grading the mesh into the boundary layer at each clamped end,
+/// for a uniform element length `h` (m) and relative frequency tolerance `tol`.
+pub fn boundary_layer_points(model: &Model, h: f64, tol: f64) -> Vec<f64> {
+    let c = &model.conductor;
+    if c.flexural_rigidity_nm2 <= 0.0 || c.tension_n <= 0.0 {
+        return Vec::new();
+    }
+    let lb = (c.flexural_rigidity_nm2 / c.tension_n).sqrt();
+    let length = c.length_m;
+    let hb = BOUNDARY_LAYER_SAFETY
+        * lb
+        * (2.0 * tol * length / (lb * ERROR_CONSTANT_BENDING))
+            .powf(0.25)
+            .min(1.0);
+    if hb >= h {
+        return Vec::new();
+    }
+    let mut offsets = Vec::new();
+    let (mut x, mut s) = (0.0, hb);
+    while s < h && x + s < 0.5 * length {
+        x += s;
+        offsets.push(x);
+        s *= GRADING_RATIO;
+    }
+    let mut points = Vec::new();
+    if model.left == crate::model::Support::Clamped {
+        points.extend(offsets.iter().copied());
+    }
+    if model.right == crate::model::Support::Clamped {
+        points.extend(offsets.iter().map(|d| length - d));
+    }
+    points
+}
+
 /// Chooses the mesh for a job whose highest frequency of interest is `f_max_hz`.
 pub fn choose(model: &Model, f_max_hz: f64) -> MeshChoice {
     let c = &model.conductor;
@@ -194,8 +240,16 @@ pub fn choose(model: &Model, f_max_hz: f64) -> MeshChoice {
             hi
         }
     };
+    let mut cuts = breakpoints(model);
+    if model.mesh.elements.is_none() {
+        cuts.extend(boundary_layer_points(
+            model,
+            length / elements as f64,
+            model.mesh.tolerance,
+        ));
+    }
     MeshChoice {
-        mesh: Mesh::with_breakpoints(length, &breakpoints(model), elements),
+        mesh: Mesh::with_breakpoints(length, &cuts, elements),
         design_frequency_hz: f_max_hz,
         fixed_by_model: model.mesh.elements.is_some(),
         tolerance: model.mesh.tolerance,

@@ -50,7 +50,7 @@ pub struct ModeRow {
     pub modal_mass_kg: f64,
     /// Estimated relative discretisation error of the frequency.
     pub estimated_error: f64,
-    /// Relative residual ‖Kφ − λMφ‖/‖Kφ‖ of the computed pair.
+    /// Normwise backward error of the computed pair (see [`modal::Mode::residual`]).
     pub residual: f64,
     /// Amplitude at each device, in model order.
     pub devices: Vec<DeviceAmplitude>,

@@ -135,6 +135,19 @@ impl SymCsc {
         }
     }
 
+    /// ∞-norm: the largest absolute row sum.
+    pub fn norm_inf(&self) -> f64 {
+        // symmetric: row sums equal column sums
+        (0..self.dim())
+            .map(|j| {
+                self.values[self.pattern.col_ptr[j]..self.pattern.col_ptr[j + 1]]
+                    .iter()
+                    .map(|v| v.abs())
+                    .sum::<f64>()
+            })
+            .fold(0.0, f64::max)
+    }
+
     /// Entry (i, j), zero outside the pattern.
     pub fn get(&self, i: usize, j: usize) -> f64 {
         self.pattern.position(i, j).map_or(0.0, |p| self.values[p])

@@ -15,7 +15,8 @@ use crate::sparse::SymCsc;
 /// A converged eigenpair: λ = ω² (rad²/s²) and the M-normalised vector.
 #[derive(Debug, Clone)]
 pub struct Pair {
-    /// Eigenvalue λ = ω² (rad²/s²), as the Rayleigh quotient of `vector`.
+    /// Eigenvalue λ = σ + 1/θ = ω² (rad²/s²) from the converged Ritz value θ (the caller
+    /// refines it with a cancellation-free Rayleigh quotient).
     pub lambda: f64,
     /// Eigenvector, φᵀMφ = 1.
     pub vector: Vec<f64>,
@@ -224,7 +225,6 @@ pub fn slice(
         let steps = alpha.len();
         let all_rows: Vec<usize> = (0..steps).collect();
         let full = tridiag::eigen(&alpha, &beta, &all_rows).ok_or("tridiagonal QL failed")?;
-        let mut kx = vec![0.0; n];
         for &i in &good {
             let mut x = vec![0.0; n];
             for (jj, row) in full.rows.iter().enumerate() {
@@ -234,8 +234,7 @@ pub fn slice(
             let nrm = dot(&x, &mr).sqrt();
             x.iter_mut().for_each(|v| *v /= nrm);
             mr.iter_mut().for_each(|v| *v /= nrm);
-            k.mul_vec(&x, &mut kx);
-            let lambda = dot(&x, &kx);
+            let lambda = sigma + 1.0 / full.values[i];
             locked.push(&x, &mr);
             found.push(Pair { lambda, vector: x });
         }

@@ -95,7 +95,8 @@ pub struct Mode {
     pub lambda: f64,
     /// Eigenvector over the system's unknowns, φᵀMφ = 1, first loop positive.
     pub vector: Vec<f64>,
-    /// Relative residual ‖Kφ − λMφ‖ / ‖Kφ‖.
+    /// Normwise backward error ‖Kφ − λMφ‖∞ / ((‖K‖∞ + |λ|‖M‖∞)‖φ‖∞): round-off level
+    /// for a converged pair.
     pub residual: f64,
 }
 
@@ -414,7 +415,10 @@ fn solve_slice(
         .collect())
 }
 
-/// Applies the sign convention (first loop from the left positive) and computes the residual.
+/// Applies the sign convention (first loop from the left positive), replaces λ by the
+/// Rayleigh quotient in cancellation-free form ([`System::stiffness_energy`] over φᵀMφ),
+/// which is accurate to round-off even where K's entries dwarf the mode's energy, and
+/// computes the backward error.
 fn finish_mode(sys: &System, mode: &mut Mode) {
     let v = &mut mode.vector;
     let wmax = sys
@@ -437,16 +441,17 @@ fn finish_mode(sys: &System, mode: &mut Mode) {
         v.iter_mut().for_each(|x| *x = -*x);
     }
     let n = v.len();
+    mode.lambda = sys.stiffness_energy(v) / sys.m.bilinear(v, v);
     let mut kv = vec![0.0; n];
     let mut mv = vec![0.0; n];
     sys.k.mul_vec(v, &mut kv);
     sys.m.mul_vec(v, &mut mv);
-    let knorm = kv.iter().map(|x| x * x).sum::<f64>().sqrt();
-    let rnorm = kv
+    let inf = |x: &[f64]| x.iter().fold(0.0f64, |m, a| m.max(a.abs()));
+    let rnorm = inf(&kv
         .iter()
         .zip(&mv)
-        .map(|(k, m)| (k - mode.lambda * m).powi(2))
-        .sum::<f64>()
-        .sqrt();
-    mode.residual = if knorm > 0.0 { rnorm / knorm } else { 0.0 };
+        .map(|(k, m)| k - mode.lambda * m)
+        .collect::<Vec<_>>());
+    let scale = (sys.k.norm_inf() + mode.lambda.abs() * sys.m.norm_inf()) * inf(v);
+    mode.residual = if scale > 0.0 { rnorm / scale } else { 0.0 };
 }

@@ -1,0 +1,36 @@
+//! Shared builders for the integration tests.
+#![allow(dead_code)]
+
+use spanfe::model::Model;
+
+/// A model from TOML text (panics with the error on a bad text: test inputs are ours).
+pub fn model(text: &str) -> Model {
+    Model::from_toml_str(text, "test.toml").unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// A bare span with the given ends, tension (N), EI (N m²), and optional `[mesh]` lines.
+pub fn span(
+    length: f64,
+    mass: f64,
+    tension: f64,
+    ei: f64,
+    left: &str,
+    right: &str,
+    extra: &str,
+) -> Model {
+    model(&format!(
+        "[conductor]\nlength = {length}\nmass_per_length = {mass}\ntension = {tension}\nflexural_rigidity = {ei}\n\
+         [supports]\nleft = \"{left}\"\nright = \"{right}\"\n{extra}"
+    ))
+}
+
+/// The final test bench of the seed thesis (Table 2.4), pinned–pinned.
+pub fn bench(extra: &str) -> Model {
+    let ei = 71e9 * std::f64::consts::PI * 0.0144f64.powi(4) / 64.0;
+    span(7.32, 0.3493, 872.0, ei, "pinned", "pinned", extra)
+}
+
+/// Relative difference a/b − 1.
+pub fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
