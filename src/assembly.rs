@@ -96,6 +96,18 @@ pub struct System {
     pub m: SymCsc,
     /// Discrete viscous damping of the absorber dashpots (N s/m).
     pub c_devices: SymCsc,
+    /// Stiffness of the conductor alone (bending and tension, no absorber springs), for
+    /// the conductor's own damping (N/m …).
+    pub k_conductor: SymCsc,
+    /// Consistent mass of the conductor alone (no in-span or absorber masses), for the
+    /// conductor's own damping (kg …).
+    pub m_conductor: SymCsc,
+    /// Bending rigidity EI the conductor was assembled with (N m²).
+    pub ei_nm2: f64,
+    /// Tension T the conductor was assembled with (N).
+    pub tension_n: f64,
+    /// Spring stiffness of each attachment's absorber (N/m), in model order.
+    pub absorber_stiffness: Vec<Option<f64>>,
     /// Coupling of each attachment to the conductor, in model order.
     pub attachments: Vec<PointCoupling>,
     /// Coupling of each force to the conductor, in model order.

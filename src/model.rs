@@ -326,9 +326,15 @@ fn syntax_error(source: &str, text: &str, e: &toml::de::Error) -> InputError {
         None => String::new(),
     };
     let reason = format!("TOML syntax error: {}", e.message().trim());
+    // `file:line:col: reason`, the form editors jump to
+    let file = if key.is_empty() {
+        source.to_string()
+    } else {
+        format!("{source}:{key}")
+    };
     InputError {
-        file: source.to_string(),
-        key,
+        file,
+        key: String::new(),
         reason,
     }
 }

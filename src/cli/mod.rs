@@ -15,6 +15,9 @@ commands:
               [--export-matrices DIR]
       natural frequencies, nodes, antinodes and loop lengths (default: the lowest 12 modes)
 
+  validate [CASE...] [--dir DIR]
+      run the validation catalogue (default DIR: validation); exit 1 if an asserted case fails
+
 options for every command:
   --format table|csv|json   output format (default table)
   --output FILE             write the result to FILE (whole or not at all) instead of stdout";
@@ -230,6 +233,99 @@ fn export_matrices(dir: &Path, sys: &crate::assembly::System) -> Result<(), Erro
     Ok(())
 }
 
+fn cmd_validate(argv: &[String]) -> Result<(), Error> {
+    use crate::validation;
+    let args = Args::parse(argv, &["dir", "format", "output"])?;
+    let root = PathBuf::from(args.get("dir").unwrap_or("validation"));
+    let format = args.format()?;
+    let mut dirs = validation::catalogue(&root)?;
+    if !args.positional.is_empty() {
+        for name in &args.positional {
+            if !dirs
+                .iter()
+                .any(|d| d.file_name().is_some_and(|f| f == name.as_str()))
+            {
+                return Err(usage_error(
+                    "CASE",
+                    format!("no case `{name}` in {}", root.display()),
+                ));
+            }
+        }
+        dirs.retain(|d| {
+            args.positional
+                .iter()
+                .any(|n| d.file_name().is_some_and(|f| f == n.as_str()))
+        });
+    }
+    let mut rows = Vec::new();
+    for dir in &dirs {
+        let case = validation::load_case(dir)?;
+        rows.extend(validation::run_case(&case)?);
+    }
+    let failed = rows
+        .iter()
+        .filter(|r| r.verdict == validation::Verdict::Fail)
+        .count();
+    let text = match format {
+        Format::Table => {
+            let mut t = validation::table(&rows);
+            let asserted = rows
+                .iter()
+                .filter(|r| r.verdict != validation::Verdict::Reported)
+                .count();
+            t.push_str(&format!(
+                "\n{} case(s), {asserted} asserted comparison(s), {failed} failed\n",
+                dirs.len()
+            ));
+            t
+        }
+        Format::Csv => {
+            let mut t = String::from(
+                "case,quantity,reference,engine,reference_value,difference,tolerance,verdict\n",
+            );
+            for r in &rows {
+                t.push_str(&format!(
+                    "{},{},{},{},{},{},{},{}\n",
+                    r.case,
+                    r.quantity,
+                    r.reference.replace(',', ";"),
+                    r.engine,
+                    r.expected,
+                    r.difference,
+                    r.tolerance.map_or(String::new(), |t| t.to_string()),
+                    r.verdict.as_str()
+                ));
+            }
+            t
+        }
+        Format::Json => {
+            let items: Vec<serde_json::Value> = rows
+                .iter()
+                .map(|r| {
+                    serde_json::json!({
+                        "case": r.case, "quantity": r.quantity, "reference": r.reference,
+                        "engine": r.engine, "reference_value": r.expected, "difference": r.difference,
+                        "tolerance": r.tolerance, "verdict": r.verdict.as_str(),
+                    })
+                })
+                .collect();
+            let mut s = serde_json::to_string_pretty(
+                &serde_json::json!({ "comparisons": items, "failed": failed }),
+            )
+            .expect("JSON of plain data");
+            s.push('\n');
+            s
+        }
+    };
+    emit(&args, text)?;
+    if failed > 0 {
+        return Err(Error::Solve(crate::error::SolveError::new(format!(
+            "{failed} asserted validation comparison(s) failed"
+        ))));
+    }
+    Ok(())
+}
+
 /// Runs the command line `argv` (without the program name); returns the exit code.
 pub fn run(argv: &[String]) -> i32 {
     let result = match argv.first().map(String::as_str) {
@@ -242,6 +338,7 @@ pub fn run(argv: &[String]) -> i32 {
             Ok(())
         }
         Some("modes") => cmd_modes(argv),
+        Some("validate") => cmd_validate(argv),
         Some(other) => Err(usage_error(
             "",
             format!("unknown command `{other}` (try --help)"),

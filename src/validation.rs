@@ -1,0 +1,369 @@
+//! The validation catalogue: cases as data, run by `spanfe validate` and by `cargo test`.
+//!
+//! A case is a folder under `validation/` holding `case.toml` (and usually the model it
+//! uses). The case names the model, the modes to compare, and one or more references,
+//! each with where it comes from and either a tolerance with its reason (an *asserted*
+//! comparison, which must pass) or `reported = true` (a comparison with measurements or
+//! other models, whose differences are information, not a verdict):
+//!
+//! ```toml
+//! title = "Bare final bench, thesis Table 2.5"
+//! model = "../../models/bench-final.toml"   # relative to this file
+//! modes = 5                                 # the lowest 5; or a list: [3, 6]
+//!
+//! [[reference]]
+//! label = "beam formula"
+//! formula = "beam"          # string | beam (pinned closed form or exact clamped roots)
+//!                           # | bare-beam (the beam formula of the span without its devices)
+//! source = "f_n = n/(2L)·√(T/m + (nπ/L)² EI/m)"
+//! tolerance = 1e-6
+//! reason = "the automatic mesh targets 1e-7 relative"
+//!
+//! [[reference]]
+//! label = "measured"
+//! values = [3.88, 7.38, 11.50, 15.47, 19.94]
+//! source = "thesis Table 2.5, impact hammer"
+//! reported = true
+//! ```
+
+use crate::error::{Error, InputError};
+use crate::modal::{Request, Settings};
+use crate::modal_table::{self, formula_frequencies};
+use crate::model::Model;
+use std::path::{Path, PathBuf};
+
+/// How a reference is judged.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Judgement {
+    /// Must agree within this relative tolerance, for the stated reason.
+    Asserted {
+        /// Relative tolerance.
+        tolerance: f64,
+        /// Why that tolerance means something.
+        reason: String,
+    },
+    /// Differences are reported, not judged.
+    Reported,
+}
+
+/// Where a reference's values come from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Values {
+    /// A closed form evaluated for the case's model: `string` or `beam`.
+    Formula(String),
+    /// Tabulated values, one per compared mode.
+    Table(Vec<f64>),
+}
+
+/// One reference of a case.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Reference {
+    /// Short label.
+    pub label: String,
+    /// Source (formula, table, measurement).
+    pub source: String,
+    /// The values.
+    pub values: Values,
+    /// Asserted or reported.
+    pub judgement: Judgement,
+}
+
+/// A validation case.
+#[derive(Debug, Clone)]
+pub struct Case {
+    /// Folder name.
+    pub name: String,
+    /// Title.
+    pub title: String,
+    /// The model.
+    pub model: Model,
+    /// Mode numbers compared (1-based ranks).
+    pub modes: Vec<usize>,
+    /// References.
+    pub references: Vec<Reference>,
+}
+
+/// Verdict of one comparison.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// Asserted and within tolerance.
+    Pass,
+    /// Asserted and outside tolerance.
+    Fail,
+    /// Reported only.
+    Reported,
+}
+
+impl Verdict {
+    /// Word used in reports.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Verdict::Pass => "pass",
+            Verdict::Fail => "FAIL",
+            Verdict::Reported => "reported",
+        }
+    }
+}
+
+/// One line of a validation report.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Comparison {
+    /// Case name.
+    pub case: String,
+    /// Compared quantity, e.g. `f3 [Hz]`.
+    pub quantity: String,
+    /// Reference label.
+    pub reference: String,
+    /// Engine value.
+    pub engine: f64,
+    /// Reference value.
+    pub expected: f64,
+    /// Relative difference engine/reference − 1.
+    pub difference: f64,
+    /// Tolerance, for asserted comparisons.
+    pub tolerance: Option<f64>,
+    /// Verdict.
+    pub verdict: Verdict,
+}
+
+fn bad(file: &Path, key: &str, reason: impl Into<String>) -> InputError {
+    InputError::new(file.display().to_string(), key, reason)
+}
+
+/// Reads `case.toml` in folder `dir`.
+pub fn load_case(dir: &Path) -> Result<Case, InputError> {
+    let file = dir.join("case.toml");
+    let text =
+        std::fs::read_to_string(&file).map_err(|e| bad(&file, "", format!("cannot read: {e}")))?;
+    let root: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+        bad(&file, "", format!("TOML syntax error: {}", e.message()))
+    })?;
+    for key in root.keys() {
+        if !["title", "model", "modes", "reference"].contains(&key.as_str()) {
+            return Err(bad(
+                &file,
+                key,
+                "unknown key (known here: title, model, modes, reference)",
+            ));
+        }
+    }
+    let title = root
+        .get("title")
+        .and_then(|v| v.as_str())
+        .ok_or_else(|| bad(&file, "title", "missing (a string)"))?;
+    let model_rel = root
+        .get("model")
+        .and_then(|v| v.as_str())
+        .ok_or_else(|| bad(&file, "model", "missing (a path)"))?;
+    let model = Model::from_file(&dir.join(model_rel))?;
+    let modes: Vec<usize> = match root.get("modes") {
+        Some(toml::Value::Integer(n)) if *n > 0 => (1..=*n as usize).collect(),
+        Some(toml::Value::Array(a)) => a
+            .iter()
+            .map(|v| v.as_integer().filter(|n| *n > 0).map(|n| n as usize))
+            .collect::<Option<Vec<_>>>()
+            .ok_or_else(|| bad(&file, "modes", "expected positive mode numbers"))?,
+        _ => {
+            return Err(bad(
+                &file,
+                "modes",
+                "expected a count or a list of mode numbers",
+            ))
+        }
+    };
+    let refs = root
+        .get("reference")
+        .and_then(|v| v.as_array())
+        .ok_or_else(|| bad(&file, "reference", "missing [[reference]] tables"))?;
+    let mut references = Vec::new();
+    for (i, r) in refs.iter().enumerate() {
+        let key = |k: &str| format!("reference[{}].{k}", i + 1);
+        let t = r
+            .as_table()
+            .ok_or_else(|| bad(&file, &key(""), "expected a table"))?;
+        for k in t.keys() {
+            if ![
+                "label",
+                "source",
+                "formula",
+                "values",
+                "tolerance",
+                "reason",
+                "reported",
+            ]
+            .contains(&k.as_str())
+            {
+                return Err(bad(&file, &key(k), "unknown key"));
+            }
+        }
+        let s = |k: &str| t.get(k).and_then(|v| v.as_str()).map(str::to_string);
+        let label = s("label").ok_or_else(|| bad(&file, &key("label"), "missing"))?;
+        let source = s("source").ok_or_else(|| {
+            bad(
+                &file,
+                &key("source"),
+                "missing: say where the values come from",
+            )
+        })?;
+        let values = match (s("formula"), t.get("values")) {
+            (Some(f), None) if ["string", "beam", "bare-beam"].contains(&f.as_str()) => {
+                Values::Formula(f)
+            }
+            (Some(f), None) => {
+                return Err(bad(
+                    &file,
+                    &key("formula"),
+                    format!("unknown formula \"{f}\" (string | beam | bare-beam)"),
+                ))
+            }
+            (None, Some(toml::Value::Array(a))) => Values::Table(
+                a.iter()
+                    .map(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
+                    .collect::<Option<Vec<_>>>()
+                    .ok_or_else(|| bad(&file, &key("values"), "expected numbers"))?,
+            ),
+            _ => {
+                return Err(bad(
+                    &file,
+                    &key("values"),
+                    "give exactly one of formula or values",
+                ))
+            }
+        };
+        if let Values::Table(v) = &values {
+            if v.len() != modes.len() {
+                return Err(bad(
+                    &file,
+                    &key("values"),
+                    format!("{} values for {} modes", v.len(), modes.len()),
+                ));
+            }
+        }
+        let reported = t.get("reported").and_then(|v| v.as_bool()).unwrap_or(false);
+        let judgement = match (reported, t.get("tolerance")) {
+            (true, None) => Judgement::Reported,
+            (false, Some(tol)) => {
+                let tolerance = tol
+                    .as_float()
+                    .filter(|x| *x > 0.0)
+                    .ok_or_else(|| bad(&file, &key("tolerance"), "expected a positive number"))?;
+                let reason = s("reason").ok_or_else(|| {
+                    bad(
+                        &file,
+                        &key("reason"),
+                        "missing: say why this tolerance means something",
+                    )
+                })?;
+                Judgement::Asserted { tolerance, reason }
+            }
+            _ => {
+                return Err(bad(
+                    &file,
+                    &key("tolerance"),
+                    "give a tolerance with its reason, or reported = true",
+                ))
+            }
+        };
+        references.push(Reference {
+            label,
+            source,
+            values,
+            judgement,
+        });
+    }
+    Ok(Case {
+        name: dir
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default(),
+        title: title.to_string(),
+        model,
+        modes,
+        references,
+    })
+}
+
+/// Case folders under `root`, sorted by name.
+pub fn catalogue(root: &Path) -> Result<Vec<PathBuf>, InputError> {
+    let entries = std::fs::read_dir(root)
+        .map_err(|e| bad(root, "", format!("cannot list the catalogue: {e}")))?;
+    let mut dirs: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.join("case.toml").is_file())
+        .collect();
+    dirs.sort();
+    Ok(dirs)
+}
+
+/// Runs one case.
+pub fn run_case(case: &Case) -> Result<Vec<Comparison>, Error> {
+    let top = *case.modes.iter().max().unwrap_or(&1);
+    let table = modal_table::analyse(&case.model, Request::Lowest(top), &Settings::default())?;
+    let mut out = Vec::new();
+    for r in &case.references {
+        for (i, &n) in case.modes.iter().enumerate() {
+            let engine = table.rows[n - 1].frequency_hz;
+            let expected = match &r.values {
+                Values::Table(v) => v[i],
+                Values::Formula(f) => {
+                    let mut bare = case.model.clone();
+                    if f == "bare-beam" {
+                        bare.attachments.clear();
+                    }
+                    let (string, beam) = formula_frequencies(&bare, n);
+                    let v = if f == "string" { string } else { beam };
+                    v.ok_or_else(|| {
+                        Error::Input(InputError::new(
+                            &case.name,
+                            "formula",
+                            format!(
+                                "no {f} formula for this model (needs a bare span with equal ends)"
+                            ),
+                        ))
+                    })?
+                }
+            };
+            let difference = engine / expected - 1.0;
+            let (tolerance, verdict) = match &r.judgement {
+                Judgement::Asserted { tolerance, .. } if difference.abs() <= *tolerance => {
+                    (Some(*tolerance), Verdict::Pass)
+                }
+                Judgement::Asserted { tolerance, .. } => (Some(*tolerance), Verdict::Fail),
+                Judgement::Reported => (None, Verdict::Reported),
+            };
+            out.push(Comparison {
+                case: case.name.clone(),
+                quantity: format!("f{n} [Hz]"),
+                reference: r.label.clone(),
+                engine,
+                expected,
+                difference,
+                tolerance,
+                verdict,
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// The comparisons as an aligned table.
+pub fn table(rows: &[Comparison]) -> String {
+    let mut out = format!(
+        "{:<22} {:<10} {:<28} {:>12} {:>12} {:>10} {:>9}  {}\n",
+        "case", "quantity", "reference", "engine", "reference", "diff", "tol", "verdict"
+    );
+    for r in rows {
+        out.push_str(&format!(
+            "{:<22} {:<10} {:<28} {:>12.6} {:>12.6} {:>+10.2e} {:>9}  {}\n",
+            r.case,
+            r.quantity,
+            r.reference,
+            r.engine,
+            r.expected,
+            r.difference,
+            r.tolerance.map_or("–".to_string(), |t| format!("{t:.0e}")),
+            r.verdict.as_str()
+        ));
+    }
+    out
+}
