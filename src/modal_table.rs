@@ -14,6 +14,7 @@ use crate::mesh::{self, MeshChoice};
 use crate::modal::{self, Certificate, Method, Request, Settings};
 use crate::model::{Model, Support};
 use crate::shape;
+use rayon::prelude::*;
 
 /// A device's share of one mode.
 #[derive(Debug, Clone, PartialEq)]
@@ -131,7 +132,7 @@ pub fn analyse(
         }
         let rows = spectrum
             .modes
-            .iter()
+            .par_iter()
             .map(|m| row(model, &system, &choice, m))
             .collect();
         let vectors = spectrum.modes.into_iter().map(|m| m.vector).collect();

@@ -263,9 +263,13 @@ pub fn modes_table(model: &Model, t: &ModalTable) -> String {
         let mut line = format!("{:>5} {:>12.5}", r.n, r.frequency_hz);
         if bare {
             let f = |v: Option<f64>| v.map_or("–".to_string(), |x| format!("{x:.5}"));
-            let d = r.beam_hz.map_or("–".to_string(), |b| {
-                format!("{:+.2e}", r.frequency_hz / b - 1.0)
-            });
+            // below 1e-11 the difference is round-off, not discretisation: say so
+            let d = r
+                .beam_hz
+                .map_or("–".to_string(), |b| match r.frequency_hz / b - 1.0 {
+                    x if x.abs() < 1e-11 => "<1e-11".to_string(),
+                    x => format!("{x:+.2e}"),
+                });
             write!(
                 line,
                 " {:>12} {:>12} {:>9}",

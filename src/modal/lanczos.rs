@@ -102,14 +102,21 @@ impl Basis {
         self.q.extend_from_slice(v);
         self.mq.extend_from_slice(mv);
     }
+    /// One classical Gram–Schmidt pass r ← r − Σ qⱼ (Mqⱼ)ᵀ r; returns Σ hⱼ², the squared
+    /// M-norm of what was removed.
+    fn orthogonalise_once(&self, r: &mut [f64], h: &mut Vec<f64>) -> f64 {
+        h.clear();
+        h.extend((0..self.len()).map(|j| dot(self.mcol(j), r)));
+        for (j, hj) in h.iter().enumerate() {
+            axpy(-hj, self.col(j), r);
+        }
+        h.iter().map(|x| x * x).sum()
+    }
+
     /// r ← r − Σ qⱼ (Mqⱼ)ᵀ r, twice (CGS2).
     fn orthogonalise(&self, r: &mut [f64], h: &mut Vec<f64>) {
         for _ in 0..2 {
-            h.clear();
-            h.extend((0..self.len()).map(|j| dot(self.mcol(j), r)));
-            for (j, hj) in h.iter().enumerate() {
-                axpy(-hj, self.col(j), r);
-            }
+            self.orthogonalise_once(r, h);
         }
     }
 }
@@ -176,10 +183,19 @@ pub fn slice(
             if j > 0 {
                 axpy(-beta[j - 1], basis.col(j - 1), &mut r);
             }
-            basis.orthogonalise(&mut r, &mut h);
-            locked.orthogonalise(&mut r, &mut h);
+            // full reorthogonalisation; a second pass only where the first removed much of
+            // r (‖r‖ fell below 1/√2 of its size before: "twice is enough", Kahan–Parlett)
+            let removed = basis.orthogonalise_once(&mut r, &mut h)
+                + locked.orthogonalise_once(&mut r, &mut h);
             m.mul_vec(&r, &mut mr);
-            let bj = dot(&r, &mr).max(0.0).sqrt();
+            let mut rr = dot(&r, &mr).max(0.0);
+            if rr < removed {
+                basis.orthogonalise_once(&mut r, &mut h);
+                locked.orthogonalise_once(&mut r, &mut h);
+                m.mul_vec(&r, &mut mr);
+                rr = dot(&r, &mr).max(0.0);
+            }
+            let bj = rr.sqrt();
             let steps = j + 1;
             let exhausted = steps >= max_steps
                 || bj <= 1e-13 * aj.abs().max(beta.last().copied().unwrap_or(0.0));

@@ -1,0 +1,66 @@
+"""Times the best scipy route on spanfe's own matrices, beside spanfe, in one run.
+
+    python3 benches/compare_scipy.py [--elements-tolerance 1e-4]
+
+Exports K and M of the 300 m Drake span (3-150 Hz job, mesh tolerance 1e-4) with
+`spanfe modes --export-matrices`, then times
+  * spanfe: the whole CLI job (parse, mesh, assemble, count, solve, read shapes, JSON),
+  * scipy:  eigsh shift-invert with 16-shift spectrum slicing over the same band, each
+            slice's modes filtered to its interval, (counts checked against spanfe's).
+Prints the median wall times and the ratio. Needs numpy and scipy.
+"""
+import json, subprocess, sys, tempfile, time, os
+import numpy as np
+import scipy.io, scipy.sparse.linalg as sla
+
+MODEL = "models/drake-300m.toml"
+REPEATS = 5
+
+def model_with_tolerance(tol):
+    text = open(MODEL).read().replace("[supports]", f"[mesh]\ntolerance = {tol}\n\n[supports]")
+    f = tempfile.NamedTemporaryFile("w", suffix=".toml", delete=False)
+    f.write(text); f.close()
+    return f.name
+
+def spanfe(args):
+    exe = os.path.join("target", "release", "spanfe")
+    return subprocess.run([exe] + args, check=True, capture_output=True, text=True).stdout
+
+def scipy_band(K, M, f_lo, f_hi, shifts=16):
+    lo, hi = (2*np.pi*f_lo)**2, (2*np.pi*f_hi)**2
+    # slices uniform in frequency, as a user would cut them
+    edges = (np.linspace(np.sqrt(lo), np.sqrt(hi), shifts + 1))**2
+    found = []
+    for a, b in zip(edges[:-1], edges[1:]):
+        sigma = 0.5*(a + b)
+        # a generous k: the slice's expected count plus margin
+        k = int(np.ceil(445/shifts*1.6)) + 8
+        vals, vecs = sla.eigsh(K, k=k, M=M, sigma=sigma, which="LM")
+        keep = (vals >= a) & (vals < b)
+        found.extend(vals[keep])
+    return np.sort(np.array(found))
+
+def main():
+    tol = float(sys.argv[sys.argv.index("--tolerance")+1]) if "--tolerance" in sys.argv else 1e-4
+    model = model_with_tolerance(tol)
+    d = tempfile.mkdtemp()
+    out = json.loads(spanfe(["modes", model, "--band", "3:150", "--format", "json", "--export-matrices", d]))
+    n_modes = len(out["modes"])
+    K = scipy.io.mmread(os.path.join(d, "K.mtx")).tocsc()
+    M = scipy.io.mmread(os.path.join(d, "M.mtx")).tocsc()
+    t_sp = []
+    for _ in range(REPEATS):
+        t0 = time.perf_counter(); spanfe(["modes", model, "--band", "3:150", "--format", "json"]); t_sp.append(time.perf_counter()-t0)
+    t_sc = []
+    for _ in range(max(1, REPEATS//2)):
+        t0 = time.perf_counter(); vals = scipy_band(K, M, 3.0, 150.0); t_sc.append(time.perf_counter()-t0)
+    fs = np.sqrt(vals)/(2*np.pi)
+    a, b = np.median(t_sp), np.median(t_sc)
+    print(f"matrices: {K.shape[0]} unknowns, {out['mesh']['elements']} elements; spanfe modes {n_modes}, scipy modes {len(fs)}")
+    if len(fs) == n_modes:
+        ours = np.array([m["frequency_hz"] for m in out["modes"]])
+        print(f"max relative frequency difference scipy vs spanfe: {np.max(np.abs(fs/ours-1)):.2e}")
+    print(f"spanfe (whole CLI job): {a*1e3:.1f} ms   scipy eigsh 16 shifts: {b*1e3:.1f} ms   ratio {b/a:.1f}x")
+
+if __name__ == "__main__":
+    main()
