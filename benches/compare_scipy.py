@@ -6,7 +6,7 @@ Exports K and M of the 300 m Drake span (3-150 Hz job, mesh tolerance 1e-4) with
 `spanfe modes --export-matrices`, then times
   * spanfe: the whole CLI job (parse, mesh, assemble, count, solve, read shapes, JSON),
   * scipy:  eigsh shift-invert with 16-shift spectrum slicing over the same band, each
-            slice's modes filtered to its interval, (counts checked against spanfe's).
+            slice's modes filtered to its interval, k = the slice's true count + 6.
 Prints the median wall times and the ratio. Needs numpy and scipy.
 """
 import json, subprocess, sys, tempfile, time, os
@@ -26,15 +26,17 @@ def spanfe(args):
     exe = os.path.join("target", "release", "spanfe")
     return subprocess.run([exe] + args, check=True, capture_output=True, text=True).stdout
 
-def scipy_band(K, M, f_lo, f_hi, shifts=16):
+def scipy_band(K, M, f_lo, f_hi, known_hz, shifts=16):
     lo, hi = (2*np.pi*f_lo)**2, (2*np.pi*f_hi)**2
     # slices uniform in frequency, as a user would cut them
     edges = (np.linspace(np.sqrt(lo), np.sqrt(hi), shifts + 1))**2
+    known = (2*np.pi*np.asarray(known_hz))**2
     found = []
     for a, b in zip(edges[:-1], edges[1:]):
         sigma = 0.5*(a + b)
-        # a generous k: the slice's expected count plus margin
-        k = int(np.ceil(445/shifts*1.6)) + 8
+        # favour scipy: k is the slice's true count (which a user would have to guess)
+        # plus a small margin for the modes just outside the slice
+        k = int(np.sum((known >= a) & (known < b))) + 6
         vals, vecs = sla.eigsh(K, k=k, M=M, sigma=sigma, which="LM")
         keep = (vals >= a) & (vals < b)
         found.extend(vals[keep])
@@ -53,7 +55,7 @@ def main():
         t0 = time.perf_counter(); spanfe(["modes", model, "--band", "3:150", "--format", "json"]); t_sp.append(time.perf_counter()-t0)
     t_sc = []
     for _ in range(max(1, REPEATS//2)):
-        t0 = time.perf_counter(); vals = scipy_band(K, M, 3.0, 150.0); t_sc.append(time.perf_counter()-t0)
+        t0 = time.perf_counter(); vals = scipy_band(K, M, 3.0, 150.0, [m["frequency_hz"] for m in out["modes"]]); t_sc.append(time.perf_counter()-t0)
     fs = np.sqrt(vals)/(2*np.pi)
     a, b = np.median(t_sp), np.median(t_sc)
     print(f"matrices: {K.shape[0]} unknowns, {out['mesh']['elements']} elements; spanfe modes {n_modes}, scipy modes {len(fs)}")

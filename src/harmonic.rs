@@ -9,7 +9,9 @@
 //! ```
 //!
 //! with one complex-symmetric banded LDLᵀ per frequency ([`crate::banded`]), on the same
-//! sparse pattern as K and M. The response in time is w(x, t) = |w(x)| sin(ωt + arg w(x)):
+//! sparse pattern as K and M. The matrix is kept, entry by entry of that pattern, as a
+//! polynomial in ω, A(ω) = K − ω²M + i(D₀ + ωD₁ + ω²D₂), so filling the band for a new
+//! frequency is a few multiply-adds per entry. The response in time is w(x, t) = |w(x)| sin(ωt + arg w(x)):
 //! amplitudes are peak values (m) and phases are relative to the forces (rad).
 //!
 //! ## Damping
@@ -171,6 +173,19 @@ pub fn frequency_grid(from_hz: f64, to_hz: f64, step_hz: f64) -> Result<Vec<f64>
         .collect())
 }
 
+/// Checks that `model` has something to drive it: an [`InputError`] on the key `forces`
+/// when it has no `[[forces]]`.
+pub fn require_forces(model: &Model) -> Result<(), InputError> {
+    if model.forces.is_empty() {
+        return Err(InputError::new(
+            &model.source,
+            "forces",
+            "missing: a harmonic response needs at least one [[forces]] entry (position, amplitude, frequency)",
+        ));
+    }
+    Ok(())
+}
+
 /// The conductor's own damping, resolved from the model's `[damping]` table (missing
 /// entries are zero). See the module docs for how each enters.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -265,6 +280,34 @@ pub fn coupling_at(sys: &System, x: f64) -> PointCoupling {
     }
 }
 
+/// The lower-triangle entries of the dynamic matrix's polynomial coefficients.
+fn dynamic_entries(sys: &System, d: &ConductorDamping, kb: Option<&SymCsc>) -> Vec<Entry> {
+    let p = sys.k.pattern();
+    let (cp, ri) = (p.col_ptr(), p.row_idx());
+    let v = |a: &SymCsc, k: usize| a.values()[k];
+    let mut out = Vec::with_capacity(p.nnz().div_ceil(2) + p.dim());
+    for j in 0..p.dim() {
+        for k in cp[j]..cp[j + 1] {
+            let i = ri[k];
+            if i < j {
+                continue;
+            }
+            let (kc, mc) = (v(&sys.k_conductor, k), v(&sys.m_conductor, k));
+            let kb = kb.map_or(0.0, |kb| v(kb, k));
+            out.push(Entry {
+                i,
+                j,
+                k: v(&sys.k, k),
+                m: v(&sys.m, k),
+                d0: d.modal_ratio * kc + d.loss_factor * kb,
+                d1: v(&sys.c_devices, k) + d.rayleigh_beta_s * kc + d.rayleigh_alpha_per_s * mc,
+                d2: d.modal_ratio * mc,
+            });
+        }
+    }
+    out
+}
+
 /// uᴴ A u for a real symmetric A: reᵀ A re + imᵀ A im.
 fn hermitian_form(a: &SymCsc, u: &[C64]) -> f64 {
     let p = a.pattern();
@@ -281,6 +324,20 @@ fn hermitian_form(a: &SymCsc, u: &[C64]) -> f64 {
     s
 }
 
+/// One stored entry (i ≥ j) of the dynamic matrix, written as a polynomial in ω:
+/// A(ω) = K − ω²M + i(D₀ + ωD₁ + ω²D₂) with D₀ = ζK_c + ηK_b, D₁ = C_devices + βK_c + αM_c,
+/// D₂ = ζM_c.
+#[derive(Debug, Clone, Copy)]
+struct Entry {
+    i: usize,
+    j: usize,
+    k: f64,
+    m: f64,
+    d0: f64,
+    d1: f64,
+    d2: f64,
+}
+
 #[derive(Debug, Clone, Copy)]
 struct AbsorberLink {
     dof: usize,
@@ -294,6 +351,8 @@ pub struct Harmonic<'a> {
     sys: &'a System,
     damping: ConductorDamping,
     k_bending: Option<SymCsc>,
+    entries: Vec<Entry>,
+    bandwidth: usize,
     names: Vec<String>,
     absorbers: Vec<Option<AbsorberLink>>,
     loads: Vec<PointLoad>,
@@ -415,13 +474,7 @@ impl<'a> Harmonic<'a> {
     /// # Errors
     /// An [`InputError`] on the key `forces` when the model has none.
     pub fn new(model: &Model, sys: &'a System) -> Result<Self, InputError> {
-        if model.forces.is_empty() {
-            return Err(InputError::new(
-                &model.source,
-                "forces",
-                "missing: a harmonic response needs at least one [[forces]] entry (position, amplitude, frequency)",
-            ));
-        }
+        require_forces(model)?;
         let loads = model
             .forces
             .iter()
@@ -460,10 +513,13 @@ impl<'a> Harmonic<'a> {
                 _ => None,
             })
             .collect();
+        let entries = dynamic_entries(sys, &damping, k_bending.as_ref());
         let mut h = Self {
             sys,
             damping,
             k_bending,
+            entries,
+            bandwidth: sys.k.pattern().half_bandwidth(),
             names: model.attachments.iter().map(|a| a.name.clone()).collect(),
             absorbers,
             loads: Vec::new(),
@@ -498,36 +554,6 @@ impl<'a> Harmonic<'a> {
         self.sys
     }
 
-    /// The coefficients of K, M, C_devices, K_c, M_c, K_b in the dynamic matrix at ω (rad/s).
-    fn terms(&self, omega: f64) -> Vec<(&SymCsc, C64)> {
-        let d = &self.damping;
-        let s = self.sys;
-        let mut t = vec![
-            (&s.k, C64::from_real(1.0)),
-            (&s.m, C64::from_real(-omega * omega)),
-        ];
-        if self
-            .absorbers
-            .iter()
-            .flatten()
-            .any(|a| a.damping_n_s_m > 0.0)
-        {
-            t.push((&s.c_devices, C64::new(0.0, omega)));
-        }
-        let kc = d.modal_ratio + d.rayleigh_beta_s * omega;
-        if kc != 0.0 {
-            t.push((&s.k_conductor, C64::new(0.0, kc)));
-        }
-        let mc = d.modal_ratio * omega * omega + d.rayleigh_alpha_per_s * omega;
-        if mc != 0.0 {
-            t.push((&s.m_conductor, C64::new(0.0, mc)));
-        }
-        if let Some(kb) = &self.k_bending {
-            t.push((kb, C64::new(0.0, d.loss_factor)));
-        }
-        t
-    }
-
     /// Solves for the complex amplitudes at `f_hz` (Hz) into `u` (length = unknowns).
     ///
     /// # Errors
@@ -535,7 +561,15 @@ impl<'a> Harmonic<'a> {
     /// undamped system driven at one of its natural frequencies.
     pub fn solve_into(&self, f_hz: f64, u: &mut [C64]) -> Result<(), SolveError> {
         let omega = 2.0 * PI * f_hz;
-        let band = BandMatrix::from_terms(self.sys.k.pattern(), &self.terms(omega));
+        let w2 = omega * omega;
+        let mut band = BandMatrix::zeros(self.sys.len(), self.bandwidth);
+        for e in &self.entries {
+            band.set(
+                e.i,
+                e.j,
+                C64::new(e.k - w2 * e.m, e.d0 + omega * e.d1 + w2 * e.d2),
+            );
+        }
         let ldl = BandLdl::factor(band).map_err(|b| {
             SolveError::new(format!(
                 "the dynamic matrix is singular at {f_hz} Hz (relative pivot {:.1e} at unknown {}): \
@@ -770,19 +804,48 @@ mod tests {
 
     #[test]
     fn equivalent_modal_damping_is_within_zeta_of_exact_viscous_damping() {
-        // against true viscous modal damping 2iζω_jω: exact at resonance, < ζ elsewhere
+        // against true viscous modal damping 2iζω_jω: each modal term is within a relative ζ,
+        // so the sum is within ζ·Σ|term| (more than ζ|Σ| where the modes cancel); and at
+        // resonance the two laws coincide
         let zeta = 1e-3;
-        let viscous = move |wj: f64, w: f64| C64::new(0.0, 2.0 * zeta * wj * w);
         let d = format!("modal_ratio = {zeta}");
+        let viscous = move |wj: f64, w: f64| C64::new(0.0, 2.0 * zeta * wj * w);
         let at_resonance = worst_against_series(viscous, &d, f1());
         assert!(at_resonance < 1e-5, "at resonance: {at_resonance:.2e}");
+        let (l, mass, t, ei) = (7.32, 0.3493, 872.0, bench_ei());
         for f in [5.0, 0.98 * f1(), 23.0, 41.0] {
-            let e = worst_against_series(viscous, &d, f);
-            assert!(e < zeta, "f = {f} Hz: {e:.2e}");
+            let m = bare(&d, f);
+            let sys = System::assemble(&m, mesh_for(&m, f).mesh);
+            let u = Harmonic::new(&m, &sys).unwrap().solve(f).unwrap();
+            let omega = 2.0 * PI * f;
+            for x in [0.7, 2.1, 3.3, 5.55] {
+                let exact = pinned_series(x, 2.1, omega, viscous);
+                let magnitudes: f64 = (1..=20_000)
+                    .rev()
+                    .map(|j| {
+                        let wj = 2.0 * PI * analytic::pinned_beam_frequency_hz(j, l, t, ei, mass);
+                        let k = j as f64 * PI / l;
+                        let num = (k * x).sin() * (k * 2.1).sin() / (0.5 * mass * l);
+                        num.abs()
+                            / (C64::from_real(wj * wj - omega * omega) + viscous(wj, omega)).abs()
+                    })
+                    .sum();
+                let err = (sys.displacement_at(&u, x) - exact).abs();
+                assert!(
+                    err < zeta * magnitudes,
+                    "f = {f} Hz, x = {x}: {err:.2e} vs bound {:.2e}",
+                    zeta * magnitudes
+                );
+                assert!(
+                    err > 1e-3 * zeta * magnitudes,
+                    "the laws differ: the test can tell"
+                );
+            }
         }
-        // and a constant loss factor 2ζ really is worse off resonance (the test can tell)
-        let lf = worst_against_series(viscous, &format!("loss_factor = {}", 2.0 * zeta), 5.0);
-        assert!(lf > 1.2 * worst_against_series(viscous, &d, 5.0));
+        // a constant loss factor 2ζ, exact at resonance too, is worse off resonance
+        let eq = worst_against_series(viscous, &d, 23.0);
+        let lf = worst_against_series(viscous, &format!("loss_factor = {}", 2.0 * zeta), 23.0);
+        assert!(lf > 2.0 * eq, "loss factor {lf:.2e} vs equivalent {eq:.2e}");
     }
 
     const ROBOTS: &str = r#"
@@ -827,7 +890,7 @@ mod tests {
                 let want = C64::new(k, w * c) / C64::new(k - md * w * w, w * c);
                 let got = a.absorber.unwrap() / a.conductor;
                 assert!(
-                    rel(got, want) < 1e-9,
+                    rel(got, want) < 1e-12,
                     "{} at {f} Hz: {got:?} vs {want:?}",
                     a.name
                 );
@@ -839,19 +902,21 @@ mod tests {
 
     #[test]
     fn input_power_equals_dissipated_power() {
+        // on the mesh the job would choose for each frequency, the balance holds to ~1e-12;
+        // it holds only to round-off, ε·Σ|Im A||u|²/Im(uᴴAu), which grows as (kh)⁻⁴ for a
+        // smooth response on a mesh much finer than its wavelength (next test)
         let all = "[damping]\nmodal_ratio = 0.002\nrayleigh_alpha = 0.05\nrayleigh_beta = 1e-5\nloss_factor = 0.01";
+        let mut worst: f64 = 0.0;
         for d in ["", "[damping]\nmodal_ratio = 0.001", all] {
             let m = loaded(d);
-            let sys = System::assemble(&m, mesh_for(&m, 61.3).mesh);
-            let h = Harmonic::new(&m, &sys).unwrap();
-            for f in [1.7, 5.0, 9.49, 22.0, 61.3] {
-                let r = h.response(f, 3).unwrap();
+            for f in [0.5, 1.7, 3.0, 5.0, 9.49, 22.0, 61.3, 150.0] {
+                let sys = System::assemble(&m, mesh_for(&m, f).mesh);
+                let r = Harmonic::new(&m, &sys).unwrap().response(f, 3).unwrap();
                 let (pin, pout) = (r.input_power_w, r.dissipated_power_w());
                 assert!(pin > 0.0, "{d} {f} Hz: input {pin}");
-                assert!(
-                    (pin / pout - 1.0).abs() < 1e-9,
-                    "{d} {f} Hz: {pin} in, {pout} out"
-                );
+                let e = (pin / pout - 1.0).abs();
+                assert!(e < 1e-9, "{d} {f} Hz: {pin} in, {pout} out");
+                worst = worst.max(e);
                 if d.is_empty() {
                     assert_eq!(r.conductor_power_w, 0.0);
                 } else {
@@ -859,6 +924,24 @@ mod tests {
                 }
             }
         }
+        eprintln!("energy balance: worst relative imbalance {worst:.1e}");
+    }
+
+    #[test]
+    fn energy_balance_on_a_shared_sweep_mesh_holds_to_round_off() {
+        let m = loaded("[damping]\nmodal_ratio = 0.001\nloss_factor = 0.005");
+        let sys = System::assemble(&m, mesh_for(&m, 60.0).mesh);
+        let h = Harmonic::new(&m, &sys).unwrap();
+        let freqs = frequency_grid(0.5, 60.0, 0.5).unwrap();
+        let s = h.sweep(&freqs, &[]).unwrap();
+        let mut worst: f64 = 0.0;
+        for (p, &f) in s.points.iter().zip(&freqs) {
+            let u = h.solve(f).unwrap();
+            let out = h.conductor_power_w(&u, f) + p.absorber_power_w.iter().flatten().sum::<f64>();
+            worst = worst.max((p.input_power_w / out - 1.0).abs());
+        }
+        eprintln!("energy balance over a 0.5–60 Hz sweep on one mesh: worst {worst:.1e}");
+        assert!(worst < 1e-7, "{worst:.1e}");
     }
 
     #[test]
@@ -897,7 +980,7 @@ mod tests {
         // a 1 kg mass at midspan of a nearly massless tensioned beam: the static stiffness
         // of the pinned beam-column under a central load, k = 2Tκ/(κL/2 − tanh κL/2) with
         // κ = √(T/EI), and Rayleigh β K gives c = βk on that shape
-        let (l, t, ei, m0, beta) = (2.0, 1000.0, 1.0, 1.0, 2e-3);
+        let (l, t, ei, m0, beta): (f64, f64, f64, f64, f64) = (2.0, 1000.0, 1.0, 1.0, 2e-3);
         let m = model(&format!(
             "[conductor]\nlength = {l}\nmass_per_length = 1e-7\ntension = {t}\nflexural_rigidity = {ei}\n\
              [supports]\nleft = \"pinned\"\nright = \"pinned\"\n\
@@ -916,10 +999,10 @@ mod tests {
             let want = C64::from_real(2.0) / C64::new(k - m0 * w * w, w * beta * k);
             let r = h.response(f, 3).unwrap();
             let got = r.attachments[0].conductor;
-            assert!(rel(got, want) < 1e-5, "{f} Hz: {got:?} vs {want:?}");
+            assert!(rel(got, want) < 1e-6, "{f} Hz: {got:?} vs {want:?}");
             // SDOF power ½ c ω² |u|² with c = βk
             let p = 0.5 * beta * k * w * w * want.abs().powi(2);
-            assert!((r.input_power_w / p - 1.0).abs() < 1e-4);
+            assert!((r.input_power_w / p - 1.0).abs() < 1e-6);
         }
     }
 

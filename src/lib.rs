@@ -52,6 +52,8 @@
 //! Units are SI throughout (m, kg, N, Pa, s, Hz); positions are metres from the left support.
 
 #![warn(missing_docs)]
+// Index loops mirror the matrix algebra they implement; iterator rewrites obscure it.
+#![allow(clippy::needless_range_loop)]
 
 pub mod analytic;
 pub mod assembly;
@@ -59,7 +61,10 @@ pub mod banded;
 pub mod cli;
 pub mod element;
 pub mod error;
+pub mod exact;
+pub mod fit;
 pub mod harmonic;
+pub mod layup;
 pub mod mesh;
 pub mod modal;
 pub mod modal_table;

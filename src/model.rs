@@ -62,8 +62,11 @@ pub struct Conductor {
     pub youngs_modulus_pa: Option<f64>,
     /// Bending stiffness EI (N m²): `flexural_rigidity`, or E·π·D⁴/64 of a solid circle.
     pub flexural_rigidity_nm2: f64,
-    /// Axial stiffness EA (N): `axial_rigidity`, or E·π·D²/4; `None` when neither is given.
+    /// Axial stiffness EA (N): `axial_rigidity`, or E·π·D²/4, or the layup's; `None` when
+    /// none of them is given.
     pub axial_rigidity_n: Option<f64>,
+    /// The stranding, when the file gives `[[conductor.layers]]` (see [`crate::layup`]).
+    pub layup: Option<crate::layup::Layup>,
 }
 
 /// Mesh controls. Without them the engine picks the mesh from the modes asked for.
@@ -221,6 +224,7 @@ impl Model {
                 "youngs_modulus",
                 "flexural_rigidity",
                 "axial_rigidity",
+                "layers",
             ],
         )?)?;
         let (left, right) = {
@@ -339,13 +343,105 @@ fn syntax_error(source: &str, text: &str, e: &toml::de::Error) -> InputError {
     }
 }
 
+/// What `conductor.flexural_rigidity` asks for.
+enum GivenEi {
+    Value(f64),
+    LayupMin,
+    LayupMax,
+}
+
+/// Reads `[[conductor.layers]]`, centre outwards, into a checked layup.
+fn read_layup(t: &mut Fields<'_>) -> Result<Option<crate::layup::Layup>, InputError> {
+    use crate::layup::{density, Lay, Layer, Layup};
+    let tables = t.array_of_tables(
+        "layers",
+        &[
+            "wires",
+            "wire_diameter",
+            "youngs_modulus",
+            "material",
+            "density",
+            "lay_ratio",
+            "lay_angle",
+        ],
+    )?;
+    if tables.is_empty() {
+        return Ok(None);
+    }
+    let mut layers = Vec::new();
+    for mut l in tables {
+        let wires = match l.integer("wires")? {
+            Some(n) if (1..=1000).contains(&n) => n as usize,
+            Some(n) => return Err(l.error("wires", &format!("must be 1 to 1000 (got {n})"))),
+            None => return Err(l.error("wires", "missing (an integer is required)")),
+        };
+        let d = l.required_f64("wire_diameter")?;
+        l.check(d > 0.0, "wire_diameter", d, "must be > 0 (m)")?;
+        let e = l.required_f64("youngs_modulus")?;
+        l.check(e > 0.0, "youngs_modulus", e, "must be > 0 (Pa)")?;
+        let rho = match (l.string("material")?, l.f64("density")?) {
+            (_, Some(rho)) => {
+                l.check(rho > 0.0, "density", rho, "must be > 0 (kg/m³)")?;
+                rho
+            }
+            (Some(name), None) => density::of_material(&name).ok_or_else(|| {
+                l.error(
+                    "material",
+                    &format!("unknown material \"{name}\": \"aluminium\" or \"steel\", or give density"),
+                )
+            })?,
+            (None, None) => {
+                return Err(l.error(
+                    "density",
+                    "missing: give material (\"aluminium\" | \"steel\") or density (kg/m³)",
+                ))
+            }
+        };
+        let lay = match (l.f64("lay_ratio")?, l.f64("lay_angle")?) {
+            (Some(_), Some(_)) => {
+                return Err(l.error("lay_angle", "give lay_ratio or lay_angle, not both"))
+            }
+            (Some(k), None) => Lay::Ratio(k),
+            (None, Some(deg)) => Lay::Angle(deg.to_radians()),
+            (None, None) => Lay::Straight,
+        };
+        layers.push(Layer::new(wires, d, e, rho, lay));
+    }
+    Layup::new(layers)
+        .map(Some)
+        .map_err(|reason| t.error("layers", &reason))
+}
+
 fn read_conductor(t: &mut Fields<'_>) -> Result<Conductor, InputError> {
+    let layup = read_layup(t)?;
     let length = t.required_f64("length")?;
-    let mass = t.required_f64("mass_per_length")?;
+    let mass = match (t.f64("mass_per_length")?, &layup) {
+        (Some(m), _) => m,
+        (None, Some(l)) => l.mass_per_length_kg_m(),
+        (None, None) => t.required_f64("mass_per_length")?,
+    };
     let tension = t.required_f64("tension")?;
     let diameter = t.f64("diameter")?;
     let modulus = t.f64("youngs_modulus")?;
-    let given_ei = t.f64("flexural_rigidity")?;
+    let given_ei = match t.get("flexural_rigidity") {
+        Some(toml::Value::String(s)) => match (s.as_str(), &layup) {
+            ("min", Some(_)) => Some(GivenEi::LayupMin),
+            ("max", Some(_)) => Some(GivenEi::LayupMax),
+            ("min" | "max", None) => {
+                return Err(t.error(
+                    "flexural_rigidity",
+                    &format!("\"{s}\" needs the stranding: add [[conductor.layers]]"),
+                ))
+            }
+            _ => {
+                return Err(t.error(
+                    "flexural_rigidity",
+                    &format!("expected a number (N m²), \"min\" or \"max\" (got \"{s}\")"),
+                ))
+            }
+        },
+        _ => t.f64("flexural_rigidity")?.map(GivenEi::Value),
+    };
     let given_ea = t.f64("axial_rigidity")?;
     t.check(length > 0.0, "length", length, "must be > 0 (m)")?;
     t.check(mass > 0.0, "mass_per_length", mass, "must be > 0 (kg/m)")?;
@@ -356,19 +452,24 @@ fn read_conductor(t: &mut Fields<'_>) -> Result<Conductor, InputError> {
     if let Some(e) = modulus {
         t.check(e > 0.0, "youngs_modulus", e, "must be > 0 (Pa)")?;
     }
+    // the layup supplies only what the file leaves out: a homogeneous E with a diameter
+    // still means the solid circle, as without a layup
+    let diameter = diameter.or(layup.as_ref().map(|l| l.outer_diameter_m()));
     let solid = |power: i32, divisor: f64| match (diameter, modulus) {
         (Some(d), Some(e)) => Some(e * std::f64::consts::PI * d.powi(power) / divisor),
         _ => None,
     };
-    let ei = match given_ei {
-        Some(ei) => {
+    let ei = match (given_ei, &layup) {
+        (Some(GivenEi::Value(ei)), _) => {
             t.check(ei >= 0.0, "flexural_rigidity", ei, "must be ≥ 0 (N m²)")?;
             ei
         }
-        None => solid(4, 64.0).ok_or_else(|| {
+        (Some(GivenEi::LayupMin), Some(l)) => l.flexural_rigidity_min_nm2(),
+        (Some(GivenEi::LayupMax), Some(l)) => l.flexural_rigidity_max_nm2(),
+        _ => solid(4, 64.0).ok_or_else(|| {
             t.error(
                 "flexural_rigidity",
-                "missing: give flexural_rigidity (N m²), or both diameter and youngs_modulus",
+                "missing: give flexural_rigidity (N m², or \"min\"/\"max\" with [[conductor.layers]]), or both diameter and youngs_modulus",
             )
         })?,
     };
@@ -377,7 +478,7 @@ fn read_conductor(t: &mut Fields<'_>) -> Result<Conductor, InputError> {
             t.check(ea > 0.0, "axial_rigidity", ea, "must be > 0 (N)")?;
             Some(ea)
         }
-        None => solid(2, 4.0),
+        None => solid(2, 4.0).or(layup.as_ref().map(|l| l.axial_rigidity_n())),
     };
     if tension <= 0.0 && ei <= 0.0 {
         return Err(t.error(
@@ -393,6 +494,7 @@ fn read_conductor(t: &mut Fields<'_>) -> Result<Conductor, InputError> {
         youngs_modulus_pa: modulus,
         flexural_rigidity_nm2: ei,
         axial_rigidity_n: ea,
+        layup,
     })
 }
 

@@ -8,12 +8,21 @@ use crate::model::Model;
 use crate::report::{self, Format};
 use std::path::{Path, PathBuf};
 
+mod harmonic;
+
 const USAGE: &str = "usage: spanfe <command> MODEL [options]
 
 commands:
   modes MODEL [--count N | --band F_LO:F_HI] [--solver auto|dense|lanczos]
               [--export-matrices DIR]
       natural frequencies, nodes, antinodes and loop lengths (default: the lowest 12 modes)
+
+  harmonic MODEL --frequency F [--stations K]
+      steady-state response to the model's [[forces]] at F Hz (their own frequency replaced):
+      amplitude and phase at K stations (default 101), at every attachment, absorber power
+  sweep MODEL --from F0 --to F1 --step DF [--probe X]...
+      frequency response at each probe position X in m (default: each force position),
+      every attachment and absorber, F0, F0 + DF, ... <= F1 Hz
 
   validate [CASE...] [--dir DIR]
       run the validation catalogue (default DIR: validation); exit 1 if an asserted case fails
@@ -37,6 +46,16 @@ pub(crate) fn usage_error(key: &str, reason: impl Into<String>) -> Error {
 
 impl Args {
     pub(crate) fn parse(argv: &[String], known: &[&str]) -> Result<Args, Error> {
+        Self::parse_repeatable(argv, known, &[])
+    }
+
+    /// Like [`Args::parse`], but the options in `repeatable` may be given more than once
+    /// (read them with [`Args::get_all`]).
+    pub(crate) fn parse_repeatable(
+        argv: &[String],
+        known: &[&str],
+        repeatable: &[&str],
+    ) -> Result<Args, Error> {
         let mut it = argv.iter();
         let command = it.next().cloned().unwrap_or_default();
         let mut positional = Vec::new();
@@ -60,7 +79,7 @@ impl Args {
                         .cloned()
                         .ok_or_else(|| usage_error(&format!("--{name}"), "needs a value"))?,
                 };
-                if options.iter().any(|(n, _)| *n == name) {
+                if !repeatable.contains(&name.as_str()) && options.iter().any(|(n, _)| *n == name) {
                     return Err(usage_error(&format!("--{name}"), "given twice"));
                 }
                 options.push((name, value));
@@ -80,6 +99,15 @@ impl Args {
             .iter()
             .find(|(n, _)| n == name)
             .map(|(_, v)| v.as_str())
+    }
+
+    /// Every value of a repeatable option, in command-line order.
+    pub(crate) fn get_all(&self, name: &str) -> Vec<&str> {
+        self.options
+            .iter()
+            .filter(|(n, _)| n == name)
+            .map(|(_, v)| v.as_str())
+            .collect()
     }
 
     pub(crate) fn model_path(&self) -> Result<PathBuf, Error> {
@@ -338,6 +366,8 @@ pub fn run(argv: &[String]) -> i32 {
             Ok(())
         }
         Some("modes") => cmd_modes(argv),
+        Some("harmonic") => harmonic::cmd_harmonic(argv),
+        Some("sweep") => harmonic::cmd_sweep(argv),
         Some("validate") => cmd_validate(argv),
         Some(other) => Err(usage_error(
             "",
