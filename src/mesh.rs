@@ -18,7 +18,8 @@
 //! until ε at the highest frequency of interest is below the model's tolerance.
 //!
 //! A clamped end of a taut conductor has a bending boundary layer of width ℓ_b = √(EI/T),
-//! much shorter than a wavelength on a real line. It holds a share ℓ_b/L of the strain
+//! much shorter than a wavelength on a real line, and so has each side of a device (the
+//! slope jumps under a point mass or absorber spring). It holds a share ℓ_b/L of the strain
 //! energy, so elements of length h_b there add ≈ ½ C_B (h_b/ℓ_b)⁴ ℓ_b/L to ε. The automatic
 //! mesh grades geometrically (ratio [`GRADING_RATIO`]) from h_b at the clamp up to h, with h_b
 //! chosen to keep that term below the tolerance too.
@@ -173,7 +174,8 @@ pub fn breakpoints(model: &Model) -> Vec<f64> {
         .collect()
 }
 
-/// Extra node positions grading the mesh into the boundary layer at each clamped end,
+/// Extra node positions grading the mesh into the boundary layer at each clamped end and
+/// on both sides of every device (when devices sit on nodes),
 /// for a uniform element length `h` (m) and relative frequency tolerance `tol`.
 pub fn boundary_layer_points(model: &Model, h: f64, tol: f64) -> Vec<f64> {
     let c = &model.conductor;
@@ -203,6 +205,18 @@ pub fn boundary_layer_points(model: &Model, h: f64, tol: f64) -> Vec<f64> {
     }
     if model.right == crate::model::Support::Clamped {
         points.extend(offsets.iter().map(|d| length - d));
+    }
+    // a device bends the conductor sharply over the same length on either side of it
+    if model.mesh.align_to_devices {
+        for a in &model.attachments {
+            for d in &offsets {
+                points.extend(
+                    [a.position_m - d, a.position_m + d]
+                        .into_iter()
+                        .filter(|x| *x > 0.0 && *x < length),
+                );
+            }
+        }
     }
     points
 }

@@ -8,7 +8,9 @@ use crate::model::Model;
 use crate::report::{self, Format};
 use std::path::{Path, PathBuf};
 
+mod fit;
 mod harmonic;
+mod track;
 
 const USAGE: &str = "usage: spanfe <command> MODEL [options]
 
@@ -24,6 +26,14 @@ commands:
       frequency response at each probe position X in m (default: each force position),
       every attachment and absorber, F0, F0 + DF, ... <= F1 Hz
 
+  fit MODEL --measured FILE [--fit tension,flexural_rigidity] [--write FILE]
+      effective tension and EI from measured frequencies (TOML [[mode]] n, frequency):
+      bounded least squares on the FE model, 1σ from the residuals; --write saves the
+      updated model (comments kept)
+
+  track MODEL [--strategy hill|scan|parabolic|all] [--start X] [--frequency F] [--robot NAME]
+        [--step S] [--margin M] [--region A:B] [--noise SIGMA] [--seed N] [--max-steps N]
+      the robot's simulated antinode search; with --study RUNS [--modes A:B], many random runs
   validate [CASE...] [--dir DIR]
       run the validation catalogue (default DIR: validation); exit 1 if an asserted case fails
 
@@ -368,7 +378,9 @@ pub fn run(argv: &[String]) -> i32 {
         Some("modes") => cmd_modes(argv),
         Some("harmonic") => harmonic::cmd_harmonic(argv),
         Some("sweep") => harmonic::cmd_sweep(argv),
+        Some("fit") => fit::cmd_fit(argv),
         Some("validate") => cmd_validate(argv),
+        Some("track") => track::cmd_track(argv),
         Some(other) => Err(usage_error(
             "",
             format!("unknown command `{other}` (try --help)"),

@@ -1,0 +1,381 @@
+//! `spanfe track`: the robot's antinode search, one run or a study of many.
+
+use super::{emit, usage_error, Args};
+use crate::error::Error;
+use crate::model::Model;
+use crate::report::Format;
+use crate::tracking::{self, Curve, Drive, Rig, Sensor, STRATEGIES};
+use serde_json::json;
+use std::fmt::Write as _;
+
+fn number(
+    args: &Args,
+    name: &str,
+    default: f64,
+    ok: impl Fn(f64) -> bool,
+    rule: &str,
+) -> Result<f64, Error> {
+    match args.get(name) {
+        None => Ok(default),
+        Some(s) => match s.trim().parse::<f64>() {
+            Ok(v) if v.is_finite() && ok(v) => Ok(v),
+            _ => Err(usage_error(
+                &format!("--{name}"),
+                format!("expected {rule} (got '{s}')"),
+            )),
+        },
+    }
+}
+
+fn range(args: &Args, name: &str) -> Result<Option<(f64, f64)>, Error> {
+    let Some(s) = args.get(name) else {
+        return Ok(None);
+    };
+    let bad = || {
+        usage_error(
+            &format!("--{name}"),
+            format!("expected A:B with A < B (got '{s}')"),
+        )
+    };
+    let (a, b) = s.split_once(':').ok_or_else(bad)?;
+    let (a, b): (f64, f64) = (
+        a.trim().parse().map_err(|_| bad())?,
+        b.trim().parse().map_err(|_| bad())?,
+    );
+    if !(a.is_finite() && b.is_finite() && a < b) {
+        return Err(bad());
+    }
+    Ok(Some((a, b)))
+}
+
+fn robot_index(args: &Args, model: &Model) -> Result<usize, Error> {
+    match args.get("robot") {
+        Some(name) => model
+            .attachments
+            .iter()
+            .position(|a| a.name == name)
+            .ok_or_else(|| {
+                usage_error(
+                    "--robot",
+                    format!("no attachment named '{name}' in the model"),
+                )
+            }),
+        None => model
+            .attachments
+            .iter()
+            .position(|a| a.name == "robot")
+            .or(if model.attachments.is_empty() {
+                None
+            } else {
+                Some(0)
+            })
+            .ok_or_else(|| {
+                Error::Input(crate::error::InputError::new(
+                    &model.source,
+                    "attachments",
+                    "the model has no robot: add an [[attachments]] entry",
+                ))
+            }),
+    }
+}
+
+/// Grid of the tabulated response a study reads from (m); tests hold its interpolation
+/// error below 1e-3 relative.
+const CURVE_STEP_M: f64 = 0.005;
+
+/// Default stop limit of one run in a study (a shuttling hill-climb never ends by itself).
+const STUDY_MAX_STEPS: usize = 60;
+
+/// `spanfe track MODEL ...`
+pub(crate) fn cmd_track(argv: &[String]) -> Result<(), Error> {
+    let args = Args::parse(
+        argv,
+        &[
+            "strategy",
+            "start",
+            "frequency",
+            "robot",
+            "step",
+            "margin",
+            "region",
+            "noise",
+            "seed",
+            "max-steps",
+            "study",
+            "modes",
+            "format",
+            "output",
+        ],
+    )?;
+    let path = args.model_path()?;
+    let format = args.format()?;
+    let model = Model::from_file(&path)?;
+    let robot = robot_index(&args, &model)?;
+    let step = number(&args, "step", 0.0875, |v| v > 0.0, "a step > 0 in m")?;
+    let margin = number(&args, "margin", 0.2, |v| v >= 0.0, "a margin ≥ 0 in m/s²")?;
+    let seed = number(
+        &args,
+        "seed",
+        1.0,
+        |v| v >= 0.0 && v.fract() == 0.0,
+        "a non-negative integer",
+    )? as u64;
+    let max_steps = args.positive_integer("max-steps")?.unwrap_or(400);
+    let sensor = Sensor {
+        noise_m_s2: number(
+            &args,
+            "noise",
+            0.0,
+            |v| v >= 0.0,
+            "a noise level ≥ 0 in m/s²",
+        )?,
+        ..Sensor::default()
+    };
+    let drive = Drive::default();
+    let names: Vec<&str> = match args.get("strategy") {
+        None | Some("all") => STRATEGIES.to_vec(),
+        Some(s) if STRATEGIES.contains(&s) => vec![s],
+        Some(s) => {
+            return Err(usage_error(
+                "--strategy",
+                format!("expected hill, scan, parabolic or all (got '{s}')"),
+            ))
+        }
+    };
+    if let Some(runs) = args.positive_integer("study")? {
+        let max_steps = args
+            .positive_integer("max-steps")?
+            .unwrap_or(STUDY_MAX_STEPS);
+        return study(
+            &args, &model, robot, &names, step, margin, &sensor, &drive, runs, seed, max_steps,
+            format,
+        );
+    }
+    let f = match args.get("frequency") {
+        Some(_) => number(
+            &args,
+            "frequency",
+            0.0,
+            |v| v > 0.0,
+            "a frequency > 0 in Hz",
+        )?,
+        None => model
+            .forces
+            .first()
+            .map(|f| f.frequency_hz)
+            .ok_or_else(|| {
+                Error::Input(crate::error::InputError::new(
+                    &model.source,
+                    "forces",
+                    "missing: the robot needs a shaker ([[forces]])",
+                ))
+            })?,
+    };
+    let rig = Rig::new(&model, robot, f, &drive)?;
+    let start = match args.get("start") {
+        Some(_) => number(
+            &args,
+            "start",
+            0.0,
+            |v| v > rig.bounds_m.0 && v < rig.bounds_m.1,
+            "a start inside the span's reachable part",
+        )?,
+        None => model.attachments[robot].position_m,
+    };
+    // default scan region: one wavelength centred on the start, so it holds an antinode
+    let c = &model.conductor;
+    let loop_half = std::f64::consts::PI
+        / crate::analytic::wavenumber(
+            f,
+            c.tension_n,
+            c.flexural_rigidity_nm2,
+            c.mass_per_length_kg_m,
+        );
+    let region = range(&args, "region")?.unwrap_or((
+        (start - loop_half).max(rig.bounds_m.0),
+        (start + loop_half).min(rig.bounds_m.1),
+    ));
+    let mut out = String::new();
+    let mut docs = Vec::new();
+    for name in names {
+        let mut s = tracking::strategy(name, step, margin, region).expect("checked above");
+        let r = tracking::run(&rig, s.as_mut(), start, &sensor, &drive, seed, max_steps)?;
+        let local = tracking::local_maximum(&rig, r.final_m, step / 4.0)?;
+        let quiet = tracking::quietest_position(
+            &rig,
+            (
+                (local - loop_half).max(rig.bounds_m.0),
+                (local + loop_half).min(rig.bounds_m.1),
+            ),
+            0.01,
+        )?;
+        match format {
+            Format::Table => {
+                writeln!(out, "strategy {name}: {} stops, final {:.4} m, distance {:.3} m, time {:.1} s, {}", r.path.len(), r.final_m, r.distance_m, r.time_s, if r.converged { "converged" } else { "step limit" }).unwrap();
+                writeln!(out, "  local maximum of the robot's response: {local:.4} m (error {:+.4} m)", r.final_m - local).unwrap();
+                writeln!(out, "  quietest span for the robot within half a wavelength of it: at {quiet:.4} m ({:+.4} m)", quiet - local).unwrap();
+                writeln!(out, "  {:>5} {:>10} {:>12}  decision", "stop", "x [m]", "G_RMS [m/s²]").unwrap();
+                for (i, p) in r.path.iter().enumerate() {
+                    writeln!(out, "  {:>5} {:>10.4} {:>12.4}  {}", i, p.position_m, p.g_rms_m_s2, p.decision).unwrap();
+                }
+                out.push('\n');
+            }
+            Format::Csv => {
+                if out.is_empty() {
+                    out.push_str("strategy,stop,position_m,g_rms_m_s2,decision\n");
+                }
+                for (i, p) in r.path.iter().enumerate() {
+                    writeln!(out, "{name},{i},{},{},{}", p.position_m, p.g_rms_m_s2, p.decision.replace(',', ";")).unwrap();
+                }
+            }
+            Format::Json => docs.push(json!({
+                "strategy": name,
+                "frequency_hz": f,
+                "start_m": start,
+                "final_m": r.final_m,
+                "converged": r.converged,
+                "distance_m": r.distance_m,
+                "time_s": r.time_s,
+                "local_maximum_m": local,
+                "error_to_local_maximum_m": r.final_m - local,
+                "quietest_position_m": quiet,
+                "path": r.path.iter().map(|p| json!({"position_m": p.position_m, "g_rms_m_s2": p.g_rms_m_s2, "decision": p.decision})).collect::<Vec<_>>(),
+            })),
+        }
+    }
+    if format == Format::Json {
+        out = serde_json::to_string_pretty(&json!({ "model": model.name, "runs": docs }))
+            .expect("JSON of plain data");
+        out.push('\n');
+    }
+    emit(&args, out)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn study(
+    args: &Args,
+    model: &Model,
+    robot: usize,
+    names: &[&str],
+    step: f64,
+    margin: f64,
+    sensor: &Sensor,
+    drive: &Drive,
+    runs: usize,
+    seed: u64,
+    max_steps: usize,
+    format: Format,
+) -> Result<(), Error> {
+    let (m0, m1) = range(args, "modes")?.unwrap_or((4.0, 12.0));
+    if m0 < 1.0 || m0.fract() != 0.0 || m1.fract() != 0.0 {
+        return Err(usage_error(
+            "--modes",
+            "expected whole mode numbers A:B with 1 ≤ A < B",
+        ));
+    }
+    // the wind locks onto the bare line's modes: excite at those frequencies
+    let mut bare = model.clone();
+    bare.attachments.clear();
+    let table = crate::modal_table::analyse(
+        &bare,
+        crate::modal::Request::Lowest(m1 as usize),
+        &crate::modal::Settings::default(),
+    )?;
+    let mut rows = Vec::new();
+    for n in m0 as usize..=m1 as usize {
+        let f = table.rows[n - 1].frequency_hz;
+        let rig = Rig::new(model, robot, f, drive)?;
+        let curve = Curve::tabulate(&rig, CURVE_STEP_M)?;
+        let c = &model.conductor;
+        let loop_half = std::f64::consts::PI
+            / crate::analytic::wavenumber(
+                f,
+                c.tension_n,
+                c.flexural_rigidity_nm2,
+                c.mass_per_length_kg_m,
+            );
+        for name in names {
+            rows.push(tracking::study(
+                &curve,
+                &format!("mode {n}"),
+                name,
+                step,
+                margin,
+                sensor,
+                drive,
+                runs,
+                seed,
+                0.5 * step,
+                max_steps,
+                loop_half,
+            )?);
+        }
+    }
+    let mut out = String::new();
+    match format {
+        Format::Table => {
+            writeln!(out, "{runs} runs per row, random starts and noise seeds (noise {} m/s²), at most {max_steps} stops; success = ending within half a step ({:.4} m) of the local maximum; stall = an antinode declared farther than that; scans cover one wavelength about the start", sensor.noise_m_s2, 0.5 * step).unwrap();
+            writeln!(
+                out,
+                "{:<10} {:>8} {:>10} {:>8} {:>8} {:>7} {:>10} {:>8} {:>10}",
+                "strategy",
+                "mode",
+                "f [Hz]",
+                "success",
+                "stalls",
+                "stops",
+                "dist [m]",
+                "time [s]",
+                "error [m]"
+            )
+            .unwrap();
+            for r in &rows {
+                writeln!(
+                    out,
+                    "{:<10} {:>8} {:>10.3} {:>7.1}% {:>7.1}% {:>7.1} {:>10.3} {:>8.1} {:>10.4}",
+                    r.strategy,
+                    r.excitation,
+                    r.frequency_hz,
+                    100.0 * r.success_rate,
+                    100.0 * r.stall_rate,
+                    r.median_stops,
+                    r.median_distance_m,
+                    r.median_time_s,
+                    r.median_error_m
+                )
+                .unwrap();
+            }
+        }
+        Format::Csv => {
+            out.push_str("strategy,excitation,frequency_hz,noise_m_s2,runs,success_rate,stall_rate,median_stops,median_distance_m,median_time_s,median_error_m\n");
+            for r in &rows {
+                writeln!(
+                    out,
+                    "{},{},{},{},{},{},{},{},{},{},{}",
+                    r.strategy,
+                    r.excitation,
+                    r.frequency_hz,
+                    r.noise_m_s2,
+                    r.runs,
+                    r.success_rate,
+                    r.stall_rate,
+                    r.median_stops,
+                    r.median_distance_m,
+                    r.median_time_s,
+                    r.median_error_m
+                )
+                .unwrap();
+            }
+        }
+        Format::Json => {
+            let v: Vec<_> = rows
+                .iter()
+                .map(|r| json!({"strategy": r.strategy, "excitation": r.excitation, "frequency_hz": r.frequency_hz, "noise_m_s2": r.noise_m_s2, "runs": r.runs, "success_rate": r.success_rate, "stall_rate": r.stall_rate, "median_stops": r.median_stops, "median_distance_m": r.median_distance_m, "median_time_s": r.median_time_s, "median_error_m": r.median_error_m}))
+                .collect();
+            out = serde_json::to_string_pretty(&json!({"model": model.name, "rows": v}))
+                .expect("JSON of plain data");
+            out.push('\n');
+        }
+    }
+    emit(args, out)
+}
