@@ -69,6 +69,9 @@ pub struct DofMap {
     /// Global index of each attachment's absorber displacement (`None` without absorber),
     /// in model order.
     pub absorber: Vec<Option<usize>>,
+    /// Global index of the axial displacement u at each node (`None` where held); empty
+    /// for the taut span, which has no axial unknowns (see [`crate::statics`]).
+    pub u: Vec<Option<usize>>,
 }
 
 impl DofMap {
@@ -112,6 +115,9 @@ pub struct System {
     pub attachments: Vec<PointCoupling>,
     /// Coupling of each force to the conductor, in model order.
     pub forces: Vec<PointCoupling>,
+    /// The static state a sagged system is linearised about (`None` for the taut span);
+    /// it gives [`System::stiffness_energy`] the tangent's energy.
+    pub prestress: Option<Arc<crate::statics::Prestress>>,
 }
 
 impl System {
@@ -160,6 +166,7 @@ impl System {
             w,
             theta,
             absorber,
+            u: Vec::new(),
         };
 
         let couple = |x: f64| -> PointCoupling {
@@ -266,6 +273,7 @@ impl System {
                 .collect(),
             attachments,
             forces,
+            prestress: None,
         }
     }
 
@@ -277,6 +285,9 @@ impl System {
     /// κ₁,₂ = ∓(6Δw/h − (4,2)θ₁ − (2,4)θ₂)/h, only a first difference remains. The
     /// tension part ∫T w'² uses three-point Gauss, exact for the quartic integrand.
     pub fn stiffness_energy(&self, u: &[f64]) -> f64 {
+        if let Some(p) = &self.prestress {
+            return p.stiffness_energy(self, u);
+        }
         let g = [
             (0.5 - 0.5 * 0.6f64.sqrt(), 5.0 / 18.0),
             (0.5, 8.0 / 18.0),

@@ -241,6 +241,21 @@ impl<S: Scalar> BandMatrix<S> {
     pub fn half_bandwidth(&self) -> usize {
         self.b
     }
+
+    /// Adds `v` to entry (i, j) with j ≤ i ≤ j + b (and so to its mirror).
+    pub fn add(&mut self, i: usize, j: usize, v: S) {
+        let o = self.offset(i, j);
+        self.data[o] += v;
+    }
+
+    /// Overwrites the values with those of `other` (same dimension and band): no allocation.
+    ///
+    /// # Panics
+    /// If the shapes differ.
+    pub fn copy_from(&mut self, other: &BandMatrix<S>) {
+        assert!(self.n == other.n && self.b == other.b, "band shapes differ");
+        self.data.copy_from_slice(&other.data);
+    }
 }
 
 /// A pivot too small to trust: the matrix is singular to working precision at this shift.
@@ -264,43 +279,69 @@ pub struct BandLdl<S> {
     data: Vec<S>,
 }
 
+/// The unpivoted LDLᵀ of the n×n band `data` (half-bandwidth `b`, [`BandMatrix`] layout),
+/// in place; allocates nothing for b ≤ 16.
+fn factor_rows<S: Scalar>(n: usize, b: usize, data: &mut [S]) -> Result<(), Breakdown> {
+    let w = b + 1;
+    let mut stack = [S::zero(); 16];
+    let mut heap = Vec::new();
+    let t: &mut [S] = if b <= stack.len() {
+        &mut stack[..b]
+    } else {
+        heap.resize(b, S::zero());
+        &mut heap[..]
+    };
+    for i in 0..n {
+        let lo = i.saturating_sub(b);
+        let row = i * w + b - i; // data[row + j] is entry (i, j)
+        let mut scale = data[row + i].modulus();
+        let mut d = data[row + i];
+        for j in lo..i {
+            let rj = j * w + b - j;
+            let mut s = data[row + j];
+            for k in lo..j {
+                s -= t[k - lo] * data[rj + k];
+            }
+            t[j - lo] = s;
+            let l = s / data[rj + j];
+            data[row + j] = l;
+            let c = s * l;
+            scale += c.modulus();
+            d -= c;
+        }
+        if d.modulus() <= PIVOT_TOLERANCE * scale || d.modulus() == 0.0 {
+            return Err(Breakdown {
+                row: i,
+                relative_pivot: if scale > 0.0 {
+                    d.modulus() / scale
+                } else {
+                    0.0
+                },
+            });
+        }
+        data[row + i] = d;
+    }
+    Ok(())
+}
+
 impl<S: Scalar> BandLdl<S> {
     /// Factors `a` in place (its storage becomes the factor).
     pub fn factor(a: BandMatrix<S>) -> Result<Self, Breakdown> {
         let BandMatrix { n, b, mut data } = a;
-        let w = b + 1;
-        let mut t = vec![S::zero(); b];
-        for i in 0..n {
-            let lo = i.saturating_sub(b);
-            let row = i * w + b - i; // data[row + j] is entry (i, j)
-            let mut scale = data[row + i].modulus();
-            let mut d = data[row + i];
-            for j in lo..i {
-                let rj = j * w + b - j;
-                let mut s = data[row + j];
-                for k in lo..j {
-                    s -= t[k - lo] * data[rj + k];
-                }
-                t[j - lo] = s;
-                let l = s / data[rj + j];
-                data[row + j] = l;
-                let c = s * l;
-                scale += c.modulus();
-                d -= c;
-            }
-            if d.modulus() <= PIVOT_TOLERANCE * scale || d.modulus() == 0.0 {
-                return Err(Breakdown {
-                    row: i,
-                    relative_pivot: if scale > 0.0 {
-                        d.modulus() / scale
-                    } else {
-                        0.0
-                    },
-                });
-            }
-            data[row + i] = d;
-        }
+        factor_rows(n, b, &mut data)?;
         Ok(Self { n, b, data })
+    }
+
+    /// Factors `a` (same dimension and band as this factor) into this factor's storage,
+    /// without allocating for half-bandwidths up to 16: for a matrix that changes every
+    /// time step. On a [`Breakdown`] the factor's contents are unusable.
+    ///
+    /// # Panics
+    /// If the shapes differ.
+    pub fn refactor(&mut self, a: &BandMatrix<S>) -> Result<(), Breakdown> {
+        assert!(self.n == a.n && self.b == a.b, "band shapes differ");
+        self.data.copy_from_slice(&a.data);
+        factor_rows(self.n, self.b, &mut self.data)
     }
 
     /// Solves A x = rhs, overwriting `x` (which holds rhs on entry).

@@ -354,7 +354,7 @@ fn segment<S: Num>(waves: &Waves<S>, length: f64) -> Seg<S> {
             let o22 = ei * p * tau * s / g;
             let d11 = (e11 + o11) * half;
             let d13 = (e11 - o11) * half;
-            let d12 = (e12 + o12) * half;
+            let d12 = -(e12 + o12) * half;
             let d14 = (e12 - o12) * half;
             let d22 = (e22 + o22) * half;
             let d23 = (o12 - e12) * half;
@@ -832,7 +832,9 @@ pub fn natural_frequencies_between_hz(model: &Model, lo_hz: f64, hi_hz: f64) -> 
 /// and the absorbers' dashpots from the model; the model's `[damping]` table is not read.
 /// Undamped, the result is real and infinite at the model's natural frequencies (an error).
 /// Near a clamped–clamped frequency of a segment between nodes, where D has a pole, the
-/// segment is split and the solve repeated.
+/// segment is split and the solve repeated. The nodal system (two unknowns per device, force
+/// and support) is solved densely with partial pivoting: meant for tens of devices, not
+/// thousands.
 pub fn harmonic_displacement(
     model: &Model,
     f_hz: f64,
@@ -1236,10 +1238,13 @@ mod tests {
             let md = model(l, t, ei, m, "pinned", "pinned", "");
             let f = natural_frequencies_hz(&md, 40);
             assert_eq!(f.len(), 40);
+            let mut worst = 0.0f64;
             for (i, fi) in f.iter().enumerate() {
                 let want = pinned_beam_frequency_hz(i + 1, l, t, ei, m);
+                worst = worst.max(rel(*fi, want));
                 assert!(rel(*fi, want) < 1e-10, "L={l} n={} {fi} vs {want}", i + 1);
             }
+            eprintln!("pinned L={l}: worst relative difference {worst:.1e}");
         }
     }
 
@@ -1251,10 +1256,14 @@ mod tests {
         ] {
             let md = model(l, t, ei, m, "clamped", "clamped", "");
             let f = natural_frequencies_hz(&md, modes);
+            assert_eq!(f.len(), modes);
+            let mut worst = 0.0f64;
             for (i, fi) in f.iter().enumerate() {
                 let want = clamped_beam_frequency_hz(i + 1, l, t, ei, m);
+                worst = worst.max(rel(*fi, want));
                 assert!(rel(*fi, want) < 1e-10, "L={l} n={} {fi} vs {want}", i + 1);
             }
+            eprintln!("clamped L={l}, {modes} modes: worst relative difference {worst:.1e}");
             // the same with interior nodes: overflow-safe assembly of long segments
             let layout = Layout::new(&md, &[0.213 * l, 0.5 * l, 0.61 * l]);
             for (i, fi) in f.iter().enumerate() {
@@ -1309,65 +1318,67 @@ mod tests {
     }
 
     #[test]
-    fn string_with_a_central_mass_or_absorber_meets_its_frequency_equation() {
+    fn string_with_a_central_mass_or_absorber_has_its_whole_spectrum() {
+        // Midspan device of point stiffness k_eff(ω) on a pinned string: antisymmetric modes
+        // are the string's even ones; symmetric ones solve k_eff sin kh + 2Tk cos kh = 0,
+        // found here independently by a sign scan of the equation times (k_a − m_a ω²).
         let (l, t, m) = (10.0, 400.0, 0.5);
         let h = 0.5 * l;
         let c = (t / m).sqrt();
-        // point mass M at midspan: symmetric modes tan kh = 2m/(M k); antisymmetric untouched
-        let big = 1.3;
-        let md = model(
-            l,
-            t,
-            0.0,
-            m,
-            "pinned",
-            "pinned",
-            &format!("[[attachments]]\nposition = {h}\nmass = {big}\n"),
-        );
-        let f = natural_frequencies_hz(&md, 12);
-        for (i, fi) in f.iter().enumerate() {
-            let k = 2.0 * PI * fi / c;
-            if i % 2 == 1 {
-                assert!(rel(*fi, string_frequency_hz(i + 1, l, t, m)) < 1e-12);
-            } else {
-                let r = (k * h).tan() - 2.0 * m / (big * k);
-                assert!(
-                    r.abs() < 1e-9 * (1.0 + (k * h).tan().abs()),
-                    "mode {}: {r}",
-                    i + 1
-                );
-            }
-        }
-        // absorber at midspan: tan kh = −2Tk / k_eff, k_eff = −k_a m_a ω² / (k_a − m_a ω²)
-        let (ma, ka) = (0.8, 2.0e3);
-        let md = model(
-            l,
-            t,
-            0.0,
-            m,
-            "pinned",
-            "pinned",
-            &format!(
-                "[[attachments]]\nposition = {h}\nabsorber = {{ mass = {ma}, stiffness = {ka} }}\n"
+        let (big, ma, ka) = (1.3, 0.8, 2.0e3);
+        type Equation = Box<dyn Fn(f64) -> f64>;
+        let cases: [(String, Equation); 2] = [
+            (
+                format!("[[attachments]]\nposition = {h}\nmass = {big}\n"),
+                Box::new(move |w: f64| {
+                    let k = w / c;
+                    -big * w * w * (k * h).sin() + 2.0 * t * k * (k * h).cos()
+                }),
             ),
-        );
-        let f = natural_frequencies_hz(&md, 13);
-        let mut symmetric = 0;
-        for fi in &f {
-            let w = 2.0 * PI * fi;
-            let k = w / c;
-            let n_string = l * 2.0 * fi / c; // n for the string frequencies
-            if (n_string - n_string.round()).abs() < 1e-9 && n_string.round() as usize % 2 == 0 {
-                continue; // an antisymmetric mode
+            (
+                format!(
+                    "[[attachments]]\nposition = {h}\nabsorber = {{ mass = {ma}, stiffness = {ka} }}\n"
+                ),
+                Box::new(move |w: f64| {
+                    let k = w / c;
+                    -ka * ma * w * w * (k * h).sin()
+                        + 2.0 * t * k * (k * h).cos() * (ka - ma * w * w)
+                }),
+            ),
+        ];
+        const MODES: usize = 14;
+        for (devices, equation) in &cases {
+            let md = model(l, t, 0.0, m, "pinned", "pinned", devices);
+            let got = natural_frequencies_hz(&md, MODES);
+            let w_max = 2.0 * PI * string_frequency_hz(MODES + 2, l, t, m);
+            let mut want: Vec<f64> = (1..=MODES + 2)
+                .filter(|n| n % 2 == 0)
+                .map(|n| string_frequency_hz(n, l, t, m))
+                .collect();
+            let steps = 100_000;
+            let mut prev = (1e-9 * w_max, equation(1e-9 * w_max));
+            for i in 1..=steps {
+                let w = w_max * i as f64 / steps as f64;
+                let g = equation(w);
+                if (g < 0.0) != (prev.1 < 0.0) {
+                    let (mut lo, mut hi) = (prev.0, w);
+                    for _ in 0..200 {
+                        let mid = 0.5 * (lo + hi);
+                        if (equation(mid) < 0.0) == (prev.1 < 0.0) {
+                            lo = mid;
+                        } else {
+                            hi = mid;
+                        }
+                    }
+                    want.push(0.25 * (lo + hi) / PI);
+                }
+                prev = (w, g);
             }
-            symmetric += 1;
-            let keff = -ka * ma * w * w / (ka - ma * w * w);
-            // cross-multiplied: keff sin kh + 2Tk cos kh = 0
-            let r = keff * (k * h).sin() + 2.0 * t * k * (k * h).cos();
-            let scale = keff.abs() + 2.0 * t * k;
-            assert!(r.abs() < 1e-9 * scale, "{fi}: {r}");
+            want.sort_by(f64::total_cmp);
+            for (i, (g, w)) in got.iter().zip(&want).enumerate() {
+                assert!(rel(*g, *w) < 1e-10, "{devices}: mode {}: {g} vs {w}", i + 1);
+            }
         }
-        assert!(symmetric >= 7);
     }
 
     #[test]

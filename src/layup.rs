@@ -267,7 +267,9 @@ impl Layup {
     /// Axial rigidity Σ n E A cos³α (N), all wires sharing one axial strain.
     pub fn axial_rigidity_n(&self) -> f64 {
         self.each()
-            .map(|(l, _, a)| l.wires as f64 * l.youngs_modulus_pa * l.wire_area_m2() * a.cos().powi(3))
+            .map(|(l, _, a)| {
+                l.wires as f64 * l.youngs_modulus_pa * l.wire_area_m2() * a.cos().powi(3)
+            })
             .sum()
     }
 
@@ -288,7 +290,12 @@ impl Layup {
             + self
                 .each()
                 .map(|(l, r, a)| {
-                    l.youngs_modulus_pa * l.wire_area_m2() * a.cos().powi(3) * l.wires as f64 * r * r
+                    l.youngs_modulus_pa
+                        * l.wire_area_m2()
+                        * a.cos().powi(3)
+                        * l.wires as f64
+                        * r
+                        * r
                         / 2.0
                 })
                 .sum::<f64>()

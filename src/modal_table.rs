@@ -55,6 +55,9 @@ pub struct ModeRow {
     pub residual: f64,
     /// Amplitude at each device, in model order.
     pub devices: Vec<DeviceAmplitude>,
+    /// Share of the mode's kinetic energy in axial motion (sagged span only; `None` on
+    /// the taut span): near 1 for the conductor's longitudinal modes.
+    pub axial_energy_fraction: Option<f64>,
 }
 
 /// A finished modal analysis.
@@ -123,7 +126,11 @@ pub fn analyse(
     };
     for _attempt in 0..4 {
         let choice = mesh::choose(model, design);
-        let system = System::assemble(model, choice.mesh.clone());
+        // with [gravity]: the in-plane modes about the sagged static state
+        let system = match model.gravity {
+            Some(_) => crate::statics::prestressed_system(model, choice.mesh.clone())?.0,
+            None => System::assemble(model, choice.mesh.clone()),
+        };
         let spectrum = modal::solve(&system, request, settings)?;
         let f_top = spectrum.modes.last().map_or(0.0, |m| m.frequency_hz());
         if !choice.fixed_by_model && f_top > design * 1.0001 {
@@ -193,7 +200,11 @@ fn row(model: &Model, sys: &System, choice: &MeshChoice, mode: &modal::Mode) -> 
             absorber_relative_amplitude: sys.dofs.absorber[i].map(|d| mode.vector[d] / wmax),
         })
         .collect();
-    let (string_hz, beam_hz) = formula_frequencies(model, mode.n);
+    // the taut formulas do not describe a sagged span's in-plane spectrum
+    let (string_hz, beam_hz) = match model.gravity {
+        Some(_) => (None, None),
+        None => formula_frequencies(model, mode.n),
+    };
     ModeRow {
         n: mode.n,
         frequency_hz: mode.frequency_hz(),
@@ -206,5 +217,6 @@ fn row(model: &Model, sys: &System, choice: &MeshChoice, mode: &modal::Mode) -> 
         estimated_error: choice.estimated_error_at(model, mode.frequency_hz()),
         residual: mode.residual,
         devices,
+        axial_energy_fraction: crate::statics::axial_energy_fraction(sys, &mode.vector),
     }
 }

@@ -126,6 +126,56 @@ pub struct Attachment {
     pub mass_kg: f64,
     /// Suspended absorber, when present.
     pub absorber: Option<Absorber>,
+    /// How the device travels during a transient (`motion = { … }`); `None` for a device
+    /// that stays at `position_m`. Every other analysis uses `position_m`.
+    pub motion: Option<Motion>,
+}
+
+/// The path of a moving device in a transient (`[[attachments]] motion = { … }`).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Motion {
+    /// `motion = { speed, to, from, start }`: at `from_m` until `start_s`, then towards
+    /// `to_m` at `speed_m_s`, and at `to_m` from its arrival on.
+    Travel {
+        /// Speed (m/s), > 0 (the rig's mapping run: 0.5 m/min = 0.00833 m/s).
+        speed_m_s: f64,
+        /// Start position (m); the attachment's `position` when the file gives no `from`.
+        from_m: f64,
+        /// End position (m).
+        to_m: f64,
+        /// Time the move begins (s), ≥ 0 (default 0).
+        start_s: f64,
+    },
+    /// `motion = { steps = [[t₀, x₀], [t₁, x₁], …] }`: at `position` until t₀, then at xᵢ
+    /// for tᵢ ≤ t < tᵢ₊₁ (s, m); times strictly increasing from ≥ 0.
+    Steps(Vec<(f64, f64)>),
+}
+
+impl Motion {
+    /// Position (m) at time `t_s` (s) of a device whose `position` is `rest_m` (m).
+    pub fn position_at(&self, t_s: f64, rest_m: f64) -> f64 {
+        match self {
+            Motion::Travel {
+                speed_m_s,
+                from_m,
+                to_m,
+                start_s,
+            } => {
+                let run = speed_m_s * (t_s - start_s).max(0.0);
+                let gap = to_m - from_m;
+                if run >= gap.abs() {
+                    *to_m
+                } else {
+                    from_m + run.copysign(gap)
+                }
+            }
+            Motion::Steps(steps) => steps
+                .iter()
+                .take_while(|(t, _)| *t <= t_s)
+                .last()
+                .map_or(rest_m, |(_, x)| *x),
+        }
+    }
 }
 
 /// The conductor's own damping.
@@ -239,7 +289,10 @@ impl Model {
         };
         let mut attachments = Vec::new();
         for (i, mut t) in top
-            .array_of_tables("attachments", &["name", "position", "mass", "absorber"])?
+            .array_of_tables(
+                "attachments",
+                &["name", "position", "mass", "absorber", "motion"],
+            )?
             .into_iter()
             .enumerate()
         {
@@ -278,7 +331,7 @@ impl Model {
                 frequency_hz: frequency,
             });
         }
-        Ok(Model {
+        let model = Model {
             name,
             source: source.to_string(),
             conductor,
@@ -289,7 +342,12 @@ impl Model {
             damping,
             gravity,
             forces,
-        })
+        };
+        if model.gravity.is_some() {
+            // gravity prestress needs EA and a horizontal tension
+            crate::statics::requirements(&model)?;
+        }
+        Ok(model)
     }
 
     /// Total mass of the conductor between the supports (kg).
@@ -387,7 +445,9 @@ fn read_layup(t: &mut Fields<'_>) -> Result<Option<crate::layup::Layup>, InputEr
             (Some(name), None) => density::of_material(&name).ok_or_else(|| {
                 l.error(
                     "material",
-                    &format!("unknown material \"{name}\": \"aluminium\" or \"steel\", or give density"),
+                    &format!(
+                        "unknown material \"{name}\": \"aluminium\" or \"steel\", or give density"
+                    ),
                 )
             })?,
             (None, None) => {
@@ -576,12 +636,91 @@ fn read_attachment(
     if mass == 0.0 && absorber.is_none() {
         return Err(t.error("mass", "an attachment needs a mass, an absorber, or both"));
     }
+    let motion = match t.table("motion", &["speed", "from", "to", "start", "steps"])? {
+        Some(mut m) => Some(read_motion(&mut m, position, length)?),
+        None => None,
+    };
     Ok(Attachment {
         name,
         position_m: position,
         mass_kg: mass,
         absorber,
+        motion,
     })
+}
+
+fn read_motion(t: &mut Fields<'_>, position: f64, length: f64) -> Result<Motion, InputError> {
+    let Some(steps) = t.get("steps") else {
+        let speed = t.f64("speed")?.ok_or_else(|| {
+            t.error(
+                "speed",
+                "missing: give speed (m/s) and to (m), or steps = [[t, x], ...]",
+            )
+        })?;
+        t.check(speed > 0.0, "speed", speed, "must be > 0 (m/s)")?;
+        let to = t.required_f64("to")?;
+        t.check_inside("to", to, length)?;
+        let from = t.f64("from")?.unwrap_or(position);
+        t.check_inside("from", from, length)?;
+        let start = t.f64("start")?.unwrap_or(0.0);
+        t.check(start >= 0.0, "start", start, "must be ≥ 0 (s)")?;
+        return Ok(Motion::Travel {
+            speed_m_s: speed,
+            from_m: from,
+            to_m: to,
+            start_s: start,
+        });
+    };
+    if let Some(k) = ["speed", "from", "to", "start"]
+        .into_iter()
+        .find(|k| t.get(k).is_some())
+    {
+        return Err(t.error(k, "give steps or speed/to/from/start, not both"));
+    }
+    let bad = |i: usize, why: &str| {
+        InputError::new(t.file, format!("{}[{}]", t.key_path("steps"), i + 1), why)
+    };
+    let number = |v: &toml::Value| match v {
+        toml::Value::Float(x) if x.is_finite() => Some(*x),
+        toml::Value::Integer(i) => Some(*i as f64),
+        _ => None,
+    };
+    let items = match steps {
+        toml::Value::Array(a) if !a.is_empty() => a,
+        _ => {
+            return Err(t.error(
+                "steps",
+                "expected a non-empty array of [time s, position m] pairs",
+            ))
+        }
+    };
+    let mut out: Vec<(f64, f64)> = Vec::with_capacity(items.len());
+    for (i, item) in items.iter().enumerate() {
+        let pair = match item {
+            toml::Value::Array(p) if p.len() == 2 => (number(&p[0]), number(&p[1])),
+            _ => return Err(bad(i, "expected [time s, position m]")),
+        };
+        let (Some(time), Some(x)) = pair else {
+            return Err(bad(i, "expected two finite numbers [time s, position m]"));
+        };
+        let earlier = out.last().map_or(-f64::INFINITY, |p| p.0);
+        if time < 0.0 || time <= earlier {
+            return Err(bad(
+                i,
+                &format!("times must be ≥ 0 and strictly increasing (got {time} s)"),
+            ));
+        }
+        if !(x > 0.0 && x < length) {
+            return Err(bad(
+                i,
+                &format!(
+                    "position must lie strictly inside the span, 0 < x < {length} m (got {x})"
+                ),
+            ));
+        }
+        out.push((time, x));
+    }
+    Ok(Motion::Steps(out))
 }
 
 fn read_damping(t: &mut Fields<'_>) -> Result<Damping, InputError> {

@@ -90,6 +90,9 @@ pub fn modes_json(model: &Model, t: &ModalTable) -> Value {
             m.insert("modal_mass_kg".into(), json!(r.modal_mass_kg));
             m.insert("estimated_relative_error".into(), json!(r.estimated_error));
             m.insert("residual".into(), json!(r.residual));
+            if let Some(a) = r.axial_energy_fraction {
+                m.insert("axial_energy_fraction".into(), json!(a));
+            }
             let devices: Vec<Value> = r
                 .devices
                 .iter()
@@ -242,8 +245,17 @@ pub fn modes_table(model: &Model, t: &ModalTable) -> String {
         t.slices,
     )
     .unwrap();
+    if let Some(g) = &model.gravity {
+        writeln!(
+            out,
+            "gravity: in-plane modes about the sagged static state (g = {} m/s², T = horizontal \
+             tension); `axial` = share of kinetic energy in axial motion",
+            g.g_m_s2
+        )
+        .unwrap();
+    }
     out.push('\n');
-    let bare = model.is_bare();
+    let bare = model.is_bare() && model.gravity.is_none();
     let mut header = format!("{:>5} {:>12}", "n", "f [Hz]");
     if bare {
         write!(
@@ -254,6 +266,9 @@ pub fn modes_table(model: &Model, t: &ModalTable) -> String {
         .unwrap();
     }
     write!(header, " {:>11} {:>6}", "m* [kg]", "loops").unwrap();
+    if model.gravity.is_some() {
+        write!(header, " {:>7}", "axial").unwrap();
+    }
     for a in &model.attachments {
         write!(header, " {:>10}", truncate(&a.name, 10)).unwrap();
     }
@@ -286,6 +301,9 @@ pub fn modes_table(model: &Model, t: &ModalTable) -> String {
             r.loop_lengths_m.len()
         )
         .unwrap();
+        if let Some(a) = r.axial_energy_fraction {
+            write!(line, " {a:>7.4}").unwrap();
+        }
         for d in &r.devices {
             write!(line, " {:>10.4}", d.relative_amplitude).unwrap();
         }

@@ -1,0 +1,1219 @@
+//! Gravity prestress: the static sag of the conductor under its own weight and the weight
+//! of every device, and the system linearised about that state for `spanfe modes`.
+//!
+//! ## What the model's numbers mean here
+//!
+//! - `conductor.tension` is the horizontal tension H (N) at the supports in the sagged
+//!   state; it is what the solver holds fixed.
+//! - `conductor.mass_per_length` m (kg/m) is the mass per unit length of the conductor
+//!   stretched to H (as on a taut line). The mass per unstretched length is then
+//!   m₀ = m (1 + H/EA), and a span with vanishing sag has exactly the taut model's mass.
+//! - Device positions are material points: the place on the conductor (m from the left
+//!   support, measured along the straight reference chord) where the device is clamped.
+//!   Under sag the point also moves horizontally by u; reports give both.
+//! - The supports are level and hold u and w (and θ when clamped). Sag is measured
+//!   vertically, positive downwards, from the chord between them.
+//!
+//! ## The static problem
+//!
+//! The unknowns are the nodal (u, w, θ) of the [`crate::frame`] elements and the stretch
+//! ratio ρ = L₀/L (unstretched length over span), which plays the part of the support
+//! pull. The equations are equilibrium of every free unknown,
+//!
+//! ```text
+//! R(q, ρ) = f_int(q, ρ) − λ f_ext(ρ) = 0,     f_ext: m₀ρ g per reference length + device weights
+//! ```
+//!
+//! and the tension condition g(q, ρ) = H_left(q, ρ) − H = 0, where H_left is the horizontal
+//! reaction of the left support. Newton–Raphson solves the bordered system
+//!
+//! ```text
+//! [K_T  ∂R/∂ρ] [Δq]   [−R]
+//! [cᵀ   ∂g/∂ρ] [Δρ] = [−g]
+//! ```
+//!
+//! with two solves on the banded factor of K_T (block elimination), from the straight
+//! chord at tension H (ρ = 1/(1 + H/EA)). Each step is damped by a backtracking line search
+//! on ½‖(R/F, g/H)‖² (F the largest nodal load). The gravity load factor λ is applied in
+//! one step and the step is halved from the last converged state whenever Newton fails,
+//! up to [`StaticSettings::max_step_cuts`] times. Failure is a [`SolveError`] that lists
+//! what was tried.
+//!
+//! ## The prestressed system
+//!
+//! [`prestressed_system`] linearises about the converged state: K is the element tangent
+//! (bending, the tension of each element, and the axial stiffness EA coupled to the
+//! transverse motion through the static slope, which is what raises the symmetric
+//! in-plane modes: Irvine's effect), M the conductor's mass in u and w, the devices' masses
+//! (in-span masses move in u and w; a suspended absorber's mass moves with its clamp in u
+//! and on its spring in the vertical), and the absorber springs and dashpots as on the taut
+//! span. The unknowns are numbered node by node, (u, w, θ) then any absorber, so the
+//! matrices stay banded (half-bandwidth 5, or 6 with an absorber).
+
+use crate::assembly::{DofMap, PointCoupling, System};
+use crate::banded::{BandLdl, BandMatrix};
+use crate::element;
+use crate::error::{InputError, SolveError};
+use crate::frame::{self, Section, Vector6, AXIAL, TRANSVERSE};
+use crate::mesh::{self, Mesh, MeshChoice};
+use crate::model::{Model, Support};
+use crate::sparse::{Pattern, SymCsc};
+use std::sync::Arc;
+
+/// Elements the `static` job uses when the model does not fix the mesh (at least).
+pub const DEFAULT_STATIC_ELEMENTS: usize = 400;
+
+/// The inputs gravity prestress needs, checked.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Prestressing {
+    /// Gravitational acceleration (m/s²).
+    pub g_m_s2: f64,
+    /// Axial rigidity EA (N).
+    pub axial_rigidity_n: f64,
+    /// Horizontal tension H at the supports (N).
+    pub horizontal_tension_n: f64,
+}
+
+/// Checks that `model` can be prestressed by gravity: a `[gravity]` table, an axial
+/// rigidity and a positive tension. Each failure names the key to fix.
+pub fn requirements(model: &Model) -> Result<Prestressing, InputError> {
+    let g = model.gravity.as_ref().ok_or_else(|| {
+        InputError::new(
+            &model.source,
+            "gravity",
+            "missing table [gravity]: the static sag needs g (m/s²), e.g. `[gravity]` with `g = 9.81`",
+        )
+    })?;
+    let c = &model.conductor;
+    let ea = c.axial_rigidity_n.ok_or_else(|| {
+        InputError::new(
+            &model.source,
+            "conductor.axial_rigidity",
+            "missing: gravity prestress needs the axial rigidity EA (N); give axial_rigidity, or both diameter and youngs_modulus",
+        )
+    })?;
+    if c.tension_n <= 0.0 {
+        return Err(InputError::new(
+            &model.source,
+            "conductor.tension",
+            format!(
+                "must be > 0 with [gravity]: it is the horizontal tension at the supports (got {})",
+                c.tension_n
+            ),
+        ));
+    }
+    Ok(Prestressing {
+        g_m_s2: g.g_m_s2,
+        axial_rigidity_n: ea,
+        horizontal_tension_n: c.tension_n,
+    })
+}
+
+/// Newton–Raphson controls of the static solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StaticSettings {
+    /// Relative residual at convergence: ‖R‖∞ over the largest nodal load, and |g| over H
+    /// (default 1e-10; a round-off floor of 64 ε (EA + max N) is always accepted).
+    pub tolerance: f64,
+    /// Newton iterations allowed per load step (default 30).
+    pub max_iterations: usize,
+    /// Times a failed load step may be halved (default 12).
+    pub max_step_cuts: usize,
+}
+
+impl Default for StaticSettings {
+    fn default() -> Self {
+        Self {
+            tolerance: 1e-10,
+            max_iterations: 30,
+            max_step_cuts: 12,
+        }
+    }
+}
+
+/// One Newton iteration, for the record.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NewtonRecord {
+    /// Gravity load factor of the step (1 = full weight).
+    pub load_factor: f64,
+    /// Iteration number within the step (0 = the state the step started from).
+    pub iteration: usize,
+    /// Relative residual max(‖R‖∞/F, |g|/H) before the update.
+    pub residual: f64,
+    /// Line-search step length taken after this evaluation (0 when converged).
+    pub step_length: f64,
+}
+
+/// Force (and moment) a support exerts on the conductor.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Reaction {
+    /// Horizontal pull, outwards from the span (N).
+    pub horizontal_n: f64,
+    /// Vertical support force, upwards (N).
+    pub vertical_n: f64,
+    /// Moment about the horizontal axis (N m); zero at a pinned end. Positive when it
+    /// turns the conductor's end towards increasing θ (sagging slope).
+    pub moment_nm: f64,
+}
+
+/// Where a device sits on the mesh and what it weighs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DeviceLoad {
+    /// Host element.
+    pub element: usize,
+    /// Local coordinate in the host element.
+    pub xi: f64,
+    /// Weight carried at the clamp (N): in-span mass and absorber mass times g.
+    pub weight_n: f64,
+}
+
+/// A point of the sagged conductor.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StaticPoint {
+    /// Reference (material) position X (m).
+    pub reference_position_m: f64,
+    /// Horizontal position X + u (m) from the left support.
+    pub x_m: f64,
+    /// Sag below the chord (m).
+    pub sag_m: f64,
+    /// Slope d(sag)/dx of the sag profile (positive where the sag grows to the right).
+    pub slope: f64,
+    /// Axial tension of the host element (N).
+    pub tension_n: f64,
+}
+
+/// The converged static state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StaticState {
+    /// The mesh (reference positions).
+    pub mesh: Mesh,
+    /// (u, w, θ) at every node: horizontal displacement (m), sag (m, downwards), dw/dX.
+    pub nodes: Vec<[f64; 3]>,
+    /// Section data, with the stretch ratio ρ = L₀/L found.
+    pub section: Section,
+    /// Mass per reference length m₀ρ (kg/m).
+    pub mass_per_reference_length_kg_m: f64,
+    /// Gravitational acceleration (m/s²).
+    pub g_m_s2: f64,
+    /// Horizontal tension achieved at the left support (N).
+    pub horizontal_tension_n: f64,
+    /// Axial tension N of each element (N).
+    pub element_tension_n: Vec<f64>,
+    /// Mean stretch s̄ of each element (current over reference length).
+    pub element_stretch: Vec<f64>,
+    /// Reactions of the left and right supports.
+    pub reactions: [Reaction; 2],
+    /// Each attachment's place and weight, in model order.
+    pub devices: Vec<DeviceLoad>,
+    /// Total weight carried (N): conductor and devices.
+    pub total_weight_n: f64,
+    /// Load steps that converged.
+    pub load_steps: usize,
+    /// Newton iterations in all (evaluations that were followed by an update).
+    pub iterations: usize,
+    /// Every evaluation, in order.
+    pub history: Vec<NewtonRecord>,
+}
+
+/// The closed forms the static state is checked against.
+pub mod closed_form {
+    /// Midspan sag of a parabolic cable, m g L²/(8H) (m), for mass `m` (kg/m), `g` (m/s²),
+    /// span `l` (m), horizontal tension `h` (N).
+    pub fn parabolic_sag_m(m: f64, g: f64, l: f64, h: f64) -> f64 {
+        m * g * l * l / (8.0 * h)
+    }
+
+    /// Midspan sag of the inextensible catenary, H/(mg)·(cosh(mgL/2H) − 1) (m).
+    pub fn catenary_sag_m(m: f64, g: f64, l: f64, h: f64) -> f64 {
+        let a = m * g * l / (2.0 * h);
+        // cosh a − 1 = 2 sinh²(a/2), without cancellation
+        h / (m * g) * 2.0 * (0.5 * a).sinh().powi(2)
+    }
+
+    /// The elastic catenary between level supports: (midspan sag (m), unstretched
+    /// length (m)) for weight `w0` per unstretched length (N/m), span `l` (m), horizontal
+    /// tension `h` (N) and axial rigidity `ea` (N).
+    pub fn elastic_catenary(w0: f64, l: f64, h: f64, ea: f64) -> (f64, f64) {
+        // span condition L = H L₀/EA + (2H/w₀) asinh(w₀L₀/2H), increasing in L₀
+        let span = |l0: f64| h * l0 / ea + 2.0 * h / w0 * (w0 * l0 / (2.0 * h)).asinh();
+        let mut l0 = l;
+        for _ in 0..100 {
+            let v = 0.5 * w0 * l0;
+            let d = h / ea + 1.0 / (1.0 + (v / h).powi(2)).sqrt();
+            let step = (span(l0) - l) / d;
+            l0 -= step;
+            if step.abs() <= 1e-15 * l {
+                break;
+            }
+        }
+        let v = 0.5 * w0 * l0;
+        let sag = v * v / (w0 * ((h * h + v * v).sqrt() + h)) + w0 * l0 * l0 / (8.0 * ea);
+        (sag, l0)
+    }
+
+    /// Irvine's parameter λ² = (mgL/H)² L/(H L_e/EA), L_e ≈ L(1 + 8(d/L)²) with the
+    /// parabolic sag d, for mass `m` (kg/m), `g`, span `l` (m), tension `h` (N), `ea` (N).
+    pub fn irvine_lambda_squared(m: f64, g: f64, l: f64, h: f64, ea: f64) -> f64 {
+        let d = parabolic_sag_m(m, g, l, h);
+        let le = l * (1.0 + 8.0 * (d / l).powi(2));
+        (m * g * l / h).powi(2) * l / (h * le / ea)
+    }
+
+    /// The `k`-th (k ≥ 1) symmetric in-plane root ω̄ = ωL/√(H/m) of Irvine's equation
+    /// tan(ω̄/2) = ω̄/2 − (4/λ²)(ω̄/2)³ for `lambda2` = λ² > 0.
+    ///
+    /// tan x − x + (4/λ²)x³ increases strictly on each branch ((2k−1)π/2, (2k+1)π/2) of
+    /// tan, so each branch holds exactly one root, found by bisection.
+    pub fn irvine_symmetric_root(lambda2: f64, k: usize) -> f64 {
+        use std::f64::consts::PI;
+        let f = |x: f64| x.tan() - x + 4.0 / lambda2 * x.powi(3);
+        let (mut lo, mut hi) = (
+            (2.0 * k as f64 - 1.0) * PI / 2.0,
+            (2.0 * k as f64 + 1.0) * PI / 2.0,
+        );
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if f(mid) < 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        lo + hi
+    }
+}
+
+/// Numbering of the sagged system: node by node (u, w, θ) minus what the supports hold,
+/// then, when `absorbers`, each absorber right after the node its host element starts at.
+pub fn numbering(model: &Model, mesh: &Mesh, absorbers: bool) -> DofMap {
+    let nodes = mesh.x.len();
+    let last = nodes - 1;
+    let host: Vec<usize> = model
+        .attachments
+        .iter()
+        .map(|a| mesh.locate(a.position_m).0)
+        .collect();
+    let mut next = 0usize;
+    let mut take = || {
+        next += 1;
+        next - 1
+    };
+    let mut u = vec![None; nodes];
+    let mut w = vec![None; nodes];
+    let mut theta = vec![None; nodes];
+    let mut absorber = vec![None; model.attachments.len()];
+    for i in 0..nodes {
+        let end = if i == 0 {
+            Some(model.left)
+        } else if i == last {
+            Some(model.right)
+        } else {
+            None
+        };
+        if end.is_none() {
+            u[i] = Some(take());
+            w[i] = Some(take());
+        }
+        if end != Some(Support::Clamped) {
+            theta[i] = Some(take());
+        }
+        if absorbers && i < last {
+            for (a, att) in model.attachments.iter().enumerate() {
+                if att.absorber.is_some() && host[a] == i {
+                    absorber[a] = Some(take());
+                }
+            }
+        }
+    }
+    DofMap {
+        len: next,
+        w,
+        theta,
+        absorber,
+        u,
+    }
+}
+
+/// Global unknowns of element `e`'s (u₁, w₁, θ₁, u₂, w₂, θ₂), `None` where held.
+pub fn frame_dofs(d: &DofMap, e: usize) -> [Option<usize>; 6] {
+    [
+        d.u[e],
+        d.w[e],
+        d.theta[e],
+        d.u[e + 1],
+        d.w[e + 1],
+        d.theta[e + 1],
+    ]
+}
+
+/// The mesh of the `static` job: the model's `[mesh] elements` if given, else at least
+/// [`DEFAULT_STATIC_ELEMENTS`] elements and what the mesh rules choose for the lowest 12
+/// modes; nodes at every device, graded into clamped ends.
+pub fn static_mesh(model: &Model) -> MeshChoice {
+    let c = &model.conductor;
+    let f12 = crate::analytic::pinned_beam_frequency_hz(
+        12,
+        c.length_m,
+        c.tension_n,
+        c.flexural_rigidity_nm2,
+        c.mass_per_length_kg_m,
+    )
+    .max(crate::analytic::clamped_beam_frequency_hz(
+        12,
+        c.length_m,
+        c.tension_n,
+        c.flexural_rigidity_nm2,
+        c.mass_per_length_kg_m,
+    ));
+    let mut choice = mesh::choose(model, f12);
+    if !choice.fixed_by_model && choice.mesh.elements() < DEFAULT_STATIC_ELEMENTS {
+        let mut cuts = mesh::breakpoints(model);
+        let h = c.length_m / DEFAULT_STATIC_ELEMENTS as f64;
+        cuts.extend(mesh::boundary_layer_points(model, h, model.mesh.tolerance));
+        choice.mesh = Mesh::with_breakpoints(c.length_m, &cuts, DEFAULT_STATIC_ELEMENTS);
+    }
+    choice
+}
+
+fn element_pattern(d: &DofMap, mesh: &Mesh, extra: Vec<(usize, usize)>) -> Arc<Pattern> {
+    let mut pairs = extra;
+    for e in 0..mesh.elements() {
+        let fd = frame_dofs(d, e);
+        for a in fd.iter().flatten() {
+            for b in fd.iter().flatten() {
+                pairs.push((*a, *b));
+            }
+        }
+    }
+    Arc::new(Pattern::from_pairs(d.len, pairs))
+}
+
+fn add_block6(mat: &mut SymCsc, d: &[Option<usize>; 6], blk: &frame::Matrix6) {
+    for a in 0..6 {
+        for b in 0..=a {
+            if let (Some(i), Some(j)) = (d[a], d[b]) {
+                mat.add_sym(i, j, blk[a][b]);
+            }
+        }
+    }
+}
+
+/// The static problem on one mesh.
+struct Problem<'a> {
+    mesh: &'a Mesh,
+    dofs: DofMap,
+    pattern: Arc<Pattern>,
+    ea: f64,
+    ei: f64,
+    /// Mass per unstretched length (kg/m).
+    m0: f64,
+    g: f64,
+    h_target: f64,
+    devices: Vec<DeviceLoad>,
+}
+
+/// Residual, its derivatives and scales at one state.
+struct Evaluation {
+    residual: Vec<f64>,
+    residual_rho: Vec<f64>,
+    tangent: Option<SymCsc>,
+    constraint: f64,
+    constraint_q: Vec<(usize, f64)>,
+    constraint_rho: f64,
+    max_axial_force: f64,
+}
+
+impl Problem<'_> {
+    fn local(&self, nodal: &[[f64; 3]], e: usize) -> Vector6 {
+        let (a, b) = (nodal[e], nodal[e + 1]);
+        [a[0], a[1], a[2], b[0], b[1], b[2]]
+    }
+
+    fn section(&self, rho: f64) -> Section {
+        Section {
+            axial_rigidity_n: self.ea,
+            flexural_rigidity_nm2: self.ei,
+            stretch_ratio: rho,
+        }
+    }
+
+    /// External load at full weight on every node (N, N m): (u, w, θ) per node.
+    fn external(&self, rho: f64, lambda: f64) -> Vec<[f64; 3]> {
+        let mut f = vec![[0.0; 3]; self.mesh.x.len()];
+        let q = lambda * self.m0 * rho * self.g;
+        for e in 0..self.mesh.elements() {
+            let l = frame::uniform_load(self.mesh.element_length(e), q);
+            for i in 0..6 {
+                f[e + i / 3][i % 3] += l[i];
+            }
+        }
+        for dv in &self.devices {
+            let n = element::shape(dv.xi, self.mesh.element_length(dv.element));
+            for (k, &p) in TRANSVERSE.iter().enumerate() {
+                f[dv.element + p / 3][p % 3] += lambda * dv.weight_n * n[k];
+            }
+        }
+        f
+    }
+
+    fn evaluate(&self, nodal: &[[f64; 3]], rho: f64, lambda: f64, tangent: bool) -> Evaluation {
+        let n = self.dofs.len;
+        let sec = self.section(rho);
+        let ext = self.external(rho, lambda);
+        let mut r = vec![0.0; n];
+        let mut b = vec![0.0; n];
+        let mut k = tangent.then(|| SymCsc::zeros(self.pattern.clone()));
+        let q_rho = lambda * self.m0 * self.g;
+        let mut constraint = 0.0;
+        let mut constraint_q = Vec::new();
+        let mut constraint_rho = 0.0;
+        let mut max_axial = 0.0f64;
+        for e in 0..self.mesh.elements() {
+            let h = self.mesh.element_length(e);
+            let resp = frame::evaluate(h, &self.local(nodal, e), &sec, tangent);
+            max_axial = max_axial.max(resp.axial_force_n.abs());
+            let load_rho = frame::uniform_load(h, q_rho);
+            let d = frame_dofs(&self.dofs, e);
+            for i in 0..6 {
+                if let Some(p) = d[i] {
+                    r[p] += resp.force[i];
+                    b[p] += resp.force_rho[i] - load_rho[i];
+                }
+            }
+            if let (Some(km), Some(kt)) = (k.as_mut(), resp.tangent.as_ref()) {
+                add_block6(km, &d, kt);
+            }
+            if e == 0 {
+                constraint = -resp.force[0] - self.h_target;
+                constraint_rho = -resp.force_rho[0];
+                if let Some(kt) = &resp.tangent {
+                    for i in 0..6 {
+                        if let Some(p) = d[i] {
+                            constraint_q.push((p, -kt[0][i]));
+                        }
+                    }
+                }
+            }
+        }
+        for (i, f) in ext.iter().enumerate() {
+            for (c, dof) in [self.dofs.u[i], self.dofs.w[i], self.dofs.theta[i]]
+                .into_iter()
+                .enumerate()
+            {
+                if let Some(p) = dof {
+                    r[p] -= f[c];
+                }
+            }
+        }
+        Evaluation {
+            residual: r,
+            residual_rho: b,
+            tangent: k,
+            constraint,
+            constraint_q,
+            constraint_rho,
+            max_axial_force: max_axial,
+        }
+    }
+}
+
+fn norm_inf(v: &[f64]) -> f64 {
+    v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+}
+
+fn norm2_sq(v: &[f64]) -> f64 {
+    v.iter().map(|x| x * x).sum()
+}
+
+/// Solves the static equilibrium of `model` (which must pass [`requirements`]) on `mesh`.
+pub fn solve(
+    model: &Model,
+    mesh: Mesh,
+    settings: &StaticSettings,
+) -> Result<StaticState, SolveError> {
+    let req = requirements(model).map_err(|e| SolveError::new(e.to_string()))?;
+    let c = &model.conductor;
+    let (ea, h_target, g) = (req.axial_rigidity_n, req.horizontal_tension_n, req.g_m_s2);
+    let devices: Vec<DeviceLoad> = model
+        .attachments
+        .iter()
+        .map(|a| {
+            let (element, xi) = mesh.locate(a.position_m);
+            let md = a.absorber.as_ref().map_or(0.0, |b| b.mass_kg);
+            DeviceLoad {
+                element,
+                xi,
+                weight_n: (a.mass_kg + md) * g,
+            }
+        })
+        .collect();
+    let dofs = numbering(model, &mesh, false);
+    let pattern = element_pattern(&dofs, &mesh, Vec::new());
+    let problem = Problem {
+        mesh: &mesh,
+        dofs,
+        pattern,
+        ea,
+        ei: c.flexural_rigidity_nm2,
+        m0: c.mass_per_length_kg_m * (1.0 + h_target / ea),
+        g,
+        h_target,
+        devices,
+    };
+    let nodes = mesh.x.len();
+    let rho0 = 1.0 / (1.0 + h_target / ea);
+    // scales: the largest nodal load at full weight
+    let load_scale = problem
+        .external(rho0, 1.0)
+        .iter()
+        .flat_map(|f| [f[1].abs()])
+        .fold(0.0, f64::max)
+        .max(f64::MIN_POSITIVE);
+
+    let mut nodal = vec![[0.0; 3]; nodes];
+    let mut rho = rho0;
+    let mut history = Vec::new();
+    let (mut done, mut increment) = (0.0f64, 1.0f64);
+    let (mut steps, mut cuts, mut iterations) = (0usize, 0usize, 0usize);
+    while done < 1.0 {
+        let target = (done + increment).min(1.0);
+        let (saved_nodal, saved_rho) = (nodal.clone(), rho);
+        if done == 0.0 {
+            predict(&problem, &mut nodal, &mut rho, target)?;
+        }
+        match newton(
+            &problem,
+            &mut nodal,
+            &mut rho,
+            target,
+            load_scale,
+            settings,
+            &mut history,
+            &mut iterations,
+        ) {
+            Ok(()) => {
+                done = target;
+                steps += 1;
+            }
+            Err(why) => {
+                nodal = saved_nodal;
+                rho = saved_rho;
+                cuts += 1;
+                if cuts > settings.max_step_cuts {
+                    return Err(SolveError::new(format!(
+                        "static equilibrium under gravity did not converge: Newton–Raphson with a backtracking line search, \
+                         gravity applied in load steps halved {} times down to an increment of {:.3e} of the full weight, \
+                         stopped at {:.4} of the weight after {} iterations; last failure: {}",
+                        settings.max_step_cuts,
+                        increment,
+                        done,
+                        iterations,
+                        why
+                    )));
+                }
+                increment *= 0.5;
+            }
+        }
+    }
+    // the final state's bookkeeping
+    let sec = problem.section(rho);
+    let ext = problem.external(rho, 1.0);
+    let mut tension = Vec::with_capacity(mesh.elements());
+    let mut stretch = Vec::with_capacity(mesh.elements());
+    let mut ends = [[0.0; 3]; 2];
+    for e in 0..mesh.elements() {
+        let resp = frame::evaluate(
+            mesh.element_length(e),
+            &problem.local(&nodal, e),
+            &sec,
+            false,
+        );
+        tension.push(resp.axial_force_n);
+        stretch.push(resp.mean_stretch);
+        if e == 0 {
+            ends[0] = [resp.force[0], resp.force[1], resp.force[2]];
+        }
+        if e + 1 == mesh.elements() {
+            ends[1] = [resp.force[3], resp.force[4], resp.force[5]];
+        }
+    }
+    let react = |f: [f64; 3], x: [f64; 3], left: bool| {
+        // R = f_int − f_ext is the force of the support on the conductor
+        let r = [f[0] - x[0], f[1] - x[1], f[2] - x[2]];
+        Reaction {
+            horizontal_n: if left { -r[0] } else { r[0] },
+            vertical_n: -r[1],
+            moment_nm: r[2],
+        }
+    };
+    let reactions = [
+        react(ends[0], ext[0], true),
+        react(ends[1], ext[nodes - 1], false),
+    ];
+    let total_weight_n = ext.iter().map(|f| f[1]).sum();
+    Ok(StaticState {
+        mass_per_reference_length_kg_m: problem.m0 * rho,
+        g_m_s2: g,
+        horizontal_tension_n: reactions[0].horizontal_n,
+        element_tension_n: tension,
+        element_stretch: stretch,
+        reactions,
+        devices: problem.devices.clone(),
+        total_weight_n,
+        load_steps: steps,
+        iterations,
+        history,
+        section: sec,
+        nodes: nodal,
+        mesh,
+    })
+}
+
+/// The first guess from the straight chord at load factor `lambda`.
+///
+/// On the straight chord the tangent cannot see that sagging lengthens the conductor
+/// (every slope is zero), so a plain Newton step would stretch it by the whole extra arc
+/// length, a tension error of EA·(8/3)(d/L)², many times H on real conductors. The
+/// predictor takes the sag shape of that step (the taut span's linear deflection under
+/// the weight), then sets u so that every element has the same mean stretch σ with u = 0
+/// at both supports, and ρ = σ/(1 + H/EA), so that every element carries H.
+fn predict(
+    p: &Problem<'_>,
+    nodal: &mut [[f64; 3]],
+    rho: &mut f64,
+    lambda: f64,
+) -> Result<(), SolveError> {
+    let ev = p.evaluate(nodal, *rho, lambda, true);
+    let k = ev.tangent.as_ref().expect("tangent requested");
+    let f = BandLdl::factor(BandMatrix::from_terms(&p.pattern, &[(k, 1.0)])).map_err(|b| {
+        SolveError::new(format!(
+            "the stiffness of the straight span is singular (pivot {} of {}): is the span held at both ends?",
+            b.row, p.dofs.len
+        ))
+    })?;
+    let mut dq: Vec<f64> = ev.residual.iter().map(|v| -v).collect();
+    f.solve_in_place(&mut dq);
+    let mut trial = updated(p, nodal, &dq, 1.0);
+    // slopes of the predicted sag at each element's Gauss points
+    let gp = frame::gauss4();
+    let slopes: Vec<[f64; 4]> = (0..p.mesh.elements())
+        .map(|e| {
+            let h = p.mesh.element_length(e);
+            let (a, b) = (trial[e], trial[e + 1]);
+            std::array::from_fn(|g| {
+                let d = element::shape_dx(gp[g].0, h);
+                d[0] * a[1] + d[1] * a[2] + d[2] * b[1] + d[3] * b[2]
+            })
+        })
+        .collect();
+    // a_e(σ): the horizontal stretch 1 + u' giving element e the mean stretch σ
+    let a_of = |sigma: f64, b: &[f64; 4]| -> (f64, f64) {
+        let mean_b2: f64 = gp.iter().zip(b).map(|((_, w), b)| w * b * b).sum();
+        let mut a = (sigma * sigma - mean_b2).max(0.25 * sigma * sigma).sqrt();
+        let mut slope = 1.0;
+        for _ in 0..8 {
+            let (mut fs, mut ds) = (-sigma, 0.0);
+            for ((_, w), b) in gp.iter().zip(b) {
+                let s = (a * a + b * b).sqrt();
+                fs += w * s;
+                ds += w * a / s;
+            }
+            slope = ds;
+            a -= fs / ds;
+        }
+        (a, slope)
+    };
+    let length = p.mesh.length();
+    let mut sigma = 1.0;
+    for _ in 0..30 {
+        let (mut gap, mut dgap) = (0.0, 0.0);
+        for (e, b) in slopes.iter().enumerate() {
+            let h = p.mesh.element_length(e);
+            let (a, slope) = a_of(sigma, b);
+            gap += h * (a - 1.0);
+            dgap += h / slope;
+        }
+        let step = gap / dgap;
+        sigma -= step;
+        if step.abs() <= 1e-15 * length {
+            break;
+        }
+    }
+    if !(sigma.is_finite() && sigma > 0.0) {
+        return Err(SolveError::new(
+            "the predicted sag of the straight span is not a valid conductor shape",
+        ));
+    }
+    let mut u = 0.0;
+    for (e, b) in slopes.iter().enumerate() {
+        if p.dofs.u[e].is_some() {
+            trial[e][0] = u;
+        }
+        u += p.mesh.element_length(e) * (a_of(sigma, b).0 - 1.0);
+    }
+    nodal.copy_from_slice(&trial);
+    *rho = sigma / (1.0 + p.h_target / p.ea);
+    Ok(())
+}
+
+/// Newton–Raphson at load factor `lambda` from the given state; on success the state is
+/// the converged one. The error says why a step failed.
+#[allow(clippy::too_many_arguments)]
+fn newton(
+    p: &Problem<'_>,
+    nodal: &mut [[f64; 3]],
+    rho: &mut f64,
+    lambda: f64,
+    load_scale: f64,
+    settings: &StaticSettings,
+    history: &mut Vec<NewtonRecord>,
+    iterations: &mut usize,
+) -> Result<(), String> {
+    let h = p.h_target;
+    let scaled = |ev: &Evaluation| (norm_inf(&ev.residual) / load_scale, ev.constraint.abs() / h);
+    let merit =
+        |ev: &Evaluation| norm2_sq(&ev.residual) / load_scale.powi(2) + (ev.constraint / h).powi(2);
+    for it in 0..=settings.max_iterations {
+        let ev = p.evaluate(nodal, *rho, lambda, true);
+        let (rr, rg) = scaled(&ev);
+        let floor = 64.0 * f64::EPSILON * (p.ea + ev.max_axial_force);
+        let converged = norm_inf(&ev.residual) <= settings.tolerance * load_scale + floor
+            && ev.constraint.abs() <= settings.tolerance * h + floor;
+        let record = NewtonRecord {
+            load_factor: lambda,
+            iteration: it,
+            residual: rr.max(rg),
+            step_length: 0.0,
+        };
+        if !rr.is_finite() || !rg.is_finite() {
+            history.push(record);
+            return Err(format!("the residual is not finite at iteration {it}"));
+        }
+        if converged {
+            history.push(record);
+            return Ok(());
+        }
+        if it == settings.max_iterations {
+            history.push(record);
+            return Err(format!(
+                "no convergence in {} iterations at load factor {lambda:.4} (relative residual {:.3e})",
+                settings.max_iterations,
+                rr.max(rg)
+            ));
+        }
+        let k = ev.tangent.as_ref().expect("tangent requested");
+        let band = BandMatrix::from_terms(&p.pattern, &[(k, 1.0)]);
+        let f = BandLdl::factor(band).map_err(|b| {
+            format!(
+                "the tangent stiffness is singular at iteration {it} (pivot {} of {}, relative size {:.1e}): the span has lost its stiffness",
+                b.row,
+                p.dofs.len,
+                b.relative_pivot
+            )
+        })?;
+        if f.negative_pivots() > 0 {
+            history.push(record);
+            return Err(format!(
+                "the tangent stiffness has {} negative pivot(s) at iteration {it}: an unstable state (slack or compressed elements)",
+                f.negative_pivots()
+            ));
+        }
+        let mut x1: Vec<f64> = ev.residual.iter().map(|v| -v).collect();
+        f.solve_in_place(&mut x1);
+        let mut x2 = ev.residual_rho.clone();
+        f.solve_in_place(&mut x2);
+        let cx = |x: &[f64]| -> f64 { ev.constraint_q.iter().map(|&(i, c)| c * x[i]).sum() };
+        let denom = ev.constraint_rho - cx(&x2);
+        if denom == 0.0 || !denom.is_finite() {
+            history.push(record);
+            return Err(format!(
+                "the tension condition is insensitive to the unstretched length at iteration {it}"
+            ));
+        }
+        let drho = (-ev.constraint - cx(&x1)) / denom;
+        let dq: Vec<f64> = x1.iter().zip(&x2).map(|(a, b)| a - b * drho).collect();
+        // backtracking line search on ½‖(R/F, g/H)‖²
+        let phi0 = merit(&ev);
+        let mut alpha = 1.0;
+        let mut accepted = None;
+        for _ in 0..12 {
+            let trial_nodal = updated(p, nodal, &dq, alpha);
+            let trial_rho = *rho + alpha * drho;
+            if trial_rho > 0.0 {
+                let tv = p.evaluate(&trial_nodal, trial_rho, lambda, false);
+                let phi = merit(&tv);
+                if phi.is_finite() && phi <= (1.0 - 1e-4 * alpha) * phi0 {
+                    accepted = Some((trial_nodal, trial_rho));
+                    break;
+                }
+            }
+            alpha *= 0.5;
+        }
+        history.push(NewtonRecord {
+            step_length: if accepted.is_some() { alpha } else { 0.0 },
+            ..record
+        });
+        *iterations += 1;
+        match accepted {
+            Some((n, r)) => {
+                nodal.copy_from_slice(&n);
+                *rho = r;
+            }
+            None => {
+                return Err(format!(
+                    "the line search found no decrease of the residual at iteration {it} (relative residual {:.3e})",
+                    rr.max(rg)
+                ))
+            }
+        }
+    }
+    unreachable!("the loop returns at its last iteration")
+}
+
+fn updated(p: &Problem<'_>, nodal: &[[f64; 3]], dq: &[f64], alpha: f64) -> Vec<[f64; 3]> {
+    let mut out = nodal.to_vec();
+    for (i, n) in out.iter_mut().enumerate() {
+        for (c, dof) in [p.dofs.u[i], p.dofs.w[i], p.dofs.theta[i]]
+            .into_iter()
+            .enumerate()
+        {
+            if let Some(d) = dof {
+                n[c] += alpha * dq[d];
+            }
+        }
+    }
+    out
+}
+
+/// w(ξ) = c₀ + c₁ξ + c₂ξ² + c₃ξ³ of element `e` from its nodal (w, θ).
+fn cubic(w1: f64, t1: f64, w2: f64, t2: f64, h: f64) -> [f64; 4] {
+    [
+        w1,
+        h * t1,
+        -3.0 * w1 - 2.0 * h * t1 + 3.0 * w2 - h * t2,
+        2.0 * w1 + h * t1 - 2.0 * w2 + h * t2,
+    ]
+}
+
+impl StaticState {
+    /// Unstretched length of the conductor between the supports, ρL (m).
+    pub fn unstretched_length_m(&self) -> f64 {
+        self.section.stretch_ratio * self.mesh.length()
+    }
+
+    /// Current (stretched, sagged) length of the conductor between the supports (m).
+    pub fn arc_length_m(&self) -> f64 {
+        (0..self.mesh.elements())
+            .map(|e| self.element_stretch[e] * self.mesh.element_length(e))
+            .sum()
+    }
+
+    /// Horizontal position X + u of every node (m).
+    pub fn node_positions_m(&self) -> Vec<f64> {
+        self.mesh
+            .x
+            .iter()
+            .zip(&self.nodes)
+            .map(|(x, n)| x + n[0])
+            .collect()
+    }
+
+    /// The point at local coordinate `xi` of element `e`.
+    pub fn point(&self, e: usize, xi: f64) -> StaticPoint {
+        let h = self.mesh.element_length(e);
+        let (a, b) = (self.nodes[e], self.nodes[e + 1]);
+        let n = element::shape(xi, h);
+        let d = element::shape_dx(xi, h);
+        let v = [a[1], a[2], b[1], b[2]];
+        let sag: f64 = n.iter().zip(v).map(|(n, v)| n * v).sum();
+        let dw: f64 = d.iter().zip(v).map(|(n, v)| n * v).sum();
+        let ux = 1.0 + (b[0] - a[0]) / h;
+        StaticPoint {
+            reference_position_m: self.mesh.x[e] + xi * h,
+            x_m: self.mesh.x[e] + xi * h + a[0] + xi * (b[0] - a[0]),
+            sag_m: sag,
+            slope: dw / ux,
+            tension_n: self.element_tension_n[e],
+        }
+    }
+
+    /// The point of the conductor at horizontal position `x` (m) from the left support (u
+    /// is linear in each element, so the material point is found exactly).
+    pub fn at_horizontal(&self, x: f64) -> StaticPoint {
+        let xs = self.node_positions_m();
+        let ne = self.mesh.elements();
+        let e = match xs.binary_search_by(|p| p.total_cmp(&x)) {
+            Ok(i) => i.min(ne - 1),
+            Err(i) => i.saturating_sub(1).min(ne - 1),
+        };
+        let xi = ((x - xs[e]) / (xs[e + 1] - xs[e])).clamp(0.0, 1.0);
+        self.point(e, xi)
+    }
+
+    /// Sag at the middle of the chord, x = L/2 (m).
+    pub fn midspan_sag_m(&self) -> f64 {
+        self.at_horizontal(0.5 * self.mesh.length()).sag_m
+    }
+
+    /// The lowest point: the largest sag along the span and where it is.
+    pub fn max_sag(&self) -> StaticPoint {
+        let mut best = self.point(0, 0.0);
+        for e in 0..self.mesh.elements() {
+            let h = self.mesh.element_length(e);
+            let (a, b) = (self.nodes[e], self.nodes[e + 1]);
+            let c = cubic(a[1], a[2], b[1], b[2], h);
+            let mut cand = vec![0.0, 1.0];
+            let (qa, qb, qc) = (3.0 * c[3], 2.0 * c[2], c[1]);
+            if qa.abs() > 1e-300 {
+                let disc = qb * qb - 4.0 * qa * qc;
+                if disc >= 0.0 {
+                    cand.push((-qb + disc.sqrt()) / (2.0 * qa));
+                    cand.push((-qb - disc.sqrt()) / (2.0 * qa));
+                }
+            } else if qb != 0.0 {
+                cand.push(-qc / qb);
+            }
+            for xi in cand.into_iter().filter(|x| (0.0..=1.0).contains(x)) {
+                let p = self.point(e, xi);
+                if p.sag_m > best.sag_m {
+                    best = p;
+                }
+            }
+        }
+        best
+    }
+
+    /// The static point under attachment `i` (model order).
+    pub fn attachment(&self, i: usize) -> StaticPoint {
+        let d = &self.devices[i];
+        self.point(d.element, d.xi)
+    }
+
+    /// Largest relative residual of the last evaluation.
+    pub fn final_residual(&self) -> f64 {
+        self.history.last().map_or(0.0, |r| r.residual)
+    }
+}
+
+/// What the sagged system's stiffness energy needs: every element's static state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Prestress {
+    /// Static local (u₁, w₁, θ₁, u₂, w₂, θ₂) of every element.
+    pub element_states: Vec<Vector6>,
+    /// Section with the static stretch ratio.
+    pub section: Section,
+}
+
+impl Prestress {
+    /// vᵀK v of the sagged system `sys` (tangent of the conductor plus absorber springs),
+    /// in the cancellation-free form of [`frame::tangent_energy`].
+    pub fn stiffness_energy(&self, sys: &System, v: &[f64]) -> f64 {
+        let mut e = 0.0;
+        for (el, q) in self.element_states.iter().enumerate() {
+            let dq = frame_dofs(&sys.dofs, el).map(|d| d.map_or(0.0, |d| v[d]));
+            e += frame::tangent_energy(sys.mesh.element_length(el), q, &self.section, &dq);
+        }
+        for ((pc, y), k) in sys
+            .attachments
+            .iter()
+            .zip(&sys.dofs.absorber)
+            .zip(&sys.absorber_stiffness)
+        {
+            if let (Some(y), Some(k)) = (y, k) {
+                let stretch = v[*y] - pc.displacement(v);
+                e += k * stretch * stretch;
+            }
+        }
+        e
+    }
+}
+
+/// Solves the static state of `model` on `mesh` and assembles the system linearised about
+/// it (see the module docs).
+pub fn prestressed_system(model: &Model, mesh: Mesh) -> Result<(System, StaticState), SolveError> {
+    let state = solve(model, mesh.clone(), &StaticSettings::default())?;
+    let dofs = numbering(model, &mesh, true);
+    let couple = |x: f64| -> PointCoupling {
+        let (e, xi) = mesh.locate(x);
+        PointCoupling {
+            x_m: x,
+            element: e,
+            xi,
+            dofs: dofs.element_dofs(e),
+            weights: element::shape(xi, mesh.element_length(e)),
+        }
+    };
+    let attachments: Vec<PointCoupling> = model
+        .attachments
+        .iter()
+        .map(|a| couple(a.position_m))
+        .collect();
+    let forces: Vec<PointCoupling> = model.forces.iter().map(|f| couple(f.position_m)).collect();
+    let mut extra = Vec::new();
+    for (a, pc) in attachments.iter().enumerate() {
+        if let Some(y) = dofs.absorber[a] {
+            extra.push((y, y));
+            for d in pc.dofs.iter().flatten() {
+                extra.push((y, *d));
+            }
+        }
+    }
+    let pattern = element_pattern(&dofs, &mesh, extra);
+    let mut k = SymCsc::zeros(pattern.clone());
+    let mut m = SymCsc::zeros(pattern.clone());
+    let mut cd = SymCsc::zeros(pattern);
+    let sec = state.section;
+    let mu = state.mass_per_reference_length_kg_m;
+    let mut element_states = Vec::with_capacity(mesh.elements());
+    for e in 0..mesh.elements() {
+        let h = mesh.element_length(e);
+        let (a, b) = (state.nodes[e], state.nodes[e + 1]);
+        let q = [a[0], a[1], a[2], b[0], b[1], b[2]];
+        let d = frame_dofs(&dofs, e);
+        let kt = frame::evaluate(h, &q, &sec, true)
+            .tangent
+            .expect("tangent requested");
+        add_block6(&mut k, &d, &kt);
+        add_block6(&mut m, &d, &frame::mass(h, mu));
+        element_states.push(q);
+    }
+    let (k_conductor, m_conductor) = (k.clone(), m.clone());
+    let add4 = |mat: &mut SymCsc, pc: &PointCoupling, s: f64| {
+        for a in 0..4 {
+            for b in 0..=a {
+                if let (Some(i), Some(j)) = (pc.dofs[a], pc.dofs[b]) {
+                    mat.add_sym(i, j, s * pc.weights[a] * pc.weights[b]);
+                }
+            }
+        }
+    };
+    let add_axial = |mat: &mut SymCsc, pc: &PointCoupling, s: f64| {
+        let d = frame_dofs(&dofs, pc.element);
+        let n = [1.0 - pc.xi, pc.xi];
+        for a in 0..2 {
+            for b in 0..=a {
+                if let (Some(i), Some(j)) = (d[AXIAL[a]], d[AXIAL[b]]) {
+                    mat.add_sym(i, j, s * n[a] * n[b]);
+                }
+            }
+        }
+    };
+    for (a, (att, pc)) in model.attachments.iter().zip(&attachments).enumerate() {
+        let md = att.absorber.as_ref().map_or(0.0, |b| b.mass_kg);
+        if att.mass_kg > 0.0 {
+            add4(&mut m, pc, att.mass_kg);
+        }
+        if att.mass_kg + md > 0.0 {
+            add_axial(&mut m, pc, att.mass_kg + md);
+        }
+        if let (Some(abs), Some(y)) = (&att.absorber, dofs.absorber[a]) {
+            for (mat, coef) in [(&mut k, abs.stiffness_n_m), (&mut cd, abs.damping_n_s_m)] {
+                add4(mat, pc, coef);
+                mat.add_sym(y, y, coef);
+                for (d, n) in pc.dofs.iter().zip(pc.weights) {
+                    if let Some(d) = d {
+                        mat.add_sym(y, *d, -coef * n);
+                    }
+                }
+            }
+            m.add_sym(y, y, abs.mass_kg);
+        }
+    }
+    let system = System {
+        mesh,
+        dofs,
+        k,
+        m,
+        c_devices: cd,
+        k_conductor,
+        m_conductor,
+        ei_nm2: model.conductor.flexural_rigidity_nm2,
+        tension_n: state.horizontal_tension_n,
+        absorber_stiffness: model
+            .attachments
+            .iter()
+            .map(|a| a.absorber.as_ref().map(|b| b.stiffness_n_m))
+            .collect(),
+        attachments,
+        forces,
+        prestress: Some(Arc::new(Prestress {
+            element_states,
+            section: sec,
+        })),
+    };
+    Ok((system, state))
+}
+
+/// Share of a mode's kinetic energy in axial motion, (φ_uᵀ M φ_u)/(φᵀ M φ), for a sagged
+/// system; `None` for a taut one (no axial unknowns).
+pub fn axial_energy_fraction(sys: &System, phi: &[f64]) -> Option<f64> {
+    if sys.dofs.u.iter().all(|d| d.is_none()) {
+        return None;
+    }
+    let mut pu = vec![0.0; phi.len()];
+    for d in sys.dofs.u.iter().flatten() {
+        pu[*d] = phi[*d];
+    }
+    let total = sys.m.bilinear(phi, phi);
+    (total > 0.0).then(|| sys.m.bilinear(&pu, &pu) / total)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::closed_form::*;
+    use super::*;
+
+    fn span(extra: &str) -> Model {
+        Model::from_toml_str(
+            &format!(
+                "[conductor]\nlength = 50.0\nmass_per_length = 1.2\ntension = 9000.0\n\
+                 flexural_rigidity = 0.0\naxial_rigidity = 2.0e7\n\
+                 [supports]\nleft = \"pinned\"\nright = \"pinned\"\n[gravity]\ng = 9.81\n{extra}"
+            ),
+            "t.toml",
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn irvine_roots_have_the_known_limits() {
+        use std::f64::consts::PI;
+        // λ² → 0: the taut string's first symmetric mode, ω̄ = π
+        assert!((irvine_symmetric_root(1e-8, 1) - PI).abs() < 1e-6);
+        // λ² = 4π²: the crossover, ω̄ = 2π
+        assert!((irvine_symmetric_root(4.0 * PI * PI, 1) - 2.0 * PI).abs() < 1e-9);
+        // λ² → ∞: tan x = x, x = 4.4934094579
+        assert!((irvine_symmetric_root(1e12, 1) - 2.0 * 4.493_409_457_909_064).abs() < 1e-6);
+    }
+
+    #[test]
+    fn elastic_catenary_tends_to_the_catenary() {
+        let (m, g, l, h) = (1.2, 9.81, 50.0, 900.0);
+        let (sag, l0) = elastic_catenary(m * g, l, h, 1e15);
+        let cat = catenary_sag_m(m, g, l, h);
+        assert!((sag / cat - 1.0).abs() < 1e-10);
+        let a = m * g * l / (2.0 * h);
+        assert!((l0 - 2.0 * h / (m * g) * a.sinh()).abs() < 1e-9);
+    }
+
+    #[test]
+    fn static_state_is_in_equilibrium_and_holds_the_tension() {
+        let model = span("[[attachments]]\nposition = 20.0\nmass = 3.0\n");
+        let state = solve(
+            &model,
+            Mesh::with_breakpoints(50.0, &[20.0], 100),
+            &StaticSettings::default(),
+        )
+        .unwrap();
+        assert!((state.horizontal_tension_n / 9000.0 - 1.0).abs() < 1e-9);
+        assert!((state.reactions[1].horizontal_n / 9000.0 - 1.0).abs() < 1e-9);
+        let up = state.reactions[0].vertical_n + state.reactions[1].vertical_n;
+        assert!((up / state.total_weight_n - 1.0).abs() < 1e-9);
+        // the weight of the conductor and the device
+        let w = 1.2 * (1.0 + 9000.0 / 2.0e7) * state.unstretched_length_m() * 9.81 + 3.0 * 9.81;
+        assert!((state.total_weight_n / w - 1.0).abs() < 1e-12);
+        assert!(state.final_residual() < 1e-9, "{:?}", state.history);
+        // the device end carries more: the left reaction is larger
+        assert!(state.reactions[0].vertical_n > state.reactions[1].vertical_n);
+    }
+}
