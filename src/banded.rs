@@ -3,7 +3,7 @@
 //! A conductor is a chain, so with the natural node-by-node numbering its matrices are
 //! banded with a half-bandwidth of three (four or five with a suspended absorber inside an
 //! element). The band *is* the symbolic factorisation: it is derived once from the
-//! [`Pattern`](crate::sparse::Pattern) and reused for every shift σ, every frequency ω and
+//! [`Pattern`] and reused for every shift σ, every frequency ω and
 //! every Newton step. Factoring costs O(n b²) and storage O(n b), with no fill outside the band.
 //!
 //! The factorisation is unpivoted, so it is exactly what Sylvester's law of inertia needs:

@@ -1,5 +1,6 @@
-//! Model updating: the effective tension T and bending stiffness EI that make the model's
-//! natural frequencies match measured ones. The job behind `spanfe fit`.
+//! Model updating: the effective tension T and bending stiffness EI (and, with gravity, the
+//! axial stiffness EA) that make the model's natural frequencies match measured ones. The
+//! job behind `spanfe fit`.
 //!
 //! ## The problem
 //!
@@ -26,14 +27,25 @@
 //!    trial p. The Jacobian is exact for the discretised model: K is linear in T and EI, so
 //!    (Hellmann–Feynman) ∂λ/∂T = ∫w'² dx and ∂λ/∂EI = ∫w''² dx for the mass-normalised mode
 //!    φ, integrated element by element from the Hermite cubics; ∂f/∂p = ∂λ/∂p / (8π² f).
-//!    Each step solves the damped, box-constrained 1- or 2-variable least-squares problem
-//!    exactly (every active set is tried), so bounds hold at every iterate.
+//!    Each step solves the damped, box-constrained least-squares problem of the 1–3 free
+//!    parameters exactly (every active set is tried), so bounds hold at every iterate; a
+//!    parabolic line search along the step stops the zig-zag of Gauss–Newton on strongly
+//!    curved, large-residual problems (a sagged span's mode 1).
 //! 3. *Uncertainty.* With the m residuals at the optimum and the Jacobian J of the k
 //!    parameters not held at a bound, the covariance is s²(JᵀJ)⁻¹ with s² = S/(m − k). This
 //!    1σ reflects how well the model shape fits the data (model error included), not the
 //!    measurement noise alone; it is not given when m = k.
 //!
-//! Gravity sag and EA are not fitted: the engine's modal analysis is of the taut span.
+//! ## With gravity
+//!
+//! For a model with `[gravity]` the modes are those about the sagged static state (see
+//! [`crate::statics`]): `tension` is then the horizontal tension H, and the axial rigidity EA
+//! — which sets how much the sag stiffens the symmetric in-plane modes — can be fitted too
+//! (`--fit tension,flexural_rigidity,axial_rigidity`). The Hellmann–Feynman derivatives
+//! above are those of the taut span; with gravity the Jacobian is taken by finite
+//! differences of the FE frequencies instead (central where the bounds allow, step 10⁻⁵ of
+//! each parameter's scale). Without gravity EA does not enter the modes and cannot be
+//! fitted.
 
 use crate::error::{Error, InputError, SolveError};
 use crate::modal::{Request, Settings};
@@ -52,17 +64,30 @@ pub enum Parameter {
     Tension,
     /// Conductor bending stiffness EI (N m²).
     FlexuralRigidity,
+    /// Conductor axial stiffness EA (N); enters the modes only with `[gravity]`.
+    AxialRigidity,
 }
 
+/// Number of parameters in the parameter vector (T, EI, EA).
+const NP: usize = 3;
+
+/// A point in parameter space: (T in N, EI in N m², EA in N).
+type Point = [f64; NP];
+
 impl Parameter {
-    /// Both parameters, in the order of the parameter vector (T, EI).
-    pub const ALL: [Parameter; 2] = [Parameter::Tension, Parameter::FlexuralRigidity];
+    /// Every parameter, in the order of the parameter vector (T, EI, EA).
+    pub const ALL: [Parameter; NP] = [
+        Parameter::Tension,
+        Parameter::FlexuralRigidity,
+        Parameter::AxialRigidity,
+    ];
 
     /// The model-file key under `[conductor]` (also the key in measured files' `[bounds]`).
     pub fn key(self) -> &'static str {
         match self {
             Parameter::Tension => "tension",
             Parameter::FlexuralRigidity => "flexural_rigidity",
+            Parameter::AxialRigidity => "axial_rigidity",
         }
     }
 
@@ -71,18 +96,30 @@ impl Parameter {
         match self {
             Parameter::Tension => "N",
             Parameter::FlexuralRigidity => "N m²",
+            Parameter::AxialRigidity => "N",
         }
     }
 
-    /// Index in the parameter vector (T, EI).
+    /// Index in the parameter vector (T, EI, EA).
     pub fn index(self) -> usize {
         match self {
             Parameter::Tension => 0,
             Parameter::FlexuralRigidity => 1,
+            Parameter::AxialRigidity => 2,
         }
     }
 
-    /// Parses `tension` or `flexural_rigidity`.
+    /// The model's value (N, N m², N); EA is 0 when the model has none.
+    pub fn of(self, model: &Model) -> f64 {
+        let c = &model.conductor;
+        match self {
+            Parameter::Tension => c.tension_n,
+            Parameter::FlexuralRigidity => c.flexural_rigidity_nm2,
+            Parameter::AxialRigidity => c.axial_rigidity_n.unwrap_or(0.0),
+        }
+    }
+
+    /// Parses `tension`, `flexural_rigidity` or `axial_rigidity`.
     pub fn parse(s: &str) -> Option<Parameter> {
         Parameter::ALL.into_iter().find(|p| p.key() == s)
     }
@@ -108,8 +145,9 @@ pub struct Measured {
     pub source: Option<String>,
     /// The modes, in file order.
     pub modes: Vec<MeasuredMode>,
-    /// Bounds [lo, hi] of (T in N, EI in N m²); hi may be +∞.
-    pub bounds: [[f64; 2]; 2],
+    /// Bounds [lo, hi] of (T in N, EI in N m², EA in N); hi may be +∞. Defaults: [0, ∞) for
+    /// T and EI, [EA/1000, ∞) for EA (the model's EA; a zero EA has no static state).
+    pub bounds: [[f64; 2]; NP],
 }
 
 fn bad(file: &str, key: impl Into<String>, reason: impl Into<String>) -> InputError {
@@ -144,6 +182,7 @@ impl Measured {
     /// [bounds]            # optional; defaults [0, inf] for both
     /// tension = [500.0, 2000.0]           # N
     /// flexural_rigidity = ["min", "max"]  # N m², or the bounds of the model's layup
+    /// axial_rigidity = [1e6, 5e7]         # N, fitted only with [gravity]
     /// ```
     pub fn from_toml_str(text: &str, file: &str, model: &Model) -> Result<Measured, InputError> {
         let root: toml::Table = text.parse().map_err(|e: toml::de::Error| {
@@ -297,7 +336,8 @@ impl Measured {
                 nodes_m,
             });
         }
-        let mut bounds = [[0.0, f64::INFINITY]; 2];
+        let mut bounds = [[0.0, f64::INFINITY]; NP];
+        bounds[Parameter::AxialRigidity.index()][0] = 1e-3 * Parameter::AxialRigidity.of(model);
         match root.get("bounds") {
             None => {}
             Some(toml::Value::Table(t)) => {
@@ -306,7 +346,7 @@ impl Measured {
                         return Err(bad(
                             file,
                             format!("bounds.{k}"),
-                            "unknown key (known here: tension, flexural_rigidity)",
+                            "unknown key (known here: tension, flexural_rigidity, axial_rigidity)",
                         ));
                     }
                 }
@@ -405,7 +445,7 @@ fn read_bound(
 /// What to fit and how hard to try.
 #[derive(Debug, Clone)]
 pub struct Options {
-    /// The parameters fitted; the others keep the model's values (default both).
+    /// The parameters fitted; the others keep the model's values (default T and EI).
     pub parameters: Vec<Parameter>,
     /// Largest number of Levenberg–Marquardt iterations (default 60).
     pub max_iterations: usize,
@@ -416,7 +456,7 @@ pub struct Options {
 impl Default for Options {
     fn default() -> Self {
         Self {
-            parameters: Parameter::ALL.to_vec(),
+            parameters: vec![Parameter::Tension, Parameter::FlexuralRigidity],
             max_iterations: 60,
             settings: Settings::default(),
         }
@@ -430,16 +470,17 @@ pub struct FittedParameter {
     pub parameter: Parameter,
     /// True when fitted, false when held at the model's value.
     pub fitted: bool,
-    /// The model's value (N or N m²).
+    /// The model's value (N, N m² or N, see [`Parameter::unit`]).
     pub initial: f64,
-    /// The bounded linear least-squares estimate from the pinned formula (N or N m²).
+    /// The bounded linear least-squares estimate from the pinned formula (same unit; EA is
+    /// not in the formula and keeps the model's value).
     pub linear_estimate: f64,
-    /// The final value (N or N m²).
+    /// The final value (same unit).
     pub value: f64,
-    /// 1σ from the residuals (N or N m²); `None` when held, at a bound, or when there are
+    /// 1σ from the residuals (same unit); `None` when held, at a bound, or when there are
     /// no more modes than free parameters.
     pub sigma: Option<f64>,
-    /// Bounds [lo, hi] (N or N m²).
+    /// Bounds [lo, hi] (same unit).
     pub bounds: [f64; 2],
     /// `Some("lower")` or `Some("upper")` when the final value sits on that bound.
     pub at_bound: Option<&'static str>,
@@ -489,7 +530,7 @@ pub struct LinearStart {
 pub struct Fit {
     /// The fitted model: the input with the fitted tension and EI.
     pub model: Model,
-    /// Tension, then flexural rigidity.
+    /// Tension, flexural rigidity, axial rigidity (in [`Parameter::ALL`] order).
     pub parameters: Vec<FittedParameter>,
     /// The measured modes, in file order.
     pub modes: Vec<ModeFit>,
@@ -505,6 +546,8 @@ pub struct Fit {
     pub converged: bool,
     /// Correlation of the T and EI estimates, when both are free and inside their bounds.
     pub correlation: Option<f64>,
+    /// True when the Jacobian came from finite differences (models with `[gravity]`).
+    pub finite_difference_jacobian: bool,
     /// Notes on what the fit does not cover.
     pub notes: Vec<String>,
 }
@@ -518,7 +561,7 @@ impl Fit {
     pub fn rms_fitted(&self) -> f64 {
         rms(self.modes.iter().map(ModeFit::fitted_difference))
     }
-    /// The fitted value of `p` (N or N m²).
+    /// The fitted value of `p` (unit of [`Parameter::unit`]).
     pub fn value(&self, p: Parameter) -> f64 {
         self.parameters[p.index()].value
     }
@@ -533,13 +576,13 @@ fn rms(it: impl Iterator<Item = f64>) -> f64 {
     }
 }
 
-/// The FE model at one parameter point: frequencies, relative residuals, and their exact
+/// The FE model at one parameter point: frequencies, relative residuals, and their
 /// derivatives for the discretised model.
 struct Evaluation {
     frequencies_hz: Vec<f64>,
     residuals: Vec<f64>,
-    /// ∂rᵢ/∂(T, EI) (1/N, 1/(N m²)).
-    jacobian: Vec<[f64; 2]>,
+    /// ∂rᵢ/∂(T, EI, EA) (1/N, 1/(N m²), 1/N); zero for parameters not differentiated.
+    jacobian: Vec<Point>,
     table: ModalTable,
 }
 
@@ -549,10 +592,13 @@ impl Evaluation {
     }
 }
 
-fn with_parameters(model: &Model, p: [f64; 2]) -> Model {
+fn with_parameters(model: &Model, p: Point) -> Model {
     let mut m = model.clone();
     m.conductor.tension_n = p[0];
     m.conductor.flexural_rigidity_nm2 = p[1];
+    if m.conductor.axial_rigidity_n.is_some() || p[2] > 0.0 {
+        m.conductor.axial_rigidity_n = Some(p[2]);
+    }
     m
 }
 
@@ -587,12 +633,13 @@ fn slope_and_curvature_integrals(sys: &crate::assembly::System, u: &[f64]) -> (f
     (slope2, curv2)
 }
 
-fn evaluate(
+/// The FE frequencies of the measured modes at `p`, with the modal table behind them.
+fn frequencies(
     model: &Model,
-    p: [f64; 2],
+    p: Point,
     measured: &Measured,
     settings: &Settings,
-) -> Result<Evaluation, SolveError> {
+) -> Result<(Vec<f64>, ModalTable), SolveError> {
     if p[0] <= 0.0 && p[1] <= 0.0 {
         return Err(SolveError::new(
             "the fit reached T = 0 and EI = 0: a span without stiffness (raise a lower bound)",
@@ -607,26 +654,91 @@ fn evaluate(
             table.rows.len()
         )));
     }
-    let mut frequencies_hz = Vec::new();
-    let mut residuals = Vec::new();
-    let mut jacobian = Vec::new();
-    for m in &measured.modes {
-        let f = table.rows[m.n - 1].frequency_hz;
-        let phi = &table.vectors[m.n - 1];
-        let mass = table.system.m.bilinear(phi, phi);
-        let (slope2, curv2) = slope_and_curvature_integrals(&table.system, phi);
-        // dλ/dp over φᵀMφ, then df = dλ/(8π² f), then relative to the measurement
-        let scale = 1.0 / (mass * 8.0 * PI * PI * f.max(f64::MIN_POSITIVE) * m.frequency_hz);
-        frequencies_hz.push(f);
-        residuals.push(f / m.frequency_hz - 1.0);
-        jacobian.push([slope2 * scale, curv2 * scale]);
+    let f = measured
+        .modes
+        .iter()
+        .map(|m| table.rows[m.n - 1].frequency_hz)
+        .collect();
+    Ok((f, table))
+}
+
+/// What an evaluation needs besides the point: the model, the data, and for the
+/// finite-difference Jacobian the free parameters, their scales and bounds.
+struct Problem<'a> {
+    model: &'a Model,
+    measured: &'a Measured,
+    settings: &'a Settings,
+    free: &'a [Parameter],
+    scale: &'a [f64],
+    bounds: &'a [[f64; 2]; NP],
+}
+
+impl Problem<'_> {
+    /// The frequencies and residuals at `p` (one FE solve); the Jacobian is left empty.
+    fn evaluate(&self, p: Point, solves: &mut usize) -> Result<Evaluation, SolveError> {
+        let (frequencies_hz, table) = frequencies(self.model, p, self.measured, self.settings)?;
+        *solves += 1;
+        let residuals: Vec<f64> = frequencies_hz
+            .iter()
+            .zip(&self.measured.modes)
+            .map(|(f, m)| f / m.frequency_hz - 1.0)
+            .collect();
+        Ok(Evaluation {
+            frequencies_hz,
+            residuals,
+            jacobian: Vec::new(),
+            table,
+        })
     }
-    Ok(Evaluation {
-        frequencies_hz,
-        residuals,
-        jacobian,
-        table,
-    })
+
+    /// Fills in the Jacobian of `e`, evaluated at `p`. Without gravity it is exact
+    /// (Hellmann–Feynman, no further solve); with gravity a finite difference in each free
+    /// parameter, of step 10⁻⁵ of its scale, central unless a bound is closer than that.
+    fn add_jacobian(
+        &self,
+        p: Point,
+        e: &mut Evaluation,
+        solves: &mut usize,
+    ) -> Result<(), SolveError> {
+        let modes = &self.measured.modes;
+        let mut jacobian = vec![[0.0; NP]; modes.len()];
+        if self.model.gravity.is_none() {
+            for (i, m) in modes.iter().enumerate() {
+                let f = e.frequencies_hz[i];
+                let phi = &e.table.vectors[m.n - 1];
+                let mass = e.table.system.m.bilinear(phi, phi);
+                let (slope2, curv2) = slope_and_curvature_integrals(&e.table.system, phi);
+                // dλ/dp over φᵀMφ, then df = dλ/(8π² f), then relative to the measurement
+                let s = 1.0 / (mass * 8.0 * PI * PI * f.max(f64::MIN_POSITIVE) * m.frequency_hz);
+                jacobian[i] = [slope2 * s, curv2 * s, 0.0];
+            }
+        } else {
+            let at = |q: Point, solves: &mut usize| {
+                *solves += 1;
+                frequencies(self.model, q, self.measured, self.settings).map(|r| r.0)
+            };
+            for (q, sc) in self.free.iter().zip(self.scale) {
+                let j = q.index();
+                let h = 1e-5 * sc;
+                let [lo, hi] = self.bounds[j];
+                let (mut a, mut b) = (p, p);
+                let (fa, fb, span) = if p[j] - h >= lo && p[j] + h <= hi {
+                    a[j] += h;
+                    b[j] -= h;
+                    (at(a, solves)?, at(b, solves)?, 2.0 * h)
+                } else {
+                    let step = if p[j] + h <= hi { h } else { -h };
+                    a[j] += step;
+                    (at(a, solves)?, e.frequencies_hz.clone(), step)
+                };
+                for (i, m) in modes.iter().enumerate() {
+                    jacobian[i][j] = (fa[i] - fb[i]) / span / m.frequency_hz;
+                }
+            }
+        }
+        e.jacobian = jacobian;
+        Ok(())
+    }
 }
 
 /// Minimises ½‖A x − b‖² over lo ≤ x ≤ hi for a few variables, exactly: the unconstrained
@@ -758,14 +870,15 @@ fn linear_problem(
 ) -> (Vec<Vec<f64>>, Vec<f64>, Vec<f64>) {
     let c = &model.conductor;
     let (l, m) = (c.length_m, c.mass_per_length_kg_m);
-    let fixed = [c.tension_n, c.flexural_rigidity_nm2];
+    let fixed = [c.tension_n, c.flexural_rigidity_nm2, 0.0];
     let mut a = Vec::new();
     let mut b = Vec::new();
     for mode in &measured.modes {
         let n = mode.n as f64;
         let y = (mode.frequency_hz * 2.0 * l / n).powi(2) * m;
         let k2 = (n * PI / l).powi(2);
-        let full = [1.0 / (2.0 * y), k2 / (2.0 * y)];
+        // EA does not enter the pinned formula: its column is zero
+        let full = [1.0 / (2.0 * y), k2 / (2.0 * y), 0.0];
         let mut rhs = 0.5;
         for p in Parameter::ALL {
             if !free.contains(&p) {
@@ -877,50 +990,89 @@ pub fn fit(model: &Model, measured: &Measured, options: &Options) -> Result<Fit,
             ),
         )));
     }
+    if free.contains(&Parameter::AxialRigidity) && model.gravity.is_none() {
+        return Err(Error::Input(InputError::new(
+            "command line",
+            "--fit",
+            "axial_rigidity enters the modes only with [gravity] in the model (the sag's stiffening)",
+        )));
+    }
     let c = &model.conductor;
-    let initial = [c.tension_n, c.flexural_rigidity_nm2];
+    let initial: Point = Parameter::ALL.map(|q| q.of(model));
     let bounds = measured.bounds;
     let mut notes = Vec::new();
     if model.gravity.is_some() {
         notes.push(
-            "[gravity] is not part of the fit: the modes are of the taut span, as in `spanfe modes`"
+            "with [gravity]: modes about the sagged state, tension = horizontal tension H, Jacobian by finite differences"
                 .to_string(),
         );
     }
 
-    // 1. the linear start (clarabel), in scaled variables
-    let (a, b, scales) = linear_problem(model, measured, &free);
-    let lo: Vec<f64> = free
+    // 1. the linear start (clarabel) of the pinned formula's parameters, in scaled variables
+    let lin_free: Vec<Parameter> = free
         .iter()
-        .zip(&scales)
-        .map(|(p, s)| bounds[p.index()][0] * s)
+        .copied()
+        .filter(|q| *q != Parameter::AxialRigidity)
         .collect();
-    let hi: Vec<f64> = free
-        .iter()
-        .zip(&scales)
-        .map(|(p, s)| bounds[p.index()][1] * s)
-        .collect();
-    let (qp, status, qp_iterations) = clarabel_box_lsq(&a, &b, &lo, &hi);
-    let fallback = qp.is_none();
-    let u = qp.unwrap_or_else(|| box_least_squares(&a, &b, &lo, &hi));
     let mut linear = initial;
-    for ((p, s), v) in free.iter().zip(&scales).zip(&u) {
-        let [l, h] = bounds[p.index()];
-        linear[p.index()] = (v / s).clamp(l, h);
-    }
-    let linear_start = LinearStart {
-        status,
-        iterations: qp_iterations,
-        fallback,
+    let linear_start = if lin_free.is_empty() {
+        LinearStart {
+            status: "skipped (no parameter of the pinned formula is fitted)".into(),
+            iterations: 0,
+            fallback: false,
+        }
+    } else {
+        let (a, b, scales) = linear_problem(model, measured, &lin_free);
+        let lo: Vec<f64> = lin_free
+            .iter()
+            .zip(&scales)
+            .map(|(p, s)| bounds[p.index()][0] * s)
+            .collect();
+        let hi: Vec<f64> = lin_free
+            .iter()
+            .zip(&scales)
+            .map(|(p, s)| bounds[p.index()][1] * s)
+            .collect();
+        let (qp, status, qp_iterations) = clarabel_box_lsq(&a, &b, &lo, &hi);
+        let fallback = qp.is_none();
+        let u = qp.unwrap_or_else(|| box_least_squares(&a, &b, &lo, &hi));
+        for ((p, s), v) in lin_free.iter().zip(&scales).zip(&u) {
+            let [l, h] = bounds[p.index()];
+            linear[p.index()] = (v / s).clamp(l, h);
+        }
+        LinearStart {
+            status,
+            iterations: qp_iterations,
+            fallback,
+        }
     };
 
-    // 2. Levenberg–Marquardt on the FE model, from the better start
-    let mut evaluations = 0usize;
-    let mut eval = |p: [f64; 2]| {
-        evaluations += 1;
-        evaluate(model, p, measured, &options.settings)
+    // 2. Levenberg–Marquardt on the FE model, from the better start; fixed variable scales
+    // for the step, the finite differences and the stopping test
+    let string_t = {
+        let m0 = &measured.modes[0];
+        (m0.frequency_hz * 2.0 * c.length_m / m0.n as f64).powi(2) * c.mass_per_length_kg_m
     };
-    let clamp_start = |mut p: [f64; 2]| {
+    let top = measured.modes.iter().map(|m| m.n).max().unwrap_or(1) as f64;
+    let natural = [
+        string_t,
+        string_t / (top * PI / c.length_m).powi(2),
+        initial[2].max(string_t),
+    ];
+    let scale: Vec<f64> = free
+        .iter()
+        .map(|q| linear[q.index()].abs().max(1e-3 * natural[q.index()]))
+        .collect();
+    let mut evaluations = 0usize;
+    let problem = Problem {
+        model,
+        measured,
+        settings: &options.settings,
+        free: &free,
+        scale: &scale,
+        bounds: &bounds,
+    };
+    let clamp_start = |mut p: Point| {
         for q in Parameter::ALL {
             let [l, h] = bounds[q.index()];
             if free.contains(&q) {
@@ -929,27 +1081,17 @@ pub fn fit(model: &Model, measured: &Measured, options: &Options) -> Result<Fit,
         }
         p
     };
-    let initial_eval = eval(initial)?;
+    let initial_eval = problem.evaluate(initial, &mut evaluations)?;
     let initial_hz = initial_eval.frequencies_hz.clone();
     let model_start = clamp_start(initial);
-    let linear_eval = eval(linear)?;
+    let linear_eval = problem.evaluate(linear, &mut evaluations)?;
     let (mut p, mut current, started_from) =
         if model_start == initial && initial_eval.cost() < linear_eval.cost() {
             (initial, initial_eval, "model")
         } else {
             (linear, linear_eval, "linear estimate")
         };
-    // fixed variable scales for the step and the stopping test
-    let string_t = {
-        let m0 = &measured.modes[0];
-        (m0.frequency_hz * 2.0 * c.length_m / m0.n as f64).powi(2) * c.mass_per_length_kg_m
-    };
-    let top = measured.modes.iter().map(|m| m.n).max().unwrap_or(1) as f64;
-    let natural = [string_t, string_t / (top * PI / c.length_m).powi(2)];
-    let scale: Vec<f64> = free
-        .iter()
-        .map(|q| p[q.index()].abs().max(1e-3 * natural[q.index()]))
-        .collect();
+    problem.add_jacobian(p, &mut current, &mut evaluations)?;
     let mut mu: f64 = 1e-4;
     let mut iterations = 0;
     let mut converged = false;
@@ -1006,10 +1148,44 @@ pub fn fit(model: &Model, measured: &Measured, options: &Options) -> Result<Fit,
                 let [l, h] = bounds[q.index()];
                 trial[q.index()] = (p[q.index()] + s * d).clamp(l, h);
             }
-            let next = eval(trial)?;
-            if next.cost() <= current.cost() {
+            let c0 = current.cost();
+            let mut next = problem.evaluate(trial, &mut evaluations)?;
+            // a parabola through S(0), S'(0) = 2 rᵀJδ and S(1) along the step: where S is
+            // strongly curved (a large residual, as a sagged mode 1 gives) the Gauss–Newton
+            // step overshoots and zig-zags; the parabola's minimum, when well inside the
+            // step, is tried as well (the box is convex, so it stays feasible)
+            let slope: f64 = 2.0
+                * current
+                    .residuals
+                    .iter()
+                    .zip(&current.jacobian)
+                    .map(|(r, row)| {
+                        r * Parameter::ALL
+                            .iter()
+                            .map(|q| row[q.index()] * (trial[q.index()] - p[q.index()]))
+                            .sum::<f64>()
+                    })
+                    .sum::<f64>();
+            let curvature = next.cost() - c0 - slope;
+            if slope < 0.0 && curvature > 0.0 {
+                let alpha = -slope / (2.0 * curvature);
+                if (0.05..0.8).contains(&alpha) {
+                    let mut mid = p;
+                    for q in &free {
+                        let j = q.index();
+                        mid[j] = p[j] + alpha * (trial[j] - p[j]);
+                    }
+                    let there = problem.evaluate(mid, &mut evaluations)?;
+                    if there.cost() < next.cost() {
+                        trial = mid;
+                        next = there;
+                    }
+                }
+            }
+            if next.cost() <= c0 {
                 p = trial;
                 current = next;
+                problem.add_jacobian(p, &mut current, &mut evaluations)?;
                 mu = (mu / 5.0).max(1e-12);
                 accepted = true;
                 break;
@@ -1046,7 +1222,7 @@ pub fn fit(model: &Model, measured: &Measured, options: &Options) -> Result<Fit,
         .filter(|q| at_bound(*q).is_none())
         .collect();
     let m = measured.modes.len();
-    let mut sigma = [None, None];
+    let mut sigma = [None; NP];
     let mut correlation = None;
     if m > inner.len() && !inner.is_empty() {
         let s2 = current.cost() / (m - inner.len()) as f64;
@@ -1078,9 +1254,10 @@ pub fn fit(model: &Model, measured: &Measured, options: &Options) -> Result<Fit,
             for (a, q) in inner.iter().enumerate() {
                 sigma[q.index()] = Some(cov[a][a].max(0.0).sqrt());
             }
-            if k == 2 {
-                let d = (cov[0][0] * cov[1][1]).sqrt();
-                correlation = (d > 0.0).then(|| cov[0][1] / d);
+            let at = |q: Parameter| inner.iter().position(|x| *x == q);
+            if let (Some(a), Some(b)) = (at(Parameter::Tension), at(Parameter::FlexuralRigidity)) {
+                let d = (cov[a][a] * cov[b][b]).sqrt();
+                correlation = (d > 0.0).then(|| cov[a][b] / d);
             }
         }
     }
@@ -1126,6 +1303,7 @@ pub fn fit(model: &Model, measured: &Measured, options: &Options) -> Result<Fit,
         evaluations,
         converged,
         correlation,
+        finite_difference_jacobian: model.gravity.is_some(),
         notes,
     })
 }
@@ -1181,7 +1359,7 @@ pub fn updated_model_text(text: &str, fit: &Fit, measured_label: &str) -> Result
         format!("fitted{s}; was {}", model_number_short(was))
     };
     let mut out: Vec<String> = lines.iter().map(|l| l.to_string()).collect();
-    let mut insert_after: Option<(usize, String)> = None;
+    let mut inserted: Vec<String> = Vec::new();
     for (p, v, sigma, was) in &values {
         let note = annotate(*p, *sigma, *was);
         match line_of(p.key()) {
@@ -1206,17 +1384,20 @@ pub fn updated_model_text(text: &str, fit: &Fit, measured_label: &str) -> Result
                 out[i] = format!("{}# {comment}{eol}", padded(&body));
             }
             None => {
-                let anchor = line_of("tension").unwrap_or(start);
                 let body = format!("{} = {}", p.key(), model_number(*v));
-                insert_after = Some((anchor, format!("{}# {note}\n", padded(&body))));
+                inserted.push(format!("{}# {note}\n", padded(&body)));
             }
         }
     }
-    if let Some((i, l)) = insert_after {
+    if !inserted.is_empty() {
+        // after the tension line (or the header), in parameter order
+        let i = line_of("tension").unwrap_or(start);
         if !out[i].ends_with('\n') {
             out[i].push('\n');
         }
-        out.insert(i + 1, l);
+        for (k, l) in inserted.into_iter().enumerate() {
+            out.insert(i + 1 + k, l);
+        }
     }
     let summary: Vec<String> = values
         .iter()
@@ -1255,6 +1436,24 @@ mod tests {
         .unwrap()
     }
 
+    /// The taut-span evaluation at (T, EI), EA 0, with its Jacobian.
+    fn ev(m: &Model, p: [f64; 2], d: &Measured) -> Evaluation {
+        let mut solves = 0;
+        let problem = Problem {
+            model: m,
+            measured: d,
+            settings: &Settings::default(),
+            free: &[Parameter::Tension, Parameter::FlexuralRigidity],
+            scale: &[1.0, 1.0],
+            bounds: &d.bounds,
+        };
+        let point = [p[0], p[1], 0.0];
+        let mut e = problem.evaluate(point, &mut solves).unwrap();
+        problem.add_jacobian(point, &mut e, &mut solves).unwrap();
+        assert_eq!(solves, 1, "the exact Jacobian needs no further solve");
+        e
+    }
+
     fn data(count: usize, m: &Model) -> Measured {
         let text: String = (1..=count)
             .map(|n| format!("[[mode]]\nn = {n}\nfrequency = {}\n", 3.0 * n as f64))
@@ -1267,7 +1466,7 @@ mod tests {
         // K(T, EI) = T K_T + EI K_E is homogeneous of degree 1: T ∂λ/∂T + EI ∂λ/∂EI = λ
         let m = span("");
         let d = data(6, &m);
-        let e = evaluate(&m, [950.0, 40.0], &d, &Settings::default()).unwrap();
+        let e = ev(&m, [950.0, 40.0], &d);
         for (i, mm) in d.modes.iter().enumerate() {
             let f = e.frequencies_hz[i];
             let lambda = (2.0 * PI * f).powi(2);
@@ -1290,16 +1489,15 @@ mod tests {
              absorber = { mass = 0.2, stiffness = 800.0 }\n",
         );
         let d = data(5, &m);
-        let s = Settings::default();
         let p = [950.0, 40.0];
-        let e = evaluate(&m, p, &d, &s).unwrap();
+        let e = ev(&m, p, &d);
         for j in 0..2 {
             let h = 1e-4 * p[j];
             let (mut a, mut b) = (p, p);
             a[j] += h;
             b[j] -= h;
-            let ra = evaluate(&m, a, &d, &s).unwrap().residuals;
-            let rb = evaluate(&m, b, &d, &s).unwrap().residuals;
+            let ra = ev(&m, a, &d).residuals;
+            let rb = ev(&m, b, &d).residuals;
             for i in 0..d.modes.len() {
                 let fd = (ra[i] - rb[i]) / (2.0 * h);
                 let an = e.jacobian[i][j];

@@ -103,8 +103,28 @@ pub struct Section {
     pub axial_rigidity_n: f64,
     /// Flexural rigidity EI (N m²).
     pub flexural_rigidity_nm2: f64,
-    /// Stretch ratio ρ: unstretched length per unit reference (chord) length.
-    pub stretch_ratio: f64,
+    /// ρ − 1, with ρ the stretch ratio (unstretched length per unit reference length):
+    /// negative for a stretched straight chord, positive once sag makes the conductor
+    /// longer than its span. Held apart from 1 so that the strain (s̄ − ρ)/ρ keeps its
+    /// digits when EA is many thousand times the tension.
+    pub unstretched_excess: f64,
+}
+
+impl Section {
+    /// The stretch ratio ρ = 1 + [`Section::unstretched_excess`].
+    pub fn stretch_ratio(&self) -> f64 {
+        1.0 + self.unstretched_excess
+    }
+
+    /// Membrane strain (s̄ − ρ)/ρ for a mean stretch given as s̄ − 1.
+    pub fn strain(&self, mean_stretch_minus_one: f64) -> f64 {
+        (mean_stretch_minus_one - self.unstretched_excess) / self.stretch_ratio()
+    }
+}
+
+/// s − 1 = (2u' + u'² + b²)/(s + 1) for a = 1 + u', without the cancellation of s − 1.
+fn stretch_minus_one(up: f64, b: f64, s: f64) -> f64 {
+    (up * (2.0 + up) + b * b) / (s + 1.0)
 }
 
 /// Everything the element gives at one state.
@@ -172,10 +192,11 @@ pub fn curvature(a: f64, b: f64, c: f64) -> (f64, [f64; 3], [[f64; 3]; 3]) {
 pub fn evaluate(h: f64, q: &Vector6, sec: &Section, tangent: bool) -> Response {
     let ea = sec.axial_rigidity_n;
     let ei = sec.flexural_rigidity_nm2;
-    let rho = sec.stretch_ratio;
+    let rho = sec.stretch_ratio();
     let da = axial_row(h);
-    let a = 1.0 + dot(&da, q);
-    let mut s_bar = 0.0;
+    let up = (q[3] - q[0]) / h;
+    let a = 1.0 + up;
+    let mut s_bar_m1 = 0.0;
     let mut cos_bar = 0.0;
     let mut grad_s = [0.0; 6];
     let mut hess_s = [[0.0; 6]; 6];
@@ -188,7 +209,7 @@ pub fn evaluate(h: f64, q: &Vector6, sec: &Section, tangent: bool) -> Response {
         let c = dot(&dc, q);
         let s = (a * a + b * b).sqrt();
         let (tx, ty) = (a / s, b / s);
-        s_bar += wg * s;
+        s_bar_m1 += wg * stretch_minus_one(up, b, s);
         cos_bar += wg * tx;
         let bt: Vector6 = std::array::from_fn(|i| tx * da[i] + ty * db[i]);
         for i in 0..6 {
@@ -221,7 +242,8 @@ pub fn evaluate(h: f64, q: &Vector6, sec: &Section, tangent: bool) -> Response {
             }
         }
     }
-    let strain = s_bar / rho - 1.0;
+    let strain = sec.strain(s_bar_m1);
+    let s_bar = 1.0 + s_bar_m1;
     let n = ea * strain;
     let mut force = [0.0; 6];
     let mut force_rho = [0.0; 6];
@@ -251,48 +273,99 @@ pub fn evaluate(h: f64, q: &Vector6, sec: &Section, tangent: bool) -> Response {
     }
 }
 
-/// The tangent quadratic form dqᵀ K_T dq of the element at `q`, evaluated from slopes and
-/// curvatures of `dq` rather than from K_T's entries (which cancel for a smooth dq).
-pub fn tangent_energy(h: f64, q: &Vector6, sec: &Section, dq: &Vector6) -> f64 {
-    let ea = sec.axial_rigidity_n;
-    let ei = sec.flexural_rigidity_nm2;
-    let rho = sec.stretch_ratio;
-    let a = 1.0 + (q[3] - q[0]) / h;
-    let da = (dq[3] - dq[0]) / h;
-    let chord = (dq[4] - dq[1]) / h;
-    let (t1, t2) = (dq[2], dq[5]);
-    let mut s_bar = 0.0;
-    let mut ds_bar = 0.0;
-    let mut geometric = 0.0;
-    let mut bending = 0.0;
-    for (xi, wg) in gauss4() {
-        let (db, dc) = rows(xi, h);
-        let b = dot(&db, q);
-        let c = dot(&dc, q);
-        let s = (a * a + b * b).sqrt();
-        let (tx, ty) = (a / s, b / s);
-        // first-difference forms of the perturbation's slope and curvature
-        let x2 = xi * xi;
-        let dbv =
-            6.0 * (xi - x2) * chord + (1.0 - 4.0 * xi + 3.0 * x2) * t1 + (3.0 * x2 - 2.0 * xi) * t2;
-        let dcv = ((6.0 - 12.0 * xi) * chord - (4.0 - 6.0 * xi) * t1 - (2.0 - 6.0 * xi) * t2) / h;
-        s_bar += wg * s;
-        ds_bar += wg * (tx * da + ty * dbv);
-        let dn = -ty * da + tx * dbv;
-        geometric += wg * dn * dn / s;
-        let (kappa, gk, hk) = curvature(a, b, c);
-        let dy = [da, dbv, dcv];
-        let lin = gk[0] * dy[0] + gk[1] * dy[1] + gk[2] * dy[2];
-        let mut quad = 0.0;
-        for p in 0..3 {
-            for r in 0..3 {
-                quad += dy[p] * hk[p][r] * dy[r];
-            }
+/// What the tangent of one element at a fixed state needs, kept to evaluate the tangent
+/// quadratic form of many perturbations (one per mode) cheaply.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Linearisation {
+    /// Reference length h (m).
+    pub h: f64,
+    /// Axial force N (N).
+    pub axial_force_n: f64,
+    /// EA/ρ (N).
+    pub axial_stiffness_n: f64,
+    /// EI (N m²).
+    pub flexural_rigidity_nm2: f64,
+    /// Per Gauss point: (t_x, t_y, 1/s, κ, ∇κ (3), ∇²κ (aa, ab, ac, bb, bc)).
+    points: [[f64; 12]; 4],
+}
+
+impl Linearisation {
+    /// The linearisation of the element of reference length `h` (m) at state `q`.
+    pub fn new(h: f64, q: &Vector6, sec: &Section) -> Linearisation {
+        let up = (q[3] - q[0]) / h;
+        let a = 1.0 + up;
+        let mut s_bar_m1 = 0.0;
+        let mut points = [[0.0; 12]; 4];
+        for (g, (xi, wg)) in gauss4().into_iter().enumerate() {
+            let (db, dc) = rows(xi, h);
+            let b = dot(&db, q);
+            let c = dot(&dc, q);
+            let s = (a * a + b * b).sqrt();
+            s_bar_m1 += wg * stretch_minus_one(up, b, s);
+            let (kappa, gk, hk) = curvature(a, b, c);
+            points[g] = [
+                a / s,
+                b / s,
+                1.0 / s,
+                kappa,
+                gk[0],
+                gk[1],
+                gk[2],
+                hk[0][0],
+                hk[0][1],
+                hk[0][2],
+                hk[1][1],
+                hk[1][2],
+            ];
         }
-        bending += wg * (lin * lin + kappa * quad);
+        Linearisation {
+            h,
+            axial_force_n: sec.axial_rigidity_n * sec.strain(s_bar_m1),
+            axial_stiffness_n: sec.axial_rigidity_n / sec.stretch_ratio(),
+            flexural_rigidity_nm2: sec.flexural_rigidity_nm2,
+            points,
+        }
     }
-    let n = ea * (s_bar / rho - 1.0);
-    h * (ea / rho * ds_bar * ds_bar + n * geometric + ei * bending)
+
+    /// dqᵀ K_T dq, evaluated from the slopes and curvatures of `dq` rather than from K_T's
+    /// entries (which cancel for a smooth dq): the axial stiffness on the mean stretch,
+    /// the tension on the normal slope, bending on the linearised curvature.
+    pub fn energy(&self, dq: &Vector6) -> f64 {
+        let h = self.h;
+        let da = (dq[3] - dq[0]) / h;
+        let chord = (dq[4] - dq[1]) / h;
+        let (t1, t2) = (dq[2], dq[5]);
+        let mut ds_bar = 0.0;
+        let mut geometric = 0.0;
+        let mut bending = 0.0;
+        for ((xi, wg), p) in gauss4().into_iter().zip(&self.points) {
+            let [tx, ty, inv_s, kappa, ga, gb, gc, haa, hab, hac, hbb, hbc] = *p;
+            // first-difference forms of the perturbation's slope and curvature
+            let x2 = xi * xi;
+            let db = 6.0 * (xi - x2) * chord
+                + (1.0 - 4.0 * xi + 3.0 * x2) * t1
+                + (3.0 * x2 - 2.0 * xi) * t2;
+            let dc =
+                ((6.0 - 12.0 * xi) * chord - (4.0 - 6.0 * xi) * t1 - (2.0 - 6.0 * xi) * t2) / h;
+            ds_bar += wg * (tx * da + ty * db);
+            let dn = -ty * da + tx * db;
+            geometric += wg * dn * dn * inv_s;
+            let lin = ga * da + gb * db + gc * dc;
+            let quad = haa * da * da
+                + hbb * db * db
+                + 2.0 * (hab * da * db + hac * da * dc + hbc * db * dc);
+            bending += wg * (lin * lin + kappa * quad);
+        }
+        h * (self.axial_stiffness_n * ds_bar * ds_bar
+            + self.axial_force_n * geometric
+            + self.flexural_rigidity_nm2 * bending)
+    }
+}
+
+/// The tangent quadratic form dqᵀ K_T dq of the element at `q` (see
+/// [`Linearisation::energy`]).
+pub fn tangent_energy(h: f64, q: &Vector6, sec: &Section, dq: &Vector6) -> f64 {
+    Linearisation::new(h, q, sec).energy(dq)
 }
 
 /// Element mass (kg, kg m, kg m²) for mass `mu` (kg/m) per reference length: consistent
@@ -336,7 +409,7 @@ mod tests {
         let sec = Section {
             axial_rigidity_n: 2.0e5,
             flexural_rigidity_nm2: 35.0,
-            stretch_ratio: 1.02,
+            unstretched_excess: 0.02,
         };
         (h, q, sec)
     }
@@ -420,7 +493,7 @@ mod tests {
         // and ∂f/∂ρ
         let at = |e: f64| {
             let s = Section {
-                stretch_ratio: sec.stretch_ratio + e * 0.01,
+                unstretched_excess: sec.unstretched_excess + e * 0.01,
                 ..sec
             };
             evaluate(h, &q, &s, false).force[4]
@@ -444,7 +517,7 @@ mod tests {
         let sec = Section {
             axial_rigidity_n: ea,
             flexural_rigidity_nm2: ei,
-            stretch_ratio: 1.0 / (1.0 + t / ea),
+            unstretched_excess: 1.0 / (1.0 + t / ea) - 1.0,
         };
         let r = evaluate(h, &[0.0; 6], &sec, true);
         assert!((r.axial_force_n - t).abs() < 1e-9 * t);
@@ -458,7 +531,7 @@ mod tests {
                 assert!(k[p][s].abs() < 1e-9 * kw[0][0]);
             }
         }
-        let bar = ea / sec.stretch_ratio / h;
+        let bar = ea / sec.stretch_ratio() / h;
         assert!((k[0][0] - bar).abs() < 1e-12 * bar && (k[0][3] + bar).abs() < 1e-12 * bar);
     }
 
@@ -466,7 +539,7 @@ mod tests {
     fn rigid_motions_have_no_energy_and_the_free_element_exactly_three() {
         let (h, _, sec) = sample_state();
         let sec = Section {
-            stretch_ratio: 1.0,
+            unstretched_excess: 0.0,
             ..sec
         };
         // a finite rigid rotation by φ about node 1, plus a translation

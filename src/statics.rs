@@ -113,7 +113,8 @@ pub fn requirements(model: &Model) -> Result<Prestressing, InputError> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StaticSettings {
     /// Relative residual at convergence: ‖R‖∞ over the largest nodal load, and |g| over H
-    /// (default 1e-10; a round-off floor of 64 ε (EA + max N) is always accepted).
+    /// (default 1e-10). A residual below the round-off floor 64 ε (max N + EI·max|w|/h³)
+    /// (N) is accepted too: w is stored to ε·|w| and curvatures are its second differences.
     pub tolerance: f64,
     /// Newton iterations allowed per load step (default 30).
     pub max_iterations: usize,
@@ -429,18 +430,19 @@ impl Problem<'_> {
         [a[0], a[1], a[2], b[0], b[1], b[2]]
     }
 
-    fn section(&self, rho: f64) -> Section {
+    /// The section at unstretched excess `delta` = ρ − 1.
+    fn section(&self, delta: f64) -> Section {
         Section {
             axial_rigidity_n: self.ea,
             flexural_rigidity_nm2: self.ei,
-            stretch_ratio: rho,
+            unstretched_excess: delta,
         }
     }
 
     /// External load at full weight on every node (N, N m): (u, w, θ) per node.
-    fn external(&self, rho: f64, lambda: f64) -> Vec<[f64; 3]> {
+    fn external(&self, delta: f64, lambda: f64) -> Vec<[f64; 3]> {
         let mut f = vec![[0.0; 3]; self.mesh.x.len()];
-        let q = lambda * self.m0 * rho * self.g;
+        let q = lambda * self.m0 * (1.0 + delta) * self.g;
         for e in 0..self.mesh.elements() {
             let l = frame::uniform_load(self.mesh.element_length(e), q);
             for i in 0..6 {
@@ -456,10 +458,11 @@ impl Problem<'_> {
         f
     }
 
-    fn evaluate(&self, nodal: &[[f64; 3]], rho: f64, lambda: f64, tangent: bool) -> Evaluation {
+    /// Residual and derivatives at nodal state `nodal`, excess `delta`, load factor `lambda`.
+    fn evaluate(&self, nodal: &[[f64; 3]], delta: f64, lambda: f64, tangent: bool) -> Evaluation {
         let n = self.dofs.len;
-        let sec = self.section(rho);
-        let ext = self.external(rho, lambda);
+        let sec = self.section(delta);
+        let ext = self.external(delta, lambda);
         let mut r = vec![0.0; n];
         let mut b = vec![0.0; n];
         let mut k = tangent.then(|| SymCsc::zeros(self.pattern.clone()));
@@ -561,30 +564,31 @@ pub fn solve(
         devices,
     };
     let nodes = mesh.x.len();
-    let rho0 = 1.0 / (1.0 + h_target / ea);
+    // the straight chord at tension H: ρ = 1/(1 + H/EA)
+    let delta0 = -(h_target / ea) / (1.0 + h_target / ea);
     // scales: the largest nodal load at full weight
     let load_scale = problem
-        .external(rho0, 1.0)
+        .external(delta0, 1.0)
         .iter()
         .flat_map(|f| [f[1].abs()])
         .fold(0.0, f64::max)
         .max(f64::MIN_POSITIVE);
 
     let mut nodal = vec![[0.0; 3]; nodes];
-    let mut rho = rho0;
+    let mut delta = delta0;
     let mut history = Vec::new();
     let (mut done, mut increment) = (0.0f64, 1.0f64);
     let (mut steps, mut cuts, mut iterations) = (0usize, 0usize, 0usize);
     while done < 1.0 {
         let target = (done + increment).min(1.0);
-        let (saved_nodal, saved_rho) = (nodal.clone(), rho);
+        let (saved_nodal, saved_delta) = (nodal.clone(), delta);
         if done == 0.0 {
-            predict(&problem, &mut nodal, &mut rho, target)?;
+            predict(&problem, &mut nodal, &mut delta, target)?;
         }
         match newton(
             &problem,
             &mut nodal,
-            &mut rho,
+            &mut delta,
             target,
             load_scale,
             settings,
@@ -597,18 +601,28 @@ pub fn solve(
             }
             Err(why) => {
                 nodal = saved_nodal;
-                rho = saved_rho;
+                delta = saved_delta;
                 cuts += 1;
                 if cuts > settings.max_step_cuts {
                     return Err(SolveError::new(format!(
                         "static equilibrium under gravity did not converge: Newton–Raphson with a backtracking line search, \
                          gravity applied in load steps halved {} times down to an increment of {:.3e} of the full weight, \
-                         stopped at {:.4} of the weight after {} iterations; last failure: {}",
+                         stopped at {:.4} of the weight after {} iterations; last failure: {}; residuals of the last step: {}",
                         settings.max_step_cuts,
                         increment,
                         done,
                         iterations,
-                        why
+                        why,
+                        history
+                            .iter()
+                            .rev()
+                            .take_while(|r| r.load_factor == target)
+                            .collect::<Vec<_>>()
+                            .iter()
+                            .rev()
+                            .map(|r| format!("{:.2e}", r.residual))
+                            .collect::<Vec<_>>()
+                            .join(" ")
                     )));
                 }
                 increment *= 0.5;
@@ -616,8 +630,8 @@ pub fn solve(
         }
     }
     // the final state's bookkeeping
-    let sec = problem.section(rho);
-    let ext = problem.external(rho, 1.0);
+    let sec = problem.section(delta);
+    let ext = problem.external(delta, 1.0);
     let mut tension = Vec::with_capacity(mesh.elements());
     let mut stretch = Vec::with_capacity(mesh.elements());
     let mut ends = [[0.0; 3]; 2];
@@ -652,7 +666,7 @@ pub fn solve(
     ];
     let total_weight_n = ext.iter().map(|f| f[1]).sum();
     Ok(StaticState {
-        mass_per_reference_length_kg_m: problem.m0 * rho,
+        mass_per_reference_length_kg_m: problem.m0 * (1.0 + delta),
         g_m_s2: g,
         horizontal_tension_n: reactions[0].horizontal_n,
         element_tension_n: tension,
@@ -680,10 +694,10 @@ pub fn solve(
 fn predict(
     p: &Problem<'_>,
     nodal: &mut [[f64; 3]],
-    rho: &mut f64,
+    delta: &mut f64,
     lambda: f64,
 ) -> Result<(), SolveError> {
-    let ev = p.evaluate(nodal, *rho, lambda, true);
+    let ev = p.evaluate(nodal, *delta, lambda, true);
     let k = ev.tangent.as_ref().expect("tangent requested");
     let f = BandLdl::factor(BandMatrix::from_terms(&p.pattern, &[(k, 1.0)])).map_err(|b| {
         SolveError::new(format!(
@@ -752,7 +766,8 @@ fn predict(
         u += p.mesh.element_length(e) * (a_of(sigma, b).0 - 1.0);
     }
     nodal.copy_from_slice(&trial);
-    *rho = sigma / (1.0 + p.h_target / p.ea);
+    // ρ = σ/(1 + H/EA), as ρ − 1
+    *delta = (sigma - 1.0 - p.h_target / p.ea) / (1.0 + p.h_target / p.ea);
     Ok(())
 }
 
@@ -762,7 +777,7 @@ fn predict(
 fn newton(
     p: &Problem<'_>,
     nodal: &mut [[f64; 3]],
-    rho: &mut f64,
+    delta: &mut f64,
     lambda: f64,
     load_scale: f64,
     settings: &StaticSettings,
@@ -773,12 +788,19 @@ fn newton(
     let scaled = |ev: &Evaluation| (norm_inf(&ev.residual) / load_scale, ev.constraint.abs() / h);
     let merit =
         |ev: &Evaluation| norm2_sq(&ev.residual) / load_scale.powi(2) + (ev.constraint / h).powi(2);
+    let mut previous: Option<f64> = None;
     for it in 0..=settings.max_iterations {
-        let ev = p.evaluate(nodal, *rho, lambda, true);
+        let ev = p.evaluate(nodal, *delta, lambda, true);
         let (rr, rg) = scaled(&ev);
-        let floor = 64.0 * f64::EPSILON * (p.ea + ev.max_axial_force);
-        let converged = norm_inf(&ev.residual) <= settings.tolerance * load_scale + floor
-            && ev.constraint.abs() <= settings.tolerance * h + floor;
+        let floor = round_off_floor(p, nodal, ev.max_axial_force);
+        // converged: below the tolerance, or at the round-off floor where Newton has
+        // stopped making (quadratic) progress
+        let strict = norm_inf(&ev.residual) <= settings.tolerance * load_scale
+            && ev.constraint.abs() <= settings.tolerance * h;
+        let at_floor = norm_inf(&ev.residual) <= floor && ev.constraint.abs() <= floor;
+        let stagnant = previous.is_some_and(|p| rr.max(rg) > 0.1 * p);
+        let converged = strict || (at_floor && stagnant);
+        previous = Some(rr.max(rg));
         let record = NewtonRecord {
             load_factor: lambda,
             iteration: it,
@@ -838,12 +860,12 @@ fn newton(
         let mut accepted = None;
         for _ in 0..12 {
             let trial_nodal = updated(p, nodal, &dq, alpha);
-            let trial_rho = *rho + alpha * drho;
-            if trial_rho > 0.0 {
-                let tv = p.evaluate(&trial_nodal, trial_rho, lambda, false);
+            let trial_delta = *delta + alpha * drho;
+            if trial_delta > -1.0 {
+                let tv = p.evaluate(&trial_nodal, trial_delta, lambda, false);
                 let phi = merit(&tv);
                 if phi.is_finite() && phi <= (1.0 - 1e-4 * alpha) * phi0 {
-                    accepted = Some((trial_nodal, trial_rho));
+                    accepted = Some((trial_nodal, trial_delta));
                     break;
                 }
             }
@@ -857,8 +879,10 @@ fn newton(
         match accepted {
             Some((n, r)) => {
                 nodal.copy_from_slice(&n);
-                *rho = r;
+                *delta = r;
             }
+            // no decrease possible at the round-off floor: that is convergence
+            None if at_floor => return Ok(()),
             None => {
                 return Err(format!(
                     "the line search found no decrease of the residual at iteration {it} (relative residual {:.3e})",
@@ -868,6 +892,18 @@ fn newton(
         }
     }
     unreachable!("the loop returns at its last iteration")
+}
+
+/// The residual (N) below which round-off, not the solver, decides: 64 ε times the largest
+/// force scales of the internal force, max N for the membrane (the strain is formed
+/// without cancellation, so EA does not enter) and EI·max|w|/h³ for bending (w is stored
+/// to ε·|w|, and curvature is its second difference over h).
+fn round_off_floor(p: &Problem<'_>, nodal: &[[f64; 3]], max_axial: f64) -> f64 {
+    let h_min = (0..p.mesh.elements())
+        .map(|e| p.mesh.element_length(e))
+        .fold(f64::INFINITY, f64::min);
+    let w_max = nodal.iter().fold(h_min, |m, n| m.max(n[1].abs()));
+    64.0 * f64::EPSILON * (max_axial + p.ei * w_max / h_min.powi(3))
 }
 
 fn updated(p: &Problem<'_>, nodal: &[[f64; 3]], dq: &[f64], alpha: f64) -> Vec<[f64; 3]> {
@@ -898,7 +934,7 @@ fn cubic(w1: f64, t1: f64, w2: f64, t2: f64, h: f64) -> [f64; 4] {
 impl StaticState {
     /// Unstretched length of the conductor between the supports, ρL (m).
     pub fn unstretched_length_m(&self) -> f64 {
-        self.section.stretch_ratio * self.mesh.length()
+        self.section.stretch_ratio() * self.mesh.length()
     }
 
     /// Current (stretched, sagged) length of the conductor between the supports (m).
@@ -995,11 +1031,12 @@ impl StaticState {
     }
 }
 
-/// What the sagged system's stiffness energy needs: every element's static state.
+/// What the sagged system's stiffness energy needs: every element's linearisation about
+/// the static state.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Prestress {
-    /// Static local (u₁, w₁, θ₁, u₂, w₂, θ₂) of every element.
-    pub element_states: Vec<Vector6>,
+    /// The tangent data of every element.
+    pub elements: Vec<frame::Linearisation>,
     /// Section with the static stretch ratio.
     pub section: Section,
 }
@@ -1009,9 +1046,9 @@ impl Prestress {
     /// in the cancellation-free form of [`frame::tangent_energy`].
     pub fn stiffness_energy(&self, sys: &System, v: &[f64]) -> f64 {
         let mut e = 0.0;
-        for (el, q) in self.element_states.iter().enumerate() {
+        for (el, lin) in self.elements.iter().enumerate() {
             let dq = frame_dofs(&sys.dofs, el).map(|d| d.map_or(0.0, |d| v[d]));
-            e += frame::tangent_energy(sys.mesh.element_length(el), q, &self.section, &dq);
+            e += lin.energy(&dq);
         }
         for ((pc, y), k) in sys
             .attachments
@@ -1064,7 +1101,7 @@ pub fn prestressed_system(model: &Model, mesh: Mesh) -> Result<(System, StaticSt
     let mut cd = SymCsc::zeros(pattern);
     let sec = state.section;
     let mu = state.mass_per_reference_length_kg_m;
-    let mut element_states = Vec::with_capacity(mesh.elements());
+    let mut elements = Vec::with_capacity(mesh.elements());
     for e in 0..mesh.elements() {
         let h = mesh.element_length(e);
         let (a, b) = (state.nodes[e], state.nodes[e + 1]);
@@ -1075,7 +1112,7 @@ pub fn prestressed_system(model: &Model, mesh: Mesh) -> Result<(System, StaticSt
             .expect("tangent requested");
         add_block6(&mut k, &d, &kt);
         add_block6(&mut m, &d, &frame::mass(h, mu));
-        element_states.push(q);
+        elements.push(frame::Linearisation::new(h, &q, &sec));
     }
     let (k_conductor, m_conductor) = (k.clone(), m.clone());
     let add4 = |mat: &mut SymCsc, pc: &PointCoupling, s: f64| {
@@ -1137,7 +1174,7 @@ pub fn prestressed_system(model: &Model, mesh: Mesh) -> Result<(System, StaticSt
         attachments,
         forces,
         prestress: Some(Arc::new(Prestress {
-            element_states,
+            elements,
             section: sec,
         })),
     };

@@ -230,7 +230,7 @@ impl Truth for Rig {
 }
 
 /// The true RMS acceleration tabulated on a fine grid and interpolated (cubic), so that
-/// thousands of simulated runs cost no solves; [`Curve::max_interpolation_error`] is
+/// thousands of simulated runs cost no solves; its interpolation error is
 /// measured against exact solves in the tests.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Curve {

@@ -180,12 +180,10 @@ fn fe_frequencies_converge_to_the_exact_solution_to_1e6() {
 
 /// The engine's own mesh choice, as `spanfe modes` runs it, against the exact solution.
 ///
-/// Fails on the taut clamped 30 m span (up to 6e-6) and the Drake-like span (up to 3e-4):
-/// the automatic mesh does not resolve the bending boundary layers of width √(EI/T) at
-/// the devices (and clamps), while its error estimate reports < 1e-7. The FE converges to
-/// the exact values at the h⁴ rate on finer meshes (the test above).
+/// This test found that a mesh sized by wavelength alone misses the bending boundary
+/// layers of width √(EI/T) at devices and clamps (errors up to 3e-4 on the Drake-like
+/// span); the automatic mesh now grades into them (src/mesh.rs).
 #[test]
-#[ignore = "FE automatic mesh under-resolves the √(EI/T) boundary layers at devices and clamps"]
 fn automatic_mesh_frequencies_agree_with_the_exact_solution_to_1e6() {
     let mut failures = Vec::new();
     for (label, text) in CASES {

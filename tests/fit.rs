@@ -63,7 +63,7 @@ fn recovers(left: &str, right: &str, devices: &str, modes: usize) {
     assert!(fit.rms_fitted() < 1e-9, "rms {}", fit.rms_fitted());
     assert!(fit.rms_initial() > 1e-2);
     // exact data: the residual-based 1σ is at the level of the FE round-off
-    for p in &fit.parameters {
+    for p in fit.parameters.iter().filter(|p| p.fitted) {
         let s = p.sigma.expect("both free and inside their bounds");
         assert!(s < 1e-6 * p.value, "{:?}: σ = {s}", p.parameter);
     }
@@ -108,6 +108,42 @@ fn recovers_t_and_ei_of_a_mixed_span_with_a_robot() {
         "[[attachments]]\nposition = 1.3725\nmass = 0.404\nabsorber = { mass = 0.281, stiffness = 1000.0 }\n",
         7,
     );
+}
+
+#[test]
+fn recovers_t_ei_and_ea_of_a_sagged_span_with_gravity() {
+    // about the sagged state EA sets how much the sag stiffens the symmetric modes
+    let sagged = |t: f64, ei: f64, ea: f64| {
+        model(&format!(
+            "[conductor]\nlength = 7.32\nmass_per_length = 0.3493\ntension = {t}\n\
+             flexural_rigidity = {ei}\naxial_rigidity = {ea}\n\
+             [supports]\nleft = \"pinned\"\nright = \"pinned\"\n[gravity]\ng = 9.81\n"
+        ))
+    };
+    let f = engine_frequencies(&sagged(1000.0, 40.0, 3.0e6), 5);
+    let start = sagged(872.0, 149.9, 1.156e7);
+    let data = measured(&measured_text(&f, ""), &start);
+    let opts = Options {
+        parameters: Parameter::ALL.to_vec(),
+        ..Options::default()
+    };
+    let fit = fit::fit(&start, &data, &opts).unwrap();
+    assert!(fit.finite_difference_jacobian);
+    assert!(fit.converged);
+    let got = [
+        fit.value(Parameter::Tension),
+        fit.value(Parameter::FlexuralRigidity),
+        fit.value(Parameter::AxialRigidity),
+    ];
+    assert!(
+        rel(got[0], 1000.0) < 1e-6 && rel(got[1], 40.0) < 1e-5 && rel(got[2], 3.0e6) < 1e-5,
+        "{got:?}"
+    );
+    // EA alone is not identifiable from the taut span's modes
+    let taut = bench_like("pinned", "pinned", 872.0, 149.9, "");
+    let err = fit::fit(&taut, &measured(&measured_text(&f, ""), &taut), &opts).unwrap_err();
+    assert_eq!(err.exit_code(), 2);
+    assert!(err.to_string().contains("--fit"), "{err}");
 }
 
 #[test]

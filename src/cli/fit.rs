@@ -16,11 +16,12 @@ fn parse_parameters(s: &str) -> Result<Vec<Parameter>, Error> {
         let p = match word {
             "T" | "tension" => Parameter::Tension,
             "EI" | "flexural_rigidity" => Parameter::FlexuralRigidity,
+            "EA" | "axial_rigidity" => Parameter::AxialRigidity,
             _ => {
                 return Err(usage_error(
                     "--fit",
                     format!(
-                        "expected tension, flexural_rigidity or both, comma-separated (got '{s}')"
+                        "expected tension, flexural_rigidity and/or axial_rigidity, comma-separated (got '{s}')"
                     ),
                 ))
             }
@@ -83,7 +84,12 @@ fn table(model: &Model, model_path: &Path, measured: &Measured, f: &Fit) -> Stri
     );
     let _ = writeln!(
         s,
-        "Levenberg–Marquardt on the FE model from the {}: {} iteration(s), {} FE solve(s), {}",
+        "Levenberg–Marquardt on the FE model ({} Jacobian) from the {}: {} iteration(s), {} FE solve(s), {}",
+        if f.finite_difference_jacobian {
+            "finite-difference"
+        } else {
+            "exact"
+        },
         f.started_from,
         f.iterations,
         f.evaluations,
@@ -99,7 +105,7 @@ fn table(model: &Model, model_path: &Path, measured: &Measured, f: &Fit) -> Stri
         "{:<26} {:>12} {:>12} {:>12} {:>10}  bounds",
         "parameter", "model", "linear est.", "fitted", "1σ"
     );
-    for p in &f.parameters {
+    for p in shown(model, f) {
         let label = format!("{} [{}]", p.parameter.key(), p.parameter.unit());
         if !p.fitted {
             let _ = writeln!(
@@ -198,9 +204,7 @@ fn table(model: &Model, model_path: &Path, measured: &Measured, f: &Fit) -> Stri
 
 fn json_of(model: &Model, model_path: &Path, measured: &Measured, f: &Fit) -> Value {
     let finite = |v: f64| if v.is_finite() { json!(v) } else { Value::Null };
-    let params: Vec<Value> = f
-        .parameters
-        .iter()
+    let params: Vec<Value> = shown(model, f)
         .map(|p| {
             json!({
                 "name": p.parameter.key(),
@@ -259,16 +263,25 @@ fn json_of(model: &Model, model_path: &Path, measured: &Measured, f: &Fit) -> Va
         "started_from": f.started_from,
         "iterations": f.iterations,
         "fe_solves": f.evaluations,
+        "jacobian": if f.finite_difference_jacobian { "finite differences" } else { "exact (Hellmann–Feynman)" },
         "converged": f.converged,
         "layup": layup,
         "notes": f.notes,
     })
 }
 
-fn csv(f: &Fit) -> String {
+/// The parameters worth showing: EA only when fitted or when gravity makes it matter.
+fn shown<'a>(model: &Model, f: &'a Fit) -> impl Iterator<Item = &'a fit::FittedParameter> {
+    let gravity = model.gravity.is_some();
+    f.parameters
+        .iter()
+        .filter(move |p| p.fitted || gravity || p.parameter != Parameter::AxialRigidity)
+}
+
+fn csv(model: &Model, f: &Fit) -> String {
     let mut s =
         String::from("item,n,measured,model,model_difference,fitted,fitted_difference,sigma\n");
-    for p in &f.parameters {
+    for p in shown(model, f) {
         let _ = writeln!(
             s,
             "{},,,{},,{},,{}",
@@ -319,10 +332,7 @@ pub(crate) fn cmd_fit(argv: &[String]) -> Result<(), Error> {
             .map_err(|e| SolveError::new(format!("the updated model does not read back: {e}")))?;
         for p in result.parameters.iter().filter(|p| p.fitted) {
             let want: f64 = fit::model_number(p.value).parse().unwrap_or(f64::NAN);
-            let got = match p.parameter {
-                Parameter::Tension => back.conductor.tension_n,
-                Parameter::FlexuralRigidity => back.conductor.flexural_rigidity_nm2,
-            };
+            let got = p.parameter.of(&back);
             if got != want {
                 return Err(Error::Solve(SolveError::new(format!(
                     "the updated model reads {} = {got}, not the fitted {want}",
@@ -340,7 +350,7 @@ pub(crate) fn cmd_fit(argv: &[String]) -> Result<(), Error> {
     }
     let text = match format {
         Format::Table => table(&model, &path, &measured, &result),
-        Format::Csv => csv(&result),
+        Format::Csv => csv(&model, &result),
         Format::Json => {
             let mut s = serde_json::to_string_pretty(&json_of(&model, &path, &measured, &result))
                 .expect("JSON of plain data");

@@ -8,6 +8,7 @@ use crate::error::Error;
 use crate::harmonic::{self, ConductorDamping, Harmonic, Response, Sweep};
 use crate::mesh::MeshChoice;
 use crate::model::Model;
+use crate::plot::{Chart, Panel, Series};
 use crate::report::Format;
 use serde_json::{json, Map, Value};
 use std::f64::consts::SQRT_2;
@@ -99,9 +100,12 @@ fn csv_name(s: &str) -> String {
 
 /// `spanfe harmonic MODEL --frequency F [--stations K]`.
 pub(super) fn cmd_harmonic(argv: &[String]) -> Result<(), Error> {
-    let args = Args::parse(argv, &["frequency", "stations", "format", "output"])?;
+    let args = Args::parse(argv, &["frequency", "stations", "format", "output", "plot"])?;
     let path = args.model_path()?;
     let format = args.format()?;
+    if let Some(p) = args.get("plot") {
+        crate::plot::check_target(p)?;
+    }
     let given = frequency_option(&args, "frequency")?;
     let stations = args
         .positive_integer("stations")?
@@ -132,12 +136,65 @@ pub(super) fn cmd_harmonic(argv: &[String]) -> Result<(), Error> {
     let (choice, sys) = discretise(&model, f);
     let h = Harmonic::new(&model, &sys)?;
     let r = h.response(f, stations)?;
+    if let Some(p) = args.get("plot") {
+        harmonic_chart(&model, &r).write(std::path::Path::new(p))?;
+    }
     let text = match format {
         Format::Json => pretty(&harmonic_json(&model, &choice, &sys, &h, &r)),
         Format::Csv => harmonic_csv(&r),
         Format::Table => harmonic_table(&model, &choice, &sys, &h, &r),
     };
     emit(&args, text)
+}
+
+/// RMS displacement along the span, devices and forces marked.
+fn harmonic_chart(model: &Model, r: &Response) -> Chart {
+    let mut panel = Panel::new("RMS displacement [mm]");
+    let pts = r
+        .stations_m
+        .iter()
+        .zip(r.rms_displacement_m())
+        .map(|(&x, w)| (x, 1e3 * w))
+        .collect();
+    panel.series.push(Series::line(
+        format!("RMS |w| at {} Hz", r.frequency_hz),
+        pts,
+    ));
+    for a in &r.attachments {
+        panel.marker(a.position_m, &a.name);
+    }
+    for f in &model.forces {
+        panel.marker(f.position_m, format!("force {} N", f.amplitude_n));
+    }
+    let title = format!("{}: steady state at {} Hz", model.name, r.frequency_hz);
+    Chart::new(title, "position along the span x [m]").panel(panel)
+}
+
+/// FRF magnitude (log) and phase at each probe against frequency.
+fn sweep_chart(model: &Model, s: &Sweep) -> Chart {
+    let mut mag = Panel::new("amplitude |w| [m]");
+    mag.log_y = true;
+    let mut phase = Panel::new("phase [°]");
+    for (i, x) in s.probes_m.iter().enumerate() {
+        let column = |f: &dyn Fn(C64) -> f64| -> Vec<(f64, f64)> {
+            s.points
+                .iter()
+                .map(|p| (p.frequency_hz, f(p.probes[i])))
+                .collect()
+        };
+        mag.series.push(Series::line(
+            format!("probe at {x} m"),
+            column(&|w| w.abs()),
+        ));
+        phase.series.push(Series::line(
+            format!("probe at {x} m"),
+            column(&|w| w.arg().to_degrees()),
+        ));
+    }
+    let title = format!("{}: frequency response", model.name);
+    Chart::new(title, "frequency f [Hz]")
+        .panel(mag)
+        .panel(phase)
 }
 
 fn harmonic_json(
@@ -355,11 +412,14 @@ fn harmonic_table(
 pub(super) fn cmd_sweep(argv: &[String]) -> Result<(), Error> {
     let args = Args::parse_repeatable(
         argv,
-        &["from", "to", "step", "probe", "format", "output"],
+        &["from", "to", "step", "probe", "format", "output", "plot"],
         &["probe"],
     )?;
     let path = args.model_path()?;
     let format = args.format()?;
+    if let Some(p) = args.get("plot") {
+        crate::plot::check_target(p)?;
+    }
     let from = required_frequency(&args, "from")?;
     let to = required_frequency(&args, "to")?;
     let step = required_frequency(&args, "step")?;
@@ -393,6 +453,9 @@ pub(super) fn cmd_sweep(argv: &[String]) -> Result<(), Error> {
     let (choice, sys) = discretise(&model, f_max);
     let h = Harmonic::new(&model, &sys)?;
     let s = h.sweep(&freqs, &probes)?;
+    if let Some(p) = args.get("plot") {
+        sweep_chart(&model, &s).write(std::path::Path::new(p))?;
+    }
     let text = match format {
         Format::Json => pretty(&sweep_json(&model, &choice, &sys, &h, &s)),
         Format::Csv => sweep_csv(&model, &s),

@@ -10,30 +10,54 @@ use std::path::{Path, PathBuf};
 
 mod fit;
 mod harmonic;
+mod statics;
+mod study;
 mod track;
+mod transient;
 
 const USAGE: &str = "usage: spanfe <command> MODEL [options]
 
 commands:
   modes MODEL [--count N | --band F_LO:F_HI] [--solver auto|dense|lanczos]
-              [--export-matrices DIR]
-      natural frequencies, nodes, antinodes and loop lengths (default: the lowest 12 modes)
+              [--export-matrices DIR] [--plot FILE.svg]
+      natural frequencies, nodes, antinodes and loop lengths (default: the lowest 12 modes);
+      --plot draws the first six mode shapes with nodes, antinodes and devices marked
 
-  harmonic MODEL --frequency F [--stations K]
+  harmonic MODEL --frequency F [--stations K] [--plot FILE.svg]
       steady-state response to the model's [[forces]] at F Hz (their own frequency replaced):
-      amplitude and phase at K stations (default 101), at every attachment, absorber power
-  sweep MODEL --from F0 --to F1 --step DF [--probe X]...
+      amplitude and phase at K stations (default 101), at every attachment, absorber power;
+      --plot draws the RMS displacement along the span
+  sweep MODEL --from F0 --to F1 --step DF [--probe X]... [--plot FILE.svg]
       frequency response at each probe position X in m (default: each force position),
-      every attachment and absorber, F0, F0 + DF, ... <= F1 Hz
+      every attachment and absorber, F0, F0 + DF, ... <= F1 Hz; --plot draws |w| (log) and
+      phase at each probe
 
-  fit MODEL --measured FILE [--fit tension,flexural_rigidity] [--write FILE]
-      effective tension and EI from measured frequencies (TOML [[mode]] n, frequency):
-      bounded least squares on the FE model, 1σ from the residuals; --write saves the
-      updated model (comments kept)
+  static MODEL [--stations K]
+      the conductor's sag under gravity (needs [gravity]): sag profile at K stations (default
+      101), midspan and largest sag, sag, slope and tension at every device, tension along the
+      span, support reactions; with [gravity], `modes` gives the in-plane modes about this state
+
+  fit MODEL --measured FILE [--fit tension,flexural_rigidity[,axial_rigidity]] [--write FILE]
+      effective tension and EI (and EA, with [gravity]) from measured frequencies
+      (TOML [[mode]] n, frequency): bounded least squares on the FE model, 1σ from the
+      residuals; --write saves the updated model (comments kept)
 
   track MODEL [--strategy hill|scan|parabolic|all] [--start X] [--frequency F] [--robot NAME]
         [--step S] [--margin M] [--region A:B] [--noise SIGMA] [--seed N] [--max-steps N]
-      the robot's simulated antinode search; with --study RUNS [--modes A:B], many random runs
+        [--plot FILE.svg]
+      the robot's simulated antinode search; with --study RUNS [--modes A:B], many random runs;
+      --plot draws each path over the robot's response G_RMS(x) (not with --study)
+  transient MODEL --duration S [--dt DT] [--probe X]... [--scheme newmark|generalized-alpha]
+            [--rho-inf R] [--beta B --gamma G] [--rms-periods N] [--stations K] [--every K]
+            [--zeta-fit F1:F2] [--robot-update woodbury|refactor] [--plot FILE.svg]
+      time integration from rest under the model's [[forces]] (devices with `motion` move):
+      histories at each probe (default: each force position), absorber strokes, energy
+      balance, RMS profile over the last N periods (default 10); csv: the histories;
+      --plot draws w(t) at the probes and under each device, with absorber strokes
+
+  study STUDY [--shard K/N] [--resume] [--format csv|json] [--output FILE]
+      a parameter study (TOML: model, device, [[axis]], [output]); `study merge FILE...`
+      joins shard CSVs
   validate [CASE...] [--dir DIR]
       run the validation catalogue (default DIR: validation); exit 1 if an asserted case fails
 
@@ -209,10 +233,14 @@ fn cmd_modes(argv: &[String]) -> Result<(), Error> {
             "output",
             "solver",
             "export-matrices",
+            "plot",
         ],
     )?;
     let path = args.model_path()?;
     let format = args.format()?;
+    if let Some(p) = args.get("plot") {
+        crate::plot::check_target(p)?;
+    }
     let count = args.positive_integer("count")?;
     let request = match (count, args.get("band")) {
         (Some(_), Some(_)) => {
@@ -241,6 +269,9 @@ fn cmd_modes(argv: &[String]) -> Result<(), Error> {
     if let Some(dir) = args.get("export-matrices") {
         export_matrices(Path::new(dir), &table.system)?;
     }
+    if let Some(p) = args.get("plot") {
+        modes_chart(&model, &table).write(Path::new(p))?;
+    }
     let text = match format {
         Format::Json => {
             let mut s = serde_json::to_string_pretty(&report::modes_json(&model, &table))
@@ -252,6 +283,47 @@ fn cmd_modes(argv: &[String]) -> Result<(), Error> {
         Format::Table => report::modes_table(&model, &table),
     };
     emit(&args, text)
+}
+
+/// Mode shapes of the first (up to) six modes, each scaled so its largest excursion is +1,
+/// with nodes, antinodes and device positions marked.
+fn modes_chart(model: &Model, table: &modal_table::ModalTable) -> crate::plot::Chart {
+    use crate::plot::{Chart, Panel, Series, Shape};
+    let mut panel = Panel::new("normalised displacement w / max|w| [–]");
+    let (mut nodes, mut antinodes) = (Vec::new(), Vec::new());
+    for (row, u) in table.rows.iter().zip(&table.vectors).take(6) {
+        let pts = crate::shape::sample(&table.system, u, 401);
+        let f = crate::shape::features(&table.system, u);
+        // the exact antinode extrema, not the samples, set the scale: peaks are ±1
+        let peak = f
+            .antinode_values
+            .iter()
+            .chain(pts.iter().map(|p| &p.1))
+            .fold(0.0f64, |a, &w| if w.abs() > a.abs() { w } else { a });
+        let scale = if peak == 0.0 { 1.0 } else { 1.0 / peak };
+        panel.series.push(Series::line(
+            format!("mode {} ({:.3} Hz)", row.n, row.frequency_hz),
+            pts.iter().map(|&(x, w)| (x, w * scale)).collect(),
+        ));
+        nodes.extend(f.nodes_m.iter().map(|&x| (x, 0.0)));
+        antinodes.extend(
+            f.antinodes_m
+                .iter()
+                .zip(&f.antinode_values)
+                .map(|(&x, &w)| (x, w * scale)),
+        );
+    }
+    panel
+        .series
+        .push(Series::points("nodes", nodes, Shape::Diamond).with_color("black"));
+    panel
+        .series
+        .push(Series::points("antinodes", antinodes, Shape::Circle).with_color("black"));
+    for a in &model.attachments {
+        panel.marker(a.position_m, &a.name);
+    }
+    let title = format!("{}: mode shapes", model.name);
+    Chart::new(title, "position along the span x [m]").panel(panel)
 }
 
 fn export_matrices(dir: &Path, sys: &crate::assembly::System) -> Result<(), Error> {
@@ -378,9 +450,12 @@ pub fn run(argv: &[String]) -> i32 {
         Some("modes") => cmd_modes(argv),
         Some("harmonic") => harmonic::cmd_harmonic(argv),
         Some("sweep") => harmonic::cmd_sweep(argv),
+        Some("static") => statics::cmd_static(argv),
         Some("fit") => fit::cmd_fit(argv),
         Some("validate") => cmd_validate(argv),
         Some("track") => track::cmd_track(argv),
+        Some("study") => study::cmd_study(argv),
+        Some("transient") => transient::cmd_transient(argv),
         Some(other) => Err(usage_error(
             "",
             format!("unknown command `{other}` (try --help)"),

@@ -105,10 +105,17 @@ pub(crate) fn cmd_track(argv: &[String]) -> Result<(), Error> {
             "modes",
             "format",
             "output",
+            "plot",
         ],
     )?;
     let path = args.model_path()?;
     let format = args.format()?;
+    if let Some(p) = args.get("plot") {
+        crate::plot::check_target(p)?;
+        if args.get("study").is_some() {
+            return Err(usage_error("--plot", "draws single runs: not with --study"));
+        }
+    }
     let model = Model::from_file(&path)?;
     let robot = robot_index(&args, &model)?;
     let step = number(&args, "step", 0.0875, |v| v > 0.0, "a step > 0 in m")?;
@@ -197,10 +204,18 @@ pub(crate) fn cmd_track(argv: &[String]) -> Result<(), Error> {
     ));
     let mut out = String::new();
     let mut docs = Vec::new();
+    let mut paths = Vec::new();
     for name in names {
         let mut s = tracking::strategy(name, step, margin, region).expect("checked above");
         let r = tracking::run(&rig, s.as_mut(), start, &sensor, &drive, seed, max_steps)?;
         let local = tracking::local_maximum(&rig, r.final_m, step / 4.0)?;
+        paths.push((
+            name,
+            r.path
+                .iter()
+                .map(|p| (p.position_m, p.g_rms_m_s2))
+                .collect::<Vec<_>>(),
+        ));
         let quiet = tracking::quietest_position(
             &rig,
             (
@@ -243,12 +258,47 @@ pub(crate) fn cmd_track(argv: &[String]) -> Result<(), Error> {
             })),
         }
     }
+    if let Some(p) = args.get("plot") {
+        track_chart(&model, &rig, start, &paths)?.write(std::path::Path::new(p))?;
+    }
     if format == Format::Json {
         out = serde_json::to_string_pretty(&json!({ "model": model.name, "runs": docs }))
             .expect("JSON of plain data");
         out.push('\n');
     }
     emit(&args, out)
+}
+
+/// Each strategy's stops, joined in order, over the robot's response curve G_RMS(x).
+fn track_chart(
+    model: &Model,
+    rig: &Rig,
+    start: f64,
+    paths: &[(&str, Vec<(f64, f64)>)],
+) -> Result<crate::plot::Chart, Error> {
+    use crate::plot::{Chart, Panel, Series, Shape, Style};
+    let curve = Curve::tabulate(rig, CURVE_STEP_M)?;
+    let mut panel = Panel::new("robot RMS acceleration G_RMS [m/s²]");
+    panel
+        .series
+        .push(Series::line("response G_RMS(x)", curve.points().collect()).with_color("#888888"));
+    let shapes = [Shape::Circle, Shape::Square, Shape::Diamond];
+    for (i, (name, pts)) in paths.iter().enumerate() {
+        panel.series.push(
+            Series::line(format!("{name} path ({} stops)", pts.len()), pts.clone())
+                .with_style(Style::LinePoints(shapes[i % shapes.len()])),
+        );
+    }
+    panel.marker(start, "start");
+    for f in &model.forces {
+        panel.marker(f.position_m, "shaker");
+    }
+    let title = format!(
+        "{}: antinode search at {} Hz",
+        model.name,
+        rig.frequency_hz()
+    );
+    Ok(Chart::new(title, "robot position x [m]").panel(panel))
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -218,9 +218,10 @@ pub fn solve(sys: &System, request: Request, settings: &Settings) -> Result<Spec
     if let Request::Lowest(count) = request {
         modes.truncate(count);
     }
-    for mode in &mut modes {
-        finish_mode(sys, mode);
-    }
+    let norms = (sys.k.norm_inf(), sys.m.norm_inf());
+    modes
+        .par_iter_mut()
+        .for_each(|mode| finish_mode(sys, norms, mode));
     Ok(Spectrum {
         modes,
         method,
@@ -418,8 +419,8 @@ fn solve_slice(
 /// Applies the sign convention (first loop from the left positive), replaces λ by the
 /// Rayleigh quotient in cancellation-free form ([`System::stiffness_energy`] over φᵀMφ),
 /// which is accurate to round-off even where K's entries dwarf the mode's energy, and
-/// computes the backward error.
-fn finish_mode(sys: &System, mode: &mut Mode) {
+/// computes the backward error; `norms` = (‖K‖∞, ‖M‖∞).
+fn finish_mode(sys: &System, norms: (f64, f64), mode: &mut Mode) {
     let v = &mut mode.vector;
     let wmax = sys
         .dofs
@@ -452,6 +453,6 @@ fn finish_mode(sys: &System, mode: &mut Mode) {
         .zip(&mv)
         .map(|(k, m)| k - mode.lambda * m)
         .collect::<Vec<_>>());
-    let scale = (sys.k.norm_inf() + mode.lambda.abs() * sys.m.norm_inf()) * inf(v);
+    let scale = (norms.0 + mode.lambda.abs() * norms.1) * inf(v);
     mode.residual = if scale > 0.0 { rnorm / scale } else { 0.0 };
 }

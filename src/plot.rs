@@ -1,0 +1,926 @@
+//! Plain-SVG charts, written by hand: line series and point markers on linear (or log-y)
+//! axes with "nice" ticks, axis labels, a title, a legend, labelled vertical marker lines
+//! (device positions, nodes, antinodes) and one or more panels stacked on a shared x axis
+//! (e.g. FRF magnitude over phase).
+//!
+//! ```
+//! use spanfe::plot::{Chart, Panel, Series};
+//! let mut panel = Panel::new("w [m]");
+//! panel.series.push(Series::line("mode 1", vec![(0.0, 0.0), (1.0, 1.0), (2.0, 0.0)]));
+//! panel.marker(1.0, "robot");
+//! let svg = Chart::new("Mode shapes", "x [m]").panel(panel).to_svg();
+//! assert!(svg.starts_with("<?xml"));
+//! spanfe::plot::check_well_formed(&svg).unwrap();
+//! ```
+
+use crate::error::{Error, InputError};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Colours given to series in turn.
+const PALETTE: [&str; 8] = [
+    "#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf",
+];
+
+/// Point-marker shapes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Shape {
+    /// A filled circle.
+    Circle,
+    /// A filled square.
+    Square,
+    /// A hollow diamond.
+    Diamond,
+}
+
+/// How a series is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Style {
+    /// Points joined by a line.
+    Line,
+    /// Markers only.
+    Points(Shape),
+    /// Points joined by a line, each also marked.
+    LinePoints(Shape),
+}
+
+/// One data series: (x, y) pairs in data units. Non-finite points (and non-positive ones
+/// on a log axis) are skipped and break the line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series {
+    /// Legend text; empty for no legend entry.
+    pub label: String,
+    /// The data.
+    pub points: Vec<(f64, f64)>,
+    /// How it is drawn.
+    pub style: Style,
+    /// Colour (CSS); `None` takes the next palette colour.
+    pub color: Option<String>,
+}
+
+impl Series {
+    /// A line series.
+    pub fn line(label: impl Into<String>, points: Vec<(f64, f64)>) -> Series {
+        Series {
+            label: label.into(),
+            points,
+            style: Style::Line,
+            color: None,
+        }
+    }
+
+    /// A marker-only series.
+    pub fn points(label: impl Into<String>, points: Vec<(f64, f64)>, shape: Shape) -> Series {
+        Series {
+            label: label.into(),
+            points,
+            style: Style::Points(shape),
+            color: None,
+        }
+    }
+
+    /// Sets the colour.
+    pub fn with_color(mut self, color: impl Into<String>) -> Series {
+        self.color = Some(color.into());
+        self
+    }
+
+    /// Sets the style.
+    pub fn with_style(mut self, style: Style) -> Series {
+        self.style = style;
+        self
+    }
+}
+
+/// A labelled vertical line at `x` (data units).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Marker {
+    /// Position on the x axis.
+    pub x: f64,
+    /// Text written along the line.
+    pub label: String,
+}
+
+/// One panel: its own y axis, series and marker lines; panels share the chart's x axis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Panel {
+    /// y-axis label with units, e.g. `RMS displacement [mm]`.
+    pub y_label: String,
+    /// Logarithmic y axis (decades).
+    pub log_y: bool,
+    /// The data.
+    pub series: Vec<Series>,
+    /// Vertical marker lines.
+    pub markers: Vec<Marker>,
+}
+
+impl Panel {
+    /// An empty linear panel.
+    pub fn new(y_label: impl Into<String>) -> Panel {
+        Panel {
+            y_label: y_label.into(),
+            log_y: false,
+            series: Vec::new(),
+            markers: Vec::new(),
+        }
+    }
+
+    /// Adds a vertical marker line.
+    pub fn marker(&mut self, x: f64, label: impl Into<String>) {
+        self.markers.push(Marker {
+            x,
+            label: label.into(),
+        });
+    }
+}
+
+/// A chart: title, shared x axis, panels stacked top to bottom.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Chart {
+    /// Title at the top.
+    pub title: String,
+    /// x-axis label with units.
+    pub x_label: String,
+    /// Width (px).
+    pub width: f64,
+    /// Height of each panel's plotting area (px).
+    pub panel_height: f64,
+    /// Panels, top first.
+    pub panels: Vec<Panel>,
+}
+
+const LEFT: f64 = 80.0;
+const RIGHT: f64 = 24.0;
+const TOP: f64 = 44.0;
+const GAP: f64 = 36.0;
+const BOTTOM: f64 = 52.0;
+
+impl Chart {
+    /// An empty chart 800 px wide, 300 px per panel.
+    pub fn new(title: impl Into<String>, x_label: impl Into<String>) -> Chart {
+        Chart {
+            title: title.into(),
+            x_label: x_label.into(),
+            width: 800.0,
+            panel_height: 300.0,
+            panels: Vec::new(),
+        }
+    }
+
+    /// Appends a panel (builder style).
+    pub fn panel(mut self, p: Panel) -> Chart {
+        self.panels.push(p);
+        self
+    }
+
+    /// Total height (px).
+    pub fn height(&self) -> f64 {
+        let n = self.panels.len().max(1) as f64;
+        TOP + n * self.panel_height + (n - 1.0) * GAP + BOTTOM
+    }
+
+    /// The x range of all data and markers, as nice ticks.
+    fn x_ticks(&self) -> Vec<f64> {
+        let xs = self.panels.iter().flat_map(|p| {
+            p.series
+                .iter()
+                .flat_map(|s| s.points.iter().map(|q| q.0))
+                .chain(p.markers.iter().map(|m| m.x))
+        });
+        let (lo, hi) = range(xs);
+        nice_ticks(lo, hi, 8)
+    }
+
+    /// The complete standalone SVG document.
+    pub fn to_svg(&self) -> String {
+        let (w, h) = (self.width, self.height());
+        let mut o = String::new();
+        o.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+        writeln!(
+            o,
+            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" \
+             viewBox=\"0 0 {w} {h}\" font-family=\"sans-serif\" font-size=\"12\">"
+        )
+        .unwrap();
+        writeln!(o, "<title>{}</title>", escape(&self.title)).unwrap();
+        writeln!(o, "<rect width=\"{w}\" height=\"{h}\" fill=\"white\"/>").unwrap();
+        writeln!(
+            o,
+            "<text x=\"{:.1}\" y=\"26\" text-anchor=\"middle\" font-size=\"16\" font-weight=\"bold\">{}</text>",
+            w / 2.0,
+            escape(&self.title)
+        )
+        .unwrap();
+        let xt = self.x_ticks();
+        let (x0, x1) = (xt[0], xt[xt.len() - 1]);
+        let (pl, pr) = (LEFT, w - RIGHT);
+        let sx = |x: f64| pl + (x - x0) / (x1 - x0) * (pr - pl);
+        let mut colour = 0usize;
+        for (k, p) in self.panels.iter().enumerate() {
+            let top = TOP + k as f64 * (self.panel_height + GAP);
+            let bot = top + self.panel_height;
+            let last = k + 1 == self.panels.len();
+            self.draw_panel(&mut o, p, k, (top, bot), &xt, &sx, last, &mut colour);
+        }
+        writeln!(
+            o,
+            "<text class=\"x-label\" x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{}</text>",
+            (pl + pr) / 2.0,
+            h - 12.0,
+            escape(&self.x_label)
+        )
+        .unwrap();
+        o.push_str("</svg>\n");
+        o
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn draw_panel(
+        &self,
+        o: &mut String,
+        p: &Panel,
+        k: usize,
+        (top, bot): (f64, f64),
+        xt: &[f64],
+        sx: &dyn Fn(f64) -> f64,
+        last: bool,
+        colour: &mut usize,
+    ) {
+        let (pl, pr) = (LEFT, self.width - RIGHT);
+        // y transform: data → axis units (log10 on a log axis) → px
+        let ok = |y: f64| y.is_finite() && (!p.log_y || y > 0.0);
+        let ax = |y: f64| if p.log_y { y.log10() } else { y };
+        let ys = p
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().map(|q| q.1))
+            .filter(|y| ok(*y));
+        let (yt, labels): (Vec<f64>, Vec<String>) = if p.log_y {
+            let (lo, hi) = range(ys);
+            let t = log_ticks(lo, hi);
+            let plain = t.iter().all(|v| (-3..=4).contains(&decade(*v)));
+            let l = t.iter().map(|v| format_log(*v, plain)).collect();
+            (t.iter().map(|v| v.log10()).collect(), l)
+        } else {
+            let (lo, hi) = range(ys);
+            let t = nice_ticks(lo, hi, 6);
+            let step = t[1] - t[0];
+            let l = t.iter().map(|v| format_tick(*v, step)).collect();
+            (t, l)
+        };
+        let (y0, y1) = (yt[0], yt[yt.len() - 1]);
+        let sy = |a: f64| bot - (a - y0) / (y1 - y0) * (bot - top);
+        writeln!(o, "<g class=\"panel\" id=\"panel{k}\">").unwrap();
+        writeln!(
+            o,
+            "<clipPath id=\"clip{k}\"><rect x=\"{pl:.1}\" y=\"{top:.1}\" width=\"{:.1}\" height=\"{:.1}\"/></clipPath>",
+            pr - pl,
+            bot - top
+        )
+        .unwrap();
+        // grid and ticks
+        o.push_str("<g class=\"grid\" stroke=\"#e0e0e0\" stroke-width=\"1\">\n");
+        for &t in xt {
+            writeln!(
+                o,
+                "<line x1=\"{x:.2}\" y1=\"{top:.2}\" x2=\"{x:.2}\" y2=\"{bot:.2}\"/>",
+                x = sx(t)
+            )
+            .unwrap();
+        }
+        for &t in &yt {
+            writeln!(
+                o,
+                "<line x1=\"{pl:.2}\" y1=\"{y:.2}\" x2=\"{pr:.2}\" y2=\"{y:.2}\"/>",
+                y = sy(t)
+            )
+            .unwrap();
+        }
+        o.push_str("</g>\n");
+        writeln!(
+            o,
+            "<rect x=\"{pl:.1}\" y=\"{top:.1}\" width=\"{:.1}\" height=\"{:.1}\" fill=\"none\" stroke=\"black\"/>",
+            pr - pl,
+            bot - top
+        )
+        .unwrap();
+        o.push_str("<g class=\"y-ticks\" text-anchor=\"end\">\n");
+        for (t, l) in yt.iter().zip(&labels) {
+            writeln!(
+                o,
+                "<text x=\"{:.1}\" y=\"{:.1}\">{}</text>",
+                pl - 6.0,
+                sy(*t) + 4.0,
+                escape(l)
+            )
+            .unwrap();
+        }
+        o.push_str("</g>\n");
+        if last {
+            let step = xt[1] - xt[0];
+            o.push_str("<g class=\"x-ticks\" text-anchor=\"middle\">\n");
+            for &t in xt {
+                writeln!(
+                    o,
+                    "<text x=\"{:.1}\" y=\"{:.1}\">{}</text>",
+                    sx(t),
+                    bot + 16.0,
+                    escape(&format_tick(t, step))
+                )
+                .unwrap();
+            }
+            o.push_str("</g>\n");
+        }
+        let (cy, cx) = ((top + bot) / 2.0, 18.0);
+        writeln!(
+            o,
+            "<text class=\"y-label\" x=\"{cx}\" y=\"{cy:.1}\" text-anchor=\"middle\" transform=\"rotate(-90 {cx} {cy:.1})\">{}</text>",
+            escape(&p.y_label)
+        )
+        .unwrap();
+        // marker lines
+        for m in p.markers.iter().filter(|m| m.x.is_finite()) {
+            let x = sx(m.x);
+            writeln!(
+                o,
+                "<line class=\"marker\" x1=\"{x:.2}\" y1=\"{top:.2}\" x2=\"{x:.2}\" y2=\"{bot:.2}\" stroke=\"#555\" stroke-dasharray=\"5 3\"/>"
+            )
+            .unwrap();
+            if !m.label.is_empty() {
+                let (lx, ly) = (x - 3.0, top + 6.0);
+                writeln!(
+                    o,
+                    "<text class=\"marker-label\" x=\"{lx:.2}\" y=\"{ly:.2}\" text-anchor=\"end\" font-size=\"10\" fill=\"#555\" transform=\"rotate(-90 {lx:.2} {ly:.2})\">{}</text>",
+                    escape(&m.label)
+                )
+                .unwrap();
+            }
+        }
+        // series
+        let mut legend = Vec::new();
+        writeln!(o, "<g clip-path=\"url(#clip{k})\">").unwrap();
+        for s in &p.series {
+            let c = s.color.clone().unwrap_or_else(|| {
+                let c = PALETTE[*colour % PALETTE.len()].to_string();
+                *colour += 1;
+                c
+            });
+            let px: Vec<Option<(f64, f64)>> = s
+                .points
+                .iter()
+                .map(|&(x, y)| (x.is_finite() && ok(y)).then(|| (sx(x), sy(ax(y)))))
+                .collect();
+            let (line, shape) = match s.style {
+                Style::Line => (true, None),
+                Style::Points(sh) => (false, Some(sh)),
+                Style::LinePoints(sh) => (true, Some(sh)),
+            };
+            if line {
+                for run in px.split(|q| q.is_none()).filter(|r| r.len() > 1) {
+                    let pts: Vec<String> = run
+                        .iter()
+                        .flatten()
+                        .map(|(x, y)| format!("{x:.2},{y:.2}"))
+                        .collect();
+                    writeln!(
+                        o,
+                        "<polyline class=\"series\" fill=\"none\" stroke=\"{}\" stroke-width=\"1.5\" points=\"{}\"/>",
+                        escape(&c),
+                        pts.join(" ")
+                    )
+                    .unwrap();
+                }
+            }
+            if let Some(sh) = shape {
+                for (x, y) in px.iter().flatten() {
+                    shape_svg(o, "point", sh, *x, *y, &c);
+                    o.push('\n');
+                }
+            }
+            if !s.label.is_empty() {
+                legend.push((s.label.as_str(), c, line, shape));
+            }
+        }
+        o.push_str("</g>\n");
+        if !legend.is_empty() {
+            let longest = legend
+                .iter()
+                .map(|l| l.0.chars().count())
+                .max()
+                .unwrap_or(0);
+            let bw = 40.0 + 6.5 * longest as f64;
+            let bh = 8.0 + 16.0 * legend.len() as f64;
+            let (bx, by) = (pr - bw - 8.0, top + 8.0);
+            o.push_str("<g class=\"legend\">\n");
+            writeln!(
+                o,
+                "<rect x=\"{bx:.1}\" y=\"{by:.1}\" width=\"{bw:.1}\" height=\"{bh:.1}\" fill=\"white\" fill-opacity=\"0.85\" stroke=\"#999\"/>"
+            )
+            .unwrap();
+            for (i, (label, c, line, shape)) in legend.iter().enumerate() {
+                let y = by + 14.0 + 16.0 * i as f64;
+                if *line {
+                    writeln!(
+                        o,
+                        "<line x1=\"{:.1}\" y1=\"{:.1}\" x2=\"{:.1}\" y2=\"{:.1}\" stroke=\"{}\" stroke-width=\"1.5\"/>",
+                        bx + 6.0,
+                        y - 4.0,
+                        bx + 28.0,
+                        y - 4.0,
+                        escape(c)
+                    )
+                    .unwrap();
+                }
+                if let Some(sh) = shape {
+                    shape_svg(o, "legend-point", *sh, bx + 17.0, y - 4.0, c);
+                    o.push('\n');
+                }
+                writeln!(
+                    o,
+                    "<text x=\"{:.1}\" y=\"{y:.1}\">{}</text>",
+                    bx + 34.0,
+                    escape(label)
+                )
+                .unwrap();
+            }
+            o.push_str("</g>\n");
+        }
+        o.push_str("</g>\n");
+    }
+
+    /// Writes the SVG to `path` atomically; a failure is an input error (exit code 2)
+    /// naming the path.
+    pub fn write(&self, path: &Path) -> Result<(), Error> {
+        crate::report::write_atomic(path, self.to_svg().as_bytes()).map_err(|e| {
+            Error::Input(InputError::new(
+                path.display().to_string(),
+                "",
+                format!("cannot write the plot: {e}"),
+            ))
+        })
+    }
+}
+
+/// Checks a `--plot` target before the computation: it must end in `.svg` and its
+/// directory must exist. The error (exit code 2) names the option.
+pub fn check_target(path: &str) -> Result<(), Error> {
+    let bad = |reason: String| Error::Input(InputError::new("command line", "--plot", reason));
+    let p = Path::new(path);
+    if !path.to_ascii_lowercase().ends_with(".svg") || p.file_name().is_none() {
+        return Err(bad(format!("expected a FILE.svg (got '{path}')")));
+    }
+    let dir = p
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    if !dir.is_dir() {
+        return Err(bad(format!(
+            "cannot write '{path}': no directory '{}'",
+            dir.display()
+        )));
+    }
+    Ok(())
+}
+
+fn shape_svg(o: &mut String, class: &str, sh: Shape, x: f64, y: f64, c: &str) {
+    let c = escape(c);
+    match sh {
+        Shape::Circle => write!(
+            o,
+            "<circle class=\"{class}\" cx=\"{x:.2}\" cy=\"{y:.2}\" r=\"3.5\" fill=\"{c}\"/>"
+        ),
+        Shape::Square => write!(
+            o,
+            "<rect class=\"{class}\" x=\"{:.2}\" y=\"{:.2}\" width=\"7\" height=\"7\" fill=\"{c}\"/>",
+            x - 3.5,
+            y - 3.5
+        ),
+        Shape::Diamond => write!(
+            o,
+            "<polygon class=\"{class}\" points=\"{x:.2},{:.2} {:.2},{y:.2} {x:.2},{:.2} {:.2},{y:.2}\" fill=\"white\" stroke=\"{c}\" stroke-width=\"1.5\"/>",
+            y - 4.5,
+            x + 4.5,
+            y + 4.5,
+            x - 4.5
+        ),
+    }
+    .unwrap();
+}
+
+/// Thins a long series to at most about `max` points for drawing, keeping each bucket's
+/// smallest and largest y (in time order) so peaks survive; short series come back as is.
+pub fn decimate(points: &[(f64, f64)], max: usize) -> Vec<(f64, f64)> {
+    let max = max.max(4);
+    if points.len() <= max {
+        return points.to_vec();
+    }
+    let buckets = max / 2;
+    let per = points.len().div_ceil(buckets);
+    let mut out = Vec::with_capacity(2 * buckets + 1);
+    for chunk in points.chunks(per) {
+        let by_y = |a: &&(f64, f64), b: &&(f64, f64)| a.1.total_cmp(&b.1);
+        let lo = chunk.iter().enumerate().min_by(|a, b| by_y(&a.1, &b.1));
+        let hi = chunk.iter().enumerate().max_by(|a, b| by_y(&a.1, &b.1));
+        if let (Some((i, a)), Some((j, b))) = (lo, hi) {
+            match i.cmp(&j) {
+                std::cmp::Ordering::Less => out.extend([*a, *b]),
+                std::cmp::Ordering::Greater => out.extend([*b, *a]),
+                std::cmp::Ordering::Equal => out.push(*a),
+            }
+        }
+    }
+    if let (Some(l), Some(o)) = (points.last(), out.last()) {
+        if l != o {
+            out.push(*l);
+        }
+    }
+    out
+}
+
+/// Smallest and largest finite value; (0, 1) for none.
+fn range(v: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = v
+        .filter(|x| x.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x), b.max(x))
+        });
+    if lo > hi {
+        (0.0, 1.0)
+    } else {
+        (lo, hi)
+    }
+}
+
+/// Escapes `& < > " '` for XML text and attribute values.
+pub fn escape(s: &str) -> String {
+    let mut o = String::with_capacity(s.len());
+    for ch in s.chars() {
+        match ch {
+            '&' => o.push_str("&amp;"),
+            '<' => o.push_str("&lt;"),
+            '>' => o.push_str("&gt;"),
+            '"' => o.push_str("&quot;"),
+            '\'' => o.push_str("&apos;"),
+            c if (c as u32) < 0x20 && c != '\n' && c != '\t' => o.push(' '),
+            c => o.push(c),
+        }
+    }
+    o
+}
+
+/// The "nice" step (1, 2 or 5 × 10ᵏ) giving about `target` intervals over `span`.
+fn nice_step(span: f64, target: usize) -> f64 {
+    let raw = span / target.max(1) as f64;
+    let mag = 10f64.powf(raw.log10().floor());
+    let f = raw / mag;
+    let m = if f <= 1.0 {
+        1.0
+    } else if f <= 2.0 {
+        2.0
+    } else if f <= 5.0 {
+        5.0
+    } else {
+        10.0
+    };
+    m * mag
+}
+
+/// Evenly spaced ticks at multiples of a nice step (1, 2 or 5 × 10ᵏ), about `target`
+/// intervals, the first ≤ `lo` and the last ≥ `hi`: they cover the data range. A zero
+/// range is widened (by 1, or 10 % of the value).
+pub fn nice_ticks(lo: f64, hi: f64, target: usize) -> Vec<f64> {
+    let (mut lo, mut hi) = if lo <= hi { (lo, hi) } else { (hi, lo) };
+    if !(lo.is_finite() && hi.is_finite()) {
+        (lo, hi) = (0.0, 1.0);
+    }
+    if hi - lo <= 1e-12 * hi.abs().max(lo.abs()) {
+        let d = if lo == 0.0 { 1.0 } else { 0.1 * lo.abs() };
+        (lo, hi) = (lo - d, hi + d);
+    }
+    let step = nice_step(hi - lo, target);
+    // snap to the grid with a small tolerance so 0.30000000000000004 stays on 0.3
+    let eps = 1e-9;
+    let a = (lo / step + eps).floor() as i64;
+    let b = (hi / step - eps).ceil() as i64;
+    (a..=b.max(a + 1))
+        .map(|i| {
+            let v = i as f64 * step;
+            if v.abs() < 1e-12 * step {
+                0.0
+            } else {
+                v
+            }
+        })
+        .collect()
+}
+
+/// Ticks of a log axis (data values, not logarithms): whole decades from below `lo` to
+/// above `hi` (> 0), with 2 and 5 between them when the range spans two decades or less,
+/// every other decade or sparser when it spans more than ten.
+pub fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let (lo, hi) = if lo > 0.0 && hi >= lo && hi.is_finite() {
+        (lo, hi)
+    } else {
+        (1.0, 10.0)
+    };
+    let a = (lo.log10() + 1e-9).floor() as i32;
+    let mut b = (hi.log10() - 1e-9).ceil() as i32;
+    if b <= a {
+        b = a + 1;
+    }
+    let decades = b - a;
+    let mut out = Vec::new();
+    if decades <= 2 {
+        for k in a..b {
+            for m in [1.0, 2.0, 5.0] {
+                out.push(m * 10f64.powi(k));
+            }
+        }
+        out.push(10f64.powi(b));
+    } else {
+        let every = (decades as f64 / 10.0).ceil() as i32;
+        let mut k = a;
+        while k < b {
+            out.push(10f64.powi(k));
+            k += every;
+        }
+        out.push(10f64.powi(k));
+    }
+    out
+}
+
+/// A tick label for `v` on a grid of `step`: as many decimals as the step needs, or
+/// scientific notation for very small or large numbers.
+pub fn format_tick(v: f64, step: f64) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    let ks = (step.abs().log10() + 1e-9).floor() as i32;
+    let big = v.abs().max(step.abs());
+    if (1e-3..1e6).contains(&big) && ks >= -4 {
+        let decimals = (-ks).max(0) as usize;
+        return format!("{v:.decimals$}");
+    }
+    let kv = (v.abs().log10() + 1e-9).floor() as i32;
+    let digits = (kv - ks).max(0) as usize;
+    let s = format!("{v:.digits$e}");
+    trim_mantissa(&s)
+}
+
+fn decade(v: f64) -> i32 {
+    (v.log10() + 1e-9).floor() as i32
+}
+
+/// A log-axis label: plain decimals when `plain`, else `1e-6` style.
+fn format_log(v: f64, plain: bool) -> String {
+    if plain {
+        let decimals = (-decade(v)).max(0) as usize;
+        format!("{v:.decimals$}")
+    } else {
+        trim_mantissa(&format!("{v:.0e}"))
+    }
+}
+
+fn trim_mantissa(s: &str) -> String {
+    match s.split_once('e') {
+        Some((m, e)) if m.contains('.') => {
+            let m = m.trim_end_matches('0').trim_end_matches('.');
+            format!("{m}e{e}")
+        }
+        _ => s.to_string(),
+    }
+}
+
+/// A minimal well-formedness check of an XML document as this module writes it: every
+/// opened element closes in order, there is one root element, attribute quotes balance,
+/// and every `&` starts a known entity. Returns the first problem found.
+pub fn check_well_formed(doc: &str) -> Result<(), String> {
+    let mut stack: Vec<&str> = Vec::new();
+    let mut roots = 0;
+    let mut rest = doc;
+    let mut offset = 0;
+    loop {
+        let Some(open) = rest.find('<') else {
+            check_text(rest, offset)?;
+            break;
+        };
+        check_text(&rest[..open], offset)?;
+        if stack.is_empty() && !rest[..open].trim().is_empty() {
+            return Err(format!("text outside the root element at byte {offset}"));
+        }
+        let tag_start = open + 1;
+        // find the closing '>' outside quotes
+        let bytes = rest.as_bytes();
+        let mut i = tag_start;
+        let mut quote: Option<u8> = None;
+        while i < bytes.len() {
+            match (quote, bytes[i]) {
+                (None, b'"') | (None, b'\'') => quote = Some(bytes[i]),
+                (Some(q), c) if c == q => quote = None,
+                (None, b'>') => break,
+                (None, b'<') => return Err(format!("'<' inside a tag at byte {}", offset + i)),
+                _ => {}
+            }
+            i += 1;
+        }
+        if i >= bytes.len() {
+            return Err(format!("unterminated tag at byte {}", offset + open));
+        }
+        let tag = &rest[tag_start..i];
+        check_text(tag, offset + tag_start)?;
+        if let Some(pi) = tag.strip_prefix('?') {
+            if !pi.ends_with('?') {
+                return Err(format!("bad processing instruction at byte {offset}"));
+            }
+        } else if let Some(name) = tag.strip_prefix('/') {
+            let name = name.trim();
+            match stack.pop() {
+                Some(top) if top == name => {}
+                Some(top) => {
+                    return Err(format!(
+                        "</{name}> closes <{top}> at byte {}",
+                        offset + open
+                    ))
+                }
+                None => return Err(format!("</{name}> with nothing open")),
+            }
+        } else {
+            let name = tag
+                .split(|c: char| c.is_whitespace() || c == '/')
+                .next()
+                .unwrap_or("");
+            if name.is_empty()
+                || !name
+                    .chars()
+                    .all(|c| c.is_alphanumeric() || c == '-' || c == ':' || c == '_')
+            {
+                return Err(format!(
+                    "bad element name '{name}' at byte {}",
+                    offset + open
+                ));
+            }
+            if stack.is_empty() {
+                roots += 1;
+            }
+            if !tag.ends_with('/') {
+                stack.push(name);
+            }
+        }
+        offset += i + 1;
+        rest = &rest[i + 1..];
+    }
+    if let Some(top) = stack.last() {
+        return Err(format!("<{top}> never closed"));
+    }
+    if roots != 1 {
+        return Err(format!("{roots} root elements"));
+    }
+    Ok(())
+}
+
+fn check_text(s: &str, offset: usize) -> Result<(), String> {
+    for (i, _) in s.match_indices('&') {
+        let tail = &s[i..];
+        if !["&amp;", "&lt;", "&gt;", "&quot;", "&apos;"]
+            .iter()
+            .any(|e| tail.starts_with(e))
+        {
+            return Err(format!("bare '&' at byte {}", offset + i));
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample_chart() -> Chart {
+        let mut a = Panel::new("|w| [m]");
+        a.log_y = true;
+        a.series.push(Series::line(
+            "probe <1> & \"2\"",
+            (1..50)
+                .map(|i| (i as f64, 1e-5 * (1.0 + i as f64)))
+                .collect(),
+        ));
+        a.marker(10.0, "robot's spot");
+        let mut b = Panel::new("phase [°]");
+        b.series.push(
+            Series::points(
+                "pts",
+                vec![(1.0, -90.0), (20.0, 0.0), (49.0, 180.0)],
+                Shape::Diamond,
+            )
+            .with_style(Style::LinePoints(Shape::Square)),
+        );
+        Chart::new("FRF & phase", "f [Hz]").panel(a).panel(b)
+    }
+
+    #[test]
+    fn svg_is_well_formed_and_escaped() {
+        let svg = sample_chart().to_svg();
+        check_well_formed(&svg).unwrap();
+        assert!(svg.contains("width=\"800\""));
+        assert!(svg.contains("viewBox=\"0 0 800 "));
+        assert!(svg.contains("font-family=\"sans-serif\""));
+        assert!(svg.contains("probe &lt;1&gt; &amp; &quot;2&quot;"));
+        assert!(svg.contains("robot&apos;s spot"));
+        assert_eq!(svg.matches("<g class=\"panel\"").count(), 2);
+        assert!(svg.matches("<polyline").count() >= 2);
+    }
+
+    #[test]
+    fn the_checker_catches_broken_documents() {
+        assert!(check_well_formed("<svg><g></svg>").is_err());
+        assert!(check_well_formed("<svg><g></g>").is_err());
+        assert!(check_well_formed("<svg>a & b</svg>").is_err());
+        assert!(check_well_formed("<svg/><svg/>").is_err());
+        assert!(check_well_formed("<svg a=\"x>y\"><g/></svg>").is_ok());
+        assert!(check_well_formed("<?xml version=\"1.0\"?>\n<svg><text>&lt;</text></svg>").is_ok());
+    }
+
+    #[test]
+    fn ticks_are_nice_and_cover_the_range() {
+        for &(lo, hi) in &[
+            (0.0, 7.32),
+            (-0.93, 1.0),
+            (3.4, 3.41),
+            (1e-7, 3.3e-6),
+            (12.0, 987.0),
+            (5.0, 5.0),
+            (-180.0, 180.0),
+        ] {
+            let t = nice_ticks(lo, hi, 6);
+            assert!(t.len() >= 2, "{lo}..{hi}: {t:?}");
+            assert!(t[0] <= lo && *t.last().unwrap() >= hi, "{lo}..{hi}: {t:?}");
+            assert!(t.len() <= 13, "{lo}..{hi}: {t:?}");
+            let step = t[1] - t[0];
+            let m = step / 10f64.powf(step.log10().floor());
+            assert!(
+                [1.0, 2.0, 5.0, 10.0].iter().any(|n| (m - n).abs() < 1e-9),
+                "step {step}"
+            );
+            for w in t.windows(2) {
+                assert!(((w[1] - w[0]) - step).abs() < 1e-9 * step);
+            }
+            for v in &t {
+                assert!(
+                    (v / step - (v / step).round()).abs() < 1e-6,
+                    "{v} off grid {step}"
+                );
+            }
+        }
+        assert_eq!(
+            nice_ticks(0.0, 7.32, 8),
+            vec![0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0]
+        );
+    }
+
+    #[test]
+    fn log_ticks_are_decades_covering_the_range() {
+        let t = log_ticks(3e-7, 2e-3);
+        assert_eq!(t.first().copied(), Some(1e-7));
+        assert!((t.last().unwrap() / 1e-2 - 1.0).abs() < 1e-12);
+        let t = log_ticks(2.5, 40.0);
+        assert!(t.contains(&5.0) && t.contains(&20.0));
+        assert!(t[0] <= 2.5 && *t.last().unwrap() >= 40.0);
+    }
+
+    #[test]
+    fn tick_labels_are_short() {
+        assert_eq!(format_tick(0.5, 0.5), "0.5");
+        assert_eq!(format_tick(3.0, 1.0), "3");
+        assert_eq!(format_tick(0.25, 0.05), "0.25");
+        assert_eq!(format_tick(2e-6, 1e-6), "2e-6");
+        assert_eq!(format_tick(2.5e-6, 5e-7), "2.5e-6");
+        assert_eq!(format_log(1e-6, false), "1e-6");
+        assert_eq!(format_log(0.02, true), "0.02");
+        assert_eq!(format_log(0.001, false), "1e-3");
+    }
+
+    #[test]
+    fn decimation_keeps_the_peaks_and_the_ends() {
+        let pts: Vec<(f64, f64)> = (0..100_000)
+            .map(|i| {
+                let t = i as f64 * 1e-4;
+                (t, (2.0 * std::f64::consts::PI * 7.0 * t).sin() * (1.0 + t))
+            })
+            .collect();
+        let d = decimate(&pts, 2000);
+        assert!(d.len() <= 2001, "{}", d.len());
+        assert_eq!(d.first(), pts.first());
+        assert_eq!(d.last(), pts.last());
+        let peak = |v: &[(f64, f64)]| v.iter().map(|p| p.1).fold(f64::MIN, f64::max);
+        assert_eq!(peak(&d), peak(&pts));
+        assert!(d.windows(2).all(|w| w[0].0 < w[1].0), "time order");
+        assert_eq!(decimate(&pts[..10], 2000), pts[..10].to_vec());
+    }
+
+    #[test]
+    fn bad_targets_are_refused() {
+        assert!(check_target("no/such/dir/x.svg").is_err());
+        assert!(check_target("x.png").is_err());
+        assert!(check_target("x.svg").is_ok());
+    }
+}

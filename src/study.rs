@@ -1,0 +1,1025 @@
+//! Parameter studies: one device on a model, varied over a Cartesian grid of axes, and for
+//! every configuration the frequencies of chosen modes, the nodes and loops of one mode
+//! beside the device, and optionally the harmonic response at one frequency, each compared
+//! with the bare span. The job behind `spanfe study`.
+//!
+//! ## The study file
+//!
+//! ```toml
+//! model = "../models/bench-original.toml"   # relative to the study file
+//! device = "robot"            # an attachment of the model to vary, or instead:
+//! # [device]                  # a device to add (its values are the axes' defaults)
+//! # name = "mass"
+//! # position = 0.61           # m
+//! # mass = 0.0                # kg
+//! # absorber = { mass = 0.3, stiffness = 1000.0, damping = 0.1 }
+//!
+//! [[axis]]
+//! key = "mass"                # kg; or "mass_percent" (% of the span's mass)
+//! values = [0.0346, 0.0667, 0.1016]
+//!
+//! [[axis]]
+//! key = "position"            # m from the left support
+//! from = 0.305
+//! to = 1.22
+//! step = 0.305                # or values = [...], or antinodes_of_mode = 3
+//!
+//! [output]
+//! modes = [1, 2, 3, 4]        # modes whose frequencies are reported (bare-span numbering)
+//! mode = 3                    # the mode whose nodes and loops are reported
+//! frequency = 18.9            # Hz, harmonic response (needs [[forces]] in the model)
+//! ```
+//!
+//! Axis keys: `mass`, `mass_percent`, `position`, `absorber_mass` (kg),
+//! `absorber_stiffness` (N/m), `absorber_damping` (N s/m), `tension` (N). The grid is the
+//! Cartesian product of the axes, the last axis varying fastest; configuration `index`
+//! counts from 0 in that order.
+//!
+//! ## The bare span and mode tracking
+//!
+//! The reference of every comparison is the *bare span*: the model without the studied
+//! device, at the configuration's tension. Modes are identified by shape, not by sorted
+//! index: each requested mode n of the bare span is matched to the configuration's mode of
+//! largest MAC (modal assurance criterion) of the conductor displacement, both sampled at
+//! [`MAC_SAMPLES`] evenly spaced interior points (the meshes of two configurations differ,
+//! so their nodal vectors cannot be compared directly). A match is flagged `order_change`
+//! when its rank in the sorted spectrum is not n (a crossing) and `low_mac` when its MAC is
+//! below [`MAC_THRESHOLD`] (a veering: the mode has mixed with another). Because every
+//! configuration is matched against the same reference, each row depends only on its own
+//! configuration, so shards, resumed runs and thread counts all give the same rows.
+//!
+//! ## Columns
+//!
+//! `index`, `configurations` (the grid size), one column per axis (`mass_kg`,
+//! `mass_percent`, `position_m`, `absorber_mass_kg`, `absorber_stiffness_n_m`,
+//! `absorber_damping_n_s_m`, `tension_n`); per reported mode n: `f{n}_hz`, `shift{n}_hz`
+//! (minus the bare span's), `mac{n}`, `rank{n}`, `flag{n}`; for the tracked mode:
+//! `nodes_m`, `node_shifts_m` (minus the bare nodes, `;`-separated), `device_loop` (1-based),
+//! `loop_left_m`, `loop_device_m`, `loop_right_m` and `shortening_left_m`,
+//! `shortening_device_m`, `shortening_right_m` (bare loop minus loop, m); with a frequency:
+//! `rms_device_m`, `rms_max_m`, `bare_rms_max_m`, `reduction` (1 − rms_max/bare_rms_max)
+//! and `absorber_power_w`. A cell is empty where a quantity does not exist (no loop to the
+//! left of the first one, a node count different from the bare span's).
+//!
+//! ## Running on a cluster
+//!
+//! `--shard K/N` runs the configurations with `index % N == K − 1`; `spanfe study merge`
+//! joins the shards' CSV files into the file one run would have written. A Slurm job array:
+//!
+//! ```bash
+//! #!/bin/bash
+//! #SBATCH --job-name=span-study
+//! #SBATCH --array=0-15
+//! #SBATCH --cpus-per-task=2
+//! #SBATCH --time=01:00:00
+//! #SBATCH --output=logs/study-%A_%a.log
+//! set -euo pipefail
+//! mkdir -p shards
+//! spanfe study studies/bench-final-masses.toml \
+//!     --shard $((SLURM_ARRAY_TASK_ID+1))/$SLURM_ARRAY_TASK_COUNT \
+//!     --resume --output shards/part-$SLURM_ARRAY_TASK_ID.csv
+//! ```
+//!
+//! then, once the array has finished (e.g. `sbatch --dependency=afterok:JOBID merge.sh`):
+//!
+//! ```bash
+//! spanfe study merge shards/part-*.csv --output study.csv
+//! ```
+//!
+//! `--resume` makes a re-queued or pre-empted task pick up where it stopped: the output is
+//! rewritten (atomically) after every chunk of configurations.
+
+use crate::assembly::System;
+use crate::error::{Error, InputError, SolveError};
+use crate::harmonic::{self, Harmonic};
+use crate::modal::{Request, Settings};
+use crate::modal_table::{self, ModalTable};
+use crate::model::{Absorber, Attachment, Model};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Modal solver settings of a study asking for `count` modes: one Lanczos slice for them
+/// all (on the 7.32 m bench with 12 modes, 12 % less work than the default ten per slice;
+/// the configurations already keep every core busy).
+fn settings(count: usize) -> Settings {
+    let d = Settings::default();
+    Settings {
+        modes_per_slice: d.modes_per_slice.max(count),
+        ..d
+    }
+}
+
+/// Conductor sample points used for the MAC of two shapes.
+pub const MAC_SAMPLES: usize = 101;
+
+/// MAC below which a match is flagged `low_mac`.
+pub const MAC_THRESHOLD: f64 = 0.9;
+
+/// Stations along the span at which the harmonic response's largest RMS is read.
+pub const RESPONSE_STATIONS: usize = 401;
+
+/// Largest grid a study may define.
+pub const MAX_CONFIGURATIONS: usize = 10_000_000;
+
+/// What an axis varies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AxisKey {
+    /// Device mass carried by the conductor (kg).
+    Mass,
+    /// Device mass as a percentage of the span's mass (%).
+    MassPercent,
+    /// Device position from the left support (m).
+    Position,
+    /// Suspended absorber mass (kg).
+    AbsorberMass,
+    /// Absorber spring stiffness (N/m).
+    AbsorberStiffness,
+    /// Absorber dashpot (N s/m).
+    AbsorberDamping,
+    /// Conductor tension (N).
+    Tension,
+}
+
+impl AxisKey {
+    const ALL: [(&'static str, AxisKey, &'static str); 7] = [
+        ("mass", AxisKey::Mass, "mass_kg"),
+        ("mass_percent", AxisKey::MassPercent, "mass_percent"),
+        ("position", AxisKey::Position, "position_m"),
+        ("absorber_mass", AxisKey::AbsorberMass, "absorber_mass_kg"),
+        (
+            "absorber_stiffness",
+            AxisKey::AbsorberStiffness,
+            "absorber_stiffness_n_m",
+        ),
+        (
+            "absorber_damping",
+            AxisKey::AbsorberDamping,
+            "absorber_damping_n_s_m",
+        ),
+        ("tension", AxisKey::Tension, "tension_n"),
+    ];
+
+    fn parse(s: &str) -> Option<AxisKey> {
+        Self::ALL.iter().find(|e| e.0 == s).map(|e| e.1)
+    }
+
+    /// The key as written in a study file.
+    pub fn name(self) -> &'static str {
+        Self::ALL.iter().find(|e| e.1 == self).map_or("", |e| e.0)
+    }
+
+    /// The output column of the axis.
+    pub fn column(self) -> &'static str {
+        Self::ALL.iter().find(|e| e.1 == self).map_or("", |e| e.2)
+    }
+}
+
+/// One axis of the grid: a key and its values (in the key's unit).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Axis {
+    /// What varies.
+    pub key: AxisKey,
+    /// The values, in the order given.
+    pub values: Vec<f64>,
+}
+
+/// What to report.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutputSpec {
+    /// Modes (bare-span numbering, from 1) whose frequencies are reported.
+    pub modes: Vec<usize>,
+    /// The mode whose nodes and loops are reported.
+    pub mode: usize,
+    /// Harmonic response frequency (Hz), when asked.
+    pub frequency_hz: Option<f64>,
+}
+
+/// A parsed study.
+#[derive(Debug, Clone)]
+pub struct Study {
+    /// The study file (for messages).
+    pub source: String,
+    /// The model, with the studied device in it (at index [`Study::device`]).
+    pub model: Model,
+    /// Index of the studied device among the model's attachments.
+    pub device: usize,
+    /// The axes, slowest first.
+    pub axes: Vec<Axis>,
+    /// What to report.
+    pub output: OutputSpec,
+}
+
+/// One cell of a result row.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Cell {
+    /// A count or index.
+    Int(usize),
+    /// A number.
+    Num(f64),
+    /// A list of numbers.
+    List(Vec<f64>),
+    /// A word.
+    Text(String),
+    /// Nothing (the quantity does not exist for this configuration).
+    Empty,
+}
+
+impl Cell {
+    fn csv(&self) -> String {
+        match self {
+            Cell::Int(i) => i.to_string(),
+            Cell::Num(x) => num(*x),
+            Cell::List(v) => v.iter().map(|x| num(*x)).collect::<Vec<_>>().join(";"),
+            Cell::Text(s) => s.clone(),
+            Cell::Empty => String::new(),
+        }
+    }
+
+    fn json(&self) -> serde_json::Value {
+        use serde_json::json;
+        match self {
+            Cell::Int(i) => json!(i),
+            Cell::Num(x) => json!(round(*x)),
+            Cell::List(v) => json!(v.iter().map(|x| round(*x)).collect::<Vec<_>>()),
+            Cell::Text(s) => json!(s),
+            Cell::Empty => serde_json::Value::Null,
+        }
+    }
+}
+
+/// Rounds to 10 significant digits, so the last bits of the solvers do not reach the output.
+fn round(x: f64) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    format!("{x:.9e}").parse().unwrap_or(x)
+}
+
+fn num(x: f64) -> String {
+    let r = round(x);
+    if r == 0.0 {
+        "0".to_string()
+    } else {
+        format!("{r}")
+    }
+}
+
+fn err(file: &str, key: &str, reason: impl Into<String>) -> Error {
+    Error::Input(InputError::new(file, key, reason))
+}
+
+fn float(v: &toml::Value) -> Option<f64> {
+    match v {
+        toml::Value::Float(x) => Some(*x),
+        toml::Value::Integer(i) => Some(*i as f64),
+        _ => None,
+    }
+}
+
+fn check_keys(file: &str, prefix: &str, t: &toml::Table, known: &[&str]) -> Result<(), Error> {
+    for k in t.keys() {
+        if !known.contains(&k.as_str()) {
+            return Err(err(
+                file,
+                &format!("{prefix}{k}"),
+                format!("unknown key (expected one of: {})", known.join(", ")),
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn get_float(file: &str, key: &str, t: &toml::Table, name: &str) -> Result<Option<f64>, Error> {
+    match t.get(name) {
+        None => Ok(None),
+        Some(v) => match float(v) {
+            Some(x) if x.is_finite() => Ok(Some(x)),
+            _ => Err(err(file, key, "expected a number")),
+        },
+    }
+}
+
+fn parse_device(file: &str, t: &toml::Table, model: &Model) -> Result<Attachment, Error> {
+    check_keys(
+        file,
+        "device.",
+        t,
+        &["name", "position", "mass", "absorber"],
+    )?;
+    let name = match t.get("name") {
+        None => "device".to_string(),
+        Some(toml::Value::String(s)) => s.clone(),
+        Some(_) => return Err(err(file, "device.name", "expected a string")),
+    };
+    let length = model.conductor.length_m;
+    let position = get_float(file, "device.position", t, "position")?.unwrap_or(length / 2.0);
+    if !(position > 0.0 && position < length) {
+        return Err(err(
+            file,
+            "device.position",
+            format!("must lie strictly inside the span 0 < x < {length} m (got {position})"),
+        ));
+    }
+    let mass = get_float(file, "device.mass", t, "mass")?.unwrap_or(0.0);
+    if mass < 0.0 {
+        return Err(err(file, "device.mass", "must be ≥ 0 kg"));
+    }
+    let absorber = match t.get("absorber") {
+        None => None,
+        Some(toml::Value::Table(a)) => {
+            check_keys(
+                file,
+                "device.absorber.",
+                a,
+                &["mass", "stiffness", "damping"],
+            )?;
+            let need = |k: &str| -> Result<f64, Error> {
+                get_float(file, &format!("device.absorber.{k}"), a, k)?
+                    .ok_or_else(|| err(file, &format!("device.absorber.{k}"), "missing"))
+            };
+            let ab = Absorber {
+                mass_kg: need("mass")?,
+                stiffness_n_m: need("stiffness")?,
+                damping_n_s_m: get_float(file, "device.absorber.damping", a, "damping")?
+                    .unwrap_or(0.0),
+            };
+            if ab.mass_kg <= 0.0 || ab.stiffness_n_m <= 0.0 || ab.damping_n_s_m < 0.0 {
+                return Err(err(
+                    file,
+                    "device.absorber",
+                    "needs mass > 0 kg, stiffness > 0 N/m and damping ≥ 0 N s/m",
+                ));
+            }
+            Some(ab)
+        }
+        Some(_) => return Err(err(file, "device.absorber", "expected a table")),
+    };
+    Ok(Attachment {
+        name,
+        position_m: position,
+        mass_kg: mass,
+        absorber,
+        motion: None,
+    })
+}
+
+fn parse_positive_usize(file: &str, key: &str, v: &toml::Value) -> Result<usize, Error> {
+    match v {
+        toml::Value::Integer(i) if *i >= 1 => Ok(*i as usize),
+        _ => Err(err(file, key, "expected a mode number ≥ 1")),
+    }
+}
+
+/// The antinodes of bare mode `n` of `model` without its attachment `device` (m).
+fn bare_antinodes(model: &Model, device: Option<usize>, n: usize) -> Result<Vec<f64>, Error> {
+    let bare = without(model, device);
+    let t = modal_table::analyse(&bare, Request::Lowest(n), &Settings::default())?;
+    Ok(t.rows[n - 1].antinodes_m.clone())
+}
+
+fn without(model: &Model, device: Option<usize>) -> Model {
+    let mut m = model.clone();
+    if let Some(d) = device {
+        m.attachments.remove(d);
+    }
+    m
+}
+
+fn parse_axis(
+    file: &str,
+    i: usize,
+    t: &toml::Table,
+    model: &Model,
+    device: usize,
+) -> Result<Axis, Error> {
+    let at = |k: &str| format!("axis[{}].{k}", i + 1);
+    check_keys(
+        file,
+        &format!("axis[{}].", i + 1),
+        t,
+        &["key", "values", "from", "to", "step", "antinodes_of_mode"],
+    )?;
+    let key = match t.get("key") {
+        Some(toml::Value::String(s)) => AxisKey::parse(s).ok_or_else(|| {
+            err(
+                file,
+                &at("key"),
+                format!(
+                    "unknown axis '{s}' (expected one of: {})",
+                    AxisKey::ALL.map(|e| e.0).join(", ")
+                ),
+            )
+        })?,
+        Some(_) => return Err(err(file, &at("key"), "expected a string")),
+        None => return Err(err(file, &at("key"), "missing")),
+    };
+    let kname = key.name();
+    let given: Vec<&str> = ["values", "from", "antinodes_of_mode"]
+        .into_iter()
+        .filter(|k| t.contains_key(*k))
+        .collect();
+    if given.len() != 1 {
+        return Err(err(
+            file,
+            &at(kname),
+            "give exactly one of values = [...], from/to/step, or antinodes_of_mode",
+        ));
+    }
+    let values: Vec<f64> = match given[0] {
+        "values" => match t.get("values") {
+            Some(toml::Value::Array(a)) => {
+                let mut out = Vec::with_capacity(a.len());
+                for v in a {
+                    match float(v) {
+                        Some(x) if x.is_finite() => out.push(x),
+                        _ => return Err(err(file, &at("values"), "expected numbers")),
+                    }
+                }
+                out
+            }
+            _ => return Err(err(file, &at("values"), "expected an array of numbers")),
+        },
+        "from" => {
+            let need = |k: &str| -> Result<f64, Error> {
+                get_float(file, &at(k), t, k)?
+                    .ok_or_else(|| err(file, &at(k), "missing (a range needs from, to and step)"))
+            };
+            let (from, to, step) = (need("from")?, need("to")?, need("step")?);
+            if step <= 0.0 {
+                return Err(err(file, &at("step"), format!("must be > 0 (got {step})")));
+            }
+            if to < from {
+                return Err(err(
+                    file,
+                    &at("to"),
+                    format!("empty range: to = {to} is below from = {from}"),
+                ));
+            }
+            let steps = ((to - from) / step * (1.0 + 1e-12) + 1e-9).floor();
+            if steps + 1.0 > MAX_CONFIGURATIONS as f64 {
+                return Err(err(file, &at("step"), "too many values: use a larger step"));
+            }
+            (0..=steps as usize)
+                .map(|k| from + k as f64 * step)
+                .collect()
+        }
+        _ => {
+            if key != AxisKey::Position {
+                return Err(err(
+                    file,
+                    &at("antinodes_of_mode"),
+                    "only a position axis can take the antinodes of a mode",
+                ));
+            }
+            let n = parse_positive_usize(
+                file,
+                &at("antinodes_of_mode"),
+                t.get("antinodes_of_mode").expect("checked"),
+            )?;
+            bare_antinodes(model, Some(device), n)?
+        }
+    };
+    if values.is_empty() {
+        return Err(err(file, &at(kname), "empty: the axis has no values"));
+    }
+    let length = model.conductor.length_m;
+    let has_absorber = model.attachments[device].absorber.is_some();
+    for &v in &values {
+        let bad = |rule: &str| Err(err(file, &at(kname), format!("{rule} (got {v})")));
+        match key {
+            AxisKey::Position if !(v > 0.0 && v < length) => {
+                return bad(&format!(
+                    "positions must lie strictly inside the span 0 < x < {length} m"
+                ))
+            }
+            AxisKey::Mass | AxisKey::MassPercent if v < 0.0 => return bad("masses must be ≥ 0"),
+            AxisKey::Tension if v <= 0.0 => return bad("tensions must be > 0 N"),
+            AxisKey::AbsorberMass | AxisKey::AbsorberStiffness if v <= 0.0 => {
+                return bad("must be > 0")
+            }
+            AxisKey::AbsorberDamping if v < 0.0 => return bad("must be ≥ 0 N s/m"),
+            _ => {}
+        }
+    }
+    if matches!(
+        key,
+        AxisKey::AbsorberMass | AxisKey::AbsorberStiffness | AxisKey::AbsorberDamping
+    ) && !has_absorber
+    {
+        return Err(err(
+            file,
+            &at(kname),
+            "the device has no absorber: give [device] absorber = { mass, stiffness, damping }",
+        ));
+    }
+    Ok(Axis { key, values })
+}
+
+impl Study {
+    /// Reads a study file.
+    pub fn from_file(path: &Path) -> Result<Study, Error> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| err(&file, "", format!("cannot read the file: {e}")))?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        Self::from_toml_str(&text, &file, base)
+    }
+
+    /// Parses study text; `source` names the file in messages, `base` is the directory the
+    /// model path is relative to.
+    pub fn from_toml_str(text: &str, source: &str, base: &Path) -> Result<Study, Error> {
+        let file = source;
+        let root: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+            err(file, "", format!("not valid TOML: {}", e.message()))
+        })?;
+        check_keys(file, "", &root, &["model", "device", "axis", "output"])?;
+        let model_path: PathBuf = match root.get("model") {
+            Some(toml::Value::String(s)) => base.join(s),
+            Some(_) => return Err(err(file, "model", "expected a path string")),
+            None => return Err(err(file, "model", "missing: the model file to study")),
+        };
+        let mut model = Model::from_file(&model_path)?;
+        let device = match root.get("device") {
+            Some(toml::Value::String(name)) => model
+                .attachments
+                .iter()
+                .position(|a| a.name == *name)
+                .ok_or_else(|| {
+                    err(
+                        file,
+                        "device",
+                        format!("no attachment named '{name}' in {}", model.source),
+                    )
+                })?,
+            Some(toml::Value::Table(t)) => {
+                let a = parse_device(file, t, &model)?;
+                model.attachments.push(a);
+                model.attachments.len() - 1
+            }
+            Some(_) => {
+                return Err(err(
+                    file,
+                    "device",
+                    "expected an attachment name or a [device] table",
+                ))
+            }
+            None => {
+                return Err(err(
+                    file,
+                    "device",
+                    "missing: name the attachment to vary, or define one in [device]",
+                ))
+            }
+        };
+        let axes_v = match root.get("axis") {
+            Some(toml::Value::Array(a)) => a.clone(),
+            Some(_) => return Err(err(file, "axis", "expected [[axis]] tables")),
+            None => {
+                return Err(err(
+                    file,
+                    "axis",
+                    "missing: a study needs at least one [[axis]]",
+                ))
+            }
+        };
+        let mut axes = Vec::new();
+        for (i, v) in axes_v.iter().enumerate() {
+            let toml::Value::Table(t) = v else {
+                return Err(err(file, &format!("axis[{}]", i + 1), "expected a table"));
+            };
+            let ax = parse_axis(file, i, t, &model, device)?;
+            if axes.iter().any(|a: &Axis| {
+                a.key == ax.key
+                    || matches!(
+                        (a.key, ax.key),
+                        (AxisKey::Mass, AxisKey::MassPercent)
+                            | (AxisKey::MassPercent, AxisKey::Mass)
+                    )
+            }) {
+                return Err(err(
+                    file,
+                    &format!("axis[{}].{}", i + 1, ax.key.name()),
+                    "the same quantity is varied by two axes",
+                ));
+            }
+            axes.push(ax);
+        }
+        if axes.is_empty() {
+            return Err(err(
+                file,
+                "axis",
+                "empty: a study needs at least one [[axis]]",
+            ));
+        }
+        let total = axes
+            .iter()
+            .try_fold(1usize, |acc, a| acc.checked_mul(a.values.len()))
+            .filter(|n| *n <= MAX_CONFIGURATIONS);
+        if total.is_none() {
+            return Err(err(
+                file,
+                "axis",
+                format!("the grid exceeds {MAX_CONFIGURATIONS} configurations"),
+            ));
+        }
+        let output = match root.get("output") {
+            None => None,
+            Some(toml::Value::Table(t)) => Some(t.clone()),
+            Some(_) => return Err(err(file, "output", "expected a table")),
+        }
+        .unwrap_or_default();
+        check_keys(file, "output.", &output, &["modes", "mode", "frequency"])?;
+        let mode = match output.get("mode") {
+            None => 1,
+            Some(v) => parse_positive_usize(file, "output.mode", v)?,
+        };
+        let modes = match output.get("modes") {
+            None => vec![mode],
+            Some(toml::Value::Array(a)) => {
+                let mut out = Vec::new();
+                for v in a {
+                    let n = parse_positive_usize(file, "output.modes", v)?;
+                    if out.contains(&n) {
+                        return Err(err(file, "output.modes", format!("mode {n} given twice")));
+                    }
+                    out.push(n);
+                }
+                if out.is_empty() {
+                    return Err(err(file, "output.modes", "empty: list at least one mode"));
+                }
+                out
+            }
+            Some(_) => return Err(err(file, "output.modes", "expected a list of mode numbers")),
+        };
+        let frequency_hz = get_float(file, "output.frequency", &output, "frequency")?;
+        if let Some(f) = frequency_hz {
+            if f <= 0.0 {
+                return Err(err(
+                    file,
+                    "output.frequency",
+                    format!("must be > 0 Hz (got {f})"),
+                ));
+            }
+            if model.forces.is_empty() {
+                return Err(err(
+                    file,
+                    "output.frequency",
+                    format!(
+                        "a harmonic response needs [[forces]] in the model, and {} has none",
+                        model.source
+                    ),
+                ));
+            }
+        }
+        Ok(Study {
+            source: source.to_string(),
+            model,
+            device,
+            axes,
+            output: OutputSpec {
+                modes,
+                mode,
+                frequency_hz,
+            },
+        })
+    }
+
+    /// Number of configurations of the grid.
+    pub fn len(&self) -> usize {
+        self.axes.iter().map(|a| a.values.len()).product()
+    }
+
+    /// True for a grid without configurations (never, for a parsed study).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Axis values of configuration `index` (last axis fastest), in axis order.
+    pub fn values(&self, index: usize) -> Vec<f64> {
+        let mut rest = index;
+        let mut out = vec![0.0; self.axes.len()];
+        for (k, a) in self.axes.iter().enumerate().rev() {
+            out[k] = a.values[rest % a.values.len()];
+            rest /= a.values.len();
+        }
+        out
+    }
+
+    /// The model of configuration `index`.
+    pub fn configure(&self, index: usize) -> Model {
+        let mut m = self.model.clone();
+        let span_mass = m.span_mass_kg();
+        for (a, v) in self.axes.iter().zip(self.values(index)) {
+            let d = &mut m.attachments[self.device];
+            match a.key {
+                AxisKey::Mass => d.mass_kg = v,
+                AxisKey::MassPercent => d.mass_kg = v / 100.0 * span_mass,
+                AxisKey::Position => d.position_m = v,
+                AxisKey::AbsorberMass => d.absorber.as_mut().expect("checked").mass_kg = v,
+                AxisKey::AbsorberStiffness => {
+                    d.absorber.as_mut().expect("checked").stiffness_n_m = v
+                }
+                AxisKey::AbsorberDamping => d.absorber.as_mut().expect("checked").damping_n_s_m = v,
+                AxisKey::Tension => m.conductor.tension_n = v,
+            }
+        }
+        m
+    }
+
+    /// The bare span of configuration `index`: its model without the studied device.
+    pub fn bare(&self, index: usize) -> Model {
+        without(&self.configure(index), Some(self.device))
+    }
+
+    /// Output column names, in order.
+    pub fn columns(&self) -> Vec<String> {
+        let mut c: Vec<String> = vec!["index".into(), "configurations".into()];
+        c.extend(self.axes.iter().map(|a| a.key.column().to_string()));
+        for n in &self.output.modes {
+            for p in ["f{}_hz", "shift{}_hz", "mac{}", "rank{}", "flag{}"] {
+                c.push(p.replace("{}", &n.to_string()));
+            }
+        }
+        for s in [
+            "nodes_m",
+            "node_shifts_m",
+            "device_loop",
+            "loop_left_m",
+            "loop_device_m",
+            "loop_right_m",
+            "shortening_left_m",
+            "shortening_device_m",
+            "shortening_right_m",
+        ] {
+            c.push(s.into());
+        }
+        if self.output.frequency_hz.is_some() {
+            for s in [
+                "rms_device_m",
+                "rms_max_m",
+                "bare_rms_max_m",
+                "reduction",
+                "absorber_power_w",
+            ] {
+                c.push(s.into());
+            }
+        }
+        c
+    }
+
+    /// The CSV header line (with its newline).
+    pub fn csv_header(&self) -> String {
+        let mut s = self.columns().join(",");
+        s.push('\n');
+        s
+    }
+
+    fn modes_to_solve(&self, model: &Model) -> usize {
+        let top = self
+            .output
+            .modes
+            .iter()
+            .copied()
+            .chain([self.output.mode])
+            .max()
+            .unwrap_or(1);
+        top + model.absorber_count() + 1
+    }
+}
+
+/// Conductor displacement of `u` at the [`MAC_SAMPLES`] interior sample points.
+pub fn sample_shape(sys: &System, u: &[f64]) -> Vec<f64> {
+    let l = sys.mesh.length();
+    (1..=MAC_SAMPLES)
+        .map(|j| sys.displacement_at(u, l * j as f64 / (MAC_SAMPLES + 1) as f64))
+        .collect()
+}
+
+/// Modal assurance criterion of two sampled shapes, (a·b)²/((a·a)(b·b)), in [0, 1].
+pub fn mac(a: &[f64], b: &[f64]) -> f64 {
+    let dot = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>();
+    let (ab, aa, bb) = (dot(a, b), dot(a, a), dot(b, b));
+    if aa <= 0.0 || bb <= 0.0 {
+        return 0.0;
+    }
+    (ab * ab / (aa * bb)).clamp(0.0, 1.0)
+}
+
+/// The reference of one bare span.
+#[derive(Debug, Clone)]
+pub struct Reference {
+    /// Bare modes (all solved).
+    pub table: ModalTable,
+    /// Sampled conductor shapes of the bare modes.
+    pub shapes: Vec<Vec<f64>>,
+    /// Largest RMS displacement along the bare span at the study frequency (m).
+    pub rms_max_m: Option<f64>,
+}
+
+/// Result of one configuration: its cells, in [`Study::columns`] order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// Configuration index.
+    pub index: usize,
+    /// The cells.
+    pub cells: Vec<Cell>,
+}
+
+impl Row {
+    /// The row as one CSV line (with its newline).
+    pub fn csv(&self) -> String {
+        let mut s = self
+            .cells
+            .iter()
+            .map(Cell::csv)
+            .collect::<Vec<_>>()
+            .join(",");
+        s.push('\n');
+        s
+    }
+}
+
+fn rms_max(model: &Model, f_hz: f64) -> Result<(f64, Option<(f64, f64)>), Error> {
+    let sys = System::assemble(model, harmonic::mesh_for(model, f_hz).mesh);
+    let h = Harmonic::new(model, &sys)?;
+    let r = h.response(f_hz, RESPONSE_STATIONS)?;
+    let max = r.rms_displacement_m().into_iter().fold(0.0, f64::max);
+    let device = r.attachments.last().map(|a| {
+        (
+            a.conductor.abs() / std::f64::consts::SQRT_2,
+            r.absorber_power_w(),
+        )
+    });
+    Ok((max, device))
+}
+
+/// Solves the bare reference of a model (already without the device).
+pub fn reference(study: &Study, bare: &Model) -> Result<Reference, Error> {
+    let count = study.modes_to_solve(bare);
+    let table = modal_table::analyse(bare, Request::Lowest(count), &settings(count))?;
+    let shapes = table
+        .vectors
+        .iter()
+        .map(|v| sample_shape(&table.system, v))
+        .collect();
+    let rms_max_m = match study.output.frequency_hz {
+        Some(f) => Some(rms_max(bare, f)?.0),
+        None => None,
+    };
+    Ok(Reference {
+        table,
+        shapes,
+        rms_max_m,
+    })
+}
+
+/// Bare references keyed by the configuration's tension (bits of the f64).
+pub type References = BTreeMap<u64, Reference>;
+
+/// Solves the bare references every configuration in `indices` needs.
+pub fn references(study: &Study, indices: &[usize]) -> Result<References, Error> {
+    use rayon::prelude::*;
+    let mut keys: BTreeMap<u64, usize> = BTreeMap::new();
+    for &i in indices {
+        keys.entry(study.configure(i).conductor.tension_n.to_bits())
+            .or_insert(i);
+    }
+    let refs: Result<Vec<(u64, Reference)>, Error> = keys
+        .into_par_iter()
+        .map(|(k, i)| Ok((k, reference(study, &study.bare(i))?)))
+        .collect();
+    Ok(refs?.into_iter().collect())
+}
+
+fn list_or_empty(v: Option<Vec<f64>>) -> Cell {
+    v.map_or(Cell::Empty, Cell::List)
+}
+
+fn opt(v: Option<f64>) -> Cell {
+    v.map_or(Cell::Empty, Cell::Num)
+}
+
+/// Runs configuration `index` against its bare reference.
+pub fn run_one(study: &Study, refs: &References, index: usize) -> Result<Row, Error> {
+    let model = study.configure(index);
+    let reference = refs
+        .get(&model.conductor.tension_n.to_bits())
+        .ok_or_else(|| SolveError::new("internal: no bare reference for this tension"))?;
+    let count = study.modes_to_solve(&model);
+    let table = modal_table::analyse(&model, Request::Lowest(count), &settings(count))?;
+    let shapes: Vec<Vec<f64>> = table
+        .vectors
+        .iter()
+        .map(|v| sample_shape(&table.system, v))
+        .collect();
+    // match bare mode n to the configuration's mode of largest MAC
+    let track = |n: usize| -> (usize, f64) {
+        let reference_shape = &reference.shapes[n - 1];
+        shapes
+            .iter()
+            .enumerate()
+            .map(|(j, s)| (j, mac(reference_shape, s)))
+            .fold((0, -1.0), |best, c| if c.1 > best.1 { c } else { best })
+    };
+    let mut cells = vec![Cell::Int(index), Cell::Int(study.len())];
+    cells.extend(study.values(index).into_iter().map(Cell::Num));
+    for &n in &study.output.modes {
+        let (j, m) = track(n);
+        let f = table.rows[j].frequency_hz;
+        let f0 = reference.table.rows[n - 1].frequency_hz;
+        let mut flags = Vec::new();
+        if j + 1 != n {
+            flags.push("order_change");
+        }
+        if m < MAC_THRESHOLD {
+            flags.push("low_mac");
+        }
+        cells.push(Cell::Num(f));
+        cells.push(Cell::Num(f - f0));
+        cells.push(Cell::Num(m));
+        cells.push(Cell::Int(j + 1));
+        cells.push(Cell::Text(if flags.is_empty() {
+            "ok".into()
+        } else {
+            flags.join("+")
+        }));
+    }
+    // nodes and loops of the tracked mode
+    let n = study.output.mode;
+    let (j, _) = track(n);
+    let row = &table.rows[j];
+    let bare_row = &reference.table.rows[n - 1];
+    let same = row.nodes_m.len() == bare_row.nodes_m.len();
+    let x = model.attachments[study.device].position_m;
+    // loop k spans [edge_k, edge_{k+1}] with edges 0, nodes..., L
+    let k = row.nodes_m.iter().filter(|&&node| node < x).count();
+    let loop_at = |i: Option<usize>| i.and_then(|i| row.loop_lengths_m.get(i).copied());
+    let short_at = |i: Option<usize>| {
+        i.filter(|_| same)
+            .and_then(|i| Some(bare_row.loop_lengths_m.get(i)? - row.loop_lengths_m.get(i)?))
+    };
+    let left = k.checked_sub(1);
+    let right = Some(k + 1).filter(|r| *r < row.loop_lengths_m.len());
+    cells.push(Cell::List(row.nodes_m.clone()));
+    cells.push(list_or_empty(same.then(|| {
+        row.nodes_m
+            .iter()
+            .zip(&bare_row.nodes_m)
+            .map(|(a, b)| a - b)
+            .collect()
+    })));
+    cells.push(Cell::Int(k + 1));
+    cells.push(opt(loop_at(left)));
+    cells.push(opt(loop_at(Some(k))));
+    cells.push(opt(loop_at(right)));
+    cells.push(opt(short_at(left)));
+    cells.push(opt(short_at(Some(k))));
+    cells.push(opt(short_at(right)));
+    if let Some(f) = study.output.frequency_hz {
+        // the studied device is moved last so the response's last attachment is it
+        let mut m = model.clone();
+        let d = m.attachments.remove(study.device);
+        m.attachments.push(d);
+        let (max, device) = rms_max(&m, f)?;
+        let (rms_device, power) = device.expect("the device is in the model");
+        let bare_max = reference.rms_max_m.unwrap_or(f64::NAN);
+        cells.push(Cell::Num(rms_device));
+        cells.push(Cell::Num(max));
+        cells.push(Cell::Num(bare_max));
+        cells.push(Cell::Num(1.0 - max / bare_max));
+        cells.push(Cell::Num(power));
+    }
+    Ok(Row { index, cells })
+}
+
+/// Runs the configurations `indices` in parallel (rayon); rows in the order of `indices`.
+pub fn run(study: &Study, refs: &References, indices: &[usize]) -> Result<Vec<Row>, Error> {
+    use rayon::prelude::*;
+    indices
+        .par_iter()
+        .map(|&i| run_one(study, refs, i))
+        .collect()
+}
+
+/// The rows as a JSON document `{ "study", "model", "configurations", "columns", "rows" }`,
+/// each row an object keyed by column.
+pub fn json(study: &Study, rows: &[Row]) -> serde_json::Value {
+    let columns = study.columns();
+    let items: Vec<serde_json::Value> = rows
+        .iter()
+        .map(|r| {
+            let mut o = serde_json::Map::new();
+            for (c, v) in columns.iter().zip(&r.cells) {
+                o.insert(c.clone(), v.json());
+            }
+            serde_json::Value::Object(o)
+        })
+        .collect();
+    serde_json::json!({
+        "study": study.source,
+        "model": study.model.source,
+        "configurations": study.len(),
+        "columns": columns,
+        "rows": items,
+    })
+}

@@ -1,0 +1,246 @@
+//! `spanfe study`: shards merged equal one run, thread-count independence, resume, input
+//! errors, and MAC tracking through a crossing.
+
+use spanfe::study::{self, Study};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn spanfe(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_spanfe"))
+        .args(args)
+        .output()
+        .expect("run spanfe")
+}
+
+fn ok(out: &Output) {
+    assert!(
+        out.status.success(),
+        "spanfe failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// A fresh scratch directory for one test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("spanfe-study-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn repo(rel: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join(rel)
+        .display()
+        .to_string()
+        .replace('\\', "/")
+}
+
+/// Writes a study of the final bench with a midspan shaker; `axes` is TOML text.
+fn write_study(dir: &Path, axes: &str, output: &str) -> PathBuf {
+    let text = format!(
+        "model = \"{}\"\n[device]\nname = \"mass\"\nposition = 1.0\nmass = 0.1\n{axes}\n[output]\n{output}\n",
+        repo("studies/bench-final-shaker.toml")
+    );
+    let p = dir.join("study.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+const GRID: &str = "[[axis]]\nkey = \"mass\"\nvalues = [0.132, 0.383]\n\
+                    [[axis]]\nkey = \"position\"\nfrom = 0.5\nto = 3.5\nstep = 0.5\n";
+const OUT: &str = "modes = [1, 2, 3, 4, 5]\nmode = 4\nfrequency = 16.0\n";
+
+#[test]
+fn shards_merged_equal_one_run() {
+    let dir = scratch("shards");
+    let s = write_study(&dir, GRID, OUT);
+    let s = s.to_str().unwrap();
+    let full = dir.join("full.csv");
+    ok(&spanfe(&["study", s, "--output", full.to_str().unwrap()]));
+    let mut parts = Vec::new();
+    for k in 1..=3 {
+        let p = dir.join(format!("part-{k}.csv"));
+        ok(&spanfe(&[
+            "study",
+            s,
+            "--shard",
+            &format!("{k}/3"),
+            "--output",
+            p.to_str().unwrap(),
+        ]));
+        parts.push(p.to_str().unwrap().to_string());
+    }
+    let merged = dir.join("merged.csv");
+    let mut args = vec!["study", "merge"];
+    args.extend(parts.iter().map(String::as_str));
+    args.extend(["--output", merged.to_str().unwrap()]);
+    ok(&spanfe(&args));
+    let a = std::fs::read(&full).unwrap();
+    assert_eq!(String::from_utf8_lossy(&a).lines().count(), 1 + 14);
+    assert_eq!(a, std::fs::read(&merged).unwrap(), "merged shards differ");
+
+    // a missing shard and a duplicated one are errors naming the problem
+    let out = spanfe(&["study", "merge", &parts[0], &parts[1]]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("missing"));
+    let out = spanfe(&["study", "merge", &parts[0], &parts[1], &parts[2], &parts[1]]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("duplicated"));
+}
+
+fn csv_with_threads(study: &Study, threads: usize) -> String {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let all: Vec<usize> = (0..study.len()).collect();
+        let refs = study::references(study, &all).unwrap();
+        // a reversed order of work, to show the rows do not depend on it
+        let mut order = all.clone();
+        order.reverse();
+        let mut rows = study::run(study, &refs, &order).unwrap();
+        rows.sort_by_key(|r| r.index);
+        let mut s = study.csv_header();
+        for r in rows {
+            s.push_str(&r.csv());
+        }
+        s
+    })
+}
+
+#[test]
+fn deterministic_across_thread_counts() {
+    let dir = scratch("threads");
+    let s = write_study(&dir, GRID, OUT);
+    let study = Study::from_file(&s).unwrap();
+    let one = csv_with_threads(&study, 1);
+    let two = csv_with_threads(&study, 2);
+    assert_eq!(one, two);
+    // and the command line writes the same bytes
+    let cli = spanfe(&["study", s.to_str().unwrap()]);
+    ok(&cli);
+    assert_eq!(String::from_utf8_lossy(&cli.stdout), one);
+}
+
+#[test]
+fn resume_keeps_finished_rows_and_completes_the_rest() {
+    let dir = scratch("resume");
+    let s = write_study(&dir, GRID, OUT);
+    let s = s.to_str().unwrap();
+    let out = dir.join("out.csv");
+    let o = out.to_str().unwrap();
+    ok(&spanfe(&["study", s, "--output", o]));
+    let full = std::fs::read_to_string(&out).unwrap();
+    let lines: Vec<&str> = full.lines().collect();
+    // interrupted: the last four rows never written
+    let mut cut = lines[..lines.len() - 4].join("\n");
+    cut.push('\n');
+    std::fs::write(&out, &cut).unwrap();
+    ok(&spanfe(&["study", s, "--resume", "--output", o]));
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), full);
+
+    // a finished row is kept as it is, not recomputed
+    let marked = full.replacen(",ok,", ",kept,", 1);
+    assert_ne!(marked, full);
+    std::fs::write(&out, &marked).unwrap();
+    ok(&spanfe(&["study", s, "--resume", "--output", o]));
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), marked);
+
+    // a file from another study is refused
+    std::fs::write(&out, "index,configurations,tension_n\n0,1,800\n").unwrap();
+    let r = spanfe(&["study", s, "--resume", "--output", o]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("header"));
+}
+
+#[test]
+fn bad_axes_are_exit_2_errors_naming_file_and_key() {
+    let dir = scratch("errors");
+    let cases: [(&str, &str); 7] = [
+        (
+            "[[axis]]\nkey = \"mass\"\nfrom = 0.1\nto = 0.5\nstep = 0.0\n",
+            "axis[1].step",
+        ),
+        (
+            "[[axis]]\nkey = \"mass\"\nfrom = 0.1\nto = 0.5\nstep = -0.1\n",
+            "axis[1].step",
+        ),
+        (
+            "[[axis]]\nkey = \"mass\"\nfrom = 0.5\nto = 0.1\nstep = 0.1\n",
+            "axis[1].to",
+        ),
+        (
+            "[[axis]]\nkey = \"position\"\nvalues = [1.0, 8.0]\n",
+            "axis[1].position",
+        ),
+        ("[[axis]]\nkey = \"mass\"\nvalues = []\n", "axis[1].mass"),
+        ("[[axis]]\nkey = \"colour\"\nvalues = [1]\n", "axis[1].key"),
+        (
+            "[[axis]]\nkey = \"mass\"\nvalues = [0.1]\nstpe = 2\n",
+            "axis[1].stpe",
+        ),
+    ];
+    for (axes, key) in cases {
+        let s = write_study(&dir, axes, "mode = 2\n");
+        let out = spanfe(&["study", s.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{axes}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(
+            err.contains("study.toml") && err.contains(key),
+            "{key}: {err}"
+        );
+    }
+    let s = write_study(&dir, GRID, "mode = 2\nfrequncy = 3\n");
+    let out = spanfe(&["study", s.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("output.frequncy"));
+}
+
+/// An absorber at midspan, a node of mode 2, tuned from below mode 2 to above it: the
+/// absorber mode crosses mode 2 without coupling to it. Sorted by frequency, "mode 2"
+/// jumps between the two; tracked by MAC it stays the bare span's 7.2450 Hz mode.
+#[test]
+fn mac_tracking_follows_a_mode_through_a_crossing() {
+    let dir = scratch("crossing");
+    let text = format!(
+        "model = \"{}\"\n[device]\nname = \"absorber\"\nposition = 3.66\nmass = 0.0\n\
+         absorber = {{ mass = 0.3, stiffness = 500.0, damping = 0.0 }}\n\
+         [[axis]]\nkey = \"absorber_stiffness\"\nfrom = 200.0\nto = 1200.0\nstep = 100.0\n\
+         [output]\nmodes = [1, 2, 3]\nmode = 2\n",
+        repo("models/bench-final.toml")
+    );
+    let p = dir.join("crossing.toml");
+    std::fs::write(&p, text).unwrap();
+    let study = Study::from_file(&p).unwrap();
+    let all: Vec<usize> = (0..study.len()).collect();
+    let refs = study::references(&study, &all).unwrap();
+    let rows = study::run(&study, &refs, &all).unwrap();
+    let cols = study.columns();
+    let at = |name: &str| cols.iter().position(|c| c == name).unwrap();
+    let (f2, mac2, rank2, flag2) = (at("f2_hz"), at("mac2"), at("rank2"), at("flag2"));
+    let mut ranks = Vec::new();
+    for r in &rows {
+        let study::Cell::Num(f) = r.cells[f2] else {
+            panic!()
+        };
+        let study::Cell::Num(m) = r.cells[mac2] else {
+            panic!()
+        };
+        let study::Cell::Int(k) = r.cells[rank2] else {
+            panic!()
+        };
+        assert!((f - 7.2450).abs() < 1e-3, "tracked mode 2 at {f} Hz");
+        assert!(m > 0.999, "MAC {m}");
+        let study::Cell::Text(flag) = &r.cells[flag2] else {
+            panic!()
+        };
+        assert_eq!(flag == "ok", k == 2, "flag {flag} at rank {k}");
+        ranks.push(k);
+    }
+    // below the crossing the absorber mode sits under mode 2, above it over it
+    assert_eq!(ranks.first(), Some(&3));
+    assert_eq!(ranks.last(), Some(&2));
+}
