@@ -275,13 +275,14 @@ pub const PIVOT_TOLERANCE: f64 = 1e-13;
 pub struct BandLdl<S> {
     n: usize,
     b: usize,
+    growth: f64,
     /// Row-major like [`BandMatrix`]; the diagonal slot of row i holds dᵢ.
     data: Vec<S>,
 }
 
 /// The unpivoted LDLᵀ of the n×n band `data` (half-bandwidth `b`, [`BandMatrix`] layout),
 /// in place; allocates nothing for b ≤ 16.
-fn factor_rows<S: Scalar>(n: usize, b: usize, data: &mut [S]) -> Result<(), Breakdown> {
+fn factor_rows<S: Scalar>(n: usize, b: usize, data: &mut [S]) -> Result<f64, Breakdown> {
     let w = b + 1;
     let mut stack = [S::zero(); 16];
     let mut heap = Vec::new();
@@ -291,14 +292,17 @@ fn factor_rows<S: Scalar>(n: usize, b: usize, data: &mut [S]) -> Result<(), Brea
         heap.resize(b, S::zero());
         &mut heap[..]
     };
+    let (mut amax, mut smax) = (0.0f64, 0.0f64);
     for i in 0..n {
         let lo = i.saturating_sub(b);
         let row = i * w + b - i; // data[row + j] is entry (i, j)
         let mut scale = data[row + i].modulus();
+        amax = amax.max(scale);
         let mut d = data[row + i];
         for j in lo..i {
             let rj = j * w + b - j;
             let mut s = data[row + j];
+            amax = amax.max(s.modulus());
             for k in lo..j {
                 s -= t[k - lo] * data[rj + k];
             }
@@ -320,16 +324,17 @@ fn factor_rows<S: Scalar>(n: usize, b: usize, data: &mut [S]) -> Result<(), Brea
             });
         }
         data[row + i] = d;
+        smax = smax.max(scale);
     }
-    Ok(())
+    Ok(if amax > 0.0 { smax / amax } else { 1.0 })
 }
 
 impl<S: Scalar> BandLdl<S> {
     /// Factors `a` in place (its storage becomes the factor).
     pub fn factor(a: BandMatrix<S>) -> Result<Self, Breakdown> {
         let BandMatrix { n, b, mut data } = a;
-        factor_rows(n, b, &mut data)?;
-        Ok(Self { n, b, data })
+        let growth = factor_rows(n, b, &mut data)?;
+        Ok(Self { n, b, growth, data })
     }
 
     /// Factors `a` (same dimension and band as this factor) into this factor's storage,
@@ -341,7 +346,16 @@ impl<S: Scalar> BandLdl<S> {
     pub fn refactor(&mut self, a: &BandMatrix<S>) -> Result<(), Breakdown> {
         assert!(self.n == a.n && self.b == a.b, "band shapes differ");
         self.data.copy_from_slice(&a.data);
-        factor_rows(self.n, self.b, &mut self.data)
+        self.growth = factor_rows(self.n, self.b, &mut self.data)?;
+        Ok(())
+    }
+
+    /// Element growth max |L||D||Lᵀ| / max |A| (bounded by the largest diagonal of
+    /// |L||D||Lᵀ|): the backward error of the factorisation is at most about
+    /// n·ε·growth relative to A. Near 1 for definite matrices; large when an indefinite
+    /// K − σM met a small but not negligible pivot.
+    pub fn growth(&self) -> f64 {
+        self.growth
     }
 
     /// Solves A x = rhs, overwriting `x` (which holds rhs on entry).
@@ -426,9 +440,19 @@ mod tests {
             let rhs: Vec<f64> = (0..n).map(|i| (i as f64).sin() + 0.3).collect();
             let mut x = rhs.clone();
             f.solve_in_place(&mut x);
+            // normwise backward error ‖Ax − b‖ / (‖A‖‖x‖ + ‖b‖): round-off level for a
+            // stable solve, whatever the conditioning of the (indefinite) matrix
             let r = band_mul(&a, &x);
-            for (ri, bi) in r.iter().zip(&rhs) {
-                assert!((ri - bi).abs() < 1e-9, "n={n} b={b}: {ri} vs {bi}");
+            let inf = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            let a_norm = (0..n).map(|i| (0..n).map(|j| a.get(i, j).abs()).sum::<f64>()).fold(0.0, f64::max);
+            let res: Vec<f64> = r.iter().zip(&rhs).map(|(ri, bi)| ri - bi).collect();
+            let backward = inf(&res) / (a_norm * inf(&x) + inf(&rhs));
+            // the reported growth bounds it (an unpivoted indefinite LDLᵀ is stable
+            // exactly as far as its growth is small)
+            let bound = 4.0 * f64::EPSILON * (b + 1) as f64 * f.growth();
+            assert!(backward <= bound, "n={n} b={b}: backward error {backward:e} > {bound:e}");
+            if shift == 0.0 {
+                assert!(f.growth() < 10.0 && backward < 1e-15, "definite: growth {}", f.growth());
             }
         }
     }

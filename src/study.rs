@@ -58,8 +58,11 @@
 //! `loop_left_m`, `loop_device_m`, `loop_right_m` and `shortening_left_m`,
 //! `shortening_device_m`, `shortening_right_m` (bare loop minus loop, m); with a frequency:
 //! `rms_device_m`, `rms_max_m`, `bare_rms_max_m`, `reduction` (1 − rms_max/bare_rms_max)
-//! and `absorber_power_w`. A cell is empty where a quantity does not exist (no loop to the
+//! and `absorber_power_w` (all absorbers' dashpots, W). A cell is empty where a quantity does not exist (no loop to the
 //! left of the first one, a node count different from the bare span's).
+//!
+//! The model's own `[mesh]` settings apply (its `tolerance` sets the mesh of every
+//! configuration; `studies/bench-final-shaker.toml` loosens it to 1e-6 for speed).
 //!
 //! ## Running on a cluster
 //!

@@ -95,6 +95,45 @@
 //! at f_d (never tighter than needed, never looser than the model's own tolerance would
 //! make it if that is looser): there is no point in a spatial error far below the temporal
 //! one.
+//!
+//! ## Example: the robot crawling along the bench at 0.5 m/min
+//!
+//! ```
+//! use spanfe::{model::Model, transient::{Settings, Transient}};
+//! let model = Model::from_toml_str(r#"
+//!     [conductor]
+//!     length = 7.32
+//!     mass_per_length = 0.3493
+//!     tension = 872.0
+//!     flexural_rigidity = 149.9
+//!     [supports]
+//!     left = "pinned"
+//!     right = "pinned"
+//!     [[attachments]]
+//!     name = "robot"
+//!     position = 1.3725
+//!     mass = 0.404
+//!     absorber = { mass = 0.281, stiffness = 1000.0, damping = 0.1 }
+//!     motion = { speed = 0.00833, to = 2.5 }   # m/s, towards 2.5 m
+//!     [damping]
+//!     modal_ratio = 0.001
+//!     [[forces]]
+//!     position = 3.66
+//!     amplitude = 1.0
+//!     frequency = 32.0
+//! "#, "example.toml").unwrap();
+//! let mut settings = Settings::new(1.0); // 1 s from rest
+//! settings.probes_m = vec![3.66];
+//! let job = Transient::new(&model, &settings).unwrap();
+//! assert_eq!(job.plan().steps_per_period(32.0).round(), 94.0); // 20 per period at 150 Hz
+//! let run = job.run().unwrap();
+//! let robot = &run.devices[0];
+//! assert!((robot.position_m.last().unwrap() - (1.3725 + 0.00833)).abs() < 1e-12);
+//! // the forces' work is dissipated or stored, up to the drive's work on the moving robot
+//! let e = &run.energy;
+//! let k = e.input_work_j.len() - 1;
+//! assert!(e.residual_j()[k].abs() < 1e-2 * e.input_work_j[k]);
+//! ```
 
 use crate::assembly::{PointCoupling, System};
 use crate::banded::{BandLdl, BandMatrix, Scalar, C64};
@@ -303,10 +342,12 @@ impl Scheme {
             let arg = im.atan2(re);
             let ln = modulus.ln();
             let big = (ln * ln + arg * arg).sqrt();
+            // |λ| = 1 to round-off is no damping (average acceleration)
+            let xi = if ln.abs() < 1e-13 { 0.0 } else { -ln / big };
             Spectral {
                 spectral_radius: modulus.max(r.abs()),
                 period_ratio: Some(omega_dt / arg),
-                damping_ratio: Some(-ln / big),
+                damping_ratio: Some(xi),
             }
         } else {
             let s = disc.sqrt();
@@ -1449,10 +1490,11 @@ impl Transient {
             energy.dissipated_j.push(dissipated);
         };
         record(0.0, &u, &v, &a, &movers, 0.0, 0.0, &mut p);
+        // each force at the start and the end of the step (N)
+        let mut forces: Vec<(f64, f64)> = self.loads.iter().map(|l| (0.0, l.at(0.0))).collect();
 
         for step in 1..=steps {
             let t1 = step as f64 * dt;
-            let t0 = t1 - dt;
             // the fixed right-hand side: M P + C Q − α_f K u
             for i in 0..n {
                 let (ui, vi, ai) = (u[i], v[i], a[i]);
@@ -1488,9 +1530,10 @@ impl Transient {
                 }
             }
             let af = coef.alpha_f;
-            for l in &self.loads {
-                let f = (1.0 - af) * l.at(t1) + af * l.at(t0);
-                l.coupling.add_force(&mut rhs, f);
+            for (l, (f0, f1)) in self.loads.iter().zip(forces.iter_mut()) {
+                *f0 = *f1;
+                *f1 = l.at(t1);
+                l.coupling.add_force(&mut rhs, (1.0 - af) * *f1 + af * *f0);
             }
             // moving devices: coupling at t_{n+1}, condensed contributions
             for (m, s) in self.movers.iter().zip(movers.iter_mut()) {
@@ -1562,8 +1605,8 @@ impl Transient {
                 v[i] = vn;
                 a[i] = an;
             }
-            for l in &self.loads {
-                dw += 0.5 * (l.at(t0) + l.at(t1)) * l.coupling.displacement(&delta);
+            for (l, (f0, f1)) in self.loads.iter().zip(&forces) {
+                dw += 0.5 * (f0 + f1) * l.coupling.displacement(&delta);
             }
             let mut dd = 0.0;
             for i in 0..n {
@@ -1616,7 +1659,6 @@ impl Transient {
                 record(t1, &u, &v, &a, &movers, work_in, dissipated, &mut p);
             }
         }
-        drop(record);
         let nw = self.plan.window_steps as f64;
         for (k, h) in probes.iter_mut().enumerate() {
             h.rms_m = (pr_sq[k] / nw).sqrt();
@@ -1786,8 +1828,8 @@ mod tests {
             .modes
     }
 
-    fn stored(t: &Transient, run: &Run, i: usize) -> f64 {
-        let _ = t;
+    /// Stored energy at sample `i` (J).
+    fn stored(run: &Run, i: usize) -> f64 {
         run.energy.kinetic_j[i] + run.energy.strain_j[i]
     }
 
@@ -1879,9 +1921,9 @@ mod tests {
         let v0: Vec<f64> = (0..n).map(|i| 0.1 * (2.0 * i as f64).cos()).collect();
         let run = tr.run_from(&u0, &v0).unwrap();
         assert_eq!(run.steps, 100_000);
-        let e0 = stored(&tr, &run, 0);
+        let e0 = stored(&run, 0);
         let drift = (0..run.time_s.len())
-            .map(|i| (stored(&tr, &run, i) / e0 - 1.0).abs())
+            .map(|i| (stored(&run, i) / e0 - 1.0).abs())
             .fold(0.0, f64::max);
         eprintln!("energy drift over 1e5 steps: {drift:.1e}");
         assert!(drift < 1e-11, "{drift:.1e}");
@@ -1894,7 +1936,7 @@ mod tests {
             .unwrap()
             .run_from(&u0, &v0)
             .unwrap();
-        assert!(stored(&tr, &run, run.time_s.len() - 1) < 0.99 * e0);
+        assert!(stored(&run, run.time_s.len() - 1) < 0.99 * e0);
     }
 
     /// Zero crossings of a sampled signal (linearly interpolated).
@@ -1964,11 +2006,12 @@ mod tests {
         let energy_left = |scheme: Scheme| {
             let tr = Transient::new(&m, &settings(6.0, dt, scheme)).unwrap();
             let run = tr.run_from(&top.vector, &zero).unwrap();
-            let last = run.time_s.len() - 1;
-            let steps_to = |t: f64| (t / dt).round() as usize;
-            let i100 = run.time_s.iter().position(|&t| steps_to(t) >= 100).unwrap();
-            let _ = last;
-            stored(&tr, &run, i100) / stored(&tr, &run, 0)
+            let i100 = run
+                .time_s
+                .iter()
+                .position(|&t| (t / dt).round() as usize >= 100)
+                .unwrap();
+            stored(&run, i100) / stored(&run, 0)
         };
         let ga = energy_left(Scheme::generalized_alpha(0.5));
         let nm = energy_left(Scheme::AVERAGE_ACCELERATION);

@@ -1,0 +1,391 @@
+//! Gravity prestress: the sagged static state against the catenary, the parabola and the
+//! tensioned beam; the in-plane modes about it against Irvine's theory; and the checks that
+//! keep the linearisation honest (tangent = derivative, no rigid-body mode, taut limit).
+
+mod common;
+
+use common::rel;
+use spanfe::frame;
+use spanfe::mesh::Mesh;
+use spanfe::modal::{self, Method, Request, Settings};
+use spanfe::modal_table;
+use spanfe::model::Model;
+use spanfe::statics::{self, closed_form, StaticSettings};
+use std::f64::consts::PI;
+
+/// A sagging span: `[gravity]` with `g`, EA `ea` (N), EI `ei` (N m²), equal ends.
+#[allow(clippy::too_many_arguments)]
+fn cable(l: f64, m: f64, h: f64, ea: f64, ei: f64, g: f64, ends: &str, extra: &str) -> Model {
+    common::model(&format!(
+        "[conductor]\nlength = {l}\nmass_per_length = {m}\ntension = {h}\nflexural_rigidity = {ei}\n\
+         axial_rigidity = {ea}\n[supports]\nleft = \"{ends}\"\nright = \"{ends}\"\n\
+         [gravity]\ng = {g}\n{extra}"
+    ))
+}
+
+fn solve(model: &Model, elements: usize) -> statics::StaticState {
+    let mesh = Mesh::with_breakpoints(
+        model.conductor.length_m,
+        &spanfe::mesh::breakpoints(model),
+        elements,
+    );
+    statics::solve(model, mesh, &StaticSettings::default()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn midspan_sag_is_the_elastic_catenary_from_0_1_to_5_percent_sag() {
+    // a pure cable (EI = 0): the exact reference is the elastic catenary, whatever EA
+    let (l, m, g, ea) = (100.0, 1.5, 9.81, 2.0e9);
+    println!("sag/span   FE sag [m]        vs elastic cat.  vs catenary   vs parabola");
+    for r in [0.001, 0.002, 0.005, 0.01, 0.02, 0.05] {
+        let h = m * g * l / (8.0 * r);
+        let state = solve(&cable(l, m, h, ea, 0.0, g, "pinned", ""), 400);
+        let fe = state.midspan_sag_m();
+        let w0 = m * (1.0 + h / ea) * g; // weight per unstretched length
+        let (elastic, l0) = closed_form::elastic_catenary(w0, l, h, ea);
+        let cat = closed_form::catenary_sag_m(m, g, l, h);
+        let par = closed_form::parabolic_sag_m(m, g, l, h);
+        println!(
+            "{:6.3} %  {fe:.10}  {:+.2e}       {:+.2e}     {:+.2e}",
+            100.0 * r,
+            fe / elastic - 1.0,
+            fe / cat - 1.0,
+            fe / par - 1.0
+        );
+        assert!(rel(fe, elastic) < 2e-8, "r = {r}: {fe} vs {elastic}");
+        assert!(rel(state.unstretched_length_m(), l0) < 1e-10);
+        assert!(rel(state.horizontal_tension_n, h) < 1e-10);
+        // the tension grows towards the supports as H/cos θ
+        let t_end = state.element_tension_n[0];
+        let t_mid = state.at_horizontal(0.5 * l).tension_n;
+        assert!(t_end > t_mid && rel(t_mid, h) < 1e-3 && t_end < h * 1.02);
+    }
+}
+
+#[test]
+fn with_a_large_ea_the_sag_is_the_inextensible_catenary_not_the_parabola() {
+    // EA/H = 1e7: the elastic stretch changes the sag by ≈ (3/32)(H/EA)/(d/L)² relative
+    let (l, m, g) = (100.0, 1.5, 9.81);
+    for r in [0.01, 0.02, 0.05] {
+        let h = m * g * l / (8.0 * r);
+        let ea = 1e7 * h;
+        let fe = solve(&cable(l, m, h, ea, 0.0, g, "pinned", ""), 400).midspan_sag_m();
+        let cat = closed_form::catenary_sag_m(m, g, l, h);
+        let par = closed_form::parabolic_sag_m(m, g, l, h);
+        let stretch = 3.0 / 32.0 * (h / ea) / (r * r);
+        println!(
+            "sag/span {:.0} %: FE vs catenary {:+.2e} (elastic stretch {stretch:.1e}), parabola vs catenary {:+.2e}",
+            100.0 * r,
+            fe / cat - 1.0,
+            par / cat - 1.0
+        );
+        assert!(fe > cat, "an extensible cable sags more");
+        assert!(rel(fe, cat) < 1.5 * stretch + 1e-8);
+        assert!(rel(fe, cat) < 0.2 * rel(par, cat));
+    }
+}
+
+#[test]
+fn a_tensioned_beam_sags_less_than_the_cable_as_the_beam_formula_says() {
+    // pinned tensioned beam under uniform q: w(L/2) = qL²/8H − (qEI/H²)(1 − sech(kL/2))
+    let (l, m, h, ei, g) = (7.32, 0.3493, 872.0, 149.86, 9.81);
+    let state = solve(&cable(l, m, h, 1.1563e7, ei, g, "pinned", ""), 400);
+    let q = m * g;
+    let k = (h / ei).sqrt();
+    let beam = q * l * l / (8.0 * h) - q * ei / (h * h) * (1.0 - 1.0 / (0.5 * k * l).cosh());
+    let fe = state.midspan_sag_m();
+    println!("bench: FE {fe:.8} m, tensioned beam {beam:.8} m, parabola {:.8} m", q * l * l / (8.0 * h));
+    // sag/span 0.35 %: geometric effects of order (4d/L)²/12 ≈ 2e-5 remain
+    assert!(rel(fe, beam) < 1e-4, "{fe} vs {beam}");
+    assert!(fe < 0.98 * q * l * l / (8.0 * h));
+}
+
+#[test]
+fn a_point_weight_follows_shallow_cable_theory_and_the_reactions_balance() {
+    let (l, m, h, g) = (60.0, 1.0, 30000.0, 9.81);
+    let (a, p_mass) = (15.0, 20.0);
+    let model = cable(
+        l,
+        m,
+        h,
+        3e9,
+        0.0,
+        g,
+        "pinned",
+        &format!("[[attachments]]\nname = \"ball\"\nposition = {a}\nmass = {p_mass}\n"),
+    );
+    let state = solve(&model, 480);
+    let p = p_mass * g;
+    // shallow cable: w(a) = q a(L − a)/2H + P a(L − a)/(H L)
+    let shallow = m * g * a * (l - a) / (2.0 * h) + p * a * (l - a) / (h * l);
+    let at = state.attachment(0);
+    println!("sag at the weight {:.6} m, shallow theory {shallow:.6} m", at.sag_m);
+    assert!(rel(at.sag_m, shallow) < 2e-3);
+    let [left, right] = state.reactions;
+    assert!(rel(left.horizontal_n, h) < 1e-10 && rel(right.horizontal_n, h) < 1e-9);
+    assert!(rel(left.vertical_n + right.vertical_n, state.total_weight_n) < 1e-10);
+    // moments about the right support: V_left L = weight lever arms
+    let conductor = state.total_weight_n - p;
+    let v_left = (conductor * 0.5 * l + p * (l - a)) / l;
+    assert!(rel(left.vertical_n, v_left) < 2e-3, "{} vs {v_left}", left.vertical_n);
+    // the slope jumps at a point weight of a cable by P/H; the C¹ element sees its mean
+    assert!(at.slope.abs() < 0.5 * p / h + (m * g * l / h));
+    assert!(state.max_sag().sag_m >= at.sag_m);
+}
+
+/// Frequencies and symmetry (true: symmetric about midspan) of the lowest `n` modes.
+fn in_plane_modes(model: &Model, n: usize) -> Vec<(f64, bool)> {
+    let table = modal_table::analyse(model, Request::Lowest(n), &Settings::default())
+        .unwrap_or_else(|e| panic!("{e}"));
+    let sys = &table.system;
+    let nodes = sys.mesh.x.len();
+    table
+        .rows
+        .iter()
+        .zip(&table.vectors)
+        .map(|(r, v)| {
+            let w = |i: usize| sys.dofs.w[i].map_or(0.0, |d| v[d]);
+            let (mut even, mut odd) = (0.0, 0.0);
+            for i in 0..nodes {
+                even += (w(i) + w(nodes - 1 - i)).powi(2);
+                odd += (w(i) - w(nodes - 1 - i)).powi(2);
+            }
+            (r.frequency_hz, even > odd)
+        })
+        .collect()
+}
+
+#[test]
+fn first_symmetric_in_plane_mode_follows_irvine_from_lambda2_0_1_to_100() {
+    // pure cable, EA/H = 1e5, sag set through g; ω̄ = ωL/√(H/m)
+    let (l, m, h, ea): (f64, f64, f64, f64) = (100.0, 1.0, 1.0e4, 1.0e9);
+    let scale = 2.0 * PI * l / (h / m).sqrt();
+    println!("    λ²      FE ω̄1       Irvine      diff");
+    let mut worst = 0.0f64;
+    for target in [0.1, 0.5, 1.0, 4.0, 10.0, 20.0, 30.0, 4.0 * PI * PI, 50.0, 70.0, 100.0] {
+        let g = h / (m * l) * (target * h / ea).sqrt();
+        let lambda2 = closed_form::irvine_lambda_squared(m, g, l, h, ea);
+        let model = cable(l, m, h, ea, 0.0, g, "pinned", "[mesh]\nelements = 200\n");
+        let modes = in_plane_modes(&model, 3);
+        let irvine = closed_form::irvine_symmetric_root(lambda2, 1);
+        let fe = if (target - 4.0 * PI * PI).abs() < 1e-9 {
+            // the crossover: the symmetric and antisymmetric modes coincide at ω̄ = 2π
+            assert!((irvine - 2.0 * PI).abs() < 2e-3 * 2.0 * PI);
+            for (f, _) in &modes[..2] {
+                assert!(rel(f * scale, 2.0 * PI) < 5e-3, "crossover: {}", f * scale);
+            }
+            modes[..2]
+                .iter()
+                .map(|(f, _)| f * scale)
+                .min_by(|a, b| (a - irvine).abs().total_cmp(&(b - irvine).abs()))
+                .unwrap()
+        } else {
+            modes.iter().find(|(_, sym)| *sym).expect("a symmetric mode").0 * scale
+        };
+        let d = fe / irvine - 1.0;
+        println!("{lambda2:8.3}  {fe:10.6}  {irvine:10.6}  {d:+.2e}");
+        worst = worst.max(d.abs());
+        assert!(d.abs() < 5e-3, "λ² = {lambda2}: FE {fe} vs Irvine {irvine}");
+    }
+    println!("largest difference {worst:.2e}");
+}
+
+#[test]
+fn antisymmetric_modes_are_unchanged_by_sag_and_symmetric_ones_are_raised() {
+    // λ² = 100 (d/L ≈ 0.4 %): Irvine's antisymmetric in-plane modes are the taut string's
+    let (l, m, h, ea): (f64, f64, f64, f64) = (100.0, 1.0, 1.0e4, 1.0e9);
+    let g = h / (m * l) * (100.0 * h / ea).sqrt();
+    let sagged = cable(l, m, h, ea, 0.0, g, "pinned", "[mesh]\nelements = 200\n");
+    let modes = in_plane_modes(&sagged, 6);
+    let taut = spanfe::analytic::string_frequency_hz(1, l, h, m);
+    let anti: Vec<f64> = modes.iter().filter(|(_, s)| !*s).map(|(f, _)| *f).collect();
+    let sym: Vec<f64> = modes.iter().filter(|(_, s)| *s).map(|(f, _)| *f).collect();
+    assert!(anti.len() >= 2 && !sym.is_empty());
+    for (k, f) in anti.iter().enumerate() {
+        let want = 2.0 * (k + 1) as f64 * taut;
+        println!("antisymmetric {}: {f:.8} Hz vs taut {want:.8} Hz ({:+.1e})", k + 1, f / want - 1.0);
+        // what remains is of order (d/L)²: the sagged arc's extra mass per chord length
+        assert!(rel(*f, want) < 1e-4);
+    }
+    assert!(sym[0] > 1.3 * taut, "Irvine's effect raises the first symmetric mode");
+}
+
+#[test]
+fn vanishing_sag_recovers_the_taut_frequencies_and_a_stiff_conductor_the_inextensible_limit() {
+    // g → 0: λ² → 0 and every in-plane mode is the taut span's (with its bending)
+    let (l, m, h, ei) = (7.32, 0.3493, 872.0, 149.86);
+    let extra = "[mesh]\nelements = 120\n";
+    let sagged = cable(l, m, h, 1.1563e7, ei, 1e-6, "pinned", extra);
+    let mut taut = sagged.clone();
+    taut.gravity = None;
+    let fs: Vec<f64> = in_plane_modes(&sagged, 6).iter().map(|p| p.0).collect();
+    let ft: Vec<f64> = in_plane_modes(&taut, 6).iter().map(|p| p.0).collect();
+    for (a, b) in fs.iter().zip(&ft) {
+        assert!(rel(*a, *b) < 1e-8, "{a} vs {b}");
+    }
+    // EA → ∞ at a fixed sag: λ² → ∞ and the symmetric mode tends to tan(ω̄/2) = ω̄/2,
+    // ω̄ = 8.9868 (Irvine's inextensible cable), the antisymmetric stays at 2π
+    let (l, m, h) = (100.0, 1.0, 1.0e4);
+    let g = 8.0 * 0.01 * h / (m * l); // d/L = 1 %
+    let scale = 2.0 * PI * l / (h / m).sqrt();
+    let mut previous = 0.0;
+    for ea in [1e7, 1e8, 1e9, 1e10, 1e11] {
+        let model = cable(l, m, h, ea, 0.0, g, "pinned", "[mesh]\nelements = 200\n");
+        let lambda2 = closed_form::irvine_lambda_squared(m, g, l, h, ea);
+        let modes = in_plane_modes(&model, 3);
+        let sym = modes.iter().find(|p| p.1).unwrap().0 * scale;
+        let anti = modes.iter().find(|p| !p.1).unwrap().0 * scale;
+        let irvine = closed_form::irvine_symmetric_root(lambda2, 1);
+        println!("EA/H = {:.0e}: λ² = {lambda2:.1}, ω̄ sym {sym:.5} (Irvine {irvine:.5}), anti {anti:.5}", ea / h);
+        assert!(rel(sym, irvine) < 5e-3);
+        assert!(rel(anti, 2.0 * PI) < 5e-4);
+        assert!(sym > previous);
+        previous = sym;
+    }
+    assert!(rel(previous, 2.0 * 4.493_409_457_909_064) < 2e-3);
+}
+
+#[test]
+fn the_tangent_is_the_derivative_of_the_internal_force_at_a_sagged_state() {
+    let model = cable(300.0, 1.628, 28000.0, 3.5e7, 1500.0, 9.81, "clamped", "");
+    let state = solve(&model, 300);
+    let sec = state.section;
+    // the element with the steepest slope, and one at midspan
+    for e in [1usize, 150] {
+        let h = state.mesh.element_length(e);
+        let (a, b) = (state.nodes[e], state.nodes[e + 1]);
+        let q = [a[0], a[1], a[2], b[0], b[1], b[2]];
+        let d = [1e-3, -2e-2, 3e-3, 2e-3, 1.5e-2, -1e-3];
+        let k = frame::evaluate(h, &q, &sec, true).tangent.unwrap();
+        let f0 = frame::evaluate(h, &q, &sec, false).force;
+        let steps = [1.0, 0.5, 0.25, 0.125];
+        let rem: Vec<f64> = steps
+            .iter()
+            .map(|&s| {
+                let qs: frame::Vector6 = std::array::from_fn(|i| q[i] + s * d[i]);
+                let f = frame::evaluate(h, &qs, &sec, false).force;
+                (0..6)
+                    .map(|i| {
+                        let kd: f64 = (0..6).map(|j| k[i][j] * d[j]).sum();
+                        (f[i] - f0[i] - s * kd).powi(2)
+                    })
+                    .sum::<f64>()
+                    .sqrt()
+            })
+            .collect();
+        let order = (rem[2] / rem[3]).log2();
+        println!("element {e}: Taylor remainders {rem:?}, order {order:.3}");
+        assert!((order - 2.0).abs() < 0.05, "element {e}: {rem:?}");
+        // and the quadratic form of the linearisation is dᵀKd
+        let quad: f64 = (0..6)
+            .map(|i| d[i] * (0..6).map(|j| k[i][j] * d[j]).sum::<f64>())
+            .sum();
+        assert!(rel(frame::tangent_energy(h, &q, &sec, &d), quad) < 1e-9);
+    }
+}
+
+#[test]
+fn the_sagged_system_has_no_rigid_body_mode_and_both_solvers_agree() {
+    for ends in ["pinned", "clamped"] {
+        let model = cable(
+            50.0,
+            1.2,
+            9000.0,
+            2.0e7,
+            20.0,
+            9.81,
+            ends,
+            "[mesh]\nelements = 30\n[[attachments]]\nposition = 20.0\nmass = 2.0\nabsorber = { mass = 1.0, stiffness = 400.0 }\n",
+        );
+        let mesh = Mesh::with_breakpoints(50.0, &[20.0], 30);
+        let (sys, _) = statics::prestressed_system(&model, mesh).unwrap();
+        assert!(!sys.dofs.u.is_empty());
+        // the band the numbering promises: (u, w, θ) per node, plus the absorber
+        assert!(sys.k.pattern().half_bandwidth() <= 6);
+        let dense = modal::solve(
+            &sys,
+            Request::Lowest(8),
+            &Settings {
+                method: Method::Dense,
+                ..Settings::default()
+            },
+        )
+        .unwrap();
+        let lanczos = modal::solve(
+            &sys,
+            Request::Lowest(8),
+            &Settings {
+                method: Method::Lanczos,
+                ..Settings::default()
+            },
+        )
+        .unwrap();
+        let f1 = dense.modes[0].frequency_hz();
+        // nothing near zero: the lowest is a physical mode, not a free motion
+        let string = spanfe::analytic::string_frequency_hz(1, 50.0, 9000.0, 1.2);
+        assert!(f1 > 0.5 * string, "{ends}: lowest {f1} Hz");
+        assert_eq!(modal::count_below(&sys, modal::lambda_of_hz(0.1 * f1)).unwrap().0, 0);
+        for (a, b) in dense.modes.iter().zip(&lanczos.modes) {
+            assert!(rel(a.frequency_hz(), b.frequency_hz()) < 1e-9);
+            assert!(a.residual < 1e-10 && b.residual < 1e-10);
+        }
+        // the Rayleigh quotient's energy form is vᵀKv
+        let v: Vec<f64> = (0..sys.len()).map(|i| ((i * 7919) % 101) as f64 / 50.0 - 1.0).collect();
+        assert!(rel(sys.stiffness_energy(&v), sys.k.bilinear(&v, &v)) < 1e-10);
+    }
+}
+
+#[test]
+fn bench_with_gravity_has_irvine_lambda2_near_11_and_a_raised_first_mode() {
+    let model = Model::from_file(std::path::Path::new("models/bench-final-gravity.toml")).unwrap();
+    let c = &model.conductor;
+    let lambda2 = closed_form::irvine_lambda_squared(
+        c.mass_per_length_kg_m,
+        9.81,
+        c.length_m,
+        c.tension_n,
+        c.axial_rigidity_n.unwrap(),
+    );
+    assert!((10.5..11.5).contains(&lambda2), "λ² = {lambda2}");
+    let modes = in_plane_modes(&model, 5);
+    let taut = spanfe::analytic::pinned_beam_frequency_hz(1, c.length_m, c.tension_n, c.flexural_rigidity_nm2, c.mass_per_length_kg_m);
+    println!("bench, in-plane about the sag: {modes:?}; taut f1 {taut}");
+    assert!(modes[0].1 && modes[0].0 > 1.2 * taut);
+    // mode 2 is antisymmetric: the taut beam's to within (d/L)² effects
+    let f2 = spanfe::analytic::pinned_beam_frequency_hz(2, c.length_m, c.tension_n, c.flexural_rigidity_nm2, c.mass_per_length_kg_m);
+    assert!(!modes[1].1 && rel(modes[1].0, f2) < 2e-4);
+}
+
+#[test]
+fn drake_static_state_converges_in_few_iterations() {
+    let model = cable(300.0, 1.628, 28000.0, 3.5e7, 1500.0, 9.81, "clamped", "");
+    let choice = spanfe::mesh::choose(&model, 150.0);
+    let state = statics::solve(&model, choice.mesh, &StaticSettings::default()).unwrap();
+    println!(
+        "Drake: {} elements, {} iterations, residuals {:?}",
+        state.mesh.elements(),
+        state.iterations,
+        state.history.iter().map(|r| r.residual).collect::<Vec<_>>()
+    );
+    assert!(state.iterations <= 6);
+    assert_eq!(state.load_steps, 1);
+    // clamped ends: the sag is a little below the cable's, the clamps carry a moment
+    let cat = closed_form::catenary_sag_m(1.628, 9.81, 300.0, 28000.0);
+    let sag = state.midspan_sag_m();
+    assert!(sag < cat && sag > 0.99 * cat, "{sag} vs {cat}");
+    assert!(state.reactions[0].moment_nm.abs() > 0.0);
+    assert!(rel(state.reactions[0].moment_nm, -state.reactions[1].moment_nm) < 1e-6);
+}
+
+#[test]
+fn a_solver_that_cannot_converge_says_what_it_tried() {
+    let model = cable(100.0, 1.5, 2000.0, 1e9, 0.0, 9.81, "pinned", "");
+    let settings = StaticSettings {
+        max_iterations: 1,
+        max_step_cuts: 2,
+        ..StaticSettings::default()
+    };
+    let err = statics::solve(&model, Mesh::uniform(100.0, 100), &settings).unwrap_err();
+    let msg = err.to_string();
+    assert!(msg.contains("Newton") && msg.contains("load steps") && msg.contains("line search"), "{msg}");
+}
