@@ -14,14 +14,14 @@
 //!
 //! ```
 //! use spanfe::banded::{BandMatrix, BandLdl};
-//! // tridiag(−1, 2, −1) of order 4 shifted by σ = 1: eigenvalues 2 − 2cos(jπ/5) − 1
+//! // tridiag(−1, 2, −1) of order 4 shifted by σ = 0.9: eigenvalues 2 − 2cos(jπ/5) − 0.9
 //! let mut a = BandMatrix::<f64>::zeros(4, 1);
 //! for i in 0..4 {
-//!     a.set(i, i, 1.0);
+//!     a.set(i, i, 1.1);
 //!     if i > 0 { a.set(i, i - 1, -1.0); }
 //! }
 //! let f = BandLdl::factor(a.clone()).unwrap();
-//! assert_eq!(f.negative_pivots(), 2); // 2 − 2cos(jπ/5) < 1 for j = 1, 2 only
+//! assert_eq!(f.negative_pivots(), 1); // only 2 − 2cos(π/5) = 0.38 lies below 0.9
 //! let mut x = vec![1.0, 0.0, 0.0, 1.0];
 //! f.solve_in_place(&mut x);
 //! let ax0 = a.get(0, 0) * x[0] + a.get(0, 1) * x[1];
@@ -444,15 +444,24 @@ mod tests {
             // stable solve, whatever the conditioning of the (indefinite) matrix
             let r = band_mul(&a, &x);
             let inf = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-            let a_norm = (0..n).map(|i| (0..n).map(|j| a.get(i, j).abs()).sum::<f64>()).fold(0.0, f64::max);
+            let a_norm = (0..n)
+                .map(|i| (0..n).map(|j| a.get(i, j).abs()).sum::<f64>())
+                .fold(0.0, f64::max);
             let res: Vec<f64> = r.iter().zip(&rhs).map(|(ri, bi)| ri - bi).collect();
             let backward = inf(&res) / (a_norm * inf(&x) + inf(&rhs));
             // the reported growth bounds it (an unpivoted indefinite LDLᵀ is stable
             // exactly as far as its growth is small)
             let bound = 4.0 * f64::EPSILON * (b + 1) as f64 * f.growth();
-            assert!(backward <= bound, "n={n} b={b}: backward error {backward:e} > {bound:e}");
+            assert!(
+                backward <= bound,
+                "n={n} b={b}: backward error {backward:e} > {bound:e}"
+            );
             if shift == 0.0 {
-                assert!(f.growth() < 10.0 && backward < 1e-15, "definite: growth {}", f.growth());
+                assert!(
+                    f.growth() < 10.0 && backward < 1e-15,
+                    "definite: growth {}",
+                    f.growth()
+                );
             }
         }
     }

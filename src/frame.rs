@@ -273,6 +273,53 @@ pub fn evaluate(h: f64, q: &Vector6, sec: &Section, tangent: bool) -> Response {
     }
 }
 
+/// The element's mean stretch minus one, s̄ − 1, and its gradient ∇s̄ at `q`.
+pub fn mean_stretch(h: f64, q: &Vector6) -> (f64, Vector6) {
+    let da = axial_row(h);
+    let up = (q[3] - q[0]) / h;
+    let a = 1.0 + up;
+    let mut s_bar_m1 = 0.0;
+    let mut grad = [0.0; 6];
+    for (xi, wg) in gauss4() {
+        let (db, _) = rows(xi, h);
+        let b = dot(&db, q);
+        let s = (a * a + b * b).sqrt();
+        s_bar_m1 += wg * stretch_minus_one(up, b, s);
+        for i in 0..6 {
+            grad[i] += wg * (a * da[i] + b * db[i]) / s;
+        }
+    }
+    (s_bar_m1, grad)
+}
+
+/// The axial strain u' that gives the element the mean stretch 1 + `target` with the
+/// transverse values (w, θ) of `q` (Newton on the monotone s̄(u')).
+pub fn axial_strain_for_stretch(h: f64, q: &Vector6, target: f64) -> f64 {
+    let slopes: [f64; 4] = std::array::from_fn(|g| dot(&rows(gauss4()[g].0, h).0, q));
+    let mean_b2: f64 = gauss4()
+        .iter()
+        .zip(&slopes)
+        .map(|((_, w), b)| w * b * b)
+        .sum();
+    // start from s̄ ≈ a + ⟨b²⟩/2a, i.e. a² ≈ (1 + target)² − ⟨b²⟩
+    let mut up = ((1.0 + target).powi(2) - mean_b2).max(0.25).sqrt() - 1.0;
+    for _ in 0..30 {
+        let a = 1.0 + up;
+        let (mut f, mut df) = (-target, 0.0);
+        for ((_, w), b) in gauss4().iter().zip(&slopes) {
+            let s = (a * a + b * b).sqrt();
+            f += w * stretch_minus_one(up, *b, s);
+            df += w * a / s;
+        }
+        let step = f / df;
+        up -= step;
+        if step.abs() <= 1e-17 {
+            break;
+        }
+    }
+    up
+}
+
 /// What the tangent of one element at a fixed state needs, kept to evaluate the tangent
 /// quadratic form of many perturbations (one per mode) cheaply.
 #[derive(Debug, Clone, PartialEq)]

@@ -113,8 +113,9 @@ pub fn requirements(model: &Model) -> Result<Prestressing, InputError> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StaticSettings {
     /// Relative residual at convergence: ‖R‖∞ over the largest nodal load, and |g| over H
-    /// (default 1e-10). A residual below the round-off floor 64 ε (max N + EI·max|w|/h³)
-    /// (N) is accepted too: w is stored to ε·|w| and curvatures are its second differences.
+    /// (default 1e-10). Where Newton stalls below the round-off floor
+    /// 64 ε (max N + EA·max|w'|·max|w|/h + EI·max|w|/h³) (N) the state is accepted too: w
+    /// is stored to ε·|w|, and slopes and curvatures are its differences over h.
     pub tolerance: f64,
     /// Newton iterations allowed per load step (default 30).
     pub max_iterations: usize,
@@ -287,6 +288,12 @@ pub mod closed_form {
 /// Numbering of the sagged system: node by node (u, w, θ) minus what the supports hold,
 /// then, when `absorbers`, each absorber right after the node its host element starts at.
 pub fn numbering(model: &Model, mesh: &Mesh, absorbers: bool) -> DofMap {
+    numbering_with(model, mesh, absorbers, false)
+}
+
+/// [`numbering`], optionally with u free at the right support (the static solve pulls
+/// that end with H and moves it back onto the support through the unstretched length).
+fn numbering_with(model: &Model, mesh: &Mesh, absorbers: bool, free_right_u: bool) -> DofMap {
     let nodes = mesh.x.len();
     let last = nodes - 1;
     let host: Vec<usize> = model
@@ -311,8 +318,10 @@ pub fn numbering(model: &Model, mesh: &Mesh, absorbers: bool) -> DofMap {
         } else {
             None
         };
-        if end.is_none() {
+        if end.is_none() || (free_right_u && i == last) {
             u[i] = Some(take());
+        }
+        if end.is_none() {
             w[i] = Some(take());
         }
         if end != Some(Support::Clamped) {
@@ -411,16 +420,18 @@ struct Problem<'a> {
     g: f64,
     h_target: f64,
     devices: Vec<DeviceLoad>,
+    /// The free u of the right end, pulled by H.
+    right_u: usize,
 }
 
-/// Residual, its derivatives and scales at one state.
+/// Residual, its derivatives and scales at one state. The constraint is the right end's
+/// horizontal displacement u_R (m), which must vanish; ρ moves it, linearly through
+/// `residual_rho`.
 struct Evaluation {
     residual: Vec<f64>,
     residual_rho: Vec<f64>,
     tangent: Option<SymCsc>,
     constraint: f64,
-    constraint_q: Vec<(usize, f64)>,
-    constraint_rho: f64,
     max_axial_force: f64,
 }
 
@@ -467,9 +478,6 @@ impl Problem<'_> {
         let mut b = vec![0.0; n];
         let mut k = tangent.then(|| SymCsc::zeros(self.pattern.clone()));
         let q_rho = lambda * self.m0 * self.g;
-        let mut constraint = 0.0;
-        let mut constraint_q = Vec::new();
-        let mut constraint_rho = 0.0;
         let mut max_axial = 0.0f64;
         for e in 0..self.mesh.elements() {
             let h = self.mesh.element_length(e);
@@ -486,18 +494,9 @@ impl Problem<'_> {
             if let (Some(km), Some(kt)) = (k.as_mut(), resp.tangent.as_ref()) {
                 add_block6(km, &d, kt);
             }
-            if e == 0 {
-                constraint = -resp.force[0] - self.h_target;
-                constraint_rho = -resp.force_rho[0];
-                if let Some(kt) = &resp.tangent {
-                    for i in 0..6 {
-                        if let Some(p) = d[i] {
-                            constraint_q.push((p, -kt[0][i]));
-                        }
-                    }
-                }
-            }
         }
+        // the support's pull H on the free right end
+        r[self.right_u] -= self.h_target;
         for (i, f) in ext.iter().enumerate() {
             for (c, dof) in [self.dofs.u[i], self.dofs.w[i], self.dofs.theta[i]]
                 .into_iter()
@@ -512,9 +511,7 @@ impl Problem<'_> {
             residual: r,
             residual_rho: b,
             tangent: k,
-            constraint,
-            constraint_q,
-            constraint_rho,
+            constraint: nodal[self.mesh.x.len() - 1][0],
             max_axial_force: max_axial,
         }
     }
@@ -550,7 +547,7 @@ pub fn solve(
             }
         })
         .collect();
-    let dofs = numbering(model, &mesh, false);
+    let dofs = numbering_with(model, &mesh, false, true);
     let pattern = element_pattern(&dofs, &mesh, Vec::new());
     let problem = Problem {
         mesh: &mesh,
@@ -562,8 +559,13 @@ pub fn solve(
         g,
         h_target,
         devices,
+        right_u: 0,
     };
     let nodes = mesh.x.len();
+    let problem = Problem {
+        right_u: problem.dofs.u[nodes - 1].expect("the static numbering frees the right u"),
+        ..problem
+    };
     // the straight chord at tension H: ρ = 1/(1 + H/EA)
     let delta0 = -(h_target / ea) / (1.0 + h_target / ea);
     // scales: the largest nodal load at full weight
@@ -707,7 +709,7 @@ fn predict(
     })?;
     let mut dq: Vec<f64> = ev.residual.iter().map(|v| -v).collect();
     f.solve_in_place(&mut dq);
-    let mut trial = updated(p, nodal, &dq, 1.0);
+    let mut trial = updated(p, nodal, &dq, 1.0, false);
     // slopes of the predicted sag at each element's Gauss points
     let gp = frame::gauss4();
     let slopes: Vec<[f64; 4]> = (0..p.mesh.elements())
@@ -765,6 +767,9 @@ fn predict(
         }
         u += p.mesh.element_length(e) * (a_of(sigma, b).0 - 1.0);
     }
+    // σ was chosen so that the right end is back on its support
+    let last = trial.len() - 1;
+    trial[last][0] = 0.0;
     nodal.copy_from_slice(&trial);
     // ρ = σ/(1 + H/EA), as ρ − 1
     *delta = (sigma - 1.0 - p.h_target / p.ea) / (1.0 + p.h_target / p.ea);
@@ -784,10 +789,19 @@ fn newton(
     history: &mut Vec<NewtonRecord>,
     iterations: &mut usize,
 ) -> Result<(), String> {
-    let h = p.h_target;
-    let scaled = |ev: &Evaluation| (norm_inf(&ev.residual) / load_scale, ev.constraint.abs() / h);
-    let merit =
-        |ev: &Evaluation| norm2_sq(&ev.residual) / load_scale.powi(2) + (ev.constraint / h).powi(2);
+    // u_R is measured against L·H/EA, the end movement that would change the tension of
+    // a straight conductor by H
+    let length = p.mesh.length();
+    let u_scale = length * p.h_target / p.ea;
+    let scaled = |ev: &Evaluation| {
+        (
+            norm_inf(&ev.residual) / load_scale,
+            ev.constraint.abs() / u_scale,
+        )
+    };
+    let merit = |ev: &Evaluation| {
+        norm2_sq(&ev.residual) / load_scale.powi(2) + (ev.constraint / u_scale).powi(2)
+    };
     let mut previous: Option<f64> = None;
     for it in 0..=settings.max_iterations {
         let ev = p.evaluate(nodal, *delta, lambda, true);
@@ -796,11 +810,35 @@ fn newton(
         // converged: below the tolerance, or at the round-off floor where Newton has
         // stopped making (quadratic) progress
         let strict = norm_inf(&ev.residual) <= settings.tolerance * load_scale
-            && ev.constraint.abs() <= settings.tolerance * h;
-        let at_floor = norm_inf(&ev.residual) <= floor && ev.constraint.abs() <= floor;
+            && ev.constraint.abs() <= settings.tolerance * u_scale;
+        let at_floor = norm_inf(&ev.residual) <= floor
+            && ev.constraint.abs()
+                <= (settings.tolerance * u_scale).max(64.0 * f64::EPSILON * length);
         let stagnant = previous.is_some_and(|p| rr.max(rg) > 0.1 * p);
         let converged = strict || (at_floor && stagnant);
         previous = Some(rr.max(rg));
+        if std::env::var("SPANFE_DEBUG_STATICS").is_ok() {
+            let (imax, _) = ev
+                .residual
+                .iter()
+                .enumerate()
+                .fold(
+                    (0, 0.0f64),
+                    |b, (i, v)| if v.abs() > b.1 { (i, v.abs()) } else { b },
+                );
+            let kind = (0..p.mesh.x.len()).find_map(|n| {
+                if p.dofs.u[n] == Some(imax) {
+                    Some(format!("u@{n}"))
+                } else if p.dofs.w[n] == Some(imax) {
+                    Some(format!("w@{n}"))
+                } else if p.dofs.theta[n] == Some(imax) {
+                    Some(format!("t@{n}"))
+                } else {
+                    None
+                }
+            });
+            eprintln!("λ {lambda} it {it}: rr {rr:.3e} at {kind:?} rg {rg:.3e} floor {:.3e} delta {:.15e}", floor / load_scale, *delta);
+        }
         let record = NewtonRecord {
             load_factor: lambda,
             iteration: it,
@@ -844,22 +882,23 @@ fn newton(
         f.solve_in_place(&mut x1);
         let mut x2 = ev.residual_rho.clone();
         f.solve_in_place(&mut x2);
-        let cx = |x: &[f64]| -> f64 { ev.constraint_q.iter().map(|&(i, c)| c * x[i]).sum() };
-        let denom = ev.constraint_rho - cx(&x2);
-        if denom == 0.0 || !denom.is_finite() {
+        // the border: Δu_R = x1_R − x2_R Δρ must bring u_R to zero; x2_R ≈ −L, since
+        // lengthening the conductor at a fixed pull slides its free end outwards
+        let r = p.right_u;
+        if x2[r] == 0.0 || !x2[r].is_finite() {
             history.push(record);
             return Err(format!(
-                "the tension condition is insensitive to the unstretched length at iteration {it}"
+                "the end position is insensitive to the unstretched length at iteration {it}"
             ));
         }
-        let drho = (-ev.constraint - cx(&x1)) / denom;
+        let drho = (ev.constraint + x1[r]) / x2[r];
         let dq: Vec<f64> = x1.iter().zip(&x2).map(|(a, b)| a - b * drho).collect();
-        // backtracking line search on ½‖(R/F, g/H)‖²
+        // backtracking line search on ½‖(R/F, u_R/(L H/EA))‖²
         let phi0 = merit(&ev);
         let mut alpha = 1.0;
         let mut accepted = None;
         for _ in 0..12 {
-            let trial_nodal = updated(p, nodal, &dq, alpha);
+            let trial_nodal = updated(p, nodal, &dq, alpha, true);
             let trial_delta = *delta + alpha * drho;
             if trial_delta > -1.0 {
                 let tv = p.evaluate(&trial_nodal, trial_delta, lambda, false);
@@ -870,6 +909,19 @@ fn newton(
                 }
             }
             alpha *= 0.5;
+        }
+        if std::env::var("SPANFE_DEBUG_STATICS").is_ok() {
+            let mut du = 0.0f64;
+            let mut dw = 0.0f64;
+            for n in 0..p.mesh.x.len() {
+                if let Some(d) = p.dofs.u[n] {
+                    du = du.max(dq[d].abs());
+                }
+                if let Some(d) = p.dofs.w[n] {
+                    dw = dw.max(dq[d].abs());
+                }
+            }
+            eprintln!("   step: alpha {alpha} du {du:.3e} dw {dw:.3e} ddelta {drho:.3e}");
         }
         history.push(NewtonRecord {
             step_length: if accepted.is_some() { alpha } else { 0.0 },
@@ -894,19 +946,36 @@ fn newton(
     unreachable!("the loop returns at its last iteration")
 }
 
-/// The residual (N) below which round-off, not the solver, decides: 64 ε times the largest
-/// force scales of the internal force, max N for the membrane (the strain is formed
-/// without cancellation, so EA does not enter) and EI·max|w|/h³ for bending (w is stored
-/// to ε·|w|, and curvature is its second difference over h).
+/// The residual (N) below which round-off, not the solver, decides. w is stored to ε·|w|,
+/// so a slope b = w' carries an error ε|w|/h and a curvature ε|w|/h²; through the strain
+/// (which holds b²) and the bending moment these give force errors of order
+/// ε·EA·|b|·|w|/h and ε·EI·|w|/h³. With the round-off of N itself the floor is 64 ε times
+/// their sum.
 fn round_off_floor(p: &Problem<'_>, nodal: &[[f64; 3]], max_axial: f64) -> f64 {
     let h_min = (0..p.mesh.elements())
         .map(|e| p.mesh.element_length(e))
         .fold(f64::INFINITY, f64::min);
     let w_max = nodal.iter().fold(h_min, |m, n| m.max(n[1].abs()));
-    64.0 * f64::EPSILON * (max_axial + p.ei * w_max / h_min.powi(3))
+    let b_max = nodal.iter().fold(0.0f64, |m, n| m.max(n[2].abs()));
+    64.0 * f64::EPSILON * (max_axial + p.ea * b_max * w_max / h_min + p.ei * w_max / h_min.powi(3))
 }
 
-fn updated(p: &Problem<'_>, nodal: &[[f64; 3]], dq: &[f64], alpha: f64) -> Vec<[f64; 3]> {
+/// The state after a step α·dq. With `consistent`, u is not moved linearly but rebuilt
+/// from the left support so that every element's mean stretch is the step's linear
+/// prediction s̄ + α ∇s̄·dq exactly.
+///
+/// A transverse step δw lengthens an element to second order, by ½δw'²; with EA/H ≈ 10⁴
+/// to 10⁷ that alone changes the tension by EA·½δw'², many times H for the shape
+/// corrections of a sagging span, and a plain update would confine Newton to tiny steps.
+/// Rebuilding u removes that second-order stretch and leaves the first-order step (and
+/// so the quadratic convergence) unchanged.
+fn updated(
+    p: &Problem<'_>,
+    nodal: &[[f64; 3]],
+    dq: &[f64],
+    alpha: f64,
+    consistent: bool,
+) -> Vec<[f64; 3]> {
     let mut out = nodal.to_vec();
     for (i, n) in out.iter_mut().enumerate() {
         for (c, dof) in [p.dofs.u[i], p.dofs.w[i], p.dofs.theta[i]]
@@ -916,6 +985,20 @@ fn updated(p: &Problem<'_>, nodal: &[[f64; 3]], dq: &[f64], alpha: f64) -> Vec<[
             if let Some(d) = dof {
                 n[c] += alpha * dq[d];
             }
+        }
+    }
+    if consistent {
+        let mut u = out[0][0];
+        for e in 0..p.mesh.elements() {
+            let h = p.mesh.element_length(e);
+            let (s0, grad) = frame::mean_stretch(h, &p.local(nodal, e));
+            let d = frame_dofs(&p.dofs, e);
+            let ds: f64 = (0..6)
+                .map(|i| d[i].map_or(0.0, |k| grad[i] * alpha * dq[k]))
+                .sum();
+            let up = frame::axial_strain_for_stretch(h, &p.local(&out, e), s0 + ds);
+            u += h * up;
+            out[e + 1][0] = u;
         }
     }
     out

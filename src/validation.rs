@@ -367,3 +367,87 @@ pub fn table(rows: &[Comparison]) -> String {
     }
     out
 }
+
+/// A Markdown report of the catalogue run: per case its title, references with sources,
+/// a table engine / reference / difference / verdict, and a plot `CASE.svg` of the engine's
+/// values beside every reference (relative difference on a second panel). Returns the
+/// Markdown text and the (file name, SVG) pairs to write beside it.
+pub fn markdown_report(cases: &[Case], rows: &[Comparison]) -> (String, Vec<(String, String)>) {
+    use crate::plot::{Chart, Panel, Series, Shape};
+    let mut md = String::from("# spanfe validation report\n\nProduced by `spanfe validate --report`. Asserted comparisons must agree within their tolerance; reported ones are differences from measurements or other models, shown as information.\n");
+    let mut svgs = Vec::new();
+    for case in cases {
+        let mine: Vec<&Comparison> = rows.iter().filter(|r| r.case == case.name).collect();
+        md.push_str(&format!("\n## {}\n\n{}\n\n", case.name, case.title));
+        for r in &case.references {
+            let how = match &r.judgement {
+                Judgement::Asserted { tolerance, reason } => {
+                    format!("asserted within {tolerance:e}: {reason}")
+                }
+                Judgement::Reported => "reported".to_string(),
+            };
+            md.push_str(&format!("- **{}** — {} ({how})\n", r.label, r.source));
+        }
+        md.push_str(&format!("\n![{0}]({0}.svg)\n\n| quantity | reference | engine | reference value | difference | verdict |\n|---|---|---|---|---|---|\n", case.name));
+        for r in &mine {
+            md.push_str(&format!(
+                "| {} | {} | {:.6} | {:.6} | {:+.2e} | {} |\n",
+                r.quantity,
+                r.reference,
+                r.engine,
+                r.expected,
+                r.difference,
+                r.verdict.as_str()
+            ));
+        }
+        let mut values = Panel::new("frequency [Hz]");
+        let engine: Vec<(f64, f64)> = case
+            .modes
+            .iter()
+            .map(|&n| {
+                (
+                    n as f64,
+                    mine.iter()
+                        .find(|r| r.quantity == format!("f{n} [Hz]"))
+                        .map_or(f64::NAN, |r| r.engine),
+                )
+            })
+            .collect();
+        values
+            .series
+            .push(Series::line("engine", engine).with_color("#000000"));
+        // one colour per reference, the same in both panels
+        let colours = [
+            "#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf",
+        ];
+        let mut diffs = Panel::new("engine/reference − 1");
+        let shapes = [Shape::Circle, Shape::Square, Shape::Diamond];
+        for (k, r) in case.references.iter().enumerate() {
+            let pts: Vec<&&Comparison> = mine.iter().filter(|c| c.reference == r.label).collect();
+            let refs: Vec<(f64, f64)> = case
+                .modes
+                .iter()
+                .zip(&pts)
+                .map(|(&n, c)| (n as f64, c.expected))
+                .collect();
+            let d: Vec<(f64, f64)> = case
+                .modes
+                .iter()
+                .zip(&pts)
+                .map(|(&n, c)| (n as f64, c.difference))
+                .collect();
+            let colour = colours[k % colours.len()];
+            values.series.push(
+                Series::points(r.label.clone(), refs, shapes[k % shapes.len()]).with_color(colour),
+            );
+            diffs.series.push(
+                Series::points(r.label.clone(), d, shapes[k % shapes.len()]).with_color(colour),
+            );
+        }
+        let chart = Chart::new(case.title.clone(), "mode n")
+            .panel(values)
+            .panel(diffs);
+        svgs.push((format!("{}.svg", case.name), chart.to_svg()));
+    }
+    (md, svgs)
+}

@@ -61,3 +61,22 @@ fn a_case_without_a_reason_for_its_tolerance_is_rejected() {
     assert_eq!(err.key, "reference[1].reason");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn the_report_has_a_section_and_a_well_formed_plot_per_case() {
+    let out = std::env::temp_dir().join(format!("spanfe-report-{}", std::process::id()));
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_spanfe"))
+        .args(["validate", "--report", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(status.status.success());
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    for d in validation::catalogue(Path::new("validation")).unwrap() {
+        let name = d.file_name().unwrap().to_string_lossy().into_owned();
+        assert!(md.contains(&format!("## {name}\n")), "{name} missing");
+        let svg = std::fs::read_to_string(out.join(format!("{name}.svg"))).unwrap();
+        spanfe::plot::check_well_formed(&svg).unwrap();
+        assert!(svg.contains("frequency [Hz]"));
+    }
+    std::fs::remove_dir_all(&out).unwrap();
+}

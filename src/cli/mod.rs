@@ -58,8 +58,9 @@ commands:
   study STUDY [--shard K/N] [--resume] [--format csv|json] [--output FILE]
       a parameter study (TOML: model, device, [[axis]], [output]); `study merge FILE...`
       joins shard CSVs
-  validate [CASE...] [--dir DIR]
-      run the validation catalogue (default DIR: validation); exit 1 if an asserted case fails
+  validate [CASE...] [--dir DIR] [--report OUT]
+      run the validation catalogue (default DIR: validation); exit 1 if an asserted case fails;
+      --report writes OUT/report.md with one SVG plot per case
 
 options for every command:
   --format table|csv|json   output format (default table)
@@ -345,7 +346,7 @@ fn export_matrices(dir: &Path, sys: &crate::assembly::System) -> Result<(), Erro
 
 fn cmd_validate(argv: &[String]) -> Result<(), Error> {
     use crate::validation;
-    let args = Args::parse(argv, &["dir", "format", "output"])?;
+    let args = Args::parse(argv, &["dir", "format", "output", "report"])?;
     let root = PathBuf::from(args.get("dir").unwrap_or("validation"));
     let format = args.format()?;
     let mut dirs = validation::catalogue(&root)?;
@@ -368,9 +369,27 @@ fn cmd_validate(argv: &[String]) -> Result<(), Error> {
         });
     }
     let mut rows = Vec::new();
+    let mut cases = Vec::new();
     for dir in &dirs {
         let case = validation::load_case(dir)?;
         rows.extend(validation::run_case(&case)?);
+        cases.push(case);
+    }
+    if let Some(dir) = args.get("report") {
+        let dir = Path::new(dir);
+        let io = |e: std::io::Error| {
+            Error::Input(InputError::new(
+                dir.display().to_string(),
+                "--report",
+                format!("cannot write the report: {e}"),
+            ))
+        };
+        std::fs::create_dir_all(dir).map_err(io)?;
+        let (md, svgs) = validation::markdown_report(&cases, &rows);
+        for (name, svg) in svgs {
+            report::write_atomic(&dir.join(name), svg.as_bytes()).map_err(io)?;
+        }
+        report::write_atomic(&dir.join("report.md"), md.as_bytes()).map_err(io)?;
     }
     let failed = rows
         .iter()

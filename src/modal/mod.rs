@@ -168,7 +168,11 @@ pub fn factor_shifted(sys: &System, sigma: f64) -> Result<(BandLdl<f64>, f64), S
             Err(_) => 1e-10,
         };
         let step = relative * (attempt as f64 + 1.0) * sigma.abs().max(1e-300);
-        s = if attempt % 2 == 0 { sigma + step } else { sigma - step };
+        s = if attempt % 2 == 0 {
+            sigma + step
+        } else {
+            sigma - step
+        };
         band.fill_from_terms(pattern, &[(&sys.k, 1.0), (&sys.m, -s)]);
     }
     Err(SolveError::new(format!(
