@@ -817,28 +817,6 @@ fn newton(
         let stagnant = previous.is_some_and(|p| rr.max(rg) > 0.1 * p);
         let converged = strict || (at_floor && stagnant);
         previous = Some(rr.max(rg));
-        if std::env::var("SPANFE_DEBUG_STATICS").is_ok() {
-            let (imax, _) = ev
-                .residual
-                .iter()
-                .enumerate()
-                .fold(
-                    (0, 0.0f64),
-                    |b, (i, v)| if v.abs() > b.1 { (i, v.abs()) } else { b },
-                );
-            let kind = (0..p.mesh.x.len()).find_map(|n| {
-                if p.dofs.u[n] == Some(imax) {
-                    Some(format!("u@{n}"))
-                } else if p.dofs.w[n] == Some(imax) {
-                    Some(format!("w@{n}"))
-                } else if p.dofs.theta[n] == Some(imax) {
-                    Some(format!("t@{n}"))
-                } else {
-                    None
-                }
-            });
-            eprintln!("λ {lambda} it {it}: rr {rr:.3e} at {kind:?} rg {rg:.3e} floor {:.3e} delta {:.15e}", floor / load_scale, *delta);
-        }
         let record = NewtonRecord {
             load_factor: lambda,
             iteration: it,
@@ -909,19 +887,6 @@ fn newton(
                 }
             }
             alpha *= 0.5;
-        }
-        if std::env::var("SPANFE_DEBUG_STATICS").is_ok() {
-            let mut du = 0.0f64;
-            let mut dw = 0.0f64;
-            for n in 0..p.mesh.x.len() {
-                if let Some(d) = p.dofs.u[n] {
-                    du = du.max(dq[d].abs());
-                }
-                if let Some(d) = p.dofs.w[n] {
-                    dw = dw.max(dq[d].abs());
-                }
-            }
-            eprintln!("   step: alpha {alpha} du {du:.3e} dw {dw:.3e} ddelta {drho:.3e}");
         }
         history.push(NewtonRecord {
             step_length: if accepted.is_some() { alpha } else { 0.0 },

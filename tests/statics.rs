@@ -236,7 +236,9 @@ fn antisymmetric_modes_are_unchanged_by_sag_and_symmetric_ones_are_raised() {
             f / want - 1.0
         );
         // what remains is of order (d/L)²: the sagged arc's extra mass per chord length
-        assert!(rel(*f, want) < 1e-4);
+        // and the axial motion that keeps the elements unstretched
+        let d_over_l = closed_form::parabolic_sag_m(m, g, l, h) / l;
+        assert!(rel(*f, want) < 8.0 * d_over_l * d_over_l);
     }
     assert!(
         sym[0] > 1.3 * taut,
@@ -275,7 +277,8 @@ fn vanishing_sag_recovers_the_taut_frequencies_and_a_stiff_conductor_the_inexten
             ea / h
         );
         assert!(rel(sym, irvine) < 5e-3);
-        assert!(rel(anti, 2.0 * PI) < 5e-4);
+        // unchanged to within the (d/L)² effects Irvine's theory leaves out
+        assert!(rel(anti, 2.0 * PI) < 8.0 * 0.01f64.powi(2));
         assert!(sym > previous);
         previous = sym;
     }

@@ -28,13 +28,19 @@ fn number(
 }
 
 fn range(args: &Args, name: &str) -> Result<Option<(f64, f64)>, Error> {
+    range_with(args, name, false)
+}
+
+/// `A:B` with A < B, or A ≤ B when `closed`.
+fn range_with(args: &Args, name: &str, closed: bool) -> Result<Option<(f64, f64)>, Error> {
     let Some(s) = args.get(name) else {
         return Ok(None);
     };
+    let rule = if closed { "A ≤ B" } else { "A < B" };
     let bad = || {
         usage_error(
             &format!("--{name}"),
-            format!("expected A:B with A < B (got '{s}')"),
+            format!("expected A:B with {rule} (got '{s}')"),
         )
     };
     let (a, b) = s.split_once(':').ok_or_else(bad)?;
@@ -42,7 +48,7 @@ fn range(args: &Args, name: &str) -> Result<Option<(f64, f64)>, Error> {
         a.trim().parse().map_err(|_| bad())?,
         b.trim().parse().map_err(|_| bad())?,
     );
-    if !(a.is_finite() && b.is_finite() && a < b) {
+    if !(a.is_finite() && b.is_finite() && (a < b || (closed && a == b))) {
         return Err(bad());
     }
     Ok(Some((a, b)))
@@ -316,7 +322,7 @@ fn study(
     max_steps: usize,
     format: Format,
 ) -> Result<(), Error> {
-    let (m0, m1) = range(args, "modes")?.unwrap_or((4.0, 12.0));
+    let (m0, m1) = range_with(args, "modes", true)?.unwrap_or((4.0, 12.0));
     if m0 < 1.0 || m0.fract() != 0.0 || m1.fract() != 0.0 {
         return Err(usage_error(
             "--modes",
