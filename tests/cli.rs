@@ -1,18 +1,9 @@
 //! The command line as a user meets it: exit codes, one-line errors, outputs.
 
-use std::process::Command;
+mod common;
+use common::spanfe;
 
-fn spanfe(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_spanfe"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+
 
 fn temp_model(name: &str, text: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("spanfe-cli-{}", std::process::id()));

@@ -3,13 +3,13 @@
 //! reads back, and rejects bad measured files with one-line errors.
 
 mod common;
+use common::spanfe;
 
 use common::{model, rel};
 use spanfe::fit::{self, Measured, Options, Parameter};
 use spanfe::modal::{Request, Settings};
 use spanfe::modal_table;
 use spanfe::model::Model;
-use std::process::Command;
 
 /// A bench-sized span (7.32 m, 0.3493 kg/m) with the given ends, T, EI and extra lines.
 fn bench_like(left: &str, right: &str, t: f64, ei: f64, extra: &str) -> Model {
@@ -382,17 +382,6 @@ fn layup_bounds_min_max_are_resolved_from_the_model() {
 
 // ---- the command line ----
 
-fn spanfe(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_spanfe"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 fn temp_dir(tag: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("spanfe-fit-{tag}-{}", std::process::id()));

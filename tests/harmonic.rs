@@ -1,20 +1,11 @@
 //! `spanfe harmonic` and `spanfe sweep` as a user meets them: the contract's JSON keys,
 //! the frequency override, sweeps against single solves, and every bad input exiting 2.
 
-use serde_json::Value;
-use std::process::Command;
+mod common;
+use common::spanfe;
 
-fn spanfe(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_spanfe"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use serde_json::Value;
+
 
 fn temp_model(name: &str, text: &str) -> String {
     let dir = std::env::temp_dir().join(format!("spanfe-harmonic-{}", std::process::id()));

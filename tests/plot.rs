@@ -1,21 +1,12 @@
 //! `--plot FILE.svg` as a user meets it: a standalone, well-formed SVG holding the series
 //! and the axis labels with units; a bad target is a one-line error with exit code 2.
 
+mod common;
+use common::spanfe;
+
 use spanfe::plot::{check_well_formed, nice_ticks, Chart, Panel, Series};
 use std::path::PathBuf;
-use std::process::Command;
 
-fn spanfe(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_spanfe"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 fn temp(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("spanfe-plot-{}", std::process::id()));
