@@ -195,14 +195,13 @@ fn short_list(v: &[f64], keep: usize) -> String {
     }
 }
 
-/// The modal table for reading.
-pub fn modes_table(model: &Model, t: &ModalTable) -> String {
-    let mut out = String::new();
+/// The first two lines of every table report: the model's name, then its span, tension,
+/// mass, EI, ends and number of attachments.
+pub fn model_summary(model: &Model) -> String {
     let c = &model.conductor;
-    writeln!(out, "{}", model.name).unwrap();
-    writeln!(
-        out,
-        "span {} m, T = {} N, m = {} kg/m, EI = {:.4} N m², ends {}–{}, {} attachment(s)",
+    format!(
+        "{}\nspan {} m, T = {} N, m = {} kg/m, EI = {:.4} N m², ends {}–{}, {} attachment(s)\n",
+        model.name,
         c.length_m,
         c.tension_n,
         c.mass_per_length_kg_m,
@@ -211,7 +210,12 @@ pub fn modes_table(model: &Model, t: &ModalTable) -> String {
         model.right.as_str(),
         model.attachments.len()
     )
-    .unwrap();
+}
+
+/// The modal table for reading.
+pub fn modes_table(model: &Model, t: &ModalTable) -> String {
+    let mut out = String::new();
+    out.push_str(&crate::report::model_summary(model));
     writeln!(
         out,
         "mesh: {} Hermite elements ({}), h ≤ {:.4} m, {} unknowns; estimated frequency error ≤ {:.1e}",

@@ -289,20 +289,7 @@ fn harmonic_csv(r: &Response) -> String {
 }
 
 fn header(out: &mut String, model: &Model, choice: &MeshChoice, sys: &System, h: &Harmonic<'_>) {
-    let c = &model.conductor;
-    writeln!(out, "{}", model.name).unwrap();
-    writeln!(
-        out,
-        "span {} m, T = {} N, m = {} kg/m, EI = {:.4} N m², ends {}–{}, {} attachment(s)",
-        c.length_m,
-        c.tension_n,
-        c.mass_per_length_kg_m,
-        c.flexural_rigidity_nm2,
-        model.left.as_str(),
-        model.right.as_str(),
-        model.attachments.len()
-    )
-    .unwrap();
+    out.push_str(&crate::report::model_summary(model));
     writeln!(
         out,
         "mesh: {} Hermite elements ({}), {} unknowns, designed for {:.4} Hz",

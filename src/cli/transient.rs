@@ -395,20 +395,7 @@ fn run_table(model: &Model, job: &Transient, run: &Run, warnings: &[String]) -> 
     let plan = job.plan();
     let sys = job.system();
     let f = plan.rms_frequency_hz;
-    let c = &model.conductor;
-    writeln!(out, "{}", model.name).unwrap();
-    writeln!(
-        out,
-        "span {} m, T = {} N, m = {} kg/m, EI = {:.4} N m², ends {}–{}, {} attachment(s)",
-        c.length_m,
-        c.tension_n,
-        c.mass_per_length_kg_m,
-        c.flexural_rigidity_nm2,
-        model.left.as_str(),
-        model.right.as_str(),
-        model.attachments.len()
-    )
-    .unwrap();
+    out.push_str(&crate::report::model_summary(model));
     writeln!(
         out,
         "mesh: {} Hermite elements, {} unknowns (moving devices apart), designed for {:.4} Hz{}",
