@@ -38,6 +38,45 @@ fn eval(c: &[f64; 4], xi: f64) -> f64 {
     ((c[3] * xi + c[2]) * xi + c[1]) * xi + c[0]
 }
 
+/// The sign change of the cubic `c` in [p, q], where it leaves the sign `s_lo`, by the
+/// Illinois variant of regula falsi (superlinear, never leaves the bracket), to ~1e-15 of
+/// the element.
+fn root_in(c: &[f64; 4], p: f64, q: f64, s_lo: f64) -> f64 {
+    let (mut a, mut b) = (p, q);
+    // signed so that fa > 0 ≥ fb on the bracket
+    let (mut fa, mut fb) = (s_lo * eval(c, a), s_lo * eval(c, b));
+    if fa <= 0.0 {
+        return a;
+    }
+    let mut side = 0i8;
+    for _ in 0..100 {
+        if b - a <= 1e-15 || fa == fb {
+            break;
+        }
+        let x = (a * fb - b * fa) / (fb - fa);
+        let fx = s_lo * eval(c, x);
+        if fx > 0.0 {
+            a = x;
+            fa = fx;
+            if side == 1 {
+                fb *= 0.5;
+            }
+            side = 1;
+        } else {
+            b = x;
+            fb = fx;
+            if side == -1 {
+                fa *= 0.5;
+            }
+            side = -1;
+        }
+        if fx == 0.0 {
+            return x;
+        }
+    }
+    0.5 * (a + b)
+}
+
 /// Roots of the derivative 3c3 ξ² + 2c2 ξ + c1 inside (0, 1).
 fn stationary_points(c: &[f64; 4]) -> Vec<f64> {
     let (a, b, cc) = (3.0 * c[3], 2.0 * c[2], c[1]);
@@ -73,17 +112,23 @@ pub fn features(sys: &System, u: &[f64]) -> ShapeFeatures {
     let length = mesh.length();
     // candidates: element cubics, extrema inside elements and at nodes
     let mut extrema: Vec<(f64, f64)> = Vec::new(); // (x, w)
+    // per element: its cubic and the cuts 0 ≤ … ≤ 1 at its stationary points, between
+    // which it is monotone
     let mut cubics = Vec::with_capacity(mesh.elements());
     for e in 0..mesh.elements() {
         let h = mesh.element_length(e);
         let c = cubic(sys.element_values(u, e), h);
+        let mut cuts = vec![0.0];
         for xi in stationary_points(&c) {
             extrema.push((mesh.x[e] + xi * h, eval(&c, xi)));
+            cuts.push(xi);
         }
+        cuts.push(1.0);
+        cuts.sort_by(f64::total_cmp);
         extrema.push((mesh.x[e], c[0]));
-        cubics.push(c);
+        cubics.push((c, cuts));
     }
-    let last = cubics.last().map(|c| eval(c, 1.0)).unwrap_or(0.0);
+    let last = cubics.last().map(|(c, _)| eval(c, 1.0)).unwrap_or(0.0);
     extrema.push((length, last));
     let max_abs = extrema.iter().fold(0.0f64, |m, &(_, w)| m.max(w.abs()));
     let floor = 1e-9 * max_abs;
@@ -92,12 +137,8 @@ pub fn features(sys: &System, u: &[f64]) -> ShapeFeatures {
     // points so that each piece is monotone and holds at most one root
     let mut nodes = Vec::new();
     let mut prev_sign = 0i8;
-    for (e, c) in cubics.iter().enumerate() {
+    for (e, (c, cuts)) in cubics.iter().enumerate() {
         let h = mesh.element_length(e);
-        let mut cuts = vec![0.0];
-        cuts.extend(stationary_points(c));
-        cuts.push(1.0);
-        cuts.sort_by(f64::total_cmp);
         for w in cuts.windows(2) {
             let (p, q) = (w[0], w[1]);
             let (wp, wq) = (eval(c, p), eval(c, q));
@@ -118,17 +159,7 @@ pub fn features(sys: &System, u: &[f64]) -> ShapeFeatures {
             if sq != 0 && prev_sign != 0 && sq != prev_sign {
                 // the sign left `prev_sign` by q; bisect for the last point still carrying it
                 // (w(p) may itself be a round-off-sized value of either sign)
-                let (mut lo, mut hi) = (p, q);
-                let s_lo = f64::from(prev_sign);
-                for _ in 0..60 {
-                    let mid = 0.5 * (lo + hi);
-                    if eval(c, mid) * s_lo > 0.0 {
-                        lo = mid;
-                    } else {
-                        hi = mid;
-                    }
-                }
-                let x = mesh.x[e] + 0.5 * (lo + hi) * h;
+                let x = mesh.x[e] + root_in(c, p, q, f64::from(prev_sign)) * h;
                 if x > 1e-9 * length && x < length * (1.0 - 1e-9) {
                     nodes.push(x);
                 }
@@ -192,6 +223,18 @@ pub fn slope_at(sys: &System, u: &[f64], x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn roots_of_a_cubic_are_found_to_round_off() {
+        // (ξ − 0.3)(ξ + 2)(ξ − 5) = ξ³ − 3.3ξ² − 9.1ξ + 3: one root, 0.3, in [0, 1]
+        let cubic = [3.0, -9.1, -3.3, 1.0];
+        assert!(eval(&cubic, 0.3).abs() < 1e-12);
+        let x = root_in(&cubic, 0.0, 1.0, 1.0);
+        assert!((x - 0.3).abs() < 1e-14, "{x}");
+        // from the other sign too
+        let neg = cubic.map(|v| -v);
+        assert!((root_in(&neg, 0.0, 1.0, -1.0) - 0.3).abs() < 1e-14);
+    }
 
     #[test]
     fn cubic_reproduces_the_shape_functions() {
