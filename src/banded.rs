@@ -242,6 +242,24 @@ impl<S: Scalar> BandMatrix<S> {
         self.b
     }
 
+    /// y = A x for the symmetric matrix (both triangles implied by the stored lower one).
+    pub fn mul_vec(&self, x: &[S], y: &mut [S]) {
+        let (n, b, w) = (self.n, self.b, self.b + 1);
+        assert!(x.len() == n && y.len() == n);
+        for i in 0..n {
+            let lo = i.saturating_sub(b);
+            let row = i * w + b - i;
+            let xi = x[i];
+            let mut s = self.data[row + i] * xi;
+            for j in lo..i {
+                let a = self.data[row + j];
+                s += a * x[j];
+                y[j] += a * xi;
+            }
+            y[i] = s;
+        }
+    }
+
     /// Adds `v` to entry (i, j) with j ≤ i ≤ j + b (and so to its mirror).
     pub fn add(&mut self, i: usize, j: usize, v: S) {
         let o = self.offset(i, j);
@@ -276,6 +294,8 @@ pub struct BandLdl<S> {
     n: usize,
     b: usize,
     growth: f64,
+    /// 1/dᵢ, so that solves multiply instead of divide.
+    inv_d: Vec<S>,
     /// Row-major like [`BandMatrix`]; the diagonal slot of row i holds dᵢ.
     data: Vec<S>,
 }
@@ -334,7 +354,16 @@ impl<S: Scalar> BandLdl<S> {
     pub fn factor(a: BandMatrix<S>) -> Result<Self, Breakdown> {
         let BandMatrix { n, b, mut data } = a;
         let growth = factor_rows(n, b, &mut data)?;
-        Ok(Self { n, b, growth, data })
+        let inv_d = (0..n)
+            .map(|i| S::from_real(1.0) / data[i * (b + 1) + b])
+            .collect();
+        Ok(Self {
+            n,
+            b,
+            growth,
+            inv_d,
+            data,
+        })
     }
 
     /// Factors `a` (same dimension and band as this factor) into this factor's storage,
@@ -347,6 +376,10 @@ impl<S: Scalar> BandLdl<S> {
         assert!(self.n == a.n && self.b == a.b, "band shapes differ");
         self.data.copy_from_slice(&a.data);
         self.growth = factor_rows(self.n, self.b, &mut self.data)?;
+        let w = self.b + 1;
+        for i in 0..self.n {
+            self.inv_d[i] = S::from_real(1.0) / self.data[i * w + self.b];
+        }
         Ok(())
     }
 
@@ -371,8 +404,8 @@ impl<S: Scalar> BandLdl<S> {
             }
             x[i] = s;
         }
-        for i in 0..n {
-            x[i] = x[i] / self.data[i * w + b];
+        for (xi, r) in x.iter_mut().zip(&self.inv_d) {
+            *xi = *xi * *r;
         }
         for i in (0..n).rev() {
             let xi = x[i];
@@ -443,6 +476,14 @@ mod tests {
             // normwise backward error ‖Ax − b‖ / (‖A‖‖x‖ + ‖b‖): round-off level for a
             // stable solve, whatever the conditioning of the (indefinite) matrix
             let r = band_mul(&a, &x);
+            let mut y = vec![0.0; n];
+            a.mul_vec(&x, &mut y);
+            assert!(
+                y.iter()
+                    .zip(&r)
+                    .all(|(p, q)| (p - q).abs() <= 1e-12 * (1.0 + q.abs())),
+                "band mul_vec"
+            );
             let inf = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
             let a_norm = (0..n)
                 .map(|i| (0..n).map(|j| a.get(i, j).abs()).sum::<f64>())

@@ -9,8 +9,7 @@
 //! exact eigenvalue count (from Sylvester's inertia at a and b) says when to stop.
 
 use super::tridiag;
-use crate::banded::BandLdl;
-use crate::sparse::SymCsc;
+use crate::banded::{BandLdl, BandMatrix};
 
 /// A converged eigenpair: λ = ω² (rad²/s²) and the M-normalised vector.
 #[derive(Debug, Clone)]
@@ -130,15 +129,14 @@ const EDGE_FUZZ: f64 = 1e-10;
 /// Returns them sorted by λ, or an error message naming how many were found.
 #[allow(clippy::too_many_arguments)]
 pub fn slice(
-    k: &SymCsc,
-    m: &SymCsc,
+    m: &BandMatrix<f64>,
     f: &BandLdl<f64>,
     sigma: f64,
     (a, b): (f64, f64),
     expected: usize,
     settings: &LanczosSettings,
 ) -> Result<Vec<Pair>, String> {
-    let n = k.dim();
+    let n = m.dim();
     let mut locked = Basis::with_capacity(n, expected);
     let mut found: Vec<Pair> = Vec::with_capacity(expected);
     let mut rng = Rng(settings.seed | 1);

@@ -388,16 +388,19 @@ fn sliced_modes(
             slices.push(s);
         }
     }
+    // M in band form once: the Lanczos steps multiply by it without sparse indexing
+    let mass = BandMatrix::from_terms(sys.m.pattern(), &[(&sys.m, 1.0)]);
     let results: Vec<Vec<Mode>> = slices
         .par_iter()
         .enumerate()
-        .map(|(i, s)| solve_slice(sys, s, settings, i as u64))
+        .map(|(i, s)| solve_slice(sys, &mass, s, settings, i as u64))
         .collect::<Result<_, _>>()?;
     Ok((results.into_iter().flatten().collect(), slices.len()))
 }
 
 fn solve_slice(
     sys: &System,
+    mass: &BandMatrix<f64>,
     s: &Slice,
     settings: &Settings,
     index: u64,
@@ -409,8 +412,8 @@ fn solve_slice(
     ls.seed = ls
         .seed
         .wrapping_add(index.wrapping_mul(0x9e37_79b9_7f4a_7c15));
-    let pairs = lanczos::slice(&sys.k, &sys.m, &f, sigma, (s.a, s.b), expected, &ls)
-        .map_err(SolveError::new)?;
+    let pairs =
+        lanczos::slice(mass, &f, sigma, (s.a, s.b), expected, &ls).map_err(SolveError::new)?;
     Ok(pairs
         .into_iter()
         .enumerate()
