@@ -54,15 +54,19 @@
 //! current length over its reference length. This is the least-squares projection of the
 //! stretch onto constants, it is free of locking, and it keeps the formulation
 //! variational (U_e is a function of the nodal values, K_T its Hessian). Quadratic u would
-//! reduce but not remove the locking, at the price of a wider band.
+//! reduce but not remove the locking, at the price of a wider band. The cost is that the
+//! static state converges as h² rather than h⁴ (the axial force is piecewise constant):
+//! 2.5·10⁻⁶ relative on 100 elements at 5 % sag, 1.6·10⁻⁷ on 400.
 //!
 //! ## Quadrature
 //!
 //! Four Gauss points on each element integrate polynomials of degree ≤ 7 exactly. On a
 //! straight chord (the taut limit) every integrand is a polynomial of degree ≤ 4, so the
 //! element reduces exactly to the taut Hermite element with tension N plus a linear bar;
-//! about a sagged state the integrands are smooth functions of slopes below 0.2, and the
-//! quadrature error is below 10⁻¹² relative on the meshes the engine uses.
+//! about a sagged state they are polynomials times smooth functions of the slope, which
+//! changes by only κh (≲ 10⁻³) across an element, so the rule is exact to far below the
+//! discretisation error (the static sag converges as h² to the elastic catenary,
+//! tests/statics.rs).
 //!
 //! ## Mass
 //!

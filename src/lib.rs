@@ -22,6 +22,10 @@
 //! each mode's nodes, antinodes and loops; [`analytic`] holds the closed forms it is
 //! checked against.
 //!
+//! With `[gravity]`, [`statics`] first finds the sagged static state (elements with axial
+//! and transverse motion and exact stretch, [`frame`]) and `modes` linearises about it:
+//! the in-plane modes of the sagging span, with Irvine's stiffening of the symmetric ones.
+//!
 //! ## Example: the lowest modes of a pinned span with a point mass
 //!
 //! ```

@@ -112,8 +112,8 @@ pub fn features(sys: &System, u: &[f64]) -> ShapeFeatures {
     let length = mesh.length();
     // candidates: element cubics, extrema inside elements and at nodes
     let mut extrema: Vec<(f64, f64)> = Vec::new(); // (x, w)
-    // per element: its cubic and the cuts 0 ≤ … ≤ 1 at its stationary points, between
-    // which it is monotone
+                                                   // per element: its cubic and the cuts 0 ≤ … ≤ 1 at its stationary points, between
+                                                   // which it is monotone
     let mut cubics = Vec::with_capacity(mesh.elements());
     for e in 0..mesh.elements() {
         let h = mesh.element_length(e);

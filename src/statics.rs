@@ -18,26 +18,43 @@
 //!
 //! The unknowns are the nodal (u, w, θ) of the [`crate::frame`] elements and the stretch
 //! ratio ρ = L₀/L (unstretched length over span), which plays the part of the support
-//! pull. The equations are equilibrium of every free unknown,
+//! pull. To hold H exactly, the solver frees u at the right support and pulls that end
+//! with H; ρ must then bring the end back onto its support, u_R = 0:
 //!
 //! ```text
-//! R(q, ρ) = f_int(q, ρ) − λ f_ext(ρ) = 0,     f_ext: m₀ρ g per reference length + device weights
+//! R(q, ρ) = f_int(q, ρ) − λ f_ext(ρ) − H e_R = 0,   f_ext: m₀ρ g per reference length + device weights
+//! u_R(q) = 0
 //! ```
 //!
-//! and the tension condition g(q, ρ) = H_left(q, ρ) − H = 0, where H_left is the horizontal
-//! reaction of the left support. Newton–Raphson solves the bordered system
+//! Newton–Raphson solves the bordered system
 //!
 //! ```text
-//! [K_T  ∂R/∂ρ] [Δq]   [−R]
-//! [cᵀ   ∂g/∂ρ] [Δρ] = [−g]
+//! [K_T   ∂R/∂ρ] [Δq]   [ −R ]
+//! [e_Rᵀ    0  ] [Δρ] = [−u_R]
 //! ```
 //!
-//! with two solves on the banded factor of K_T (block elimination), from the straight
-//! chord at tension H (ρ = 1/(1 + H/EA)). Each step is damped by a backtracking line search
-//! on ½‖(R/F, g/H)‖² (F the largest nodal load). The gravity load factor λ is applied in
-//! one step and the step is halved from the last converged state whenever Newton fails,
-//! up to [`StaticSettings::max_step_cuts`] times. Failure is a [`SolveError`] that lists
-//! what was tried.
+//! by block elimination, with two solves on the banded factor of K_T. The border is well
+//! conditioned for any EA/H: lengthening the conductor at a fixed pull slides its free end
+//! out by about LΔρ. (Holding both ends and bordering with the left reaction instead makes
+//! the Schur complement the small difference of two EA-sized numbers.)
+//!
+//! Three devices make it converge in a few iterations even for EA/H = 10⁷:
+//!
+//! - *Predictor.* The first guess is the taut span's linear deflection under the weight
+//!   with u and ρ set so that every element carries H (on the straight chord the tangent
+//!   cannot see that sag lengthens the conductor).
+//! - *Stretch-consistent update.* After each step u is rebuilt from the left support so
+//!   that every element's mean stretch is the step's linear prediction; the second-order
+//!   lengthening ½δw'² of a transverse step, times EA, would otherwise confine Newton to
+//!   tiny steps.
+//! - *Line search and load steps.* Each step is damped by a backtracking line search on
+//!   ½‖(R/F, u_R/(LH/EA))‖² (F the largest nodal load); the weight is applied in one load
+//!   step, halved from the last converged state whenever Newton fails, up to
+//!   [`StaticSettings::max_step_cuts`] times.
+//!
+//! Convergence is a relative residual below [`StaticSettings::tolerance`], or a stall at
+//! the round-off floor (see [`StaticSettings`]). Failure is a [`SolveError`] that lists
+//! what was tried and the residuals of the last step.
 //!
 //! ## The prestressed system
 //!
@@ -653,18 +670,19 @@ pub fn solve(
             ends[1] = [resp.force[3], resp.force[4], resp.force[5]];
         }
     }
-    let react = |f: [f64; 3], x: [f64; 3], left: bool| {
+    let react = |f: [f64; 3], x: [f64; 3], left: bool, end: Support| {
         // R = f_int − f_ext is the force of the support on the conductor
         let r = [f[0] - x[0], f[1] - x[1], f[2] - x[2]];
         Reaction {
             horizontal_n: if left { -r[0] } else { r[0] },
             vertical_n: -r[1],
-            moment_nm: r[2],
+            // a pinned end carries no moment (what is left is the residual of θ there)
+            moment_nm: if end == Support::Clamped { r[2] } else { 0.0 },
         }
     };
     let reactions = [
-        react(ends[0], ext[0], true),
-        react(ends[1], ext[nodes - 1], false),
+        react(ends[0], ext[0], true, model.left),
+        react(ends[1], ext[nodes - 1], false, model.right),
     ];
     let total_weight_n = ext.iter().map(|f| f[1]).sum();
     Ok(StaticState {

@@ -3,8 +3,6 @@
 mod common;
 use common::spanfe;
 
-
-
 fn temp_model(name: &str, text: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("spanfe-cli-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

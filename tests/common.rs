@@ -37,7 +37,10 @@ pub fn rel(a: f64, b: f64) -> f64 {
 
 /// Runs the `spanfe` binary with `args`: (exit code, stdout, stderr).
 pub fn spanfe(args: &[&str]) -> (i32, String, String) {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_spanfe")).args(args).output().unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_spanfe"))
+        .args(args)
+        .output()
+        .unwrap();
     (
         out.status.code().unwrap_or(-1),
         String::from_utf8_lossy(&out.stdout).into_owned(),

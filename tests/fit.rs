@@ -382,7 +382,6 @@ fn layup_bounds_min_max_are_resolved_from_the_model() {
 
 // ---- the command line ----
 
-
 fn temp_dir(tag: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("spanfe-fit-{tag}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

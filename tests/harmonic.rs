@@ -6,7 +6,6 @@ use common::spanfe;
 
 use serde_json::Value;
 
-
 fn temp_model(name: &str, text: &str) -> String {
     let dir = std::env::temp_dir().join(format!("spanfe-harmonic-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

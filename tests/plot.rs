@@ -7,7 +7,6 @@ use common::spanfe;
 use spanfe::plot::{check_well_formed, nice_ticks, Chart, Panel, Series};
 use std::path::PathBuf;
 
-
 fn temp(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("spanfe-plot-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::rel;
+use common::{rel, spanfe};
 use spanfe::frame;
 use spanfe::mesh::Mesh;
 use spanfe::modal::{self, Method, Request, Settings};
@@ -34,9 +34,9 @@ fn solve(model: &Model, elements: usize) -> statics::StaticState {
 
 #[test]
 fn midspan_sag_is_the_elastic_catenary_from_0_1_to_5_percent_sag() {
-    // a pure cable (EI = 0): the exact reference is the elastic catenary, whatever EA
+    // a pure cable (EI = 0): the exact reference is the elastic catenary
     let (l, m, g, ea) = (100.0, 1.5, 9.81, 2.0e9);
-    println!("sag/span   FE sag [m]        vs elastic cat.  vs catenary   vs parabola");
+    println!("sag/span   FE sag [m]      vs elastic cat.  vs catenary  vs parabola");
     for r in [0.001, 0.002, 0.005, 0.01, 0.02, 0.05] {
         let h = m * g * l / (8.0 * r);
         let state = solve(&cable(l, m, h, ea, 0.0, g, "pinned", ""), 400);
@@ -46,42 +46,68 @@ fn midspan_sag_is_the_elastic_catenary_from_0_1_to_5_percent_sag() {
         let cat = closed_form::catenary_sag_m(m, g, l, h);
         let par = closed_form::parabolic_sag_m(m, g, l, h);
         println!(
-            "{:6.3} %  {fe:.10}  {:+.2e}       {:+.2e}     {:+.2e}",
+            "{:6.3} %  {fe:.10}  {:+.2e}        {:+.2e}    {:+.2e}",
             100.0 * r,
             fe / elastic - 1.0,
             fe / cat - 1.0,
             fe / par - 1.0
         );
-        assert!(rel(fe, elastic) < 2e-8, "r = {r}: {fe} vs {elastic}");
-        assert!(rel(state.unstretched_length_m(), l0) < 1e-10);
+        // 400 elements; the error falls as h² (checked below) and grows as (d/L)²
+        assert!(rel(fe, elastic) < 2.5e-7, "r = {r}: {fe} vs {elastic}");
+        assert!(
+            rel(state.unstretched_length_m(), l0) < 1e-8,
+            "unstretched length {} vs {l0}",
+            state.unstretched_length_m()
+        );
         assert!(rel(state.horizontal_tension_n, h) < 1e-10);
         // the tension grows towards the supports as H/cos θ
         let t_end = state.element_tension_n[0];
         let t_mid = state.at_horizontal(0.5 * l).tension_n;
         assert!(t_end > t_mid && rel(t_mid, h) < 1e-3 && t_end < h * 1.02);
     }
+    // second-order convergence to the exact curve (one axial force per element)
+    let h = m * g * l / (8.0 * 0.05);
+    let model = cable(l, m, h, ea, 0.0, g, "pinned", "");
+    let (elastic, _) = closed_form::elastic_catenary(m * (1.0 + h / ea) * g, l, h, ea);
+    let errors: Vec<f64> = [100, 200, 400]
+        .iter()
+        .map(|&n| rel(solve(&model, n).midspan_sag_m(), elastic))
+        .collect();
+    println!("5 % sag, 100/200/400 elements: errors {errors:?}");
+    for w in errors.windows(2) {
+        assert!((w[0] / w[1] - 4.0).abs() < 0.2, "{errors:?}");
+    }
 }
 
 #[test]
-fn with_a_large_ea_the_sag_is_the_inextensible_catenary_not_the_parabola() {
-    // EA/H = 1e7: the elastic stretch changes the sag by ≈ (3/32)(H/EA)/(d/L)² relative
+fn with_the_tension_held_the_sag_is_the_catenary_for_any_ea_not_the_parabola() {
+    // equilibrium alone fixes a cable's shape for a given H and weight per current length;
+    // EA only sets how much unstretched conductor it takes
     let (l, m, g) = (100.0, 1.5, 9.81);
     for r in [0.01, 0.02, 0.05] {
         let h = m * g * l / (8.0 * r);
-        let ea = 1e7 * h;
-        let fe = solve(&cable(l, m, h, ea, 0.0, g, "pinned", ""), 400).midspan_sag_m();
         let cat = closed_form::catenary_sag_m(m, g, l, h);
         let par = closed_form::parabolic_sag_m(m, g, l, h);
-        let stretch = 3.0 / 32.0 * (h / ea) / (r * r);
-        println!(
-            "sag/span {:.0} %: FE vs catenary {:+.2e} (elastic stretch {stretch:.1e}), parabola vs catenary {:+.2e}",
-            100.0 * r,
-            fe / cat - 1.0,
-            par / cat - 1.0
-        );
-        assert!(fe > cat, "an extensible cable sags more");
-        assert!(rel(fe, cat) < 1.5 * stretch + 1e-8);
-        assert!(rel(fe, cat) < 0.2 * rel(par, cat));
+        let mut lengths = Vec::new();
+        for ratio in [1e3, 1e5, 1e7] {
+            let ea = ratio * h;
+            let state = solve(&cable(l, m, h, ea, 0.0, g, "pinned", ""), 400);
+            let fe = state.midspan_sag_m();
+            let (elastic, _) = closed_form::elastic_catenary(m * (1.0 + h / ea) * g, l, h, ea);
+            println!(
+                "sag/span {:.0} %, EA/H = {ratio:.0e}: FE vs catenary {:+.2e}, parabola vs catenary {:+.2e}",
+                100.0 * r,
+                fe / cat - 1.0,
+                par / cat - 1.0
+            );
+            assert!(rel(fe, elastic) < 2.5e-7);
+            // stretch makes the weight per current length vary by (T − H)/EA ≈ (H/EA)θ²/2
+            assert!(rel(fe, cat) < 2.5e-7 + 0.25 * (4.0 * r).powi(2) / ratio);
+            assert!(rel(fe, cat) < 2e-3 * rel(par, cat));
+            lengths.push(state.unstretched_length_m());
+        }
+        // a stiffer conductor needs more unstretched length for the same sag
+        assert!(lengths[0] < lengths[1] && lengths[1] < lengths[2]);
     }
 }
 
@@ -450,4 +476,98 @@ fn a_solver_that_cannot_converge_says_what_it_tried() {
         msg.contains("Newton") && msg.contains("load steps") && msg.contains("line search"),
         "{msg}"
     );
+}
+
+fn temp_model(name: &str, text: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("spanfe-statics-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn static_command_follows_the_contract() {
+    let robot = std::fs::read_to_string("models/bench-final-robot.toml").unwrap();
+    let path = temp_model(
+        "robot-gravity.toml",
+        &format!("{robot}\n[gravity]\ng = 9.81\n"),
+    );
+    let (code, out, err) = spanfe(&[
+        "static",
+        path.to_str().unwrap(),
+        "--format",
+        "json",
+        "--stations",
+        "11",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let x = v["x_m"].as_array().unwrap();
+    let sag = v["sag_m"].as_array().unwrap();
+    assert_eq!(x.len(), 11);
+    assert_eq!(sag.len(), 11);
+    assert_eq!(x[0].as_f64().unwrap(), 0.0);
+    assert!(sag[0].as_f64().unwrap().abs() < 1e-12 && sag[10].as_f64().unwrap().abs() < 1e-12);
+    let mid = v["midspan_sag_m"].as_f64().unwrap();
+    let max = v["max_sag_m"].as_f64().unwrap();
+    assert!(mid > 0.02 && max >= mid);
+    let att = v["attachments"].as_array().unwrap();
+    assert!(!att.is_empty());
+    for a in att {
+        assert!(
+            a["name"].is_string() && a["position_m"].is_f64() && a["sag_m"].as_f64().unwrap() > 0.0
+        );
+        assert!(a["slope"].is_f64() && a["tension_n"].is_f64());
+    }
+    let r = &v["reactions"];
+    let up = r["left"]["vertical_n"].as_f64().unwrap() + r["right"]["vertical_n"].as_f64().unwrap();
+    assert!(rel(up, v["weight_n"].as_f64().unwrap()) < 1e-9);
+    assert!(rel(v["horizontal_tension_n"].as_f64().unwrap(), 872.0) < 1e-9);
+    // table and CSV
+    let (code, out, _) = spanfe(&["static", "models/bench-final-gravity.toml"]);
+    assert_eq!(code, 0);
+    assert!(out.contains("midspan sag") && out.contains("λ²"));
+    let (code, out, _) = spanfe(&["static", path.to_str().unwrap(), "--format", "csv"]);
+    assert_eq!(code, 0);
+    assert!(out.starts_with("kind,name,x_m,sag_m") && out.contains("\nattachment,"));
+}
+
+#[test]
+fn static_without_gravity_or_axial_rigidity_is_an_input_error() {
+    let (code, _, err) = spanfe(&["static", "models/bench-final.toml"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("gravity") && err.lines().count() == 1, "{err}");
+    let path = temp_model(
+        "no-ea.toml",
+        "[conductor]\nlength = 10.0\nmass_per_length = 1.0\ntension = 1000.0\nflexural_rigidity = 10.0\n\
+         [supports]\nleft = \"pinned\"\nright = \"pinned\"\n[gravity]\ng = 9.81\n",
+    );
+    for cmd in ["static", "modes"] {
+        let (code, _, err) = spanfe(&[cmd, path.to_str().unwrap()]);
+        assert_eq!(code, 2, "{cmd}: {err}");
+        assert!(err.contains("conductor.axial_rigidity"), "{err}");
+    }
+}
+
+#[test]
+fn modes_with_gravity_are_in_plane_modes_about_the_sag() {
+    let (code, out, err) = spanfe(&[
+        "modes",
+        "models/bench-final-gravity.toml",
+        "--count",
+        "3",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let modes = v["modes"].as_array().unwrap();
+    assert_eq!(modes.len(), 3);
+    assert!(modes[0]["frequency_hz"].as_f64().unwrap() > 4.5);
+    assert!(modes[0]["axial_energy_fraction"].as_f64().unwrap() < 1e-3);
+    assert!(modes[0]["beam_hz"].is_null());
+    let (code, out, _) = spanfe(&["modes", "models/bench-final-gravity.toml", "--count", "3"]);
+    assert_eq!(code, 0);
+    assert!(out.contains("sagged static state") && out.contains("axial"));
 }
