@@ -451,3 +451,83 @@ pub fn markdown_report(cases: &[Case], rows: &[Comparison]) -> (String, Vec<(Str
     }
     (md, svgs)
 }
+
+/// The comparisons of several cases pivoted into one table: a row per quantity, a column
+/// for each case's engine value and for each reference label (its first value seen), and,
+/// where a `measured` reference exists, each engine column's difference from it.
+pub fn side_by_side(cases: &[Case], rows: &[Comparison]) -> String {
+    let mut quantities: Vec<String> = Vec::new();
+    for r in rows {
+        if !quantities.contains(&r.quantity) {
+            quantities.push(r.quantity.clone());
+        }
+    }
+    let mut labels: Vec<String> = Vec::new();
+    for r in rows {
+        if !labels.contains(&r.reference) {
+            labels.push(r.reference.clone());
+        }
+    }
+    let engine = |case: &str, q: &str| {
+        rows.iter()
+            .find(|r| r.case == case && r.quantity == q)
+            .map(|r| r.engine)
+    };
+    let reference = |label: &str, q: &str| {
+        rows.iter()
+            .find(|r| r.reference == label && r.quantity == q)
+            .map(|r| r.expected)
+    };
+    let measured = labels.iter().any(|l| l == "measured");
+    let cell = |v: Option<f64>| v.map_or("–".to_string(), |x| format!("{x:.4}"));
+    let mut head = vec!["quantity".to_string()];
+    head.extend(cases.iter().map(|c| format!("engine: {}", c.name)));
+    head.extend(labels.iter().cloned());
+    if measured {
+        head.extend(cases.iter().map(|c| format!("{} vs measured", c.name)));
+    }
+    let mut table = vec![head];
+    for q in &quantities {
+        let mut line = vec![q.clone()];
+        line.extend(cases.iter().map(|c| cell(engine(&c.name, q))));
+        line.extend(labels.iter().map(|l| cell(reference(l, q))));
+        if measured {
+            let m = reference("measured", q);
+            line.extend(cases.iter().map(|c| match (engine(&c.name, q), m) {
+                (Some(e), Some(m)) => format!("{:+.1}%", 100.0 * (e / m - 1.0)),
+                _ => "–".to_string(),
+            }));
+        }
+        table.push(line);
+    }
+    // Markdown, so it reads as a table on a terminal and in the README alike
+    let widths: Vec<usize> = (0..table[0].len())
+        .map(|j| {
+            table
+                .iter()
+                .map(|r| r[j].chars().count())
+                .max()
+                .unwrap_or(1)
+        })
+        .collect();
+    let mut out = String::new();
+    for (i, r) in table.iter().enumerate() {
+        let cells: Vec<String> = r
+            .iter()
+            .zip(&widths)
+            .map(|(c, w)| format!("{c:>w$}", w = *w))
+            .collect();
+        out.push_str(&format!("| {} |\n", cells.join(" | ")));
+        if i == 0 {
+            out.push_str(&format!(
+                "|{}|\n",
+                widths
+                    .iter()
+                    .map(|w| format!("{}:", "-".repeat(w + 1)))
+                    .collect::<Vec<_>>()
+                    .join("|")
+            ));
+        }
+    }
+    out
+}

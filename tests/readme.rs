@@ -42,6 +42,23 @@ fn readme_table_2_5_is_current() {
 }
 
 #[test]
+fn readme_side_by_side_table_2_5_is_current() {
+    let readme = std::fs::read_to_string("README.md").unwrap();
+    let shown = block_after(&readme, "Produced by `spanfe validate table-2.5 table-2.5-gravity table-2.5-fitted --side-by-side yes`");
+    assert_eq!(
+        shown,
+        run(&[
+            "validate",
+            "table-2.5",
+            "table-2.5-gravity",
+            "table-2.5-fitted",
+            "--side-by-side",
+            "yes"
+        ])
+    );
+}
+
+#[test]
 fn readme_names_the_two_commands() {
     let readme = std::fs::read_to_string("README.md").unwrap();
     assert!(readme.contains("cargo run --release -- modes models/bench-final.toml"));

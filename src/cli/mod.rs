@@ -60,7 +60,8 @@ commands:
       joins shard CSVs
   validate [CASE...] [--dir DIR] [--report OUT]
       run the validation catalogue (default DIR: validation); exit 1 if an asserted case fails;
-      --report writes OUT/report.md with one SVG plot per case
+      --report writes OUT/report.md with one SVG plot per case; --side-by-side yes pivots
+      the cases into one table (a column per case and per reference)
 
 options for every command:
   --format table|csv|json   output format (default table)
@@ -346,7 +347,7 @@ fn export_matrices(dir: &Path, sys: &crate::assembly::System) -> Result<(), Erro
 
 fn cmd_validate(argv: &[String]) -> Result<(), Error> {
     use crate::validation;
-    let args = Args::parse(argv, &["dir", "format", "output", "report"])?;
+    let args = Args::parse(argv, &["dir", "format", "output", "report", "side-by-side"])?;
     let root = PathBuf::from(args.get("dir").unwrap_or("validation"));
     let format = args.format()?;
     let mut dirs = validation::catalogue(&root)?;
@@ -395,7 +396,18 @@ fn cmd_validate(argv: &[String]) -> Result<(), Error> {
         .iter()
         .filter(|r| r.verdict == validation::Verdict::Fail)
         .count();
+    let side = match args.get("side-by-side") {
+        None => false,
+        Some("yes") => true,
+        Some(v) => {
+            return Err(usage_error(
+                "--side-by-side",
+                format!("expected yes (got '{v}')"),
+            ))
+        }
+    };
     let text = match format {
+        Format::Table if side => validation::side_by_side(&cases, &rows),
         Format::Table => {
             let mut t = validation::table(&rows);
             let asserted = rows
