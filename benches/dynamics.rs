@@ -1,0 +1,104 @@
+//! Dynamics, study and tracking benchmarks on the final bench, each beside a baseline
+//! measured in the same run:
+//!
+//! - `harmonic_one_frequency` (complex banded solve, fill included) against
+//!   `real_factorisation_same_band` (one real LDLᵀ of the same pattern);
+//! - `sweep_1501` (10–25 Hz in 0.01 Hz steps, rayon) against 1501 × `harmonic_one_frequency`;
+//! - `transient_30s_robot` (the robot model, dt resolving 150 Hz) against `transient_1s_robot`;
+//! - `track_hill_20_stops` against 20 × `harmonic_one_frequency` of the tracking rig;
+//! - `study_speed_file` (`studies/bench-final-speed.toml`) against one configuration.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use spanfe::assembly::System;
+use spanfe::banded::{BandLdl, BandMatrix};
+use spanfe::harmonic::{self, Harmonic};
+use spanfe::model::Model;
+use spanfe::tracking::{self, Drive, Rig, Sensor};
+use spanfe::transient::{Settings, Transient};
+use std::hint::black_box;
+use std::path::Path;
+
+fn robot() -> Model {
+    Model::from_file(Path::new("models/bench-final-robot.toml")).unwrap()
+}
+
+fn bench_harmonic(c: &mut Criterion) {
+    let model = robot();
+    let sys = System::assemble(&model, harmonic::mesh_for(&model, 32.0).mesh);
+    let h = Harmonic::new(&model, &sys).unwrap();
+    let mut g = c.benchmark_group("harmonic");
+    g.bench_function("harmonic_one_frequency", |b| {
+        b.iter(|| black_box(h.solve(32.0).unwrap()))
+    });
+    g.bench_function("real_factorisation_same_band", |b| {
+        b.iter(|| {
+            black_box(
+                BandLdl::factor(BandMatrix::from_terms(
+                    sys.k.pattern(),
+                    &[(&sys.k, 1.0), (&sys.m, -1e4)],
+                ))
+                .unwrap(),
+            )
+        })
+    });
+    let freqs = harmonic::frequency_grid(10.0, 25.0, 0.01).unwrap();
+    assert_eq!(freqs.len(), 1501);
+    g.sample_size(20);
+    g.bench_function("sweep_1501", |b| {
+        b.iter(|| black_box(h.sweep(&freqs, &[1.83]).unwrap()))
+    });
+    g.finish();
+}
+
+fn bench_transient(c: &mut Criterion) {
+    let model = robot();
+    let mut g = c.benchmark_group("transient");
+    g.sample_size(10);
+    for (name, s) in [("transient_1s_robot", 1.0), ("transient_30s_robot", 30.0)] {
+        let t = Transient::new(&model, &Settings::new(s)).unwrap();
+        g.bench_function(name, |b| b.iter(|| black_box(t.run().unwrap())));
+    }
+    g.finish();
+}
+
+fn bench_tracking(c: &mut Criterion) {
+    let model = robot();
+    let drive = Drive::default();
+    let rig = Rig::new(&model, 0, 32.0, &drive).unwrap();
+    let mut g = c.benchmark_group("tracking");
+    g.bench_function("track_hill_20_stops", |b| {
+        b.iter(|| {
+            let mut s = tracking::HillClimb::new(0.0875, 0.2);
+            black_box(tracking::run(&rig, &mut s, 1.0, &Sensor::default(), &drive, 1, 19).unwrap())
+        })
+    });
+    g.bench_function("rig_one_solve", |b| {
+        b.iter(|| black_box(rig.robot_rms_acceleration(1.0).unwrap()))
+    });
+    g.finish();
+}
+
+fn bench_study(c: &mut Criterion) {
+    let study =
+        spanfe::study::Study::from_file(Path::new("studies/bench-final-speed.toml")).unwrap();
+    let all: Vec<usize> = (0..study.len()).collect();
+    let refs = spanfe::study::references(&study, &all).unwrap();
+    let mut g = c.benchmark_group("study");
+    g.sample_size(10);
+    g.bench_function("study_speed_file", |b| {
+        b.iter(|| black_box(spanfe::study::run(&study, &refs, &all).unwrap()))
+    });
+    g.bench_function("study_one_configuration", |b| {
+        b.iter(|| black_box(spanfe::study::run_one(&study, &refs, 7).unwrap()))
+    });
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    bench_harmonic,
+    bench_transient,
+    bench_tracking,
+    bench_study
+);
+criterion_main!(benches);
