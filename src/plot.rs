@@ -791,6 +791,148 @@ fn check_text(s: &str, offset: usize) -> Result<(), String> {
     Ok(())
 }
 
+/// A heat map of `z[j][i]` over the grid `xs[i]` × `ys[j]` (cells centred on the grid
+/// points), with a colour bar from the smallest to the largest finite value; `NaN` cells
+/// are left blank. Returns a standalone SVG.
+pub fn heatmap_svg(
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    value_label: &str,
+    xs: &[f64],
+    ys: &[f64],
+    z: &[Vec<f64>],
+) -> String {
+    let (w, h) = (760.0, 520.0);
+    let (left, right, top, bottom) = (80.0, 150.0, 50.0, 60.0);
+    let (pw, ph) = (w - left - right, h - top - bottom);
+    let finite = z.iter().flatten().copied().filter(|v| v.is_finite());
+    let (lo, hi) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+        (a.min(v), b.max(v))
+    });
+    let (lo, hi) = if lo.is_finite() && hi > lo {
+        (lo, hi)
+    } else {
+        (lo.min(0.0), lo.max(0.0) + 1.0)
+    };
+    // a perceptually ordered ramp (dark blue → teal → yellow), interpolated linearly
+    let ramp = [
+        (68.0, 1.0, 84.0),
+        (59.0, 82.0, 139.0),
+        (33.0, 145.0, 140.0),
+        (94.0, 201.0, 98.0),
+        (253.0, 231.0, 37.0),
+    ];
+    let colour = |v: f64| {
+        let t = ((v - lo) / (hi - lo)).clamp(0.0, 1.0) * (ramp.len() - 1) as f64;
+        let i = (t.floor() as usize).min(ramp.len() - 2);
+        let f = t - i as f64;
+        let mix = |a: f64, b: f64| (a + (b - a) * f).round() as u8;
+        format!(
+            "#{:02x}{:02x}{:02x}",
+            mix(ramp[i].0, ramp[i + 1].0),
+            mix(ramp[i].1, ramp[i + 1].1),
+            mix(ramp[i].2, ramp[i + 1].2)
+        )
+    };
+    let edges = |v: &[f64]| -> Vec<f64> {
+        let n = v.len();
+        if n == 1 {
+            return vec![v[0] - 0.5, v[0] + 0.5];
+        }
+        let mut e = vec![v[0] - 0.5 * (v[1] - v[0])];
+        e.extend(v.windows(2).map(|p| 0.5 * (p[0] + p[1])));
+        e.push(v[n - 1] + 0.5 * (v[n - 1] - v[n - 2]));
+        e
+    };
+    let (ex, ey) = (edges(xs), edges(ys));
+    let (x0, x1, y0, y1) = (ex[0], ex[ex.len() - 1], ey[0], ey[ey.len() - 1]);
+    let px = |x: f64| left + (x - x0) / (x1 - x0) * pw;
+    let py = |y: f64| top + ph - (y - y0) / (y1 - y0) * ph;
+    let mut s = format!("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"sans-serif\" font-size=\"12\">\n");
+    s.push_str(&format!(
+        "<rect x=\"0\" y=\"0\" width=\"{w}\" height=\"{h}\" fill=\"white\"/>\n"
+    ));
+    s.push_str(&format!(
+        "<text x=\"{}\" y=\"28\" font-size=\"15\" font-weight=\"bold\">{}</text>\n",
+        left,
+        escape(title)
+    ));
+    for (j, row) in z.iter().enumerate().take(ys.len()) {
+        for (i, v) in row.iter().enumerate().take(xs.len()) {
+            if !v.is_finite() {
+                continue;
+            }
+            let (a, b) = (px(ex[i]), px(ex[i + 1]));
+            let (c, d) = (py(ey[j + 1]), py(ey[j]));
+            s.push_str(&format!(
+                "<rect x=\"{a:.2}\" y=\"{c:.2}\" width=\"{:.2}\" height=\"{:.2}\" fill=\"{}\"/>\n",
+                (b - a).max(0.1),
+                (d - c).max(0.1),
+                colour(*v)
+            ));
+        }
+    }
+    s.push_str(&format!("<rect x=\"{left}\" y=\"{top}\" width=\"{pw}\" height=\"{ph}\" fill=\"none\" stroke=\"black\"/>\n"));
+    for t in nice_ticks(x0, x1, 6)
+        .into_iter()
+        .filter(|t| *t >= x0 && *t <= x1)
+    {
+        let step = (x1 - x0) / 6.0;
+        s.push_str(&format!(
+            "<text x=\"{:.2}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n",
+            px(t),
+            top + ph + 18.0,
+            escape(&format_tick(t, step))
+        ));
+    }
+    for t in nice_ticks(y0, y1, 6)
+        .into_iter()
+        .filter(|t| *t >= y0 && *t <= y1)
+    {
+        let step = (y1 - y0) / 6.0;
+        s.push_str(&format!(
+            "<text x=\"{}\" y=\"{:.2}\" text-anchor=\"end\">{}</text>\n",
+            left - 6.0,
+            py(t) + 4.0,
+            escape(&format_tick(t, step))
+        ));
+    }
+    s.push_str(&format!(
+        "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n",
+        left + pw / 2.0,
+        h - 18.0,
+        escape(x_label)
+    ));
+    s.push_str(&format!("<text x=\"18\" y=\"{}\" text-anchor=\"middle\" transform=\"rotate(-90 18 {})\">{}</text>\n", top + ph / 2.0, top + ph / 2.0, escape(y_label)));
+    // colour bar
+    let (bx, bw) = (left + pw + 30.0, 18.0);
+    for k in 0..50 {
+        let v = lo + (hi - lo) * (k as f64 + 0.5) / 50.0;
+        let y = top + ph - ph * (k as f64 + 1.0) / 50.0;
+        s.push_str(&format!(
+            "<rect x=\"{bx}\" y=\"{y:.2}\" width=\"{bw}\" height=\"{:.2}\" fill=\"{}\"/>\n",
+            ph / 50.0 + 0.5,
+            colour(v)
+        ));
+    }
+    s.push_str(&format!(
+        "<text x=\"{}\" y=\"{}\">{}</text>\n",
+        bx + bw + 4.0,
+        top + 10.0,
+        escape(&format!("{hi:.4e}"))
+    ));
+    s.push_str(&format!(
+        "<text x=\"{}\" y=\"{}\">{}</text>\n",
+        bx + bw + 4.0,
+        top + ph,
+        escape(&format!("{lo:.4e}"))
+    ));
+    s.push_str(&format!("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" transform=\"rotate(-90 {} {})\">{}</text>\n", bx + bw + 60.0, top + ph / 2.0, bx + bw + 60.0, top + ph / 2.0, escape(value_label)));
+    s.push_str("</svg>\n");
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

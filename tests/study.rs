@@ -244,3 +244,63 @@ fn mac_tracking_follows_a_mode_through_a_crossing() {
     assert_eq!(ranks.first(), Some(&3));
     assert_eq!(ranks.last(), Some(&2));
 }
+
+#[test]
+fn study_plots_are_lines_for_one_axis_and_a_heat_map_for_two() {
+    let dir = std::env::temp_dir().join(format!("spanfe-study-plot-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let run = |study: &str, svg: &std::path::Path, extra: &[&str]| {
+        let mut args = vec!["study", study, "--plot", svg.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_spanfe"))
+            .args(&args)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        std::fs::read_to_string(svg).unwrap()
+    };
+    // one axis (mass): a line of the loop shortening against mass
+    let svg = run("studies/table-2.3.toml", &dir.join("one.svg"), &[]);
+    spanfe::plot::check_well_formed(&svg).unwrap();
+    assert!(
+        svg.contains("<polyline") && svg.contains("shortening_device_m") && svg.contains("mass_kg")
+    );
+    // two axes with many values each: a heat map, one cell per configuration
+    let heat = dir.join("heat.toml");
+    let model = std::fs::canonicalize("studies/bench-final-shaker.toml").unwrap();
+    std::fs::write(
+        &heat,
+        format!(
+            "model = {:?}\n[device]\nname = \"mass\"\nposition = 1.0\nmass = 0.1\n[[axis]]\nkey = \"mass\"\nvalues = [0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6]\n[[axis]]\nkey = \"position\"\nfrom = 0.5\nto = 6.5\nstep = 1.0\n[output]\nmodes = [4]\nmode = 4\n",
+            model.to_str().unwrap()
+        ),
+    )
+    .unwrap();
+    let svg = run(
+        heat.to_str().unwrap(),
+        &dir.join("heat.svg"),
+        &["--plot-column", "shift4_hz"],
+    );
+    spanfe::plot::check_well_formed(&svg).unwrap();
+    let cells = svg.matches("<rect").count();
+    assert!(cells >= 7 * 7, "{cells} rects");
+    // an unknown column is a one-line error naming the option
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_spanfe"))
+        .args([
+            "study",
+            "studies/table-2.3.toml",
+            "--plot",
+            dir.join("x.svg").to_str().unwrap(),
+            "--plot-column",
+            "nope",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--plot-column"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -121,7 +121,16 @@ pub(crate) fn cmd_study(argv: &[String]) -> Result<(), Error> {
     // --resume is a flag without a value
     let resume = argv.iter().any(|a| a == "--resume");
     let rest: Vec<String> = argv.iter().filter(|a| *a != "--resume").cloned().collect();
-    let args = Args::parse(&rest, &["shard", "format", "output"])?;
+    let args = Args::parse(&rest, &["shard", "format", "output", "plot", "plot-column"])?;
+    if let Some(p) = args.get("plot") {
+        crate::plot::check_target(p)?;
+        if args.get("shard").is_some() {
+            return Err(usage_error(
+                "--plot",
+                "plot a whole study, not a shard (merge the shards first)",
+            ));
+        }
+    }
     let path = args.model_path().map_err(|_| {
         usage_error(
             "STUDY",
@@ -207,6 +216,17 @@ pub(crate) fn cmd_study(argv: &[String]) -> Result<(), Error> {
     if progress {
         eprintln!();
     }
+    if let Some(p) = args.get("plot") {
+        if format != Format::Csv {
+            return Err(usage_error(
+                "--plot",
+                "plots are drawn from the CSV rows: use --format csv",
+            ));
+        }
+        let svg = plot_study(&study, &header, &done, args.get("plot-column"))?;
+        crate::report::write_atomic(std::path::Path::new(p), svg.as_bytes())
+            .map_err(|e| io_error(p, "write the plot", e))?;
+    }
     match format {
         Format::Json => {
             rows.sort_by_key(|r| r.index);
@@ -217,6 +237,123 @@ pub(crate) fn cmd_study(argv: &[String]) -> Result<(), Error> {
         }
         _ => emit_text(output, &render_csv(&header, &done)),
     }
+}
+
+/// The column a study plot shows when `--plot-column` is not given: the shortening of the
+/// device's loop when a mode is tracked, else the first reported mode's frequency shift.
+fn default_plot_column(header: &[&str]) -> Option<String> {
+    ["shortening_device_m", "shift1_hz", "f1_hz"]
+        .iter()
+        .find(|c| header.contains(c))
+        .map(|c| c.to_string())
+}
+
+/// A plot of one column over the study's axes: a line per value of the first axis against
+/// the second, or against the only axis; a heat map for two axes of more than six values
+/// each. Studies with more than two varying axes are refused.
+fn plot_study(
+    study: &Study,
+    header: &str,
+    rows: &BTreeMap<usize, String>,
+    column: Option<&str>,
+) -> Result<String, Error> {
+    use crate::plot::{Chart, Panel, Series};
+    let names: Vec<&str> = header.split(',').collect();
+    let col = match column {
+        Some(c) => c.to_string(),
+        None => default_plot_column(&names).ok_or_else(|| {
+            usage_error(
+                "--plot-column",
+                "this study has no column to plot by default: name one",
+            )
+        })?,
+    };
+    let ci = names.iter().position(|n| *n == col).ok_or_else(|| {
+        usage_error(
+            "--plot-column",
+            format!(
+                "no column '{col}' in this study (columns: {})",
+                names.join(", ")
+            ),
+        )
+    })?;
+    // axis columns follow `index` and `configurations`
+    let varying: Vec<usize> = (0..study.axes.len())
+        .filter(|&a| study.axes[a].values.len() > 1)
+        .collect();
+    if varying.is_empty() || varying.len() > 2 {
+        return Err(usage_error(
+            "--plot",
+            format!(
+                "a plot needs one or two axes with several values (this study varies {})",
+                varying.len()
+            ),
+        ));
+    }
+    let value = |line: &str, j: usize| -> f64 {
+        line.split(',')
+            .nth(j)
+            .and_then(|v| v.parse::<f64>().ok())
+            .unwrap_or(f64::NAN)
+    };
+    // grid position of each configuration (the last axis varies fastest), and its axis
+    // coordinates as the CSV shows them
+    let strides: Vec<usize> = (0..study.axes.len())
+        .map(|a| study.axes[a + 1..].iter().map(|x| x.values.len()).product())
+        .collect();
+    let cell = |index: usize, a: usize| (index / strides[a]) % study.axes[a].values.len();
+    let label = |a: usize| names[2 + a].to_string();
+    let title = format!("{}: {col}", study.model.name);
+    let coordinate = |a: usize, k: usize| {
+        rows.iter()
+            .find(|(i, _)| cell(**i, a) == k)
+            .map_or(f64::NAN, |(_, l)| value(l, 2 + a))
+    };
+    if varying.len() == 1 {
+        let a = varying[0];
+        let mut pts: Vec<(f64, f64)> = rows
+            .values()
+            .map(|l| (value(l, 2 + a), value(l, ci)))
+            .collect();
+        pts.sort_by(|p, q| p.0.total_cmp(&q.0));
+        let mut panel = Panel::new(col.clone());
+        panel.series.push(Series::line(col.clone(), pts));
+        return Ok(Chart::new(title, label(a)).panel(panel).to_svg());
+    }
+    let (a, b) = (varying[0], varying[1]);
+    let (na, nb) = (study.axes[a].values.len(), study.axes[b].values.len());
+    if na <= 6 {
+        // a line per value of the first axis, against the second
+        let mut panel = Panel::new(col.clone());
+        for k in 0..na {
+            let mut pts: Vec<(f64, f64)> = rows
+                .iter()
+                .filter(|(i, _)| cell(**i, a) == k)
+                .map(|(_, l)| (value(l, 2 + b), value(l, ci)))
+                .collect();
+            pts.sort_by(|p, q| p.0.total_cmp(&q.0));
+            panel.series.push(Series::line(
+                format!("{} = {}", label(a), coordinate(a, k)),
+                pts,
+            ));
+        }
+        return Ok(Chart::new(title, label(b)).panel(panel).to_svg());
+    }
+    let mut z = vec![vec![f64::NAN; nb]; na];
+    for (i, l) in rows {
+        z[cell(*i, a)][cell(*i, b)] = value(l, ci);
+    }
+    let xs: Vec<f64> = (0..nb).map(|k| coordinate(b, k)).collect();
+    let ys: Vec<f64> = (0..na).map(|k| coordinate(a, k)).collect();
+    Ok(crate::plot::heatmap_svg(
+        &title,
+        &label(b),
+        &label(a),
+        &col,
+        &xs,
+        &ys,
+        &z,
+    ))
 }
 
 /// `spanfe study merge FILE... [--output FILE]`: joins shard CSVs.
