@@ -6,7 +6,9 @@
 //! - `sweep_1501` (10–25 Hz in 0.01 Hz steps, rayon) against 1501 × `harmonic_one_frequency`;
 //! - `transient_30s_robot` (the robot model, dt resolving 150 Hz) against `transient_1s_robot`;
 //! - `track_hill_20_stops` against 20 × `harmonic_one_frequency` of the tracking rig;
-//! - `study_speed_file` (`studies/bench-final-speed.toml`) against one configuration.
+//! - `study_speed_file` (`studies/bench-final-speed.toml`) against one configuration;
+//! - `newmark_4000_dofs_0p5s` (Newmark on `benches/newmark-4000.toml`) against a 64 MiB copy
+//!   (the memory bandwidth); `benches/newmark_scipy.py` steps scipy on the same matrices.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use spanfe::assembly::System;
@@ -94,11 +96,43 @@ fn bench_study(c: &mut Criterion) {
     g.finish();
 }
 
+/// Newmark steps at about 4000 unknowns (`benches/newmark-4000.toml`), against a plain
+/// 64 MiB copy that measures the memory bandwidth the step's traffic is divided by.
+fn bench_newmark_4000(c: &mut Criterion) {
+    let model = Model::from_file(Path::new("benches/newmark-4000.toml")).unwrap();
+    let mut g = c.benchmark_group("newmark");
+    g.sample_size(10);
+    // recording every step (energies, probes, RMS stations) against every 1000th: the
+    // difference is the bookkeeping, the latter is the stepping itself
+    for (name, every) in [
+        ("newmark_4000_dofs_0p5s_recording_all", 1),
+        ("newmark_4000_dofs_0p5s", 1000),
+    ] {
+        let mut settings = Settings::new(0.5);
+        settings.rms_periods = 1;
+        settings.every = Some(every);
+        let t = Transient::new(&model, &settings).unwrap();
+        let steps = t.run().unwrap().steps;
+        eprintln!("{name}: {steps} steps per run");
+        g.bench_function(name, |b| b.iter(|| black_box(t.run().unwrap())));
+    }
+    let src = vec![1.0f64; 8 << 20];
+    let mut dst = vec![0.0f64; 8 << 20];
+    g.bench_function("copy_64mib", |b| {
+        b.iter(|| {
+            dst.copy_from_slice(black_box(&src));
+            black_box(&dst);
+        })
+    });
+    g.finish();
+}
+
 criterion_group!(
     benches,
     bench_harmonic,
     bench_transient,
     bench_tracking,
-    bench_study
+    bench_study,
+    bench_newmark_4000
 );
 criterion_main!(benches);
