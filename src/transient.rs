@@ -138,7 +138,7 @@
 use crate::assembly::{PointCoupling, System};
 use crate::banded::{BandLdl, BandMatrix, Scalar, C64};
 use crate::element;
-use crate::error::{InputError, SolveError};
+use crate::error::{Error, InputError, SolveError};
 use crate::harmonic::{coupling_at, ConductorDamping};
 use crate::mesh::{self, Mesh, MeshChoice};
 use crate::model::{Absorber, Model, Motion};
@@ -1075,8 +1075,9 @@ impl Transient {
     /// The transient of `model` under `settings`, on the automatic mesh ([`mesh_for`]).
     ///
     /// # Errors
-    /// As [`plan`], and for ζ without frequencies to fit it at.
-    pub fn new(model: &Model, settings: &Settings) -> Result<Self, InputError> {
+    /// As [`plan`] (input errors), and for ζ without frequencies to fit it at; with
+    /// `[gravity]`, a static solve that fails is a [`SolveError`] inside the [`Error`].
+    pub fn new(model: &Model, settings: &Settings) -> Result<Self, Error> {
         let p = plan(model, settings)?;
         let choice = mesh_for(model, &p);
         let tol = choice.tolerance;
@@ -1091,26 +1092,25 @@ impl Transient {
     ///
     /// # Errors
     /// As [`Transient::new`].
-    pub fn with_mesh(model: &Model, settings: &Settings, mesh: Mesh) -> Result<Self, InputError> {
+    pub fn with_mesh(model: &Model, settings: &Settings, mesh: Mesh) -> Result<Self, Error> {
         let p = plan(model, settings)?;
         Self::build(model, settings, p, mesh)
     }
 
-    fn build(
-        model: &Model,
-        settings: &Settings,
-        plan: Plan,
-        mesh: Mesh,
-    ) -> Result<Self, InputError> {
+    fn build(model: &Model, settings: &Settings, plan: Plan, mesh: Mesh) -> Result<Self, Error> {
         let damping = TimeDamping::resolve(model, settings.zeta_fit_hz)?;
         let fixed = fixed_part(model);
-        let sys = System::assemble(&fixed, mesh);
         let mut warnings = plan.warnings.clone();
-        if model.gravity.is_some() {
-            warnings.push(
-                "the transient is about the taut span: [gravity] sag is not applied here".into(),
-            );
-        }
+        // with [gravity], the linear dynamics about the sagged static state of the fixed
+        // devices (a moving device's weight is not in that state)
+        let sys = if model.gravity.is_some() {
+            if fixed.attachments.len() != model.attachments.len() {
+                warnings.push("[gravity]: the static sag includes the fixed devices only, not the moving ones".into());
+            }
+            crate::statics::prestressed_system(&fixed, mesh)?.0
+        } else {
+            System::assemble(&fixed, mesh)
+        };
         let coef = Coefficients::new(settings.scheme.parameters(), plan.dt_s);
         let mut c_total = sys
             .c_devices

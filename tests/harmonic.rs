@@ -249,3 +249,110 @@ fn bad_inputs_exit_2_with_one_line_naming_the_key() {
         assert!(err.contains(key), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn with_gravity_the_response_is_about_the_sagged_state() {
+    // the sagged bench's first in-plane mode (Irvine: raised to ≈ 4.67 Hz) is where a
+    // force now resonates, not at the taut 3.47 Hz; and power still balances
+    let dir = std::env::temp_dir().join(format!("spanfe-grav-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let model = dir.join("grav.toml");
+    let text = std::fs::read_to_string("models/bench-final-gravity.toml").unwrap()
+        + "\n[damping]\nmodal_ratio = 0.01\n[[forces]]\nposition = 3.0\namplitude = 1.0\nfrequency = 4.0\n";
+    std::fs::write(&model, text).unwrap();
+    let m = model.to_str().unwrap();
+    let (code, out, err) = spanfe(&["modes", m, "--count", "1", "--format", "json"]);
+    assert_eq!(code, 0, "{err}");
+    let f1 = serde_json::from_str::<Value>(&out).unwrap()["modes"][0]["frequency_hz"]
+        .as_f64()
+        .unwrap();
+    assert!(f1 > 4.5 && f1 < 4.8, "{f1}");
+    let (code, out, _) = spanfe(&[
+        "harmonic",
+        m,
+        "--frequency",
+        &format!("{f1}"),
+        "--format",
+        "json",
+    ]);
+    assert_eq!(code, 0);
+    let h: Value = serde_json::from_str(&out).unwrap();
+    let (pin, pout) = (
+        h["input_power_w"].as_f64().unwrap(),
+        h["dissipated_power_w"].as_f64().unwrap(),
+    );
+    assert!((pin / pout - 1.0).abs() < 1e-8, "{pin} vs {pout}");
+    // at resonance the response is far above its level 0.5 Hz away
+    let (_, off, _) = spanfe(&[
+        "harmonic",
+        m,
+        "--frequency",
+        &format!("{}", f1 - 0.5),
+        "--format",
+        "json",
+    ]);
+    let peak = |v: &Value| {
+        v["amplitude_m"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .fold(0.0, f64::max)
+    };
+    let off: Value = serde_json::from_str(&off).unwrap();
+    assert!(
+        peak(&h) > 5.0 * peak(&off),
+        "{} vs {}",
+        peak(&h),
+        peak(&off)
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn with_gravity_transient_steady_state_equals_the_harmonic_solve() {
+    let dir = std::env::temp_dir().join(format!("spanfe-gravt-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let model = dir.join("gravt.toml");
+    let text = std::fs::read_to_string("models/bench-final-gravity.toml").unwrap()
+        + "\n[damping]\nmodal_ratio = 0.02\n[[forces]]\nposition = 3.0\namplitude = 1.0\nfrequency = 4.6704\n";
+    std::fs::write(&model, text).unwrap();
+    let m = model.to_str().unwrap();
+    let (code, out, err) = spanfe(&[
+        "transient",
+        m,
+        "--duration",
+        "40",
+        "--probe",
+        "3.0",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let t: Value = serde_json::from_str(&out).unwrap();
+    let at = t["probes"][0]["amplitude_m"].as_f64().unwrap();
+    assert!(t["energy"]["final"]["residual_j"].as_f64().unwrap().abs() < 1e-9);
+    let (code, out, _) = spanfe(&[
+        "harmonic",
+        m,
+        "--frequency",
+        "4.6704",
+        "--stations",
+        "2441",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(code, 0);
+    let h: Value = serde_json::from_str(&out).unwrap();
+    let xs = h["x_m"].as_array().unwrap();
+    let i = xs
+        .iter()
+        .position(|x| (x.as_f64().unwrap() - 3.0).abs() < 1e-9)
+        .unwrap();
+    let ah = h["amplitude_m"][i].as_f64().unwrap();
+    assert!(
+        (at / ah - 1.0).abs() < 5e-3,
+        "transient {at} vs harmonic {ah}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
