@@ -28,6 +28,7 @@
 //! modes = [1, 2, 3, 4]        # modes whose frequencies are reported (bare-span numbering)
 //! mode = 3                    # the mode whose nodes and loops are reported
 //! frequency = 18.9            # Hz, harmonic response (needs [[forces]] in the model)
+//! section = [0.0, 1.22]       # m, optional: where the RMS is taken (default: whole span)
 //! ```
 //!
 //! Axis keys: `mass`, `mass_percent`, `position`, `absorber_mass` (kg),
@@ -57,7 +58,9 @@
 //! `nodes_m`, `node_shifts_m` (minus the bare nodes, `;`-separated), `device_loop` (1-based),
 //! `loop_left_m`, `loop_device_m`, `loop_right_m` and `shortening_left_m`,
 //! `shortening_device_m`, `shortening_right_m` (bare loop minus loop, m); with a frequency:
-//! `rms_device_m`, `rms_max_m`, `bare_rms_max_m`, `reduction` (1 − rms_max/bare_rms_max)
+//! `rms_device_m`, `rms_max_m`, `bare_rms_max_m` (largest RMS displacement over the
+//! section, with and without the device), `rms_mean_m`, `bare_rms_mean_m` (its mean over
+//! the section), `reduction` (1 − rms_max/bare_rms_max)
 //! and `absorber_power_w` (all absorbers' dashpots, W). A cell is empty where a quantity does not exist (no loop to the
 //! left of the first one, a node count different from the bare span's).
 //!
@@ -195,6 +198,9 @@ pub struct OutputSpec {
     pub mode: usize,
     /// Harmonic response frequency (Hz), when asked.
     pub frequency_hz: Option<f64>,
+    /// Stretch of the span `[from, to]` (m) over which the RMS columns are taken (a
+    /// measurement section); the whole span when absent.
+    pub section_m: Option<(f64, f64)>,
 }
 
 /// A parsed study.
@@ -631,7 +637,12 @@ impl Study {
             Some(_) => return Err(err(file, "output", "expected a table")),
         }
         .unwrap_or_default();
-        check_keys(file, "output.", &output, &["modes", "mode", "frequency"])?;
+        check_keys(
+            file,
+            "output.",
+            &output,
+            &["modes", "mode", "frequency", "section"],
+        )?;
         let mode = match output.get("mode") {
             None => 1,
             Some(v) => parse_positive_usize(file, "output.mode", v)?,
@@ -674,6 +685,43 @@ impl Study {
                 ));
             }
         }
+        let section_m = match output.get("section") {
+            None => None,
+            Some(toml::Value::Array(a)) => {
+                let ends: Option<Vec<f64>> = a.iter().map(float).collect();
+                let length = model.conductor.length_m;
+                match ends.as_deref() {
+                    Some(&[from, to]) if 0.0 <= from && from < to && to <= length => {
+                        let spacing = length / (RESPONSE_STATIONS - 1) as f64;
+                        if to - from < spacing {
+                            return Err(err(
+                                file,
+                                "output.section",
+                                format!("shorter than the response stations' spacing, {spacing} m"),
+                            ));
+                        }
+                        Some((from, to))
+                    }
+                    _ => {
+                        return Err(err(
+                            file,
+                            "output.section",
+                            format!(
+                                "expected [from, to] in metres with 0 <= from < to <= {length}"
+                            ),
+                        ))
+                    }
+                }
+            }
+            Some(_) => return Err(err(file, "output.section", "expected [from, to] in metres")),
+        };
+        if section_m.is_some() && frequency_hz.is_none() {
+            return Err(err(
+                file,
+                "output.section",
+                "a section needs output.frequency (it bounds the harmonic RMS)",
+            ));
+        }
         Ok(Study {
             source: source.to_string(),
             model,
@@ -683,6 +731,7 @@ impl Study {
                 modes,
                 mode,
                 frequency_hz,
+                section_m,
             },
         })
     }
@@ -761,6 +810,8 @@ impl Study {
                 "rms_device_m",
                 "rms_max_m",
                 "bare_rms_max_m",
+                "rms_mean_m",
+                "bare_rms_mean_m",
                 "reduction",
                 "absorber_power_w",
             ] {
@@ -815,8 +866,18 @@ pub struct Reference {
     pub table: ModalTable,
     /// Sampled conductor shapes of the bare modes.
     pub shapes: Vec<Vec<f64>>,
-    /// Largest RMS displacement along the bare span at the study frequency (m).
-    pub rms_max_m: Option<f64>,
+    /// RMS displacement along the bare span at the study frequency (m), over the section.
+    pub rms: Option<SectionRms>,
+}
+
+/// RMS displacement of the conductor over the study's section at the study frequency.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SectionRms {
+    /// Largest RMS displacement (m).
+    pub max_m: f64,
+    /// Mean of the RMS displacement over the section (m): the average of evenly spaced
+    /// stations, the way a row of sensors along it would see it.
+    pub mean_m: f64,
 }
 
 /// Result of one configuration: its cells, in [`Study::columns`] order.
@@ -842,18 +903,42 @@ impl Row {
     }
 }
 
-fn rms_max(model: &Model, f_hz: f64) -> Result<(f64, Option<(f64, f64)>), Error> {
+/// RMS displacement over `section` (the whole span when `None`) and, when the model carries
+/// attachments, the last one's RMS displacement (m) and the absorbers' power (W).
+fn section_rms(
+    model: &Model,
+    f_hz: f64,
+    section: Option<(f64, f64)>,
+) -> Result<(SectionRms, Option<(f64, f64)>), Error> {
     let sys = System::assemble(model, harmonic::mesh_for(model, f_hz).mesh);
     let h = Harmonic::new(model, &sys)?;
     let r = h.response(f_hz, RESPONSE_STATIONS)?;
-    let max = r.rms_displacement_m().into_iter().fold(0.0, f64::max);
+    let (from, to) = section.unwrap_or((0.0, model.conductor.length_m));
+    let inside: Vec<f64> = r
+        .rms_displacement_m()
+        .into_iter()
+        .zip(&r.stations_m)
+        .filter(|(_, &x)| from <= x && x <= to)
+        .map(|(w, _)| w)
+        .collect();
+    if inside.is_empty() {
+        // the study file's check (a section at least one station spacing long) prevents this
+        return Err(SolveError::new(format!(
+            "internal: no response station lies in the section [{from}, {to}] m"
+        ))
+        .into());
+    }
+    let rms = SectionRms {
+        max_m: inside.iter().fold(0.0_f64, |a, &w| a.max(w)),
+        mean_m: inside.iter().sum::<f64>() / inside.len() as f64,
+    };
     let device = r.attachments.last().map(|a| {
         (
             a.conductor.abs() / std::f64::consts::SQRT_2,
             r.absorber_power_w(),
         )
     });
-    Ok((max, device))
+    Ok((rms, device))
 }
 
 /// Solves the bare reference of a model (already without the device).
@@ -865,15 +950,11 @@ pub fn reference(study: &Study, bare: &Model) -> Result<Reference, Error> {
         .iter()
         .map(|v| sample_shape(&table.system, v))
         .collect();
-    let rms_max_m = match study.output.frequency_hz {
-        Some(f) => Some(rms_max(bare, f)?.0),
+    let rms = match study.output.frequency_hz {
+        Some(f) => Some(section_rms(bare, f, study.output.section_m)?.0),
         None => None,
     };
-    Ok(Reference {
-        table,
-        shapes,
-        rms_max_m,
-    })
+    Ok(Reference { table, shapes, rms })
 }
 
 /// Bare references keyed by the configuration's tension (bits of the f64).
@@ -983,13 +1064,19 @@ pub fn run_one(study: &Study, refs: &References, index: usize) -> Result<Row, Er
         let mut m = model.clone();
         let d = m.attachments.remove(study.device);
         m.attachments.push(d);
-        let (max, device) = rms_max(&m, f)?;
+        let (rms, device) = section_rms(&m, f, study.output.section_m)?;
         let (rms_device, power) = device.expect("the device is in the model");
-        let bare_max = reference.rms_max_m.unwrap_or(f64::NAN);
+        let nan = SectionRms {
+            max_m: f64::NAN,
+            mean_m: f64::NAN,
+        };
+        let bare = reference.rms.unwrap_or(nan);
         cells.push(Cell::Num(rms_device));
-        cells.push(Cell::Num(max));
-        cells.push(Cell::Num(bare_max));
-        cells.push(Cell::Num(1.0 - max / bare_max));
+        cells.push(Cell::Num(rms.max_m));
+        cells.push(Cell::Num(bare.max_m));
+        cells.push(Cell::Num(rms.mean_m));
+        cells.push(Cell::Num(bare.mean_m));
+        cells.push(Cell::Num(1.0 - rms.max_m / bare.max_m));
         cells.push(Cell::Num(power));
     }
     Ok(Row { index, cells })

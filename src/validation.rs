@@ -25,6 +25,25 @@
 //! source = "thesis Table 2.5, impact hammer"
 //! reported = true
 //! ```
+//!
+//! A *study case* compares one numeric column of a parameter study (see [`crate::study`])
+//! instead of frequencies, one value per configuration, e.g. loop shortening against a
+//! measurement:
+//!
+//! ```toml
+//! title = "Original bench: first-loop shortening, thesis Table 2.3"
+//! study = "../../studies/table-2.3.toml"     # replaces model and modes
+//! column = "shortening_device_m"
+//! # relative_to = "bare_rms_max_m"           # optional: divide by another column
+//! scale = 100.0                              # optional factor, here m to cm
+//! quantity = "first-loop shortening [cm]"
+//!
+//! [[reference]]
+//! label = "measured"
+//! values = [12.25, 23.0, 32.0, 39.25, 42.25] # one per configuration
+//! source = "thesis Table 2.3"
+//! reported = true
+//! ```
 
 use crate::error::{Error, InputError};
 use crate::modal::{Request, Settings};
@@ -77,10 +96,74 @@ pub struct Case {
     pub title: String,
     /// The model.
     pub model: Model,
-    /// Mode numbers compared (1-based ranks).
+    /// Mode numbers compared (1-based ranks); for a study case, 1 … configurations.
     pub modes: Vec<usize>,
     /// References.
     pub references: Vec<Reference>,
+    /// For a case whose engine values come from a parameter study's column rather than
+    /// from natural frequencies.
+    pub study: Option<StudyColumn>,
+}
+
+/// The engine values of a study case: one column of a parameter study, one value per
+/// configuration (optionally divided by another column, and scaled).
+#[derive(Debug, Clone)]
+pub struct StudyColumn {
+    /// The study.
+    pub study: crate::study::Study,
+    /// Column compared.
+    pub column: String,
+    /// Column it is divided by, if any.
+    pub relative_to: Option<String>,
+    /// Factor applied (e.g. 100 for metres to centimetres).
+    pub scale: f64,
+    /// Label of the quantity, with its unit.
+    pub quantity: String,
+}
+
+impl Case {
+    /// Where the i-th compared quantity (0-based) sits on a plot's x axis: the mode number,
+    /// or for a study case the configuration's value of the study's first axis.
+    pub fn abscissa(&self, i: usize) -> f64 {
+        match &self.study {
+            Some(sc) => sc
+                .study
+                .values(i)
+                .first()
+                .copied()
+                .unwrap_or(i as f64 + 1.0),
+            None => self.modes[i] as f64,
+        }
+    }
+
+    /// Label of the plot's x axis.
+    pub fn abscissa_label(&self) -> String {
+        match &self.study {
+            Some(sc) => sc
+                .study
+                .axes
+                .first()
+                .map_or("configuration".to_string(), |a| a.key.column().to_string()),
+            None => "mode n".to_string(),
+        }
+    }
+
+    /// Label of the i-th compared quantity (0-based).
+    pub fn quantity(&self, i: usize) -> String {
+        match &self.study {
+            Some(sc) => {
+                let at: Vec<String> = sc
+                    .study
+                    .axes
+                    .iter()
+                    .zip(sc.study.values(i))
+                    .map(|(a, v)| format!("{}={v}", a.key.column()))
+                    .collect();
+                format!("{}, {}", sc.quantity, at.join(" "))
+            }
+            None => format!("f{} [Hz]", self.modes[i]),
+        }
+    }
 }
 
 /// Verdict of one comparison.
@@ -138,12 +221,23 @@ pub fn load_case(dir: &Path) -> Result<Case, InputError> {
     let root: toml::Table = text.parse().map_err(|e: toml::de::Error| {
         bad(&file, "", format!("TOML syntax error: {}", e.message()))
     })?;
+    const KNOWN: [&str; 9] = [
+        "title",
+        "model",
+        "modes",
+        "reference",
+        "study",
+        "column",
+        "relative_to",
+        "scale",
+        "quantity",
+    ];
     for key in root.keys() {
-        if !["title", "model", "modes", "reference"].contains(&key.as_str()) {
+        if !KNOWN.contains(&key.as_str()) {
             return Err(bad(
                 &file,
                 key,
-                "unknown key (known here: title, model, modes, reference)",
+                format!("unknown key (known here: {})", KNOWN.join(", ")),
             ));
         }
     }
@@ -151,25 +245,96 @@ pub fn load_case(dir: &Path) -> Result<Case, InputError> {
         .get("title")
         .and_then(|v| v.as_str())
         .ok_or_else(|| bad(&file, "title", "missing (a string)"))?;
-    let model_rel = root
-        .get("model")
-        .and_then(|v| v.as_str())
-        .ok_or_else(|| bad(&file, "model", "missing (a path)"))?;
-    let model = Model::from_file(&dir.join(model_rel))?;
-    let modes: Vec<usize> = match root.get("modes") {
-        Some(toml::Value::Integer(n)) if *n > 0 => (1..=*n as usize).collect(),
-        Some(toml::Value::Array(a)) => a
-            .iter()
-            .map(|v| v.as_integer().filter(|n| *n > 0).map(|n| n as usize))
-            .collect::<Option<Vec<_>>>()
-            .ok_or_else(|| bad(&file, "modes", "expected positive mode numbers"))?,
-        _ => {
+    let text = |k: &str| root.get(k).and_then(|v| v.as_str()).map(str::to_string);
+    const STUDY_ONLY: [&str; 4] = ["column", "relative_to", "scale", "quantity"];
+    let (model, modes, study) = if let Some(study_rel) = text("study") {
+        // a study case: the engine values are one column of the study's rows
+        for k in ["model", "modes"] {
+            if root.contains_key(k) {
+                return Err(bad(
+                    &file,
+                    k,
+                    "a study case takes its model and configurations from the study",
+                ));
+            }
+        }
+        let study = crate::study::Study::from_file(&dir.join(&study_rel)).map_err(|e| match e {
+            Error::Input(i) => i,
+            other => bad(&file, "study", other.to_string()),
+        })?;
+        let columns = study.columns();
+        let numeric = |key: &str, c: &str| {
+            if !columns.iter().any(|have| have == c) {
+                Err(bad(
+                    &file,
+                    key,
+                    format!(
+                        "the study has no column '{c}' (it has: {})",
+                        columns.join(", ")
+                    ),
+                ))
+            } else if c.starts_with("flag") || c.starts_with("nodes") || c.starts_with("node_") {
+                Err(bad(
+                    &file,
+                    key,
+                    format!("column '{c}' is not a single number"),
+                ))
+            } else {
+                Ok(c.to_string())
+            }
+        };
+        let column = text("column")
+            .ok_or_else(|| bad(&file, "column", "missing: which study column is compared"))?;
+        let column = numeric("column", &column)?;
+        let relative_to = match text("relative_to") {
+            Some(c) => Some(numeric("relative_to", &c)?),
+            None => None,
+        };
+        let scale = match root.get("scale") {
+            None => 1.0,
+            Some(v) => v
+                .as_float()
+                .or_else(|| v.as_integer().map(|i| i as f64))
+                .filter(|x| x.is_finite() && *x != 0.0)
+                .ok_or_else(|| bad(&file, "scale", "expected a finite nonzero number"))?,
+        };
+        let quantity = text("quantity")
+            .ok_or_else(|| bad(&file, "quantity", "missing: a label with its unit"))?;
+        let modes = (1..=study.len()).collect();
+        let sc = StudyColumn {
+            study,
+            column,
+            relative_to,
+            scale,
+            quantity,
+        };
+        (sc.study.model.clone(), modes, Some(sc))
+    } else {
+        if let Some(k) = STUDY_ONLY.iter().find(|k| root.contains_key(**k)) {
             return Err(bad(
                 &file,
-                "modes",
-                "expected a count or a list of mode numbers",
-            ))
+                k,
+                "only a study case (study = \"FILE\") takes this key",
+            ));
         }
+        let model_rel = text("model").ok_or_else(|| bad(&file, "model", "missing (a path)"))?;
+        let model = Model::from_file(&dir.join(model_rel))?;
+        let modes: Vec<usize> = match root.get("modes") {
+            Some(toml::Value::Integer(n)) if *n > 0 => (1..=*n as usize).collect(),
+            Some(toml::Value::Array(a)) => a
+                .iter()
+                .map(|v| v.as_integer().filter(|n| *n > 0).map(|n| n as usize))
+                .collect::<Option<Vec<_>>>()
+                .ok_or_else(|| bad(&file, "modes", "expected positive mode numbers"))?,
+            _ => {
+                return Err(bad(
+                    &file,
+                    "modes",
+                    "expected a count or a list of mode numbers",
+                ))
+            }
+        };
+        (model, modes, None)
     };
     let refs = root
         .get("reference")
@@ -206,6 +371,13 @@ pub fn load_case(dir: &Path) -> Result<Case, InputError> {
             )
         })?;
         let values = match (s("formula"), t.get("values")) {
+            (Some(_), None) if study.is_some() => {
+                return Err(bad(
+                    &file,
+                    &key("formula"),
+                    "a study case compares tabulated values only",
+                ))
+            }
             (Some(f), None) if ["string", "beam", "bare-beam"].contains(&f.as_str()) => {
                 Values::Formula(f)
             }
@@ -235,7 +407,16 @@ pub fn load_case(dir: &Path) -> Result<Case, InputError> {
                 return Err(bad(
                     &file,
                     &key("values"),
-                    format!("{} values for {} modes", v.len(), modes.len()),
+                    format!(
+                        "{} values for {} {}",
+                        v.len(),
+                        modes.len(),
+                        if study.is_some() {
+                            "configurations"
+                        } else {
+                            "modes"
+                        }
+                    ),
                 ));
             }
         }
@@ -280,6 +461,7 @@ pub fn load_case(dir: &Path) -> Result<Case, InputError> {
         model,
         modes,
         references,
+        study,
     })
 }
 
@@ -295,14 +477,48 @@ pub fn catalogue(root: &Path) -> Result<Vec<PathBuf>, InputError> {
     Ok(dirs)
 }
 
+/// The engine values of a study case, one per configuration in index order.
+fn study_values(sc: &StudyColumn) -> Result<Vec<f64>, Error> {
+    let all: Vec<usize> = (0..sc.study.len()).collect();
+    let refs = crate::study::references(&sc.study, &all)?;
+    let mut rows = crate::study::run(&sc.study, &refs, &all)?;
+    rows.sort_by_key(|r| r.index);
+    let columns = sc.study.columns();
+    // the column names were checked when the case was read
+    let at = |name: &str| columns.iter().position(|c| c == name);
+    let (ci, ri) = (at(&sc.column), sc.relative_to.as_deref().map(at));
+    use crate::study::Cell;
+    Ok(rows
+        .iter()
+        .map(|r| {
+            let v = |j: Option<usize>| match j.and_then(|j| r.cells.get(j)) {
+                Some(Cell::Num(x)) => *x,
+                Some(Cell::Int(i)) => *i as f64,
+                _ => f64::NAN, // an empty cell: the quantity does not exist here
+            };
+            sc.scale * v(ci) / ri.map_or(1.0, v)
+        })
+        .collect())
+}
+
 /// Runs one case.
 pub fn run_case(case: &Case) -> Result<Vec<Comparison>, Error> {
-    let top = *case.modes.iter().max().unwrap_or(&1);
-    let table = modal_table::analyse(&case.model, Request::Lowest(top), &Settings::default())?;
+    let engine_values: Vec<f64> = match &case.study {
+        Some(sc) => study_values(sc)?,
+        None => {
+            let top = *case.modes.iter().max().unwrap_or(&1);
+            let table =
+                modal_table::analyse(&case.model, Request::Lowest(top), &Settings::default())?;
+            case.modes
+                .iter()
+                .map(|&n| table.rows[n - 1].frequency_hz)
+                .collect()
+        }
+    };
     let mut out = Vec::new();
     for r in &case.references {
         for (i, &n) in case.modes.iter().enumerate() {
-            let engine = table.rows[n - 1].frequency_hz;
+            let engine = engine_values[i];
             let expected = match &r.values {
                 Values::Table(v) => v[i],
                 Values::Formula(f) => {
@@ -333,7 +549,7 @@ pub fn run_case(case: &Case) -> Result<Vec<Comparison>, Error> {
             };
             out.push(Comparison {
                 case: case.name.clone(),
-                quantity: format!("f{n} [Hz]"),
+                quantity: case.quantity(i),
                 reference: r.label.clone(),
                 engine,
                 expected,
@@ -348,13 +564,18 @@ pub fn run_case(case: &Case) -> Result<Vec<Comparison>, Error> {
 
 /// The comparisons as an aligned table.
 pub fn table(rows: &[Comparison]) -> String {
+    let width =
+        |least: usize, f: &dyn Fn(&Comparison) -> usize| rows.iter().map(f).fold(least, usize::max);
+    let wc = width(22, &|r| r.case.chars().count());
+    let wq = width(10, &|r| r.quantity.chars().count());
+    let wr = width(28, &|r| r.reference.chars().count());
     let mut out = format!(
-        "{:<22} {:<10} {:<28} {:>12} {:>12} {:>10} {:>9}  {}\n",
+        "{:<wc$} {:<wq$} {:<wr$} {:>12} {:>12} {:>10} {:>9}  {}\n",
         "case", "quantity", "reference", "engine", "reference", "diff", "tol", "verdict"
     );
     for r in rows {
         out.push_str(&format!(
-            "{:<22} {:<10} {:<28} {:>12.6} {:>12.6} {:>+10.2e} {:>9}  {}\n",
+            "{:<wc$} {:<wq$} {:<wr$} {:>12.6} {:>12.6} {:>+10.2e} {:>9}  {}\n",
             r.case,
             r.quantity,
             r.reference,
@@ -400,17 +621,18 @@ pub fn markdown_report(cases: &[Case], rows: &[Comparison]) -> (String, Vec<(Str
                 r.verdict.as_str()
             ));
         }
-        let mut values = Panel::new("frequency [Hz]");
+        let y_label = case
+            .study
+            .as_ref()
+            .map_or("frequency [Hz]".to_string(), |sc| sc.quantity.clone());
+        let mut values = Panel::new(y_label);
         let engine: Vec<(f64, f64)> = case
             .modes
             .iter()
-            .map(|&n| {
-                (
-                    n as f64,
-                    mine.iter()
-                        .find(|r| r.quantity == format!("f{n} [Hz]"))
-                        .map_or(f64::NAN, |r| r.engine),
-                )
+            .enumerate()
+            .map(|(i, _)| {
+                let value = mine.iter().find(|r| r.quantity == case.quantity(i));
+                (case.abscissa(i), value.map_or(f64::NAN, |r| r.engine))
             })
             .collect();
         values
@@ -424,17 +646,15 @@ pub fn markdown_report(cases: &[Case], rows: &[Comparison]) -> (String, Vec<(Str
         let shapes = [Shape::Circle, Shape::Square, Shape::Diamond];
         for (k, r) in case.references.iter().enumerate() {
             let pts: Vec<&&Comparison> = mine.iter().filter(|c| c.reference == r.label).collect();
-            let refs: Vec<(f64, f64)> = case
-                .modes
+            let refs: Vec<(f64, f64)> = pts
                 .iter()
-                .zip(&pts)
-                .map(|(&n, c)| (n as f64, c.expected))
+                .enumerate()
+                .map(|(i, c)| (case.abscissa(i), c.expected))
                 .collect();
-            let d: Vec<(f64, f64)> = case
-                .modes
+            let d: Vec<(f64, f64)> = pts
                 .iter()
-                .zip(&pts)
-                .map(|(&n, c)| (n as f64, c.difference))
+                .enumerate()
+                .map(|(i, c)| (case.abscissa(i), c.difference))
                 .collect();
             let colour = colours[k % colours.len()];
             values.series.push(
@@ -444,7 +664,7 @@ pub fn markdown_report(cases: &[Case], rows: &[Comparison]) -> (String, Vec<(Str
                 Series::points(r.label.clone(), d, shapes[k % shapes.len()]).with_color(colour),
             );
         }
-        let chart = Chart::new(case.title.clone(), "mode n")
+        let chart = Chart::new(case.title.clone(), case.abscissa_label())
             .panel(values)
             .panel(diffs);
         svgs.push((format!("{}.svg", case.name), chart.to_svg()));

@@ -34,28 +34,26 @@ fn readme_modal_table_is_current() {
     assert_eq!(shown, run(&["modes", "models/bench-final.toml"]));
 }
 
+/// Every README block introduced by "Produced by `spanfe ARGS`" is what `spanfe ARGS`
+/// prints now.
 #[test]
-fn readme_table_2_5_is_current() {
+fn readme_produced_by_blocks_are_current() {
     let readme = std::fs::read_to_string("README.md").unwrap();
-    let shown = block_after(&readme, "Produced by `spanfe validate table-2.5`");
-    assert_eq!(shown, run(&["validate", "table-2.5"]));
-}
-
-#[test]
-fn readme_side_by_side_table_2_5_is_current() {
-    let readme = std::fs::read_to_string("README.md").unwrap();
-    let shown = block_after(&readme, "Produced by `spanfe validate table-2.5 table-2.5-gravity table-2.5-fitted --side-by-side yes`");
-    assert_eq!(
-        shown,
-        run(&[
-            "validate",
-            "table-2.5",
-            "table-2.5-gravity",
-            "table-2.5-fitted",
-            "--side-by-side",
-            "yes"
-        ])
-    );
+    let marker = "Produced by `spanfe ";
+    let mut seen = 0;
+    for (at, _) in readme.match_indices(marker) {
+        let rest = &readme[at + marker.len()..];
+        let args: Vec<&str> = rest[..rest.find('`').unwrap()].split_whitespace().collect();
+        let shown = block_after(&readme[at..], marker);
+        assert_eq!(
+            shown,
+            run(&args),
+            "README block of `spanfe {}`",
+            args.join(" ")
+        );
+        seen += 1;
+    }
+    assert!(seen >= 3, "only {seen} produced-by blocks");
 }
 
 #[test]

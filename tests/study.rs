@@ -193,6 +193,19 @@ fn bad_axes_are_exit_2_errors_naming_file_and_key() {
             "{key}: {err}"
         );
     }
+    for (output, why) in [
+        ("frequency = 16.0\nsection = [2.0, 1.0]\n", "0 <= from < to"),
+        ("frequency = 16.0\nsection = [1.0, 9.0]\n", "0 <= from < to"),
+        ("frequency = 16.0\nsection = 1.0\n", "[from, to]"),
+        ("section = [1.0, 2.0]\n", "needs output.frequency"),
+        ("frequency = 16.0\nsection = [3.0, 3.001]\n", "spacing"),
+    ] {
+        let s = write_study(&dir, GRID, output);
+        let out = spanfe(&["study", s.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{output}: {err}");
+        assert!(err.contains("output.section") && err.contains(why), "{err}");
+    }
     let s = write_study(&dir, GRID, "mode = 2\nfrequncy = 3\n");
     let out = spanfe(&["study", s.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2));
@@ -302,5 +315,64 @@ fn study_plots_are_lines_for_one_axis_and_a_heat_map_for_two() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--plot-column"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `output.section` bounds the RMS maximum: over a stretch of the span it is at most the
+/// whole span's, equal to it when the stretch holds the whole-span maximum, and the bare
+/// reference is taken over the same stretch.
+#[test]
+fn a_section_bounds_the_rms_maximum_of_device_and_bare_span() {
+    let dir = scratch("section");
+    let axes = "[[axis]]\nkey = \"position\"\nvalues = [0.915, 2.745]\n";
+    let run = |section: &str| -> Vec<Vec<f64>> {
+        let s = write_study(
+            &dir,
+            axes,
+            &format!("mode = 4\nfrequency = 16.0\n{section}"),
+        );
+        let study = Study::from_file(&s).unwrap();
+        let all: Vec<usize> = (0..study.len()).collect();
+        let refs = study::references(&study, &all).unwrap();
+        let cols = study.columns();
+        let at = |n: &str| cols.iter().position(|c| c == n).unwrap();
+        study::run(&study, &refs, &all)
+            .unwrap()
+            .iter()
+            .map(|r| {
+                [
+                    "rms_max_m",
+                    "bare_rms_max_m",
+                    "rms_mean_m",
+                    "bare_rms_mean_m",
+                ]
+                .iter()
+                .map(|n| match &r.cells[at(n)] {
+                    study::Cell::Num(x) => *x,
+                    other => panic!("{other:?}"),
+                })
+                .collect()
+            })
+            .collect()
+    };
+    let whole = run("");
+    let all = run("section = [0.0, 7.32]\n");
+    let part = run("section = [0.915, 2.745]\n");
+    for i in 0..2 {
+        for j in 0..2 {
+            assert_eq!(
+                whole[i][j], all[i][j],
+                "an explicit whole span is the default"
+            );
+            assert!(part[i][j] <= whole[i][j] && part[i][j] > 0.0);
+        }
+    }
+    // the bare span's section maximum is the same for both positions (it has no device)
+    assert_eq!(part[0][1], part[1][1]);
+    assert_eq!(part[0][3], part[1][3]);
+    assert!(
+        part[0][1] < whole[0][1],
+        "the bare maximum lies outside the section"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }

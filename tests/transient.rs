@@ -185,22 +185,18 @@ mod transient {
 
     /// The final bench driven at midspan with the 383 g mass of Table 2.6 at `x` (or bare):
     /// the steady RMS displacement at the 11 points of the test section, 0.915 – 2.745 m.
-    fn figure_2_20(mass_at: Option<f64>, f: f64, shaker: bool) -> Vec<f64> {
+    fn figure_2_20(mass_at: Option<f64>, f: f64) -> Vec<f64> {
         let mass = mass_at.map_or(String::new(), |x| {
             format!("[[attachments]]\nname = \"mass\"\nposition = {x}\nmass = 0.383\n")
         });
         // a rigidly clamped shaker imposes the motion of its point: a large mass driven by
         // F = m_s ω² a holds midspan to the amplitude a (large-mass method)
-        let drive = if shaker {
-            let ms = 1e4;
-            format!(
-                "[[attachments]]\nname = \"shaker\"\nposition = 3.66\nmass = {ms}\n\
-                 [[forces]]\nposition = 3.66\namplitude = {}\nfrequency = {f}\n",
-                ms * (2.0 * PI * f).powi(2) * 1e-4
-            )
-        } else {
-            force(f)
-        };
+        let ms = 1e4;
+        let drive = format!(
+            "[[attachments]]\nname = \"shaker\"\nposition = 3.66\nmass = {ms}\n\
+             [[forces]]\nposition = 3.66\namplitude = {}\nfrequency = {f}\n",
+            ms * (2.0 * PI * f).powi(2) * 1e-4
+        );
         let m = model(&format!(
             "{SPAN}{mass}[damping]\nmodal_ratio = 0.001\n{drive}"
         ));
@@ -223,15 +219,16 @@ mod transient {
         // 4th mode at 16 Hz, shaker at midspan (a node of mode 4, so it must impose motion to
         // drive it); the 383 g mass at the node 1.83 m or the antinode 0.915 m of mode 4
         let f = 16.0;
-        let bare = mean(&figure_2_20(None, f, true));
-        let node = mean(&figure_2_20(Some(1.83), f, true));
-        let antinode = mean(&figure_2_20(Some(0.915), f, true));
+        let bare = mean(&figure_2_20(None, f));
+        let node = mean(&figure_2_20(Some(1.83), f));
+        let antinode = mean(&figure_2_20(Some(0.915), f));
         eprintln!(
             "Figure 2.20 (shaker, 16 Hz): mean RMS over the test section, relative to bare: node {:.3}, antinode {:.3}",
             node / bare,
             antinode / bare
         );
-        // reproduced qualitatively, more weakly than in the thesis (see the report test)
+        // the catalogue's validation/figure-2.20 is the same job through `spanfe study`
+        // (401 stations); this is the rig's own 11 points
         assert!(
             antinode < 0.8 * bare,
             "antinode {antinode:.3e} vs bare {bare:.3e}"
@@ -240,38 +237,6 @@ mod transient {
             (node / bare - 1.0).abs() < 0.05,
             "node {node:.3e} vs bare {bare:.3e}"
         );
-    }
-
-    #[test]
-    #[ignore = "report: prints the Figure 2.20 numbers"]
-    fn figure_2_20_report() {
-        for (label, f, shaker) in [
-            ("force at midspan, 16 Hz", 16.0, false),
-            ("shaker (imposed motion) at midspan, 16 Hz", 16.0, true),
-            ("shaker at midspan, 16.756 Hz (bare mode 4)", 16.756, true),
-        ] {
-            let bare = figure_2_20(None, f, shaker);
-            let scale = bare.iter().fold(0.0f64, |a, b| a.max(*b));
-            println!("{label}: normalised RMS (by the bare maximum) at x = 0.915 + 0.183 i m");
-            for (name, x) in [
-                ("bare", None),
-                ("node 1.83", Some(1.83)),
-                ("antinode 0.915", Some(0.915)),
-                ("antinode 2.745", Some(2.745)),
-            ] {
-                let r = if x.is_none() {
-                    bare.clone()
-                } else {
-                    figure_2_20(x, f, shaker)
-                };
-                let cells: Vec<String> = r.iter().map(|v| format!("{:.3}", v / scale)).collect();
-                println!(
-                    "  {name:<16} mean {:.3}  [{}]",
-                    mean(&r) / scale,
-                    cells.join(" ")
-                );
-            }
-        }
     }
 
     fn spanfe(args: &[&str]) -> (i32, String, String) {

@@ -76,7 +76,70 @@ fn the_report_has_a_section_and_a_well_formed_plot_per_case() {
         assert!(md.contains(&format!("## {name}\n")), "{name} missing");
         let svg = std::fs::read_to_string(out.join(format!("{name}.svg"))).unwrap();
         spanfe::plot::check_well_formed(&svg).unwrap();
-        assert!(svg.contains("frequency [Hz]"));
+        let case = validation::load_case(&d).unwrap();
+        let y = case
+            .study
+            .as_ref()
+            .map_or("frequency [Hz]", |sc| sc.quantity.as_str());
+        assert!(svg.contains(y), "{name}: no axis label {y}");
     }
     std::fs::remove_dir_all(&out).unwrap();
+}
+
+#[test]
+fn a_study_case_takes_a_numeric_column_and_nothing_of_a_mode_case() {
+    let dir = std::env::temp_dir().join(format!("spanfe-study-case-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let study = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/table-2.3.toml");
+    let head = format!(
+        "title = \"t\"\nstudy = {:?}\nquantity = \"q\"\n",
+        study.display().to_string()
+    );
+    let reference =
+        "[[reference]]\nlabel = \"m\"\nvalues = [1, 2, 3, 4, 5]\nsource = \"s\"\nreported = true\n";
+    let cases = [
+        (format!("{head}column = \"f9_hz\"\n{reference}"), "column", "no column 'f9_hz'"),
+        (format!("{head}column = \"nodes_m\"\n{reference}"), "column", "not a single number"),
+        (format!("{head}column = \"f1_hz\"\nrelative_to = \"flag1\"\n{reference}"), "relative_to", "not a single number"),
+        (format!("{head}column = \"f1_hz\"\nmodes = 5\n{reference}"), "modes", "from the study"),
+        (format!("{head}column = \"f1_hz\"\nscale = 0\n{reference}"), "scale", "nonzero"),
+        (
+            format!("{head}column = \"f1_hz\"\n[[reference]]\nlabel = \"m\"\nvalues = [1, 2]\nsource = \"s\"\nreported = true\n"),
+            "reference[1].values",
+            "2 values for 5 configurations",
+        ),
+        (
+            format!("{head}column = \"f1_hz\"\n[[reference]]\nlabel = \"m\"\nformula = \"beam\"\nsource = \"s\"\nreported = true\n"),
+            "reference[1].formula",
+            "tabulated values only",
+        ),
+        (
+            "title = \"t\"\nmodel = \"m.toml\"\nmodes = 2\ncolumn = \"f1_hz\"\n".to_string(),
+            "column",
+            "only a study case",
+        ),
+    ];
+    for (text, key, why) in cases {
+        std::fs::write(dir.join("case.toml"), &text).unwrap();
+        let err = validation::load_case(&dir).unwrap_err();
+        assert_eq!(err.key, key, "{text}");
+        assert!(err.to_string().contains(why), "{err}");
+    }
+    // a good one: the engine values are the column, scaled, one per configuration
+    std::fs::write(
+        dir.join("case.toml"),
+        format!("{head}column = \"loop_device_m\"\nscale = 100\n{reference}"),
+    )
+    .unwrap();
+    let case = validation::load_case(&dir).unwrap();
+    let rows = validation::run_case(&case).unwrap();
+    assert_eq!(rows.len(), 5);
+    // the bare 3rd mode's first loop is a third of the 3.66 m span; the mass shortens it
+    for (r, shortening) in rows
+        .iter()
+        .zip([8.345036, 14.686945, 20.256715, 25.150001, 28.2557])
+    {
+        assert!((r.engine - (122.0 - shortening)).abs() < 1e-3, "{r:?}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
 }
