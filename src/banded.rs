@@ -244,19 +244,10 @@ impl<S: Scalar> BandMatrix<S> {
 
     /// y = A x for the symmetric matrix (both triangles implied by the stored lower one).
     pub fn mul_vec(&self, x: &[S], y: &mut [S]) {
-        let (n, b, w) = (self.n, self.b, self.b + 1);
-        assert!(x.len() == n && y.len() == n);
-        for i in 0..n {
-            let lo = i.saturating_sub(b);
-            let row = i * w + b - i;
-            let xi = x[i];
-            let mut s = self.data[row + i] * xi;
-            for j in lo..i {
-                let a = self.data[row + j];
-                s += a * x[j];
-                y[j] += a * xi;
-            }
-            y[i] = s;
+        assert!(x.len() == self.n && y.len() == self.n);
+        match self.b {
+            3 if self.n > 3 => mul3(&self.data, x, y),
+            b => mul_any(b, &self.data, x, y),
         }
     }
 
@@ -393,27 +384,10 @@ impl<S: Scalar> BandLdl<S> {
 
     /// Solves A x = rhs, overwriting `x` (which holds rhs on entry).
     pub fn solve_in_place(&self, x: &mut [S]) {
-        let (n, b, w) = (self.n, self.b, self.b + 1);
-        assert_eq!(x.len(), n);
-        for i in 0..n {
-            let lo = i.saturating_sub(b);
-            let row = i * w + b - i;
-            let mut s = x[i];
-            for j in lo..i {
-                s -= self.data[row + j] * x[j];
-            }
-            x[i] = s;
-        }
-        for (xi, r) in x.iter_mut().zip(&self.inv_d) {
-            *xi = *xi * *r;
-        }
-        for i in (0..n).rev() {
-            let xi = x[i];
-            let lo = i.saturating_sub(b);
-            let row = i * w + b - i;
-            for j in lo..i {
-                x[j] -= self.data[row + j] * xi;
-            }
+        assert_eq!(x.len(), self.n);
+        match self.b {
+            3 if self.n > 3 => solve3(&self.data, &self.inv_d, x),
+            b => solve_any(b, &self.data, &self.inv_d, x),
         }
     }
 
@@ -434,6 +408,105 @@ impl BandLdl<f64> {
     pub fn negative_pivots(&self) -> usize {
         (0..self.n).filter(|&i| self.pivot(i) < 0.0).count()
     }
+}
+
+// Band kernels. Row i of the band layout holds entries (i, i−b … i) at data[i·(b+1) ..
+// i·(b+1) + b + 1], the diagonal last. The `_fixed` versions, for a bandwidth known at
+// compile time, do exactly the operations of the `_any` versions in the same order (so the
+// results are bit-identical) but on fixed-size arrays: no bounds checks, unrolled.
+
+/// y = A x for the symmetric band A of half-bandwidth `b`.
+fn mul_any<S: Scalar>(b: usize, data: &[S], x: &[S], y: &mut [S]) {
+    let w = b + 1;
+    for i in 0..x.len() {
+        let lo = i.saturating_sub(b);
+        let row = i * w + b - i;
+        let xi = x[i];
+        let mut s = data[row + i] * xi;
+        for j in lo..i {
+            let a = data[row + j];
+            s += a * x[j];
+            y[j] += a * xi;
+        }
+        y[i] = s;
+    }
+}
+
+/// `mul_any` for b = 3 (a bare conductor's Hermite band), n > 3.
+fn mul3<S: Scalar>(data: &[S], x: &[S], y: &mut [S]) {
+    let n = x.len();
+    mul_any(3, &data[..12], &x[..3], &mut y[..3]);
+    // y[i−3], y[i−2], y[i−1] still being accumulated, kept in locals
+    let (mut y3, mut y2, mut y1) = (y[0], y[1], y[2]);
+    for (i, r) in data.chunks_exact(4).enumerate().skip(3) {
+        let (x3, x2, x1, xi) = (x[i - 3], x[i - 2], x[i - 1], x[i]);
+        let s = r[3] * xi + r[0] * x3 + r[1] * x2 + r[2] * x1;
+        y[i - 3] = y3 + r[0] * xi;
+        y3 = y2 + r[1] * xi;
+        y2 = y1 + r[2] * xi;
+        y1 = s;
+    }
+    y[n - 3] = y3;
+    y[n - 2] = y2;
+    y[n - 1] = y1;
+}
+
+/// Solves L D Lᵀ x = rhs in place (`x` holds rhs), factor of half-bandwidth `b`.
+fn solve_any<S: Scalar>(b: usize, data: &[S], inv_d: &[S], x: &mut [S]) {
+    let (n, w) = (x.len(), b + 1);
+    for i in 0..n {
+        let lo = i.saturating_sub(b);
+        let row = i * w + b - i;
+        let mut s = x[i];
+        for j in lo..i {
+            s -= data[row + j] * x[j];
+        }
+        x[i] = s;
+    }
+    for (xi, r) in x.iter_mut().zip(inv_d) {
+        *xi = *xi * *r;
+    }
+    for i in (0..n).rev() {
+        let xi = x[i];
+        let lo = i.saturating_sub(b);
+        let row = i * w + b - i;
+        for j in lo..i {
+            x[j] -= data[row + j] * xi;
+        }
+    }
+}
+
+/// `solve_any` for b = 3, n > 3, the last three values carried in locals.
+fn solve3<S: Scalar>(data: &[S], inv_d: &[S], x: &mut [S]) {
+    let n = x.len();
+    x[1] -= data[4 + 2] * x[0];
+    x[2] = x[2] - data[8 + 1] * x[0] - data[8 + 2] * x[1];
+    let (mut x3, mut x2, mut x1) = (x[0], x[1], x[2]);
+    for (i, r) in data.chunks_exact(4).enumerate().skip(3) {
+        let s = x[i] - r[0] * x3 - r[1] * x2 - r[2] * x1;
+        x[i] = s;
+        (x3, x2, x1) = (x2, x1, s);
+    }
+    for (xi, r) in x.iter_mut().zip(inv_d) {
+        *xi = *xi * *r;
+    }
+    // backward: a3, a2, a1 are x[i−3], x[i−2], x[i−1] as the rows below row i update them
+    let (mut a3, mut a2, mut a1) = (x[n - 4], x[n - 3], x[n - 2]);
+    let mut xi = x[n - 1];
+    for i in (3..n).rev() {
+        let r = &data[4 * i..4 * i + 3];
+        x[i] = xi;
+        (xi, a1, a2) = (a1 - r[2] * xi, a2 - r[1] * xi, a3 - r[0] * xi);
+        a3 = if i > 3 { x[i - 4] } else { S::zero() };
+    }
+    // rows 2, 1, 0 reach only within the first three values
+    x[2] = xi;
+    x[1] = a1;
+    x[0] = a2;
+    let x2 = x[2];
+    x[0] -= data[8 + 1] * x2;
+    x[1] -= data[8 + 2] * x2;
+    x[0] -= data[4 + 2] * x[1];
 }
 
 #[cfg(test)]
@@ -504,6 +577,37 @@ mod tests {
                     f.growth()
                 );
             }
+        }
+    }
+
+    #[test]
+    fn the_bandwidth_3_kernels_equal_the_general_ones_bit_for_bit() {
+        // b = 3 (the bare conductor) takes its own loops; they must do the same operations
+        // in the same order as the general ones, at every size from the smallest up
+        for n in [4, 5, 6, 7, 8, 31] {
+            let a = random_band(n, 3, 11 + n as u64, 2.9);
+            let x: Vec<f64> = (0..n).map(|i| (1.3 * i as f64).cos() - 0.2).collect();
+            let (mut y3, mut y) = (vec![0.0; n], vec![0.0; n]);
+            a.mul_vec(&x, &mut y3);
+            mul_any(3, &a.data, &x, &mut y);
+            assert_eq!(y3, y, "mul n={n}");
+            let za = BandMatrix {
+                n,
+                b: 3,
+                data: a.data.iter().map(|&v| C64::new(v, 0.1 * v)).collect(),
+            };
+            let f = BandLdl::factor(a).unwrap();
+            let (mut s3, mut s) = (x.clone(), x.clone());
+            f.solve_in_place(&mut s3);
+            solve_any(3, &f.data, &f.inv_d, &mut s);
+            assert_eq!(s3, s, "solve n={n}");
+            // and complex, as the harmonic solves use them
+            let z: Vec<C64> = x.iter().map(|&v| C64::new(v, 0.5 - v)).collect();
+            let (mut z3, mut zg) = (z.clone(), z.clone());
+            let fz = BandLdl::factor(za).unwrap();
+            fz.solve_in_place(&mut z3);
+            solve_any(3, &fz.data, &fz.inv_d, &mut zg);
+            assert_eq!(z3, zg, "complex solve n={n}");
         }
     }
 

@@ -78,29 +78,39 @@ fn root_in(c: &[f64; 4], p: f64, q: f64, s_lo: f64) -> f64 {
 }
 
 /// Roots of the derivative 3c3 ξ² + 2c2 ξ + c1 inside (0, 1).
-fn stationary_points(c: &[f64; 4]) -> Vec<f64> {
+/// The stationary points of the cubic strictly inside (0, 1), ascending: `(points, count)`.
+fn stationary_points(c: &[f64; 4]) -> ([f64; 2], usize) {
     let (a, b, cc) = (3.0 * c[3], 2.0 * c[2], c[1]);
-    let mut out = Vec::new();
+    let mut roots = [0.0; 2];
+    let mut found = 0;
     let scale = a.abs() + b.abs() + cc.abs();
     if scale == 0.0 {
-        return out;
+        return (roots, 0);
     }
+    let mut keep = |x: f64| {
+        if x > 0.0 && x < 1.0 {
+            roots[found] = x;
+            found += 1;
+        }
+    };
     if a.abs() <= 1e-14 * scale {
         if b != 0.0 {
-            out.push(-cc / b);
+            keep(-cc / b);
         }
     } else {
         let disc = b * b - 4.0 * a * cc;
         if disc >= 0.0 {
             let q = -0.5 * (b + disc.sqrt().copysign(b));
-            out.push(q / a);
+            keep(q / a);
             if q != 0.0 {
-                out.push(cc / q);
+                keep(cc / q);
             }
         }
     }
-    out.retain(|x| *x > 0.0 && *x < 1.0);
-    out
+    if found == 2 && roots[1] < roots[0] {
+        roots.swap(0, 1);
+    }
+    (roots, found)
 }
 
 /// Finds nodes, antinodes and loops of the conductor part of the DOF vector `u`.
@@ -111,24 +121,25 @@ pub fn features(sys: &System, u: &[f64]) -> ShapeFeatures {
     let mesh = &sys.mesh;
     let length = mesh.length();
     // candidates: element cubics, extrema inside elements and at nodes
-    let mut extrema: Vec<(f64, f64)> = Vec::new(); // (x, w)
-                                                   // per element: its cubic and the cuts 0 ≤ … ≤ 1 at its stationary points, between
-                                                   // which it is monotone
-    let mut cubics = Vec::with_capacity(mesh.elements());
+    // (x, w) in ascending x: each element's left node, then its stationary points
+    let mut extrema: Vec<(f64, f64)> = Vec::with_capacity(3 * mesh.elements() + 1);
+    // per element: its cubic and the cuts 0 < … < 1 at its stationary points, between
+    // which it is monotone (`cuts[..count]`)
+    let mut cubics: Vec<([f64; 4], [f64; 4], usize)> = Vec::with_capacity(mesh.elements());
     for e in 0..mesh.elements() {
         let h = mesh.element_length(e);
         let c = cubic(sys.element_values(u, e), h);
-        let mut cuts = vec![0.0];
-        for xi in stationary_points(&c) {
-            extrema.push((mesh.x[e] + xi * h, eval(&c, xi)));
-            cuts.push(xi);
-        }
-        cuts.push(1.0);
-        cuts.sort_by(f64::total_cmp);
         extrema.push((mesh.x[e], c[0]));
-        cubics.push((c, cuts));
+        let (inside, k) = stationary_points(&c);
+        let mut cuts = [0.0, 0.0, 0.0, 1.0];
+        for (j, &xi) in inside[..k].iter().enumerate() {
+            extrema.push((mesh.x[e] + xi * h, eval(&c, xi)));
+            cuts[j + 1] = xi;
+        }
+        cuts[k + 1] = 1.0;
+        cubics.push((c, cuts, k + 2));
     }
-    let last = cubics.last().map(|(c, _)| eval(c, 1.0)).unwrap_or(0.0);
+    let last = cubics.last().map(|(c, _, _)| eval(c, 1.0)).unwrap_or(0.0);
     extrema.push((length, last));
     let max_abs = extrema.iter().fold(0.0f64, |m, &(_, w)| m.max(w.abs()));
     let floor = 1e-9 * max_abs;
@@ -137,9 +148,9 @@ pub fn features(sys: &System, u: &[f64]) -> ShapeFeatures {
     // points so that each piece is monotone and holds at most one root
     let mut nodes = Vec::new();
     let mut prev_sign = 0i8;
-    for (e, (c, cuts)) in cubics.iter().enumerate() {
+    for (e, (c, cuts, count)) in cubics.iter().enumerate() {
         let h = mesh.element_length(e);
-        for w in cuts.windows(2) {
+        for w in cuts[..*count].windows(2) {
             let (p, q) = (w[0], w[1]);
             let (wp, wq) = (eval(c, p), eval(c, q));
 
@@ -173,8 +184,7 @@ pub fn features(sys: &System, u: &[f64]) -> ShapeFeatures {
     let mut bounds = vec![0.0];
     bounds.extend(&nodes);
     bounds.push(length);
-    // one sweep over the extrema, sorted by position, assigns each to its loop
-    extrema.sort_by(|p, q| p.0.total_cmp(&q.0));
+    // one sweep over the extrema, in order of position, assigns each to its loop
     let loops = bounds.len() - 1;
     let mut antinodes: Vec<f64> = bounds.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
     let mut values = vec![0.0f64; loops];

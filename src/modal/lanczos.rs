@@ -2,14 +2,17 @@
 //!
 //! With the shift σ inside the slice and A = (K − σM)⁻¹ M, which is self-adjoint in the M
 //! inner product, the eigenvalues λ near σ become the extreme θ = 1/(λ − σ) of A, which
-//! Lanczos finds first. The basis is kept M-orthogonal by full reorthogonalisation (two
-//! classical Gram–Schmidt passes every step), so there are no ghost copies, and converged
+//! Lanczos finds first. The basis is kept M-orthogonal by full reorthogonalisation
+//! (classical Gram–Schmidt as two matrix–vector products, repeated where the first pass
+//! removed most of the vector), so there are no ghost copies, and converged
 //! vectors of earlier runs are *locked*: a restart from a fresh random vector, kept
 //! M-orthogonal to them, finds the remaining copies of a repeated eigenvalue. The slice's
 //! exact eigenvalue count (from Sylvester's inertia at a and b) says when to stop.
 
 use super::tridiag;
 use crate::banded::{BandLdl, BandMatrix};
+use faer::linalg::matmul::matmul;
+use faer::{Accum, MatMut, MatRef, Par};
 
 /// A converged eigenpair: λ = ω² (rad²/s²) and the M-normalised vector.
 #[derive(Debug, Clone)]
@@ -101,14 +104,38 @@ impl Basis {
         self.q.extend_from_slice(v);
         self.mq.extend_from_slice(mv);
     }
+    fn push_scaled(&mut self, v: &[f64], mv: &[f64], scale: f64) {
+        self.q.extend(v.iter().map(|x| x * scale));
+        self.mq.extend(mv.iter().map(|x| x * scale));
+    }
     /// One classical Gram–Schmidt pass r ← r − Σ qⱼ (Mqⱼ)ᵀ r; returns Σ hⱼ², the squared
     /// M-norm of what was removed.
     fn orthogonalise_once(&self, r: &mut [f64], h: &mut Vec<f64>) -> f64 {
+        let k = self.len();
         h.clear();
-        h.extend((0..self.len()).map(|j| dot(self.mcol(j), r)));
-        for (j, hj) in h.iter().enumerate() {
-            axpy(-hj, self.col(j), r);
+        h.resize(k, 0.0);
+        if k == 0 {
+            return 0.0;
         }
+        // h = (MQ)ᵀ r, r ← r − Q h: two matrix–vector products (faer's SIMD kernels)
+        let q = MatRef::from_column_major_slice(&self.q, self.n, k);
+        let mq = MatRef::from_column_major_slice(&self.mq, self.n, k);
+        matmul(
+            MatMut::from_column_major_slice_mut(&mut h[..], k, 1),
+            Accum::Replace,
+            mq.transpose(),
+            MatRef::from_column_major_slice(&r[..], self.n, 1),
+            1.0,
+            Par::Seq,
+        );
+        matmul(
+            MatMut::from_column_major_slice_mut(r, self.n, 1),
+            Accum::Add,
+            q,
+            MatRef::from_column_major_slice(&h[..], k, 1),
+            -1.0,
+            Par::Seq,
+        );
         h.iter().map(|x| x * x).sum()
     }
 
@@ -168,7 +195,8 @@ pub fn slice(
         basis.push(&r, &mr);
         let mut alpha: Vec<f64> = Vec::new();
         let mut beta: Vec<f64> = Vec::new();
-        let mut next_check = remaining.min(max_steps).max(1);
+        // a slice's pairs take about 3 steps each to converge: look from 2 per pair on
+        let mut next_check = (2 * remaining + 4).min(max_steps).max(1);
         let accepted: Option<(tridiag::TridiagEigen, Vec<usize>)>;
         loop {
             let j = basis.len() - 1;
@@ -227,27 +255,35 @@ pub fn slice(
                 next_check = steps + (steps / 8).max(2);
             }
             beta.push(bj);
-            r.iter_mut().for_each(|v| *v /= bj);
-            mr.iter_mut().for_each(|v| *v /= bj);
-            basis.push(&r, &mr);
+            basis.push_scaled(&r, &mr, 1.0 / bj);
         }
         let (_, good) = accepted.expect("the loop only ends by accepting");
         if good.is_empty() {
             continue;
         }
-        // Ritz vectors x = Q s for the converged in-slice θ
+        // Ritz vectors X = Q S for the converged in-slice θ, one matrix product
         let steps = alpha.len();
         let all_rows: Vec<usize> = (0..steps).collect();
         let full = tridiag::eigen(&alpha, &beta, &all_rows).ok_or("tridiagonal QL failed")?;
-        for &i in &good {
-            let mut x = vec![0.0; n];
-            for (jj, row) in full.rows.iter().enumerate() {
-                axpy(row[i], basis.col(jj), &mut x);
-            }
+        let s_cols: Vec<f64> = good
+            .iter()
+            .flat_map(|&i| full.rows.iter().map(move |row| row[i]))
+            .collect();
+        let mut x_all = vec![0.0; n * good.len()];
+        matmul(
+            MatMut::from_column_major_slice_mut(&mut x_all, n, good.len()),
+            Accum::Replace,
+            MatRef::from_column_major_slice(&basis.q, n, steps),
+            MatRef::from_column_major_slice(&s_cols, steps, good.len()),
+            1.0,
+            Par::Seq,
+        );
+        for (column, &i) in x_all.chunks_exact(n).zip(&good) {
+            let mut x = column.to_vec();
             m.mul_vec(&x, &mut mr);
-            let nrm = dot(&x, &mr).sqrt();
-            x.iter_mut().for_each(|v| *v /= nrm);
-            mr.iter_mut().for_each(|v| *v /= nrm);
+            let inv = 1.0 / dot(&x, &mr).sqrt();
+            x.iter_mut().for_each(|v| *v *= inv);
+            mr.iter_mut().for_each(|v| *v *= inv);
             let lambda = sigma + 1.0 / full.values[i];
             locked.push(&x, &mr);
             found.push(Pair { lambda, vector: x });

@@ -226,9 +226,13 @@ pub fn solve(sys: &System, request: Request, settings: &Settings) -> Result<Spec
         modes.truncate(count);
     }
     let norms = (sys.k.norm_inf(), sys.m.norm_inf());
+    let bands = (
+        BandMatrix::from_terms(sys.k.pattern(), &[(&sys.k, 1.0)]),
+        BandMatrix::from_terms(sys.m.pattern(), &[(&sys.m, 1.0)]),
+    );
     modes
         .par_iter_mut()
-        .for_each(|mode| finish_mode(sys, norms, mode));
+        .for_each(|mode| finish_mode(sys, &bands, norms, mode));
     Ok(Spectrum {
         modes,
         method,
@@ -429,8 +433,13 @@ fn solve_slice(
 /// Applies the sign convention (first loop from the left positive), replaces λ by the
 /// Rayleigh quotient in cancellation-free form ([`System::stiffness_energy`] over φᵀMφ),
 /// which is accurate to round-off even where K's entries dwarf the mode's energy, and
-/// computes the backward error; `norms` = (‖K‖∞, ‖M‖∞).
-fn finish_mode(sys: &System, norms: (f64, f64), mode: &mut Mode) {
+/// computes the backward error; `bands` = (K, M) in band form, `norms` = (‖K‖∞, ‖M‖∞).
+fn finish_mode(
+    sys: &System,
+    (k, m): &(BandMatrix<f64>, BandMatrix<f64>),
+    norms: (f64, f64),
+    mode: &mut Mode,
+) {
     let v = &mut mode.vector;
     let wmax = sys
         .dofs
@@ -452,11 +461,12 @@ fn finish_mode(sys: &System, norms: (f64, f64), mode: &mut Mode) {
         v.iter_mut().for_each(|x| *x = -*x);
     }
     let n = v.len();
-    mode.lambda = sys.stiffness_energy(v) / sys.m.bilinear(v, v);
     let mut kv = vec![0.0; n];
     let mut mv = vec![0.0; n];
-    sys.k.mul_vec(v, &mut kv);
-    sys.m.mul_vec(v, &mut mv);
+    k.mul_vec(v, &mut kv);
+    m.mul_vec(v, &mut mv);
+    let vmv: f64 = v.iter().zip(&mv).map(|(a, b)| a * b).sum();
+    mode.lambda = sys.stiffness_energy(v) / vmv;
     let inf = |x: &[f64]| x.iter().fold(0.0f64, |m, a| m.max(a.abs()));
     let rnorm = inf(&kv
         .iter()

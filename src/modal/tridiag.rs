@@ -57,7 +57,7 @@ pub fn eigen(diag: &[f64], off: &[f64], rows: &[usize]) -> Option<TridiagEigen> 
                 i -= 1;
                 let f = s * e[i];
                 let b = c * e[i];
-                r = f.hypot(g);
+                r = hypot(f, g);
                 e[i + 1] = r;
                 if r == 0.0 {
                     d[i + 1] -= p;
@@ -95,6 +95,17 @@ pub fn eigen(diag: &[f64], off: &[f64], rows: &[usize]) -> Option<TridiagEigen> 
             .map(|zr| order.iter().map(|&i| zr[i]).collect())
             .collect(),
     })
+}
+
+/// √(a² + b²), by the direct formula where it neither overflows nor underflows (libm's
+/// careful hypot is several times slower, and the QL sweep calls it O(n²) times).
+fn hypot(a: f64, b: f64) -> f64 {
+    let r = (a * a + b * b).sqrt();
+    if r > 1e-150 && r < 1e150 {
+        r
+    } else {
+        a.hypot(b)
+    }
 }
 
 #[cfg(test)]
