@@ -247,6 +247,7 @@ impl<S: Scalar> BandMatrix<S> {
         assert!(x.len() == self.n && y.len() == self.n);
         match self.b {
             3 if self.n > 3 => mul3(&self.data, x, y),
+            4 if self.n > 4 => mul4(&self.data, x, y),
             b => mul_any(b, &self.data, x, y),
         }
     }
@@ -387,6 +388,7 @@ impl<S: Scalar> BandLdl<S> {
         assert_eq!(x.len(), self.n);
         match self.b {
             3 if self.n > 3 => solve3(&self.data, &self.inv_d, x),
+            4 if self.n > 4 => solve4(&self.data, &self.inv_d, x),
             b => solve_any(b, &self.data, &self.inv_d, x),
         }
     }
@@ -451,6 +453,23 @@ fn mul3<S: Scalar>(data: &[S], x: &[S], y: &mut [S]) {
     y[n - 1] = y1;
 }
 
+/// `mul_any` for b = 4, n > 4.
+fn mul4<S: Scalar>(data: &[S], x: &[S], y: &mut [S]) {
+    let n = x.len();
+    mul_any(4, &data[..20], &x[..4], &mut y[..4]);
+    let (mut y4, mut y3, mut y2, mut y1) = (y[0], y[1], y[2], y[3]);
+    for (i, r) in data.chunks_exact(5).enumerate().skip(4) {
+        let (x4, x3, x2, x1, xi) = (x[i - 4], x[i - 3], x[i - 2], x[i - 1], x[i]);
+        let s = r[4] * xi + r[0] * x4 + r[1] * x3 + r[2] * x2 + r[3] * x1;
+        y[i - 4] = y4 + r[0] * xi;
+        y4 = y3 + r[1] * xi;
+        y3 = y2 + r[2] * xi;
+        y2 = y1 + r[3] * xi;
+        y1 = s;
+    }
+    (y[n - 4], y[n - 3], y[n - 2], y[n - 1]) = (y4, y3, y2, y1);
+}
+
 /// Solves L D Lᵀ x = rhs in place (`x` holds rhs), factor of half-bandwidth `b`.
 fn solve_any<S: Scalar>(b: usize, data: &[S], inv_d: &[S], x: &mut [S]) {
     let (n, w) = (x.len(), b + 1);
@@ -476,11 +495,35 @@ fn solve_any<S: Scalar>(b: usize, data: &[S], inv_d: &[S], x: &mut [S]) {
     }
 }
 
+/// Forward substitution of the first `b` rows (they reach back to column 0 only).
+fn forward_head<S: Scalar>(b: usize, data: &[S], x: &mut [S]) {
+    let w = b + 1;
+    for i in 1..b {
+        let row = i * w + b - i;
+        let mut s = x[i];
+        for j in 0..i {
+            s -= data[row + j] * x[j];
+        }
+        x[i] = s;
+    }
+}
+
+/// Back substitution of rows `b − 1` … 0 (they reach only within the first `b` values).
+fn backward_tail<S: Scalar>(b: usize, data: &[S], x: &mut [S]) {
+    let w = b + 1;
+    for i in (1..b).rev() {
+        let xi = x[i];
+        let row = i * w + b - i;
+        for j in 0..i {
+            x[j] -= data[row + j] * xi;
+        }
+    }
+}
+
 /// `solve_any` for b = 3, n > 3, the last three values carried in locals.
 fn solve3<S: Scalar>(data: &[S], inv_d: &[S], x: &mut [S]) {
     let n = x.len();
-    x[1] -= data[4 + 2] * x[0];
-    x[2] = x[2] - data[8 + 1] * x[0] - data[8 + 2] * x[1];
+    forward_head(3, data, x);
     let (mut x3, mut x2, mut x1) = (x[0], x[1], x[2]);
     for (i, r) in data.chunks_exact(4).enumerate().skip(3) {
         let s = x[i] - r[0] * x3 - r[1] * x2 - r[2] * x1;
@@ -499,14 +542,38 @@ fn solve3<S: Scalar>(data: &[S], inv_d: &[S], x: &mut [S]) {
         (xi, a1, a2) = (a1 - r[2] * xi, a2 - r[1] * xi, a3 - r[0] * xi);
         a3 = if i > 3 { x[i - 4] } else { S::zero() };
     }
-    // rows 2, 1, 0 reach only within the first three values
-    x[2] = xi;
-    x[1] = a1;
-    x[0] = a2;
-    let x2 = x[2];
-    x[0] -= data[8 + 1] * x2;
-    x[1] -= data[8 + 2] * x2;
-    x[0] -= data[4 + 2] * x[1];
+    (x[2], x[1], x[0]) = (xi, a1, a2);
+    backward_tail(3, data, x);
+}
+
+/// `solve_any` for b = 4 (a conductor with an absorber at a node), n > 4.
+fn solve4<S: Scalar>(data: &[S], inv_d: &[S], x: &mut [S]) {
+    let n = x.len();
+    forward_head(4, data, x);
+    let (mut x4, mut x3, mut x2, mut x1) = (x[0], x[1], x[2], x[3]);
+    for (i, r) in data.chunks_exact(5).enumerate().skip(4) {
+        let s = x[i] - r[0] * x4 - r[1] * x3 - r[2] * x2 - r[3] * x1;
+        x[i] = s;
+        (x4, x3, x2, x1) = (x3, x2, x1, s);
+    }
+    for (xi, r) in x.iter_mut().zip(inv_d) {
+        *xi = *xi * *r;
+    }
+    let (mut a4, mut a3, mut a2, mut a1) = (x[n - 5], x[n - 4], x[n - 3], x[n - 2]);
+    let mut xi = x[n - 1];
+    for i in (4..n).rev() {
+        let r = &data[5 * i..5 * i + 4];
+        x[i] = xi;
+        (xi, a1, a2, a3) = (
+            a1 - r[3] * xi,
+            a2 - r[2] * xi,
+            a3 - r[1] * xi,
+            a4 - r[0] * xi,
+        );
+        a4 = if i > 4 { x[i - 5] } else { S::zero() };
+    }
+    (x[3], x[2], x[1], x[0]) = (xi, a1, a2, a3);
+    backward_tail(4, data, x);
 }
 
 #[cfg(test)]
@@ -581,33 +648,36 @@ mod tests {
     }
 
     #[test]
-    fn the_bandwidth_3_kernels_equal_the_general_ones_bit_for_bit() {
-        // b = 3 (the bare conductor) takes its own loops; they must do the same operations
+    fn the_bandwidth_3_and_4_kernels_equal_the_general_ones_bit_for_bit() {
+        // b = 3 (the bare conductor) and 4 (with an absorber) take their own loops; they must do the same operations
         // in the same order as the general ones, at every size from the smallest up
-        for n in [4, 5, 6, 7, 8, 31] {
-            let a = random_band(n, 3, 11 + n as u64, 2.9);
+        for (b, n) in [3, 4]
+            .into_iter()
+            .flat_map(|b| [4, 5, 6, 7, 8, 9, 31].map(|n| (b, n)))
+        {
+            let a = random_band(n, b, 11 + n as u64, 2.9);
             let x: Vec<f64> = (0..n).map(|i| (1.3 * i as f64).cos() - 0.2).collect();
             let (mut y3, mut y) = (vec![0.0; n], vec![0.0; n]);
             a.mul_vec(&x, &mut y3);
-            mul_any(3, &a.data, &x, &mut y);
-            assert_eq!(y3, y, "mul n={n}");
+            mul_any(b, &a.data, &x, &mut y);
+            assert_eq!(y3, y, "mul b={b} n={n}");
             let za = BandMatrix {
                 n,
-                b: 3,
+                b,
                 data: a.data.iter().map(|&v| C64::new(v, 0.1 * v)).collect(),
             };
             let f = BandLdl::factor(a).unwrap();
             let (mut s3, mut s) = (x.clone(), x.clone());
             f.solve_in_place(&mut s3);
-            solve_any(3, &f.data, &f.inv_d, &mut s);
-            assert_eq!(s3, s, "solve n={n}");
+            solve_any(b, &f.data, &f.inv_d, &mut s);
+            assert_eq!(s3, s, "solve b={b} n={n}");
             // and complex, as the harmonic solves use them
             let z: Vec<C64> = x.iter().map(|&v| C64::new(v, 0.5 - v)).collect();
             let (mut z3, mut zg) = (z.clone(), z.clone());
             let fz = BandLdl::factor(za).unwrap();
             fz.solve_in_place(&mut z3);
-            solve_any(3, &fz.data, &fz.inv_d, &mut zg);
-            assert_eq!(z3, zg, "complex solve n={n}");
+            solve_any(b, &fz.data, &fz.inv_d, &mut zg);
+            assert_eq!(z3, zg, "complex solve b={b} n={n}");
         }
     }
 

@@ -828,48 +828,6 @@ pub fn mesh_for(model: &Model, plan: &Plan) -> MeshChoice {
     mesh::choose(&fixed, plan.design_frequency_hz)
 }
 
-/// A symmetric band matrix stored as full rows of 2b + 1 entries, for products with
-/// vectors padded by b zeros at each end.
-#[derive(Debug, Clone)]
-struct Band {
-    n: usize,
-    b: usize,
-    rows: Vec<f64>,
-}
-
-impl Band {
-    fn from_csc(a: &SymCsc, b: usize) -> Band {
-        let n = a.dim();
-        let w = 2 * b + 1;
-        let mut rows = vec![0.0; n * w];
-        let p = a.pattern();
-        let (cp, ri, v) = (p.col_ptr(), p.row_idx(), a.values());
-        for j in 0..n {
-            for k in cp[j]..cp[j + 1] {
-                let i = ri[k];
-                rows[i * w + j + b - i] = v[k];
-            }
-        }
-        Band { n, b, rows }
-    }
-
-    /// Row i of the band times the padded vector x: Σ_j A_ij x_j.
-    #[inline]
-    fn row_dot(&self, i: usize, x: &[f64]) -> f64 {
-        let w = 2 * self.b + 1;
-        let r = &self.rows[i * w..i * w + w];
-        let x = &x[i..i + w];
-        r.iter().zip(x).map(|(a, b)| a * b).sum()
-    }
-
-    /// xᵀ A y for padded x and y.
-    fn bilinear(&self, x: &[f64], y: &[f64]) -> f64 {
-        (0..self.n)
-            .map(|i| x[i + self.b] * self.row_dot(i, y))
-            .sum()
-    }
-}
-
 /// The bending stiffness K_b of `sys` alone (for the loss factor's viscous equivalent).
 fn bending_matrix(sys: &System) -> SymCsc {
     let mut kb = SymCsc::zeros(sys.k.pattern().clone());
@@ -929,9 +887,9 @@ pub struct Transient {
     scheme: Scheme,
     coef: Coefficients,
     damping: TimeDamping,
-    m: Band,
-    c: Band,
-    k: Band,
+    m: BandMatrix<f64>,
+    c: BandMatrix<f64>,
+    k: BandMatrix<f64>,
     c_total: SymCsc,
     k_eff: BandMatrix<f64>,
     ldl: BandLdl<f64>,
@@ -1120,7 +1078,6 @@ impl Transient {
             c_total = c_total.combine(1.0, &bending_matrix(&sys), damping.loss_coefficient_s);
         }
         let pattern = sys.k.pattern().clone();
-        let b = pattern.half_bandwidth();
         let k_eff = BandMatrix::from_terms(
             &pattern,
             &[
@@ -1200,9 +1157,9 @@ impl Transient {
             .collect();
         Ok(Self {
             name: model.name.clone(),
-            m: Band::from_csc(&sys.m, b),
-            c: Band::from_csc(&c_total, b),
-            k: Band::from_csc(&sys.k, b),
+            m: BandMatrix::from_terms(sys.m.pattern(), &[(&sys.m, 1.0)]),
+            c: BandMatrix::from_terms(c_total.pattern(), &[(&c_total, 1.0)]),
+            k: BandMatrix::from_terms(sys.k.pattern(), &[(&sys.k, 1.0)]),
             sys,
             plan,
             scheme: settings.scheme,
@@ -1317,8 +1274,6 @@ impl Transient {
     /// As [`Transient::run`].
     pub fn run_from(&self, u0: &[f64], v0: &[f64]) -> Result<Run, SolveError> {
         let n = self.sys.len();
-        let b = self.m.b;
-        let w = 2 * b + 1;
         assert_eq!(u0.len(), n);
         assert_eq!(v0.len(), n);
         let coef = self.coef;
@@ -1327,10 +1282,10 @@ impl Transient {
         let every = self.plan.every;
         let mut u = u0.to_vec();
         let mut v = v0.to_vec();
-        // padded scratch: the first and last b entries stay zero
-        let mut p = vec![0.0; n + 2 * b];
-        let mut q = vec![0.0; n + 2 * b];
-        let mut r = vec![0.0; n + 2 * b];
+        let mut p = vec![0.0; n];
+        let mut q = vec![0.0; n];
+        let mut r = vec![0.0; n];
+        let mut tmp = vec![0.0; n];
         let mut rhs = vec![0.0; n];
         let mut delta = vec![0.0; n];
         let position = |m: &Mover, t: f64| m.motion.position_at(t, m.rest_m);
@@ -1360,11 +1315,11 @@ impl Transient {
             for (m, s) in self.movers.iter().zip(&movers) {
                 add_outer(&mut mm, &s.pc, m.mass_kg);
             }
-            p[b..b + n].copy_from_slice(&u);
-            q[b..b + n].copy_from_slice(&v);
             let mut f0 = vec![0.0; n];
+            self.k.mul_vec(&u, &mut p);
+            self.c.mul_vec(&v, &mut q);
             for i in 0..n {
-                f0[i] = -self.k.row_dot(i, &p) - self.c.row_dot(i, &q);
+                f0[i] = -p[i] - q[i];
             }
             for l in &self.loads {
                 l.coupling.add_force(&mut f0, l.at(0.0));
@@ -1481,8 +1436,12 @@ impl Transient {
                     strain += 0.5 * ab.stiffness_n_m * (s.y - wv).powi(2);
                 }
             }
-            scratch[b..b + n].copy_from_slice(v);
-            kin += 0.5 * self.m.bilinear(scratch, scratch);
+            self.m.mul_vec(v, scratch);
+            kin += 0.5
+                * v.iter()
+                    .zip(scratch.iter())
+                    .map(|(x, y)| x * y)
+                    .sum::<f64>();
             strain += 0.5 * self.sys.stiffness_energy(u);
             energy.kinetic_j.push(kin);
             energy.strain_j.push(strain);
@@ -1496,38 +1455,23 @@ impl Transient {
         for step in 1..=steps {
             let t1 = step as f64 * dt;
             // the fixed right-hand side: M P + C Q − α_f K u
-            for i in 0..n {
-                let (ui, vi, ai) = (u[i], v[i], a[i]);
-                p[b + i] = coef.p0 * ui + coef.p2 * vi + coef.p3 * ai;
-                q[b + i] = coef.q1 * ui + coef.q4 * vi + coef.q5 * ai;
-                r[b + i] = -coef.alpha_f * ui;
+            for ((((pi, qi), ri), (&ui, &vi)), &ai) in p
+                .iter_mut()
+                .zip(q.iter_mut())
+                .zip(r.iter_mut())
+                .zip(u.iter().zip(&v))
+                .zip(&a)
+            {
+                *pi = coef.p0 * ui + coef.p2 * vi + coef.p3 * ai;
+                *qi = coef.q1 * ui + coef.q4 * vi + coef.q5 * ai;
+                *ri = -coef.alpha_f * ui;
             }
+            self.m.mul_vec(&p, &mut rhs);
+            self.c.mul_vec(&q, &mut tmp);
+            rhs.iter_mut().zip(&tmp).for_each(|(x, y)| *x += y);
             if coef.alpha_f != 0.0 {
-                for i in 0..n {
-                    let o = i * w;
-                    let (mr, cr, kr) = (
-                        &self.m.rows[o..o + w],
-                        &self.c.rows[o..o + w],
-                        &self.k.rows[o..o + w],
-                    );
-                    let (pp, qq, rr) = (&p[i..i + w], &q[i..i + w], &r[i..i + w]);
-                    let mut s = 0.0;
-                    for j in 0..w {
-                        s += mr[j] * pp[j] + cr[j] * qq[j] + kr[j] * rr[j];
-                    }
-                    rhs[i] = s;
-                }
-            } else {
-                for i in 0..n {
-                    let o = i * w;
-                    let (mr, cr) = (&self.m.rows[o..o + w], &self.c.rows[o..o + w]);
-                    let (pp, qq) = (&p[i..i + w], &q[i..i + w]);
-                    let mut s = 0.0;
-                    for j in 0..w {
-                        s += mr[j] * pp[j] + cr[j] * qq[j];
-                    }
-                    rhs[i] = s;
-                }
+                self.k.mul_vec(&r, &mut tmp);
+                rhs.iter_mut().zip(&tmp).for_each(|(x, y)| *x += y);
             }
             let af = coef.alpha_f;
             for (l, (f0, f1)) in self.loads.iter().zip(forces.iter_mut()) {
@@ -1596,22 +1540,26 @@ impl Transient {
             }
             // update, and the energy sums
             let mut dw = 0.0;
-            for i in 0..n {
-                let d = rhs[i] - u[i];
-                let (vn, an) = coef.advance(d, v[i], a[i]);
-                q[b + i] = 0.5 * (v[i] + vn);
-                delta[i] = d;
-                u[i] = rhs[i];
-                v[i] = vn;
-                a[i] = an;
+            for ((((ui, vi), ai), (qi, di)), &next) in u
+                .iter_mut()
+                .zip(v.iter_mut())
+                .zip(a.iter_mut())
+                .zip(q.iter_mut().zip(delta.iter_mut()))
+                .zip(&rhs)
+            {
+                let d = next - *ui;
+                let (vn, an) = coef.advance(d, *vi, *ai);
+                *qi = 0.5 * (*vi + vn);
+                *di = d;
+                *ui = next;
+                *vi = vn;
+                *ai = an;
             }
             for (l, (f0, f1)) in self.loads.iter().zip(&forces) {
                 dw += 0.5 * (f0 + f1) * l.coupling.displacement(&delta);
             }
-            let mut dd = 0.0;
-            for i in 0..n {
-                dd += delta[i] * self.c.row_dot(i, &q);
-            }
+            self.c.mul_vec(&q, &mut tmp);
+            let mut dd: f64 = delta.iter().zip(&tmp).map(|(x, y)| x * y).sum();
             for (m, s) in self.movers.iter().zip(movers.iter_mut()) {
                 if let Some(ab) = &m.absorber {
                     let wv = s.pc.displacement(&u);
@@ -1619,7 +1567,7 @@ impl Transient {
                     let dy = y1 - s.y;
                     let (yd1, ydd1) = coef.advance(dy, s.yd, s.ydd);
                     let dz = dy - s.pc.displacement(&delta);
-                    let zd = 0.5 * (s.yd + yd1) - s.pc.displacement(&q[b..b + n]);
+                    let zd = 0.5 * (s.yd + yd1) - s.pc.displacement(&q);
                     dd += ab.damping_n_s_m * dz * zd;
                     s.y = y1;
                     s.yd = yd1;
