@@ -252,35 +252,72 @@ fn shift_above_lowest(sys: &System, count: usize) -> Result<f64, SolveError> {
             sys.len()
         )));
     }
-    // λ_count ≤ the count-th Rayleigh quotient bound is not at hand: grow σ geometrically
-    let mut sigma = rayleigh_guess(sys, count);
-    let mut below = count_below(sys, sigma)?.0;
-    let mut grow = 0;
-    while below < count {
-        sigma *= 2.0;
-        below = count_below(sys, sigma)?.0;
-        grow += 1;
-        if grow > 200 {
-            return Err(SolveError::new("could not bracket the requested modes"));
+    // bracket: count_below(lo) < count ≤ count_below(hi), searching outwards from the
+    // guess with ratios that square at each step (16, 256, 65 536, …), so that a guess off
+    // by hundreds of orders of magnitude costs only a handful of factorisations
+    let mut hi = rayleigh_guess(sys, count);
+    let mut below = count_below(sys, hi)?.0;
+    let mut lo = 0.0;
+    let mut ratio = 16.0f64;
+    let mut tries = 0;
+    if below < count {
+        while below < count {
+            lo = hi;
+            hi = (hi * ratio).min(f64::MAX / 4.0);
+            ratio = (ratio * ratio).min(1e100);
+            below = count_below(sys, hi)?.0;
+            tries += 1;
+            if tries > 60 {
+                return Err(SolveError::new("could not bracket the requested modes"));
+            }
+        }
+    } else {
+        loop {
+            let down = (hi / ratio).max(f64::MIN_POSITIVE);
+            if down >= hi {
+                break;
+            }
+            let c = count_below(sys, down)?.0;
+            if c < count {
+                lo = down;
+                break;
+            }
+            hi = down;
+            below = c;
+            ratio = (ratio * ratio).min(1e100);
+            tries += 1;
+            if tries > 60 {
+                break;
+            }
         }
     }
-    // trim: bisect down while the count stays ≥ count, for at most a few steps
+    // trim: bisect (geometrically while the bracket spans more than a factor 4) while the
+    // count stays ≥ count, until it holds at most a few more than asked
     let slack = (count / 5).max(2);
-    let mut lo = 0.0;
-    for _ in 0..30 {
+    for _ in 0..60 {
         if below <= count + slack {
             break;
         }
-        let mid = 0.5 * (lo + sigma);
+        let mid = if lo > 0.0 && hi > 4.0 * lo {
+            (lo * hi).sqrt()
+        } else {
+            0.5 * (lo + hi)
+        };
         let c = count_below(sys, mid)?.0;
         if c >= count {
-            sigma = mid;
+            hi = mid;
             below = c;
         } else {
             lo = mid;
         }
     }
-    Ok(sigma)
+    if below > 4 * count + 100 {
+        return Err(SolveError::new(format!(
+            "could not isolate the lowest {count} modes: {below} eigenvalues lie below {hi:.3e} rad²/s², \
+             the lowest shift the search reached (the model's scales are beyond what the solver handles)"
+        )));
+    }
+    Ok(hi)
 }
 
 /// A first guess of λ just above mode `count`: the bare span's string/beam estimate from the
