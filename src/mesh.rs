@@ -38,7 +38,8 @@ pub const GRADING_RATIO: f64 = 1.5;
 pub const BOUNDARY_LAYER_SAFETY: f64 = 0.5;
 /// Fewest elements the automatic choice uses.
 pub const MIN_ELEMENTS: usize = 8;
-/// Most elements the automatic choice uses (beyond this round-off outgrows the gain).
+/// Most elements the automatic choice uses (beyond this round-off outgrows the gain); a job
+/// that would need more fails with [`MeshChoice::require_resolved`]'s message.
 pub const MAX_ELEMENTS: usize = 200_000;
 
 /// Estimated relative frequency error of a wave of wavenumber `k` (rad/m) on elements of
@@ -140,9 +141,35 @@ pub struct MeshChoice {
     pub fixed_by_model: bool,
     /// Target relative frequency error used for the automatic choice.
     pub tolerance: f64,
+    /// True when the automatic choice stopped at [`MAX_ELEMENTS`] short of the tolerance.
+    pub capped: bool,
 }
 
 impl MeshChoice {
+    /// An error when the automatic mesh could not reach its tolerance within
+    /// [`MAX_ELEMENTS`] (a span far longer, or frequencies far higher, than the engine is
+    /// sized for): the caller fails instead of quietly solving on a mesh too coarse.
+    pub fn require_resolved(&self, model: &Model) -> Result<(), crate::error::SolveError> {
+        if !self.capped {
+            return Ok(());
+        }
+        let c = &model.conductor;
+        let f = self.design_frequency_hz;
+        let k = analytic::wavenumber(
+            f,
+            c.tension_n,
+            c.flexural_rigidity_nm2,
+            c.mass_per_length_kg_m,
+        );
+        Err(crate::error::SolveError::new(format!(
+            "the automatic mesh would need more than {MAX_ELEMENTS} elements to resolve {f:.4e} Hz \
+             to the tolerance {:.1e} (the conductor's wavelength there is {:.3e} m): ask for \
+             lower frequencies, or set [mesh] tolerance or elements",
+            self.tolerance,
+            2.0 * std::f64::consts::PI / k
+        )))
+    }
+
     /// Estimated relative frequency error of a mode at `f_hz` on this mesh.
     pub fn estimated_error_at(&self, model: &Model, f_hz: f64) -> f64 {
         let c = &model.conductor;
@@ -225,6 +252,7 @@ pub fn boundary_layer_points(model: &Model, h: f64, tol: f64) -> Vec<f64> {
 pub fn choose(model: &Model, f_max_hz: f64) -> MeshChoice {
     let c = &model.conductor;
     let length = c.length_m;
+    let mut capped = false;
     let elements = match model.mesh.elements {
         Some(n) => n,
         None => {
@@ -238,19 +266,25 @@ pub fn choose(model: &Model, f_max_hz: f64) -> MeshChoice {
             let err = |n: usize| {
                 estimated_relative_error(k, length / n as f64, c.tension_n, c.flexural_rigidity_nm2)
             };
+            // (an error that is not ≤ the tolerance, NaN included, asks for more elements)
+            let coarse = |n: usize| {
+                let e = err(n);
+                e.is_nan() || e > model.mesh.tolerance
+            };
             let (mut lo, mut hi) = (MIN_ELEMENTS, MIN_ELEMENTS);
-            while err(hi) > model.mesh.tolerance && hi < MAX_ELEMENTS {
+            while coarse(hi) && hi < MAX_ELEMENTS {
                 lo = hi;
                 hi = (hi * 2).min(MAX_ELEMENTS);
             }
             while hi - lo > 1 {
                 let mid = (lo + hi) / 2;
-                if err(mid) > model.mesh.tolerance {
+                if coarse(mid) {
                     lo = mid;
                 } else {
                     hi = mid;
                 }
             }
+            capped = coarse(hi);
             hi
         }
     };
@@ -267,6 +301,7 @@ pub fn choose(model: &Model, f_max_hz: f64) -> MeshChoice {
         design_frequency_hz: f_max_hz,
         fixed_by_model: model.mesh.elements.is_some(),
         tolerance: model.mesh.tolerance,
+        capped,
     }
 }
 

@@ -126,28 +126,7 @@ pub fn analyse(
     };
     for _attempt in 0..4 {
         let choice = mesh::choose(model, design);
-        if !choice.fixed_by_model
-            && choice.mesh.elements() >= mesh::MAX_ELEMENTS
-            && choice
-                .estimated_error_at(model, design)
-                .partial_cmp(&model.mesh.tolerance)
-                != Some(std::cmp::Ordering::Less)
-        {
-            return Err(SolveError::new(format!(
-                "the automatic mesh would need more than {} elements to resolve {design:.4e} Hz \
-                 to the tolerance {:.1e} (the conductor's wavelength there is {:.3e} m): ask \
-                 for fewer or lower modes, or set [mesh] tolerance or elements",
-                mesh::MAX_ELEMENTS,
-                model.mesh.tolerance,
-                2.0 * std::f64::consts::PI
-                    / crate::analytic::wavenumber(
-                        design,
-                        model.conductor.tension_n,
-                        model.conductor.flexural_rigidity_nm2,
-                        model.conductor.mass_per_length_kg_m
-                    )
-            )));
-        }
+        choice.require_resolved(model)?;
         // with [gravity]: the in-plane modes about the sagged static state
         let system = match model.gravity {
             Some(_) => crate::statics::prestressed_system(model, choice.mesh.clone())?.0,

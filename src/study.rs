@@ -910,7 +910,9 @@ fn section_rms(
     f_hz: f64,
     section: Option<(f64, f64)>,
 ) -> Result<(SectionRms, Option<(f64, f64)>), Error> {
-    let sys = System::assemble(model, harmonic::mesh_for(model, f_hz).mesh);
+    let choice = harmonic::mesh_for(model, f_hz);
+    choice.require_resolved(model)?;
+    let sys = System::assemble(model, choice.mesh);
     let h = Harmonic::new(model, &sys)?;
     let r = h.response(f_hz, RESPONSE_STATIONS)?;
     let (from, to) = section.unwrap_or((0.0, model.conductor.length_m));

@@ -142,7 +142,11 @@ impl Rig {
         }
         let mut model = model.clone();
         if model.mesh.elements.is_none() {
-            model.mesh.elements = Some(harmonic::mesh_for(&model, frequency_hz).mesh.elements());
+            let choice = harmonic::mesh_for(&model, frequency_hz);
+            choice
+                .require_resolved(&model)
+                .map_err(|e| InputError::new(&model.source, "frequency", e.to_string()))?;
+            model.mesh.elements = Some(choice.mesh.elements());
         }
         let l = model.conductor.length_m;
         let c = drive.clearance_m.clamp(1e-6 * l, 0.25 * l);

@@ -1038,6 +1038,7 @@ impl Transient {
     pub fn new(model: &Model, settings: &Settings) -> Result<Self, Error> {
         let p = plan(model, settings)?;
         let choice = mesh_for(model, &p);
+        choice.require_resolved(model)?;
         let tol = choice.tolerance;
         let mut t = Self::build(model, settings, p, choice.mesh)?;
         if !choice.fixed_by_model {

@@ -160,3 +160,22 @@ fn asking_for_more_modes_than_unknowns_is_a_failed_solve() {
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("solve failed"));
 }
+
+#[test]
+fn a_mesh_the_engine_cannot_afford_is_a_failed_solve_not_a_coarse_answer() {
+    // a 30 km span up to 150 Hz at the default 1e-7 needs far more than MAX_ELEMENTS
+    let long = GOOD.replace("length = 7.32", "length = 30000.0")
+        + "[[forces]]\nposition = 100.0\namplitude = 1.0\nfrequency = 140.0\n";
+    let p = temp_model("long.toml", &long);
+    let p = p.to_str().unwrap();
+    for args in [vec!["modes", p, "--band", "100:150"], vec!["harmonic", p]] {
+        let (code, _, err) = spanfe(&args);
+        assert_eq!(code, 1, "{args:?}: {err}");
+        assert!(err.contains("more than 200000 elements"), "{err}");
+        assert_eq!(err.trim_end().lines().count(), 1);
+    }
+    // loosening the tolerance makes it affordable
+    let loose = temp_model("loose.toml", &format!("{long}[mesh]\ntolerance = 1e-2\n"));
+    let (code, _, err) = spanfe(&["harmonic", loose.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+}

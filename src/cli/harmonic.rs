@@ -43,6 +43,7 @@ fn required_frequency(args: &Args, name: &str) -> Result<f64, Error> {
 /// `[gravity]`, the tangent system about the sagged static state.
 fn discretise(model: &Model, f_max_hz: f64) -> Result<(MeshChoice, System), Error> {
     let choice = harmonic::mesh_for(model, f_max_hz);
+    choice.require_resolved(model)?;
     let sys = if model.gravity.is_some() {
         crate::statics::prestressed_system(model, choice.mesh.clone())?.0
     } else {
