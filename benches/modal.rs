@@ -3,6 +3,9 @@
 //! - `drake_band_3_150`: every mode in 3–150 Hz of the 300 m Drake span at 1e-4 accuracy
 //!   (445 modes, the README's reference job), against `drake_single_factorisation`, one
 //!   banded LDLᵀ of the same K − σM (the unit of work the job is made of);
+//! - `drake_gravity_static_and_band`: the same band with `[gravity]`, the static sag solve
+//!   and the prestressed tangent system included, against `drake_band_3_150`; and
+//!   `drake_gravity_static_and_band_with_table` against `drake_band_3_150_with_table`;
 //! - `bench_lowest_10`: the lowest 10 modes of the final bench, with the dense path on the
 //!   same system as its baseline.
 //!
@@ -43,6 +46,20 @@ fn bench_drake(c: &mut Criterion) {
     });
     g.bench_function("drake_band_3_150_with_table", |b| {
         b.iter(|| black_box(spanfe::modal_table::analyse(&model, band, &settings).unwrap()))
+    });
+    // the same job about the sagged state: the static solve, the tangent system, the band
+    let mut sagged = model.clone();
+    sagged.gravity = Some(spanfe::model::Gravity { g_m_s2: 9.81 });
+    let sagged_mesh = spanfe::mesh::choose(&sagged, 150.0).mesh;
+    g.bench_function("drake_gravity_static_and_band", |b| {
+        b.iter(|| {
+            let (sys, _) =
+                spanfe::statics::prestressed_system(&sagged, sagged_mesh.clone()).unwrap();
+            black_box(modal::solve(&sys, band, &settings).unwrap())
+        })
+    });
+    g.bench_function("drake_gravity_static_and_band_with_table", |b| {
+        b.iter(|| black_box(spanfe::modal_table::analyse(&sagged, band, &settings).unwrap()))
     });
     let sigma = modal::lambda_of_hz(75.0);
     g.bench_function("drake_single_factorisation", |b| {

@@ -248,6 +248,7 @@ impl<S: Scalar> BandMatrix<S> {
         match self.b {
             3 if self.n > 3 => mul3(&self.data, x, y),
             4 if self.n > 4 => mul4(&self.data, x, y),
+            5 if self.n > 5 => mul5(&self.data, x, y),
             b => mul_any(b, &self.data, x, y),
         }
     }
@@ -389,6 +390,7 @@ impl<S: Scalar> BandLdl<S> {
         match self.b {
             3 if self.n > 3 => solve3(&self.data, &self.inv_d, x),
             4 if self.n > 4 => solve4(&self.data, &self.inv_d, x),
+            5 if self.n > 5 => solve5(&self.data, &self.inv_d, x),
             b => solve_any(b, &self.data, &self.inv_d, x),
         }
     }
@@ -468,6 +470,25 @@ fn mul4<S: Scalar>(data: &[S], x: &[S], y: &mut [S]) {
         y1 = s;
     }
     (y[n - 4], y[n - 3], y[n - 2], y[n - 1]) = (y4, y3, y2, y1);
+}
+
+/// `mul_any` for b = 5 (the sagged conductor's (u, w, θ) band), n > 5.
+fn mul5<S: Scalar>(data: &[S], x: &[S], y: &mut [S]) {
+    let n = x.len();
+    mul_any(5, &data[..30], &x[..5], &mut y[..5]);
+    let (mut y5, mut y4, mut y3, mut y2, mut y1) = (y[0], y[1], y[2], y[3], y[4]);
+    for (i, r) in data.chunks_exact(6).enumerate().skip(5) {
+        let (x5, x4, x3, x2, x1) = (x[i - 5], x[i - 4], x[i - 3], x[i - 2], x[i - 1]);
+        let xi = x[i];
+        let s = r[5] * xi + r[0] * x5 + r[1] * x4 + r[2] * x3 + r[3] * x2 + r[4] * x1;
+        y[i - 5] = y5 + r[0] * xi;
+        y5 = y4 + r[1] * xi;
+        y4 = y3 + r[2] * xi;
+        y3 = y2 + r[3] * xi;
+        y2 = y1 + r[4] * xi;
+        y1 = s;
+    }
+    (y[n - 5], y[n - 4], y[n - 3], y[n - 2], y[n - 1]) = (y5, y4, y3, y2, y1);
 }
 
 /// Solves L D Lᵀ x = rhs in place (`x` holds rhs), factor of half-bandwidth `b`.
@@ -576,6 +597,38 @@ fn solve4<S: Scalar>(data: &[S], inv_d: &[S], x: &mut [S]) {
     backward_tail(4, data, x);
 }
 
+/// `solve_any` for b = 5, n > 5.
+fn solve5<S: Scalar>(data: &[S], inv_d: &[S], x: &mut [S]) {
+    let n = x.len();
+    forward_head(5, data, x);
+    let (mut x5, mut x4, mut x3, mut x2, mut x1) = (x[0], x[1], x[2], x[3], x[4]);
+    for (i, r) in data.chunks_exact(6).enumerate().skip(5) {
+        let s = x[i] - r[0] * x5 - r[1] * x4 - r[2] * x3 - r[3] * x2 - r[4] * x1;
+        x[i] = s;
+        (x5, x4, x3, x2, x1) = (x4, x3, x2, x1, s);
+    }
+    for (xi, r) in x.iter_mut().zip(inv_d) {
+        *xi = *xi * *r;
+    }
+    let (mut a5, mut a4, mut a3, mut a2, mut a1) =
+        (x[n - 6], x[n - 5], x[n - 4], x[n - 3], x[n - 2]);
+    let mut xi = x[n - 1];
+    for i in (5..n).rev() {
+        let r = &data[6 * i..6 * i + 5];
+        x[i] = xi;
+        (xi, a1, a2, a3, a4) = (
+            a1 - r[4] * xi,
+            a2 - r[3] * xi,
+            a3 - r[2] * xi,
+            a4 - r[1] * xi,
+            a5 - r[0] * xi,
+        );
+        a5 = if i > 5 { x[i - 6] } else { S::zero() };
+    }
+    (x[4], x[3], x[2], x[1], x[0]) = (xi, a1, a2, a3, a4);
+    backward_tail(5, data, x);
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -648,12 +701,13 @@ mod tests {
     }
 
     #[test]
-    fn the_bandwidth_3_and_4_kernels_equal_the_general_ones_bit_for_bit() {
-        // b = 3 (the bare conductor) and 4 (with an absorber) take their own loops; they must do the same operations
-        // in the same order as the general ones, at every size from the smallest up
-        for (b, n) in [3, 4]
+    fn the_bandwidth_3_to_5_kernels_equal_the_general_ones_bit_for_bit() {
+        // b = 3 (the bare conductor), 4 (with an absorber) and 5 (sagged) take their own
+        // loops; they must do the same operations in the same order as the general ones, at
+        // every size from the smallest up
+        for (b, n) in [3, 4, 5]
             .into_iter()
-            .flat_map(|b| [4, 5, 6, 7, 8, 9, 31].map(|n| (b, n)))
+            .flat_map(|b| [4, 5, 6, 7, 8, 9, 10, 31].map(|n| (b, n)))
         {
             let a = random_band(n, b, 11 + n as u64, 2.9);
             let x: Vec<f64> = (0..n).map(|i| (1.3 * i as f64).cos() - 0.2).collect();

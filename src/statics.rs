@@ -1257,8 +1257,21 @@ pub fn axial_energy_fraction(sys: &System, phi: &[f64]) -> Option<f64> {
     for d in sys.dofs.u.iter().flatten() {
         pu[*d] = phi[*d];
     }
-    let total = sys.m.bilinear(phi, phi);
-    (total > 0.0).then(|| sys.m.bilinear(&pu, &pu) / total)
+    // both quadratic forms in one pass over M
+    let (p, values) = (sys.m.pattern(), sys.m.values());
+    let (cp, ri) = (p.col_ptr(), p.row_idx());
+    let (mut total, mut axial) = (0.0, 0.0);
+    for j in 0..phi.len() {
+        let (mut t, mut a) = (0.0, 0.0);
+        for k in cp[j]..cp[j + 1] {
+            let i = ri[k];
+            t += values[k] * phi[i];
+            a += values[k] * pu[i];
+        }
+        total += t * phi[j];
+        axial += a * pu[j];
+    }
+    (total > 0.0).then(|| axial / total)
 }
 
 #[cfg(test)]
