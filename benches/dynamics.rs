@@ -5,6 +5,8 @@
 //!   `real_factorisation_same_band` (one real LDLᵀ of the same pattern);
 //! - `sweep_1501` (10–25 Hz in 0.01 Hz steps, rayon) against 1501 × `harmonic_one_frequency`;
 //! - `transient_30s_robot` (the robot model, dt resolving 150 Hz) against `transient_1s_robot`;
+//! - `transient_1s_moving_robot_woodbury` (the robot driving, rank-one update of the fixed
+//!   factor) against `transient_1s_moving_robot_refactor` (re-factoring every step);
 //! - `track_hill_20_stops` against 20 × `harmonic_one_frequency` of the tracking rig;
 //! - `study_speed_file` (`studies/bench-final-speed.toml`) against one configuration;
 //! - `newmark_4000_dofs_0p5s` (Newmark on `benches/newmark-4000.toml`) against a 64 MiB copy
@@ -16,7 +18,7 @@ use spanfe::banded::{BandLdl, BandMatrix};
 use spanfe::harmonic::{self, Harmonic};
 use spanfe::model::Model;
 use spanfe::tracking::{self, Drive, Rig, Sensor};
-use spanfe::transient::{Settings, Transient};
+use spanfe::transient::{RobotUpdate, Settings, Transient};
 use std::hint::black_box;
 use std::path::Path;
 
@@ -58,6 +60,26 @@ fn bench_transient(c: &mut Criterion) {
     g.sample_size(10);
     for (name, s) in [("transient_1s_robot", 1.0), ("transient_30s_robot", 30.0)] {
         let t = Transient::new(&model, &Settings::new(s)).unwrap();
+        g.bench_function(name, |b| b.iter(|| black_box(t.run().unwrap())));
+    }
+    // the robot driving at 0.5 m/min: the rank-one Woodbury update of the fixed factor
+    // against re-factoring the effective matrix at every step
+    let text = std::fs::read_to_string("models/bench-final-robot.toml").unwrap();
+    let moving = Model::from_toml_str(
+        &text.replace(
+            "absorber = { mass = 0.281, stiffness = 1000.0, damping = 0.1 }",
+            "absorber = { mass = 0.281, stiffness = 1000.0, damping = 0.1 }\nmotion = { speed = 0.00833, to = 2.5 }",
+        ),
+        "moving.toml",
+    )
+    .unwrap();
+    for (name, update) in [
+        ("transient_1s_moving_robot_woodbury", RobotUpdate::Woodbury),
+        ("transient_1s_moving_robot_refactor", RobotUpdate::Refactor),
+    ] {
+        let mut settings = Settings::new(1.0);
+        settings.robot_update = update;
+        let t = Transient::new(&moving, &settings).unwrap();
         g.bench_function(name, |b| b.iter(|| black_box(t.run().unwrap())));
     }
     g.finish();
