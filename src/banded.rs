@@ -415,9 +415,15 @@ impl BandLdl<f64> {
 }
 
 // Band kernels. Row i of the band layout holds entries (i, i−b … i) at data[i·(b+1) ..
-// i·(b+1) + b + 1], the diagonal last. The `_fixed` versions, for a bandwidth known at
-// compile time, do exactly the operations of the `_any` versions in the same order (so the
-// results are bit-identical) but on fixed-size arrays: no bounds checks, unrolled.
+// i·(b+1) + b + 1], the diagonal last. The `_any` versions take any b. The versions for
+// b = 3, 4 and 5 (the bare conductor, one with an absorber, the sagged conductor) do exactly
+// the same operations in the same order, so their results are bit-identical (a test holds
+// them to it), but carry the last b values of the recurrence in named locals. They are
+// written out by hand on purpose: a generic `[S; B]` window is kept on the stack by the
+// compiler, which then reloads two values at once right after storing one and stalls on
+// store forwarding (the whole Drake band job measured 20 % slower with it than with these);
+// the named locals stay in registers, and the solves run at the latency of their
+// one-multiply-one-subtract chain.
 
 /// y = A x for the symmetric band A of half-bandwidth `b`.
 fn mul_any<S: Scalar>(b: usize, data: &[S], x: &[S], y: &mut [S]) {

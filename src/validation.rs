@@ -245,9 +245,16 @@ pub fn load_case(dir: &Path) -> Result<Case, InputError> {
         .get("title")
         .and_then(|v| v.as_str())
         .ok_or_else(|| bad(&file, "title", "missing (a string)"))?;
-    let text = |k: &str| root.get(k).and_then(|v| v.as_str()).map(str::to_string);
+    // a string key: absent is None, present but not a string is an error
+    let text = |k: &str| -> Result<Option<String>, InputError> {
+        match root.get(k) {
+            None => Ok(None),
+            Some(toml::Value::String(v)) => Ok(Some(v.clone())),
+            Some(_) => Err(bad(&file, k, "expected a string")),
+        }
+    };
     const STUDY_ONLY: [&str; 4] = ["column", "relative_to", "scale", "quantity"];
-    let (model, modes, study) = if let Some(study_rel) = text("study") {
+    let (model, modes, study) = if let Some(study_rel) = text("study")? {
         // a study case: the engine values are one column of the study's rows
         for k in ["model", "modes"] {
             if root.contains_key(k) {
@@ -283,10 +290,10 @@ pub fn load_case(dir: &Path) -> Result<Case, InputError> {
                 Ok(c.to_string())
             }
         };
-        let column = text("column")
+        let column = text("column")?
             .ok_or_else(|| bad(&file, "column", "missing: which study column is compared"))?;
         let column = numeric("column", &column)?;
-        let relative_to = match text("relative_to") {
+        let relative_to = match text("relative_to")? {
             Some(c) => Some(numeric("relative_to", &c)?),
             None => None,
         };
@@ -298,7 +305,7 @@ pub fn load_case(dir: &Path) -> Result<Case, InputError> {
                 .filter(|x| x.is_finite() && *x != 0.0)
                 .ok_or_else(|| bad(&file, "scale", "expected a finite nonzero number"))?,
         };
-        let quantity = text("quantity")
+        let quantity = text("quantity")?
             .ok_or_else(|| bad(&file, "quantity", "missing: a label with its unit"))?;
         let modes = (1..=study.len()).collect();
         let sc = StudyColumn {
@@ -317,7 +324,7 @@ pub fn load_case(dir: &Path) -> Result<Case, InputError> {
                 "only a study case (study = \"FILE\") takes this key",
             ));
         }
-        let model_rel = text("model").ok_or_else(|| bad(&file, "model", "missing (a path)"))?;
+        let model_rel = text("model")?.ok_or_else(|| bad(&file, "model", "missing (a path)"))?;
         let model = Model::from_file(&dir.join(model_rel))?;
         let modes: Vec<usize> = match root.get("modes") {
             Some(toml::Value::Integer(n)) if *n > 0 => (1..=*n as usize).collect(),

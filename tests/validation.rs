@@ -118,6 +118,11 @@ fn a_study_case_takes_a_numeric_column_and_nothing_of_a_mode_case() {
             "column",
             "only a study case",
         ),
+        (
+            format!("title = \"t\"\nstudy = 3\n{reference}"),
+            "study",
+            "expected a string",
+        ),
     ];
     for (text, key, why) in cases {
         std::fs::write(dir.join("case.toml"), &text).unwrap();
