@@ -288,11 +288,18 @@ impl System {
         if let Some(p) = &self.prestress {
             return p.stiffness_energy(self, u);
         }
+        // 3-point Gauss on [0, 1] (exact for the quartic (w')²): per point, the weight and
+        // the slope's coefficients on the chord (w2 − w1)/h, θ1 and θ2
         let g = [
-            (0.5 - 0.5 * 0.6f64.sqrt(), 5.0 / 18.0),
-            (0.5, 8.0 / 18.0),
-            (0.5 + 0.5 * 0.6f64.sqrt(), 5.0 / 18.0),
-        ];
+            0.5 - 0.5 * 0.6f64.sqrt(),
+            0.5,
+            0.5 + 0.5 * 0.6f64.sqrt(),
+        ]
+        .map(|xi: f64| {
+            let x2 = xi * xi;
+            let wt = if xi == 0.5 { 8.0 / 18.0 } else { 5.0 / 18.0 };
+            (wt, 6.0 * (xi - x2), 1.0 - 4.0 * xi + 3.0 * x2, 3.0 * x2 - 2.0 * xi)
+        });
         let mut e = 0.0;
         for el in 0..self.mesh.elements() {
             let h = self.mesh.element_length(el);
@@ -303,9 +310,8 @@ impl System {
             e += self.ei_nm2 * h / 3.0 * (k1 * k1 + k1 * k2 + k2 * k2);
             if self.tension_n != 0.0 {
                 let mut s = 0.0;
-                for (xi, wt) in g {
-                    let d = element::shape_dx(xi, h);
-                    let slope = d[0] * w1 + d[1] * t1 + d[2] * w2 + d[3] * t2;
+                for (wt, cc, c1, c2) in g {
+                    let slope = cc * chord + c1 * t1 + c2 * t2;
                     s += wt * slope * slope;
                 }
                 e += self.tension_n * h * s;
