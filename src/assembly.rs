@@ -290,15 +290,15 @@ impl System {
         }
         // 3-point Gauss on [0, 1] (exact for the quartic (w')²): per point, the weight and
         // the slope's coefficients on the chord (w2 − w1)/h, θ1 and θ2
-        let g = [
-            0.5 - 0.5 * 0.6f64.sqrt(),
-            0.5,
-            0.5 + 0.5 * 0.6f64.sqrt(),
-        ]
-        .map(|xi: f64| {
+        let g = [0.5 - 0.5 * 0.6f64.sqrt(), 0.5, 0.5 + 0.5 * 0.6f64.sqrt()].map(|xi: f64| {
             let x2 = xi * xi;
             let wt = if xi == 0.5 { 8.0 / 18.0 } else { 5.0 / 18.0 };
-            (wt, 6.0 * (xi - x2), 1.0 - 4.0 * xi + 3.0 * x2, 3.0 * x2 - 2.0 * xi)
+            (
+                wt,
+                6.0 * (xi - x2),
+                1.0 - 4.0 * xi + 3.0 * x2,
+                3.0 * x2 - 2.0 * xi,
+            )
         });
         let mut e = 0.0;
         for el in 0..self.mesh.elements() {

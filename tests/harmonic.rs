@@ -356,3 +356,23 @@ fn with_gravity_transient_steady_state_equals_the_harmonic_solve() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The clamped shaker of `studies/bench-final-clamped-shaker.toml` (a 10 t mass driven by
+/// m_s ω² a) imposes the amplitude a = 0.1 mm on midspan at 16 Hz, with or without the
+/// Figure 2.20 mass at an antinode or a node.
+#[test]
+fn the_large_mass_shaker_imposes_its_amplitude() {
+    let text = std::fs::read_to_string("studies/bench-final-clamped-shaker.toml").unwrap();
+    for extra in [
+        "",
+        "[[attachments]]\nname = \"m\"\nposition = 0.915\nmass = 0.383\n",
+        "[[attachments]]\nname = \"m\"\nposition = 1.83\nmass = 0.383\n",
+    ] {
+        let path = temp_model("clamped.toml", &format!("{text}\n{extra}"));
+        let out = json(&["harmonic", &path, "--format", "json"]);
+        let x = floats(&out["x_m"]);
+        let a = floats(&out["amplitude_m"]);
+        let mid = x.iter().position(|&x| (x - 3.66).abs() < 1e-9).unwrap();
+        assert!((a[mid] / 1e-4 - 1.0).abs() < 1e-3, "{extra}: {}", a[mid]);
+    }
+}
