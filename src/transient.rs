@@ -1285,7 +1285,6 @@ impl Transient {
         let mut v = v0.to_vec();
         let mut p = vec![0.0; n];
         let mut q = vec![0.0; n];
-        let mut r = vec![0.0; n];
         let mut tmp = vec![0.0; n];
         let mut rhs = vec![0.0; n];
         let mut delta = vec![0.0; n];
@@ -1456,25 +1455,20 @@ impl Transient {
         for step in 1..=steps {
             let t1 = step as f64 * dt;
             // the fixed right-hand side: M P + C Q − α_f K u
-            for ((((pi, qi), ri), (&ui, &vi)), &ai) in p
-                .iter_mut()
-                .zip(q.iter_mut())
-                .zip(r.iter_mut())
-                .zip(u.iter().zip(&v))
-                .zip(&a)
+            for (((pi, qi), (&ui, &vi)), &ai) in
+                p.iter_mut().zip(q.iter_mut()).zip(u.iter().zip(&v)).zip(&a)
             {
                 *pi = coef.p0 * ui + coef.p2 * vi + coef.p3 * ai;
                 *qi = coef.q1 * ui + coef.q4 * vi + coef.q5 * ai;
-                *ri = -coef.alpha_f * ui;
             }
             self.m.mul_vec(&p, &mut rhs);
             self.c.mul_vec(&q, &mut tmp);
             rhs.iter_mut().zip(&tmp).for_each(|(x, y)| *x += y);
-            if coef.alpha_f != 0.0 {
-                self.k.mul_vec(&r, &mut tmp);
-                rhs.iter_mut().zip(&tmp).for_each(|(x, y)| *x += y);
-            }
             let af = coef.alpha_f;
+            if af != 0.0 {
+                self.k.mul_vec(&u, &mut tmp);
+                rhs.iter_mut().zip(&tmp).for_each(|(x, y)| *x -= af * y);
+            }
             for (l, (f0, f1)) in self.loads.iter().zip(forces.iter_mut()) {
                 *f0 = *f1;
                 *f1 = l.at(t1);

@@ -210,9 +210,14 @@ pub fn solve(sys: &System, request: Request, settings: &Settings) -> Result<Spec
         below_lo,
         below_hi,
     };
+    // K and M in band form once: the Lanczos steps and the residuals multiply by them
+    let bands = (
+        BandMatrix::from_terms(sys.k.pattern(), &[(&sys.k, 1.0)]),
+        BandMatrix::from_terms(sys.m.pattern(), &[(&sys.m, 1.0)]),
+    );
     let (mut modes, slices) = match method {
         Method::Dense => (dense_modes(sys, &certificate)?, 0),
-        _ => sliced_modes(sys, &certificate, settings)?,
+        _ => sliced_modes(sys, &bands.1, &certificate, settings)?,
     };
     if modes.len() != certificate.expected() {
         return Err(SolveError::new(format!(
@@ -226,10 +231,6 @@ pub fn solve(sys: &System, request: Request, settings: &Settings) -> Result<Spec
         modes.truncate(count);
     }
     let norms = (sys.k.norm_inf(), sys.m.norm_inf());
-    let bands = (
-        BandMatrix::from_terms(sys.k.pattern(), &[(&sys.k, 1.0)]),
-        BandMatrix::from_terms(sys.m.pattern(), &[(&sys.m, 1.0)]),
-    );
     modes
         .par_iter_mut()
         .for_each(|mode| finish_mode(sys, &bands, norms, mode));
@@ -372,6 +373,7 @@ struct Slice {
 
 fn sliced_modes(
     sys: &System,
+    mass: &BandMatrix<f64>,
     cert: &Certificate,
     settings: &Settings,
 ) -> Result<(Vec<Mode>, usize), SolveError> {
@@ -429,12 +431,10 @@ fn sliced_modes(
             slices.push(s);
         }
     }
-    // M in band form once: the Lanczos steps multiply by it without sparse indexing
-    let mass = BandMatrix::from_terms(sys.m.pattern(), &[(&sys.m, 1.0)]);
     let results: Vec<Vec<Mode>> = slices
         .par_iter()
         .enumerate()
-        .map(|(i, s)| solve_slice(sys, &mass, s, settings, i as u64))
+        .map(|(i, s)| solve_slice(sys, mass, s, settings, i as u64))
         .collect::<Result<_, _>>()?;
     Ok((results.into_iter().flatten().collect(), slices.len()))
 }
