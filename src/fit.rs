@@ -336,6 +336,7 @@ impl Measured {
                 nodes_m,
             });
         }
+        check_plausible(file, model, &modes)?;
         let mut bounds = [[0.0, f64::INFINITY]; NP];
         bounds[Parameter::AxialRigidity.index()][0] = 1e-3 * Parameter::AxialRigidity.of(model);
         match root.get("bounds") {
@@ -1419,6 +1420,53 @@ fn padded(body: &str) -> String {
 fn model_number_short(v: f64) -> String {
     let r: f64 = format!("{v:.3e}").parse().unwrap_or(v);
     format!("{r}")
+}
+
+/// Largest factor between a measured frequency and the model's own estimate of that mode
+/// (the pinned tensioned-beam formula) that a fit accepts: beyond it the tension or EI would
+/// have to change by more than 10³, which is a unit slip or a wrong mode number, not a fit.
+pub const PLAUSIBLE_FACTOR: f64 = 30.0;
+
+/// Measured frequencies must rise with the mode number and lie within [`PLAUSIBLE_FACTOR`]
+/// of the model's estimate: each failure names the mode.
+fn check_plausible(file: &str, model: &Model, modes: &[MeasuredMode]) -> Result<(), InputError> {
+    let c = &model.conductor;
+    let position = |n: usize| modes.iter().position(|m| m.n == n).map_or(0, |i| i + 1);
+    let mut sorted: Vec<&MeasuredMode> = modes.iter().collect();
+    sorted.sort_by_key(|m| m.n);
+    for w in sorted.windows(2) {
+        if w[1].frequency_hz <= w[0].frequency_hz {
+            return Err(bad(
+                file,
+                format!("mode[{}].frequency", position(w[1].n)),
+                format!(
+                    "mode {} at {} Hz is not above mode {} at {} Hz: frequencies rise with the mode number",
+                    w[1].n, w[1].frequency_hz, w[0].n, w[0].frequency_hz
+                ),
+            ));
+        }
+    }
+    for m in modes {
+        let estimate = crate::analytic::pinned_beam_frequency_hz(
+            m.n,
+            c.length_m,
+            c.tension_n,
+            c.flexural_rigidity_nm2,
+            c.mass_per_length_kg_m,
+        );
+        let ratio = m.frequency_hz / estimate;
+        if !(ratio.is_finite() && (1.0 / PLAUSIBLE_FACTOR..=PLAUSIBLE_FACTOR).contains(&ratio)) {
+            return Err(bad(
+                file,
+                format!("mode[{}].frequency", position(m.n)),
+                format!(
+                    "{} Hz for mode {} is {ratio:.3e} times the model's {estimate:.4} Hz: more than a factor {PLAUSIBLE_FACTOR} away (a unit slip or a wrong mode number?)",
+                    m.frequency_hz, m.n
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -579,6 +579,17 @@ impl<'a> Harmonic<'a> {
         })?;
         u.copy_from_slice(&self.load);
         ldl.solve_in_place(u);
+        // values at the edge of double precision (masses or stiffnesses of 1e300, β = 1e300)
+        // overflow the factor or the solve: say so rather than print NaN or infinity
+        if let Some(row) = u
+            .iter()
+            .position(|v| !(v.re.is_finite() && v.im.is_finite()))
+        {
+            return Err(SolveError::new(format!(
+                "the harmonic solve at {f_hz} Hz overflowed (a non-finite amplitude at unknown {row}): \
+                 the model's values span more than double precision can hold"
+            )));
+        }
         Ok(())
     }
 

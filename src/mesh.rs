@@ -1,49 +1,91 @@
 //! Node positions along the span, and the choice of how many elements a job needs.
 //!
-//! The span [0, L] is cut at the *breakpoints* (attachment and force positions, unless
-//! `align_to_devices = false`), and each piece is divided uniformly so that no element is
-//! longer than the target length h. Devices on nodes keep the slope jump they cause
-//! between elements, where the C¹ Hermite basis can follow it.
+//! ## The error model
 //!
-//! The target h comes from an a-priori error model of the Hermite element, calibrated
-//! against exact solutions in the tests: for a wave of wavenumber k on elements of length h
-//! the relative frequency error is
+//! For a wave of wavenumber k on cubic Hermite elements of length h the relative frequency
+//! error is
 //!
 //! ```text
-//! ε(k, h) ≈ ½ · (EI k⁴ · C_B (kh)⁴ + T k² · C_S (kh)⁶) / (EI k⁴ + T k²)
+//! ε_bulk(k, h) ≈ ½ · (EI k⁴ · C_B (kh)⁴ + T k² · C_S (kh)⁶) / (EI k⁴ + T k²)
 //! ```
 //!
 //! (bending converges as h⁴, tension as h⁶; C_B = 1/720 and C_S = 1/30240 are the limits
-//! measured as kh → 0, and the estimate is conservative for larger kh). The mesh is refined
-//! until ε at the highest frequency of interest is below the model's tolerance.
+//! measured as kh → 0, and the estimate is conservative for larger kh).
 //!
 //! A clamped end of a taut conductor has a bending boundary layer of width ℓ_b = √(EI/T),
-//! much shorter than a wavelength on a real line, and so has each side of a device (the
-//! slope jumps under a point mass or absorber spring). It holds a share ℓ_b/L of the strain
-//! energy, so elements of length h_b there add ≈ ½ C_B (h_b/ℓ_b)⁴ ℓ_b/L to ε. The automatic
-//! mesh grades geometrically (ratio [`GRADING_RATIO`]) from h_b at the clamp up to h, with h_b
-//! chosen to keep that term below the tolerance too.
+//! much shorter than a wavelength on a real line: the curvature there decays as e^{−d/ℓ_b}
+//! with the distance d from the clamp, and the layer holds a share ℓ_b/L of the mode's
+//! strain energy whatever the mode. Its own discretisation error is the bending term with
+//! "wavenumber" 1/ℓ_b, weighted by the local energy density:
+//!
+//! ```text
+//! ε_layer ≈ ½ C_B · w · Σ_e (h_e/ℓ_b)⁴ · (ℓ_b/L) · (e^{−2d₁/ℓ_b} − e^{−2d₂/ℓ_b}) · T/(T + EI k²)
+//! ```
+//!
+//! summed over the elements [d₁, d₂] on the layer's side(s), w = 1 for a clamp (a layer is
+//! the bending term of the bulk model with "wavenumber" 1/ℓ_b, weighted by its share of the
+//! energy; it does not fall with the mode number, which is why a bulk-only estimate misses
+//! the error of the low modes of a clamped span). A device
+//! (point mass m_d, or an absorber's mass) bends the conductor in the same way on either side,
+//! with the slope jump m_d ω² w_d/T smoothed over ℓ_b: w = (m_d ω²/(2 T k))² per side, with
+//! the device's amplitude w_d taken as the mode's largest (an upper bound). The estimate a job
+//! prints is [`ESTIMATE_SAFETY`] × (ε_bulk at the longest element + every layer's ε_layer on
+//! the actual mesh), and the automatic mesh keeps that within the tolerance.
+//!
+//! ## The mesh
+//!
+//! Node spacing follows a size field h(x) = min(h, h_b · e^{d/(2ℓ_b)}), d the distance to the
+//! nearest layer source (clamp or device): this grading equidistributes the layer's error
+//! density, so no single element in the layer dominates. h is chosen so that ε_bulk ≤
+//! (1 − [`LAYER_SHARE`]) · tolerance at the design frequency and h_b so that the layers' sum is
+//! within the rest. Between consecutive *required* nodes (supports, devices, forces) the
+//! nodes are spaced at equal steps of ∫ dx/h(x), so element lengths change smoothly.
+//!
+//! ## Devices close together or close to a support
+//!
+//! Two devices a hair apart must not make an element micrometres long beside elements
+//! centimetres long: its stiffness (≈ 12 EI/h³ + 1.2 T/h) would dwarf its neighbours' by
+//! many orders of magnitude and round-off would lose the frequencies. A device, force or probe
+//! position closer to an existing node than the length whose element stiffness is
+//! [`MAX_STIFFNESS_RATIO`] times the local element's gets no node of its own: it couples
+//! through the shape functions of the element it falls in (exactly what a device between
+//! nodes always does), so the result is continuous in the device's position, and two devices
+//! at x and x + δ become one device at x as δ → 0. A device that near a support couples to the
+//! support's element at ξ ≈ 0, where the support holds it.
 
 use crate::analytic;
-use crate::model::Model;
+use crate::model::{Model, Support};
 
 /// Constant of the bending part of the error model (calibrated, see the tests).
 pub const ERROR_CONSTANT_BENDING: f64 = 1.0 / 720.0;
 /// Constant of the tension part of the error model (calibrated, see the tests).
 pub const ERROR_CONSTANT_TENSION: f64 = 1.0 / 30240.0;
-/// Growth ratio of consecutive element lengths in a graded boundary-layer zone.
+/// Share of the tolerance the automatic mesh leaves to the boundary layers (clamps and
+/// devices); the bulk element length takes the rest.
+pub const LAYER_SHARE: f64 = 0.2;
+/// Largest ratio of an element's stiffness scale (12 EI/h³ + 1.2 T/h) to that of the element
+/// the size field asks for at the same place: positions that would need a shorter element are
+/// not made nodes (see the module docs). At 10⁴ a factorisation keeps about 12 digits where
+/// the merged-away cases of the tests lost all of them (ratios of 10⁹ and more).
+pub const MAX_STIFFNESS_RATIO: f64 = 1e4;
+/// Factor on the error model in the printed estimate, so that it bounds the actual error:
+/// against the exact clamped roots the unscaled model is 0.86–1.3 times the actual error
+/// (tests/placement.rs), so the printed estimate is 1.07–1.63 times it.
+pub const ESTIMATE_SAFETY: f64 = 1.25;
+/// Largest ratio of consecutive element lengths in a graded zone.
 pub const GRADING_RATIO: f64 = 1.5;
-/// Factor on the boundary-layer element length from the energy-share estimate, calibrated
-/// on clamped spans with L√(T/EI) up to 300 against the exact roots (tests/modal.rs).
-pub const BOUNDARY_LAYER_SAFETY: f64 = 0.5;
+/// Largest ratio of the bulk element length to the element length at a boundary layer's
+/// source: the stiffness scale (∝ h⁻³ where bending rules) then spans at most about 10⁸.
+pub const MAX_GRADING: f64 = 500.0;
 /// Fewest elements the automatic choice uses.
 pub const MIN_ELEMENTS: usize = 8;
 /// Most elements the automatic choice uses (beyond this round-off outgrows the gain); a job
 /// that would need more fails with [`MeshChoice::require_resolved`]'s message.
-pub const MAX_ELEMENTS: usize = 200_000;
+pub const MAX_ELEMENTS: usize = crate::model::MeshSettings::MAX_ELEMENTS;
 
-/// Estimated relative frequency error of a wave of wavenumber `k` (rad/m) on elements of
-/// length `h` (m), tension `t` (N), bending rigidity `ei` (N m²).
+/// Estimated relative frequency error of a wave of wavenumber `k` (rad/m) on uniform
+/// elements of length `h` (m), tension `t` (N), bending rigidity `ei` (N m²): the bulk term
+/// of the error model.
 pub fn estimated_relative_error(k: f64, h: f64, t: f64, ei: f64) -> f64 {
     let kh = k * h;
     let bend = ei * k.powi(4);
@@ -70,7 +112,10 @@ impl Mesh {
     }
 
     /// About `elements` elements on [0, length] with a node at every breakpoint; each piece
-    /// between breakpoints is divided uniformly and gets at least one element.
+    /// between breakpoints is divided uniformly and gets at least one element. Breakpoints
+    /// closer than 10⁻⁹ L are one node; no other merging is done (for a model, use
+    /// [`fixed`] or [`choose`], which keep elements from becoming orders of magnitude
+    /// shorter than their neighbours).
     pub fn with_breakpoints(length: f64, breakpoints: &[f64], elements: usize) -> Mesh {
         let tol = 1e-9 * length;
         let mut cuts: Vec<f64> = vec![0.0, length];
@@ -83,13 +128,16 @@ impl Mesh {
         cuts.sort_by(f64::total_cmp);
         cuts.dedup_by(|a, b| (*a - *b).abs() <= tol);
         let h = length / elements.max(1) as f64;
-        let mut x = vec![0.0];
+        Self::between(&cuts, |_| h)
+    }
+
+    /// Nodes at every required position in `cuts` (sorted, from 0 to L) and, between each
+    /// two, at equal steps of ∫ dx/size(x) (a piece gets at least one element).
+    fn between(cuts: &[f64], size: impl Fn(f64) -> f64) -> Mesh {
+        let mut x = vec![cuts[0]];
         for w in cuts.windows(2) {
             let (a, b) = (w[0], w[1]);
-            let pieces = ((b - a) / h).round().max(1.0) as usize;
-            for p in 1..pieces {
-                x.push(a + (b - a) * p as f64 / pieces as f64);
-            }
+            place_nodes(a, b, &size, &mut x);
             x.push(b);
         }
         Mesh { x }
@@ -112,6 +160,13 @@ impl Mesh {
             .fold(0.0, f64::max)
     }
 
+    /// Shortest element (m).
+    pub fn min_element_length(&self) -> f64 {
+        (0..self.elements())
+            .map(|e| self.element_length(e))
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// Span length (m).
     pub fn length(&self) -> f64 {
         *self.x.last().expect("a mesh has nodes")
@@ -130,6 +185,156 @@ impl Mesh {
     }
 }
 
+/// Adds the interior nodes of the piece (a, b) to `x`: `round(∫ₐᵇ dx/size)` elements (at
+/// least one), at equal steps of that integral. A constant size gives equal elements.
+fn place_nodes(a: f64, b: f64, size: &impl Fn(f64) -> f64, x: &mut Vec<f64>) {
+    let (sa, sb) = (size(a), size(b));
+    if sa == sb && size(0.5 * (a + b)) == sa {
+        // constant size: equal pieces, written as before so that uniform meshes stay exact
+        let pieces = ((b - a) / sa).round().max(1.0) as usize;
+        for p in 1..pieces {
+            x.push(a + (b - a) * p as f64 / pieces as f64);
+        }
+        return;
+    }
+    // march with a fraction of the local size, tabulating s(x) = ∫ dx/size (trapezoid)
+    let mut table = vec![(a, 0.0)];
+    let (mut xc, mut s, mut hc) = (a, 0.0, sa);
+    while xc < b {
+        let step = (0.125 * hc).min(b - xc);
+        let xn = if b - xc - step < 1e-3 * step {
+            b
+        } else {
+            xc + step
+        };
+        let hn = size(xn);
+        s += 0.5 * (xn - xc) * (1.0 / hc + 1.0 / hn);
+        table.push((xn, s));
+        (xc, hc) = (xn, hn);
+    }
+    let pieces = s.round().max(1.0) as usize;
+    let mut j = 1;
+    for p in 1..pieces {
+        let target = s * p as f64 / pieces as f64;
+        while table[j].1 < target {
+            j += 1;
+        }
+        let ((x0, s0), (x1, s1)) = (table[j - 1], table[j]);
+        x.push(x0 + (x1 - x0) * (target - s0) / (s1 - s0));
+    }
+}
+
+/// Where a boundary layer sits and how strongly a mode bends it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Layer {
+    /// Position of the clamp or device (m).
+    pub x_m: f64,
+    /// Weight of each side relative to a clamp's, at the design frequency (see the module docs).
+    pub weight: f64,
+    /// Device mass m_d the weight comes from (kg); `None` for a clamp, whose weight is 1.
+    pub device_mass_kg: Option<f64>,
+}
+
+/// The local element length the mesh follows: the bulk length h, graded down to h_b at every
+/// boundary layer (clamps, and devices when they sit on nodes).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SizeField {
+    /// Bulk element length h (m).
+    pub h_m: f64,
+    /// Element length at a layer's source (m); ≥ h when no grading is needed.
+    pub h_layer_m: f64,
+    /// Boundary-layer width ℓ_b = √(EI/T) (m); 0 without a layer.
+    pub layer_width_m: f64,
+    /// Sources of grading, sorted by position.
+    pub layers: Vec<Layer>,
+}
+
+impl SizeField {
+    /// A uniform field of length `h_m` (m).
+    pub fn uniform(h_m: f64) -> SizeField {
+        SizeField {
+            h_m,
+            h_layer_m: h_m,
+            layer_width_m: 0.0,
+            layers: Vec::new(),
+        }
+    }
+
+    /// Target element length at `x` (m).
+    pub fn size_at(&self, x: f64) -> f64 {
+        if self.h_layer_m >= self.h_m || self.layers.is_empty() {
+            return self.h_m;
+        }
+        let i = self.layers.partition_point(|l| l.x_m < x);
+        let mut d = f64::INFINITY;
+        if i < self.layers.len() {
+            d = d.min(self.layers[i].x_m - x);
+        }
+        if i > 0 {
+            d = d.min(x - self.layers[i - 1].x_m);
+        }
+        // exponential inside the layer while that grows no faster than the geometric ratio r
+        // per element (a size growing by ln r per unit length, spaced at equal ∫ dx/h, gives
+        // ratio r; e^{d/2ℓ_b} does so while h ≤ 2ℓ_b ln r), linear at slope ln r beyond
+        let lb2 = 2.0 * self.layer_width_m;
+        let slope = GRADING_RATIO.ln();
+        let h_switch = (lb2 * slope).max(self.h_layer_m);
+        let d_switch = lb2 * (h_switch / self.h_layer_m).ln();
+        let h = if d <= d_switch {
+            self.h_layer_m * (d / lb2).exp()
+        } else {
+            h_switch + slope * (d - d_switch)
+        };
+        h.min(self.h_m)
+    }
+}
+
+/// The shortest element allowed at a place whose field asks for `h_local` (m): the length
+/// whose stiffness scale 12 EI/h³ + 1.2 T/h is [`MAX_STIFFNESS_RATIO`] times that of h_local.
+pub fn shortest_element(h_local: f64, t: f64, ei: f64) -> f64 {
+    let scale = |h: f64| 12.0 * ei / (h * h * h) + 1.2 * t / h;
+    let target = MAX_STIFFNESS_RATIO * scale(h_local);
+    if !(target.is_finite() && target > 0.0) {
+        return h_local / MAX_STIFFNESS_RATIO;
+    }
+    // scale is decreasing in h: bisect in log h between h_local/ratio and h_local
+    let (mut lo, mut hi) = ((h_local / MAX_STIFFNESS_RATIO).ln(), h_local.ln());
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if scale(mid.exp()) > target {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    hi.exp()
+}
+
+/// The required nodes of a mesh of `model` with the size field `field`: the supports and
+/// each breakpoint that is not too close to another required node (see the module docs).
+pub fn required_nodes(model: &Model, field: &SizeField) -> Vec<f64> {
+    let c = &model.conductor;
+    let length = c.length_m;
+    let mut bps: Vec<f64> = breakpoints(model)
+        .into_iter()
+        .filter(|b| *b > 0.0 && *b < length)
+        .collect();
+    bps.sort_by(f64::total_cmp);
+    let near = |a: f64, b: f64| {
+        let local = field.size_at(0.5 * (a + b)).min(length);
+        (b - a).abs() < shortest_element(local, c.tension_n, c.flexural_rigidity_nm2)
+    };
+    let mut cuts = vec![0.0];
+    for b in bps {
+        let last = *cuts.last().expect("starts with the support");
+        if !near(last, b) && !near(b, length) {
+            cuts.push(b);
+        }
+    }
+    cuts.push(length);
+    cuts
+}
+
 /// How the mesh of a job was chosen, and the accuracy it promises.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MeshChoice {
@@ -143,6 +348,8 @@ pub struct MeshChoice {
     pub tolerance: f64,
     /// True when the automatic choice stopped at [`MAX_ELEMENTS`] short of the tolerance.
     pub capped: bool,
+    /// The boundary layers the estimate accounts for.
+    pub layers: Vec<Layer>,
 }
 
 impl MeshChoice {
@@ -170,7 +377,8 @@ impl MeshChoice {
         )))
     }
 
-    /// Estimated relative frequency error of a mode at `f_hz` on this mesh.
+    /// Estimated relative frequency error of a mode at `f_hz` on this mesh: the bulk term at
+    /// the longest element plus every boundary layer's term on the actual elements.
     pub fn estimated_error_at(&self, model: &Model, f_hz: f64) -> f64 {
         let c = &model.conductor;
         let k = analytic::wavenumber(
@@ -179,12 +387,13 @@ impl MeshChoice {
             c.flexural_rigidity_nm2,
             c.mass_per_length_kg_m,
         );
-        estimated_relative_error(
+        let bulk = estimated_relative_error(
             k,
             self.mesh.max_element_length(),
             c.tension_n,
             c.flexural_rigidity_nm2,
-        )
+        );
+        ESTIMATE_SAFETY * (bulk + layer_error_on_mesh(model, &self.mesh, &self.layers, f_hz))
     }
 }
 
@@ -201,75 +410,242 @@ pub fn breakpoints(model: &Model) -> Vec<f64> {
         .collect()
 }
 
-/// Extra node positions grading the mesh into the boundary layer at each clamped end and
-/// on both sides of every device (when devices sit on nodes),
-/// for a uniform element length `h` (m) and relative frequency tolerance `tol`.
-pub fn boundary_layer_points(model: &Model, h: f64, tol: f64) -> Vec<f64> {
+/// ℓ_b = √(EI/T) when the conductor has a bending boundary layer (EI > 0 and T > 0).
+fn layer_width(model: &Model) -> Option<f64> {
     let c = &model.conductor;
-    if c.flexural_rigidity_nm2 <= 0.0 || c.tension_n <= 0.0 {
+    (c.flexural_rigidity_nm2 > 0.0 && c.tension_n > 0.0)
+        .then(|| (c.flexural_rigidity_nm2 / c.tension_n).sqrt())
+}
+
+/// Weight of a device's layer relative to a clamp's at `f_hz`: (m_d ω²/(2 T k))².
+fn device_weight(model: &Model, mass_kg: f64, f_hz: f64) -> f64 {
+    let c = &model.conductor;
+    let k = analytic::wavenumber(
+        f_hz,
+        c.tension_n,
+        c.flexural_rigidity_nm2,
+        c.mass_per_length_kg_m,
+    );
+    let omega2 = (2.0 * std::f64::consts::PI * f_hz).powi(2);
+    let w = mass_kg * omega2 / (2.0 * c.tension_n * k);
+    // a layer cannot hold more than the whole strain energy: weight · ℓ_b/L ≤ 1
+    let cap = layer_width(model).map_or(0.0, |lb| c.length_m / lb);
+    if w.is_finite() {
+        (w * w).min(cap)
+    } else {
+        cap
+    }
+}
+
+/// The boundary layers of `model` with their weights at `f_hz`: each clamped end, and every
+/// device carrying mass when devices sit on nodes.
+pub fn layers(model: &Model, f_hz: f64) -> Vec<Layer> {
+    if layer_width(model).is_none() {
         return Vec::new();
     }
-    let lb = (c.flexural_rigidity_nm2 / c.tension_n).sqrt();
-    let length = c.length_m;
-    let hb = BOUNDARY_LAYER_SAFETY
-        * lb
-        * (2.0 * tol * length / (lb * ERROR_CONSTANT_BENDING))
-            .powf(0.25)
-            .min(1.0);
-    if hb >= h {
-        return Vec::new();
+    let length = model.conductor.length_m;
+    let mut out = Vec::new();
+    if model.left == Support::Clamped {
+        out.push(Layer {
+            x_m: 0.0,
+            weight: 1.0,
+            device_mass_kg: None,
+        });
     }
-    let mut offsets = Vec::new();
-    let (mut x, mut s) = (0.0, hb);
-    while s < h && x + s < 0.5 * length {
-        x += s;
-        offsets.push(x);
-        s *= GRADING_RATIO;
+    if model.right == Support::Clamped {
+        out.push(Layer {
+            x_m: length,
+            weight: 1.0,
+            device_mass_kg: None,
+        });
     }
-    let mut points = Vec::new();
-    if model.left == crate::model::Support::Clamped {
-        points.extend(offsets.iter().copied());
-    }
-    if model.right == crate::model::Support::Clamped {
-        points.extend(offsets.iter().map(|d| length - d));
-    }
-    // a device bends the conductor sharply over the same length on either side of it
     if model.mesh.align_to_devices {
         for a in &model.attachments {
-            for d in &offsets {
-                points.extend(
-                    [a.position_m - d, a.position_m + d]
-                        .into_iter()
-                        .filter(|x| *x > 0.0 && *x < length),
-                );
+            let md = a.mass_kg + a.absorber.as_ref().map_or(0.0, |b| b.mass_kg);
+            if md > 0.0 && a.position_m > 0.0 && a.position_m < length {
+                out.push(Layer {
+                    x_m: a.position_m,
+                    weight: device_weight(model, md, f_hz),
+                    device_mass_kg: Some(md),
+                });
             }
         }
     }
-    points
+    out.sort_by(|a, b| a.x_m.total_cmp(&b.x_m));
+    out
+}
+
+/// The layers' error term on the elements of `mesh` for a mode at `f_hz` (module docs).
+pub fn layer_error_on_mesh(model: &Model, mesh: &Mesh, layers: &[Layer], f_hz: f64) -> f64 {
+    let Some(lb) = layer_width(model) else {
+        return 0.0;
+    };
+    let c = &model.conductor;
+    let length = c.length_m;
+    let k = analytic::wavenumber(
+        f_hz,
+        c.tension_n,
+        c.flexural_rigidity_nm2,
+        c.mass_per_length_kg_m,
+    );
+    let thin = c.tension_n / (c.tension_n + c.flexural_rigidity_nm2 * k * k);
+    let mut total = 0.0;
+    for l in layers {
+        let weight = match l.device_mass_kg {
+            None => 1.0,
+            Some(md) => device_weight(model, md, f_hz),
+        };
+        total += weight * layer_sum(mesh, l.x_m, lb);
+    }
+    0.5 * ERROR_CONSTANT_BENDING * (lb / length) * thin * total
+}
+
+/// Σ_e (h_e/ℓ_b)⁴ (e^{−2d₁/ℓ_b} − e^{−2d₂/ℓ_b}) over the elements within 20 ℓ_b of `x0`
+/// (beyond, the energy density has decayed by e⁻⁴⁰), both sides.
+fn layer_sum(mesh: &Mesh, x0: f64, lb: f64) -> f64 {
+    let reach = 20.0 * lb;
+    let lo = mesh
+        .x
+        .partition_point(|&p| p < x0 - reach)
+        .saturating_sub(1);
+    let hi = mesh
+        .x
+        .partition_point(|&p| p <= x0 + reach)
+        .min(mesh.elements());
+    let g = |d1: f64, d2: f64| (-2.0 * d1 / lb).exp() - (-2.0 * d2 / lb).exp();
+    (lo..hi)
+        .map(|e| {
+            let (a, b) = (mesh.x[e], mesh.x[e + 1]);
+            let w = if b <= x0 {
+                g(x0 - b, x0 - a)
+            } else if a >= x0 {
+                g(a - x0, b - x0)
+            } else {
+                g(0.0, x0 - a) + g(0.0, b - x0)
+            };
+            ((b - a) / lb).powi(4) * w
+        })
+        .sum()
+}
+
+/// Continuous estimate of one side's layer term for exponential grading from h_b up to h:
+/// (h_b/ℓ_b)⁴ (4 ln(h/h_b) + 1), times the prefactor of [`layer_error_on_mesh`].
+fn graded_side_error(hb: f64, h: f64, lb: f64) -> f64 {
+    let hb = hb.min(h);
+    (hb / lb).powi(4) * (4.0 * (h / hb).ln() + 1.0)
+}
+
+/// The element length h_b at the layers' sources that keeps their sum within
+/// [`LAYER_SHARE`] of the tolerance at `f_hz`, for bulk length `h`.
+fn layer_element_length(model: &Model, layers: &[Layer], h: f64, tol: f64, f_hz: f64) -> f64 {
+    let Some(lb) = layer_width(model) else {
+        return h;
+    };
+    let c = &model.conductor;
+    let k = analytic::wavenumber(
+        f_hz,
+        c.tension_n,
+        c.flexural_rigidity_nm2,
+        c.mass_per_length_kg_m,
+    );
+    let thin = c.tension_n / (c.tension_n + c.flexural_rigidity_nm2 * k * k);
+    let sides: f64 = layers
+        .iter()
+        .map(|l| match l.device_mass_kg {
+            None => l.weight,
+            Some(_) => 2.0 * l.weight,
+        })
+        .sum();
+    if sides <= 0.0 {
+        return h;
+    }
+    let pre = 0.5 * ERROR_CONSTANT_BENDING * (lb / c.length_m) * thin * sides;
+    let budget = LAYER_SHARE * tol / ESTIMATE_SAFETY;
+    let err = |hb: f64| pre * graded_side_error(hb, h, lb);
+    if err(h) <= budget {
+        return h;
+    }
+    // never so short that round-off would cost more than the layer's error: elements of
+    // ℓ_b/100 already resolve a layer to (1/100)⁴/720 of its energy share
+    // nor so much shorter than the bulk elements that the stiffness scale spans more than
+    // about 10⁸ (h/h_b ≤ [`MAX_GRADING`])
+    let floor = (0.01 * lb).max(h / MAX_GRADING);
+    if err(floor) > budget {
+        return floor.min(h);
+    }
+    // err grows with h_b: bisect in log h_b
+    let (mut lo, mut hi) = (floor.ln(), h.ln());
+    for _ in 0..80 {
+        let mid = 0.5 * (lo + hi);
+        if err(mid.exp()) > budget {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    lo.exp()
+}
+
+/// The mesh of `model` with `elements` elements' bulk length, graded into the boundary layers
+/// for the tolerance `tol` at `f_hz` (`grade` false: no grading), with every breakpoint that
+/// is not too close to another node on a node.
+fn build(model: &Model, elements: usize, tol: f64, f_hz: f64, grade: bool) -> (Mesh, Vec<Layer>) {
+    let length = model.conductor.length_m;
+    let h = length / elements.max(1) as f64;
+    let layers = if grade {
+        layers(model, f_hz)
+    } else {
+        Vec::new()
+    };
+    let field = match layer_width(model) {
+        Some(lb) if !layers.is_empty() => SizeField {
+            h_m: h,
+            h_layer_m: layer_element_length(model, &layers, h, tol, f_hz),
+            layer_width_m: lb,
+            layers: layers.clone(),
+        },
+        _ => SizeField::uniform(h),
+    };
+    let cuts = required_nodes(model, &field);
+    (Mesh::between(&cuts, |x| field.size_at(x)), layers)
+}
+
+/// A mesh of `model` of about `elements` equal elements, a node at every device and force
+/// that is not too close to another (no grading): what `[mesh] elements` asks for.
+pub fn fixed(model: &Model, elements: usize) -> Mesh {
+    build(model, elements, model.mesh.tolerance, 0.0, false).0
+}
+
+/// A mesh of `model` with `elements` elements' bulk length, graded into the boundary layers
+/// of clamps and devices for the model's tolerance at `f_hz` (Hz), as [`choose`] builds it.
+pub fn graded(model: &Model, elements: usize, f_hz: f64) -> Mesh {
+    build(model, elements, model.mesh.tolerance, f_hz.max(1e-9), true).0
 }
 
 /// Chooses the mesh for a job whose highest frequency of interest is `f_max_hz`.
 pub fn choose(model: &Model, f_max_hz: f64) -> MeshChoice {
     let c = &model.conductor;
     let length = c.length_m;
+    let f_design = f_max_hz.max(1e-9);
     let mut capped = false;
     let elements = match model.mesh.elements {
         Some(n) => n,
         None => {
             let k = analytic::wavenumber(
-                f_max_hz.max(1e-9),
+                f_design,
                 c.tension_n,
                 c.flexural_rigidity_nm2,
                 c.mass_per_length_kg_m,
             );
+            let budget = (1.0 - LAYER_SHARE) * model.mesh.tolerance / ESTIMATE_SAFETY;
             // ε grows monotonically with h: bisect on the element count
             let err = |n: usize| {
                 estimated_relative_error(k, length / n as f64, c.tension_n, c.flexural_rigidity_nm2)
             };
-            // (an error that is not ≤ the tolerance, NaN included, asks for more elements)
+            // (an error that is not ≤ the budget, NaN included, asks for more elements)
             let coarse = |n: usize| {
                 let e = err(n);
-                e.is_nan() || e > model.mesh.tolerance
+                e.is_nan() || e > budget
             };
             let (mut lo, mut hi) = (MIN_ELEMENTS, MIN_ELEMENTS);
             while coarse(hi) && hi < MAX_ELEMENTS {
@@ -288,20 +664,21 @@ pub fn choose(model: &Model, f_max_hz: f64) -> MeshChoice {
             hi
         }
     };
-    let mut cuts = breakpoints(model);
-    if model.mesh.elements.is_none() {
-        cuts.extend(boundary_layer_points(
-            model,
-            length / elements as f64,
-            model.mesh.tolerance,
-        ));
-    }
+    let automatic = model.mesh.elements.is_none();
+    let (mesh, layers) = build(model, elements, model.mesh.tolerance, f_design, automatic);
+    // the estimate of a fixed mesh still counts the clamps' and devices' layers
+    let layers = if automatic {
+        layers
+    } else {
+        self::layers(model, f_design)
+    };
     MeshChoice {
-        mesh: Mesh::with_breakpoints(length, &cuts, elements),
+        mesh,
         design_frequency_hz: f_max_hz,
-        fixed_by_model: model.mesh.elements.is_some(),
+        fixed_by_model: !automatic,
         tolerance: model.mesh.tolerance,
         capped,
+        layers,
     }
 }
 
@@ -328,5 +705,42 @@ mod tests {
         assert_eq!(e, 2);
         assert!((xi - 0.25).abs() < 1e-15);
         assert_eq!(m.locate(4.0), (3, 1.0));
+    }
+
+    #[test]
+    fn a_graded_field_grows_smoothly_and_reaches_the_bulk_length() {
+        let field = SizeField {
+            h_m: 0.1,
+            h_layer_m: 0.001,
+            layer_width_m: 0.05,
+            layers: vec![Layer {
+                x_m: 0.0,
+                weight: 1.0,
+                device_mass_kg: None,
+            }],
+        };
+        let m = Mesh::between(&[0.0, 10.0], |x| field.size_at(x));
+        let h: Vec<f64> = (0..m.elements()).map(|e| m.element_length(e)).collect();
+        assert!((h[0] / 0.001 - 1.0).abs() < 0.25, "first element {}", h[0]);
+        let ratios: Vec<f64> = h.windows(2).map(|w| w[1] / w[0]).collect();
+        assert!(
+            ratios
+                .iter()
+                .all(|r| *r < GRADING_RATIO * 1.05 && *r > 1.0 / 1.05),
+            "{ratios:?}"
+        );
+        assert!((h.last().unwrap() / 0.1 - 1.0).abs() < 0.02);
+    }
+
+    #[test]
+    fn the_shortest_element_has_the_stiffness_ratio_asked() {
+        let (t, ei) = (872.0, 149.857);
+        for h in [1e-3, 0.02, 0.4, 5.0] {
+            let s = |h: f64| 12.0 * ei / h.powi(3) + 1.2 * t / h;
+            let d = shortest_element(h, t, ei);
+            assert!(((s(d) / s(h)) / MAX_STIFFNESS_RATIO - 1.0).abs() < 1e-9);
+        }
+        // a string's elements may be far shorter than a beam's
+        assert!(shortest_element(0.02, 872.0, 0.0) < 1e-2 * shortest_element(0.02, 872.0, 150.0));
     }
 }

@@ -85,6 +85,9 @@ pub struct MeshSettings {
 impl MeshSettings {
     /// Default target relative frequency error of the automatic mesh.
     pub const DEFAULT_TOLERANCE: f64 = 1e-7;
+    /// Most elements a mesh may have, fixed or automatic: beyond it the Hermite stiffness's
+    /// conditioning (∝ h⁻⁴) costs more digits than the finer mesh gains.
+    pub const MAX_ELEMENTS: usize = 200_000;
 }
 
 impl Default for MeshSettings {
@@ -503,6 +506,32 @@ fn read_conductor(t: &mut Fields<'_>) -> Result<Conductor, InputError> {
         _ => t.f64("flexural_rigidity")?.map(GivenEi::Value),
     };
     let given_ea = t.f64("axial_rigidity")?;
+    // a subnormal value (below 2.2e-308) has lost its precision and overflows every
+    // quantity divided by it: refuse it rather than size a mesh or a matrix from it
+    for (key, v) in [
+        ("length", Some(length)),
+        ("mass_per_length", Some(mass)),
+        ("tension", Some(tension)),
+        ("diameter", diameter),
+        ("youngs_modulus", modulus),
+        ("axial_rigidity", given_ea),
+        (
+            "flexural_rigidity",
+            match &given_ei {
+                Some(GivenEi::Value(v)) => Some(*v),
+                _ => None,
+            },
+        ),
+    ] {
+        if let Some(v) = v {
+            t.check(
+                v == 0.0 || v.is_normal(),
+                key,
+                v,
+                "must be 0 or of magnitude at least 2.2e-308 (a subnormal number has no precision left)",
+            )?;
+        }
+    }
     t.check(length > 0.0, "length", length, "must be > 0 (m)")?;
     t.check(mass > 0.0, "mass_per_length", mass, "must be > 0 (kg/m)")?;
     t.check(tension >= 0.0, "tension", tension, "must be ≥ 0 (N)")?;
@@ -571,11 +600,14 @@ fn read_support(t: &mut Fields<'_>, key: &str) -> Result<Support, InputError> {
 
 fn read_mesh(t: &mut Fields<'_>) -> Result<MeshSettings, InputError> {
     let elements = match t.integer("elements")? {
-        Some(n) if (1..=2_000_000).contains(&n) => Some(n as usize),
+        Some(n) if (1..=MeshSettings::MAX_ELEMENTS as i64).contains(&n) => Some(n as usize),
         Some(n) => {
             return Err(t.error(
                 "elements",
-                &format!("must be between 1 and 2000000 (got {n})"),
+                &format!(
+                    "must be between 1 and {} (got {n}): beyond that round-off outgrows the gain",
+                    MeshSettings::MAX_ELEMENTS
+                ),
             ))
         }
         None => None,

@@ -135,6 +135,7 @@ pub fn modes_json(model: &Model, t: &ModalTable) -> Value {
             "band_hz": band,
             "modes_below_band": c.below_lo,
             "modes_below_top": c.below_hi,
+            "frequency_bracket_relative": c.value_bracket.map(|e| 0.5 * e),
             "expected": c.expected(),
             "returned": t.rows.len(),
         },
@@ -244,9 +245,13 @@ pub fn modes_table(model: &Model, t: &ModalTable) -> String {
     };
     writeln!(
         out,
-        "solver: {} ({} slice(s)); {what}; certified by Sylvester inertia of K − σM",
+        "solver: {} ({} slice(s)); {what}; certified by Sylvester inertia of K − σM{}",
         t.method.as_str(),
         t.slices,
+        cert.value_bracket.map_or(String::new(), |e| format!(
+            ", each frequency bracketed to ±{:.0e} by further counts",
+            0.5 * e
+        )),
     )
     .unwrap();
     if let Some(g) = &model.gravity {

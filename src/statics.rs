@@ -394,10 +394,7 @@ pub fn static_mesh(model: &Model) -> MeshChoice {
     ));
     let mut choice = mesh::choose(model, f12);
     if !choice.fixed_by_model && choice.mesh.elements() < DEFAULT_STATIC_ELEMENTS {
-        let mut cuts = mesh::breakpoints(model);
-        let h = c.length_m / DEFAULT_STATIC_ELEMENTS as f64;
-        cuts.extend(mesh::boundary_layer_points(model, h, model.mesh.tolerance));
-        choice.mesh = Mesh::with_breakpoints(c.length_m, &cuts, DEFAULT_STATIC_ELEMENTS);
+        choice.mesh = mesh::graded(model, DEFAULT_STATIC_ELEMENTS, f12);
     }
     choice
 }

@@ -172,14 +172,7 @@ impl Rig {
 
     fn solve_at(&self, x: f64) -> Result<(System, Vec<crate::banded::C64>), Error> {
         let m = self.model_at(x);
-        let sys = System::assemble(
-            &m,
-            crate::mesh::Mesh::with_breakpoints(
-                m.conductor.length_m,
-                &crate::mesh::breakpoints(&m),
-                m.mesh.elements.unwrap_or(1),
-            ),
-        );
+        let sys = System::assemble(&m, crate::mesh::fixed(&m, m.mesh.elements.unwrap_or(1)));
         let h = Harmonic::new(&m, &sys)?;
         let u = h.solve(self.frequency_hz)?;
         Ok((sys, u))

@@ -13,9 +13,22 @@ use faer::linalg::triangular_solve::{
 };
 use faer::{Mat, Par, Side};
 
-/// Every eigenpair (λ ascending, φ M-normalised) of the pencil (K, M).
+/// Largest system the dense path accepts: six n × n matrices of 2500² doubles are 0.3 GB, and
+/// the O(n³) work a few seconds.
+pub const MAX_UNKNOWNS: usize = 2500;
+
+/// Every eigenpair (λ ascending, φ M-normalised) of the pencil (K, M); at most
+/// [`MAX_UNKNOWNS`] unknowns.
 pub fn all_eigenpairs(k: &SymCsc, m: &SymCsc) -> Result<Vec<(f64, Vec<f64>)>, SolveError> {
     let n = k.dim();
+    if n > MAX_UNKNOWNS {
+        return Err(SolveError::new(format!(
+            "the dense solver takes at most {MAX_UNKNOWNS} unknowns and this system has {n}: it would hold \
+             about {:.1} GB and take O(n³) = {:.1e} operations; use the Lanczos solver (the default)",
+            6.0 * 8.0 * (n as f64).powi(2) / 1e9,
+            (n as f64).powi(3)
+        )));
+    }
     let kd = k.to_dense();
     let md = m.to_dense();
     let kmat = Mat::from_fn(n, n, |i, j| kd[i][j]);

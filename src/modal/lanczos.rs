@@ -292,6 +292,17 @@ pub fn slice(
             break;
         }
     }
+    if found.len() > expected {
+        return Err(format!(
+            "Lanczos converged to {} eigenvalues in [{:.6e}, {:.6e}) rad²/s² where the inertia count \
+             says {}: the count and the solves disagree, so the discretised system is too \
+             ill-conditioned to trust (use fewer elements or a looser tolerance)",
+            found.len(),
+            a,
+            b,
+            expected
+        ));
+    }
     if found.len() != expected {
         return Err(format!(
             "Lanczos found {} of the {} eigenvalues in [{:.6e}, {:.6e}) rad²/s² after {} restarts",

@@ -111,9 +111,15 @@ impl Mode {
     }
 }
 
-/// The inertia count behind a result: how many eigenvalues lie below each end.
+/// The inertia count behind a result: how many eigenvalues lie below each end, and how
+/// tightly every returned value is bracketed by further counts.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Certificate {
+    /// Relative half-width e of the value brackets: for every returned mode of rank n, the
+    /// inertia of K − σM counts exactly n − 1 eigenvalues below λ(1 − e) and n below
+    /// λ(1 + e) (a group of values closer than that is bracketed together). `None` before
+    /// the check has run.
+    pub value_bracket: Option<f64>,
     /// Shift actually used at the lower end (rad²/s²), after any nudge off an eigenvalue.
     pub sigma_lo: f64,
     /// Shift actually used at the upper end (rad²/s²).
@@ -204,7 +210,8 @@ pub fn solve(sys: &System, request: Request, settings: &Settings) -> Result<Spec
     };
     let (below_lo, s_lo) = count_below(sys, sigma_lo)?;
     let (below_hi, s_hi) = count_below(sys, sigma_hi)?;
-    let certificate = Certificate {
+    let mut certificate = Certificate {
+        value_bracket: None,
         sigma_lo: s_lo,
         sigma_hi: s_hi,
         below_lo,
@@ -234,12 +241,74 @@ pub fn solve(sys: &System, request: Request, settings: &Settings) -> Result<Spec
     modes
         .par_iter_mut()
         .for_each(|mode| finish_mode(sys, &bands, norms, mode));
+    certificate.value_bracket = Some(bracket_values(sys, &modes)?);
     Ok(Spectrum {
         modes,
         method,
         slices,
         certificate,
     })
+}
+
+/// Relative half-widths (in λ = ω²) tried for the value brackets of [`bracket_values`],
+/// tightest first. The count itself resolves λ only to about ε‖K‖/(λ‖M‖) relative, ε the
+/// round-off unit (2.5e-8 for mode 1 of the final bench on its default mesh, as the Hermite
+/// stiffness grows as h⁻³), so 10⁻⁷ is the tightest worth trying; a count also moves its
+/// shift by parts in 10⁷ off a near-singular pivot ([`factor_shifted`]), and a bracket that
+/// such a move crosses is retried wider.
+pub const VALUE_BRACKETS: [f64; 3] = [1e-7, 1e-6, 1e-5];
+
+/// Brackets every value of `modes` (ascending, with their ranks) by inertia counts and returns
+/// the tightest relative half-width of [`VALUE_BRACKETS`] at which all of them hold: exactly
+/// n − 1 eigenvalues below λ(1 − e) and n below λ(1 + e), values within each other's
+/// brackets taken as one group. This checks the values themselves, not only how many there
+/// are: a value that round-off has moved off its eigenvalue, or a mode returned in place of
+/// another, fails it, and the solve fails rather than print it as certified.
+pub fn bracket_values(sys: &System, modes: &[Mode]) -> Result<f64, SolveError> {
+    let mut last_failure = String::new();
+    for e in VALUE_BRACKETS {
+        // groups of consecutive modes whose brackets overlap: (first, last) indices
+        let mut groups: Vec<(usize, usize)> = Vec::new();
+        for i in 0..modes.len() {
+            match groups.last_mut() {
+                Some(g) if modes[i].lambda * (1.0 - e) <= modes[g.1].lambda * (1.0 + e) => g.1 = i,
+                _ => groups.push((i, i)),
+            }
+        }
+        let checks: Vec<Result<Option<String>, SolveError>> = groups
+            .par_iter()
+            .map(|&(a, b)| {
+                let (lo, hi) = (modes[a].lambda * (1.0 - e), modes[b].lambda * (1.0 + e));
+                let (below_lo, s_lo) = count_below(sys, lo)?;
+                let (below_hi, s_hi) = count_below(sys, hi)?;
+                let inside = s_lo < modes[a].lambda && s_hi > modes[b].lambda;
+                let (na, nb) = (modes[a].n, modes[b].n);
+                Ok((!inside || below_lo != na - 1 || below_hi != nb).then(|| {
+                    format!(
+                        "mode {na} at {:.9e} Hz: {below_lo} eigenvalues counted below {:.3e} of it and {below_hi} below {:.3e} above it, where {} and {nb} were expected",
+                        modes[a].frequency_hz(),
+                        e,
+                        e,
+                        na - 1
+                    )
+                }))
+            })
+            .collect();
+        match checks.into_iter().find_map(|c| c.transpose()) {
+            None => return Ok(e),
+            Some(Err(err)) => return Err(err),
+            Some(Ok(msg)) => {
+                if std::env::var("SPANFE_DEBUG_BRACKET").is_ok() {
+                    eprintln!("bracket {e:e}: {msg}");
+                }
+                last_failure = msg
+            }
+        }
+    }
+    Err(SolveError::new(format!(
+        "the computed frequencies fail the inertia check of their values ({last_failure}): \
+         the discretised system is too ill-conditioned for this solve to be trusted"
+    )))
 }
 
 /// A shift σ with at least `count` eigenvalues below it (and not many more).
