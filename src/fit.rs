@@ -1427,6 +1427,15 @@ fn model_number_short(v: f64) -> String {
 /// have to change by more than 10³, which is a unit slip or a wrong mode number, not a fit.
 pub const PLAUSIBLE_FACTOR: f64 = 30.0;
 
+/// A number as written by a person: plain decimal in 10⁻³ … 10⁷, exponent form outside.
+fn plain(x: f64) -> String {
+    if x != 0.0 && !(1e-3..1e7).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
 /// Measured frequencies must rise with the mode number and lie within [`PLAUSIBLE_FACTOR`]
 /// of the model's estimate: each failure names the mode.
 fn check_plausible(file: &str, model: &Model, modes: &[MeasuredMode]) -> Result<(), InputError> {
@@ -1441,7 +1450,10 @@ fn check_plausible(file: &str, model: &Model, modes: &[MeasuredMode]) -> Result<
                 format!("mode[{}].frequency", position(w[1].n)),
                 format!(
                     "mode {} at {} Hz is not above mode {} at {} Hz: frequencies rise with the mode number",
-                    w[1].n, w[1].frequency_hz, w[0].n, w[0].frequency_hz
+                    w[1].n,
+                    plain(w[1].frequency_hz),
+                    w[0].n,
+                    plain(w[0].frequency_hz)
                 ),
             ));
         }
@@ -1461,7 +1473,8 @@ fn check_plausible(file: &str, model: &Model, modes: &[MeasuredMode]) -> Result<
                 format!("mode[{}].frequency", position(m.n)),
                 format!(
                     "{} Hz for mode {} is {ratio:.3e} times the model's {estimate:.4} Hz: more than a factor {PLAUSIBLE_FACTOR} away (a unit slip or a wrong mode number?)",
-                    m.frequency_hz, m.n
+                    plain(m.frequency_hz),
+                    m.n
                 ),
             ));
         }
