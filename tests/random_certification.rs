@@ -1,0 +1,296 @@
+//! Random configurations certified against the exact dynamic-stiffness solution: the band's
+//! count against the Wittrick–Williams count, every frequency against the exact roots, and
+//! repeated eigenvalues returned with M-orthogonal vectors.
+//!
+//! The generator is seeded and covers what users bring: spans of 1–1000 m, strings to stiff
+//! beams (EI/(T L²) from 10⁻⁹ to 1), pinned and clamped ends in every mix, 0–4 point masses
+//! and 0–3 absorbers (some carried by a mass: robots), identical devices placed symmetrically,
+//! absorbers tuned exactly to a conductor mode and hung at one of its nodes (an exactly
+//! repeated eigenvalue), and devices a hair apart or a hair from a support. Every run prints
+//! its figures; `cargo test --release --test random_certification -- --ignored` runs 10 000.
+
+use spanfe::exact;
+use spanfe::modal::{Request, Settings};
+use spanfe::modal_table::{self, ModalTable};
+use spanfe::model::Model;
+
+/// A small deterministic generator (xorshift64*), so every failure is reproducible by seed.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next()
+    }
+    fn log_uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        (lo.ln() + (hi.ln() - lo.ln()) * self.next()).exp()
+    }
+    fn below(&mut self, n: usize) -> usize {
+        ((self.next() * n as f64) as usize).min(n - 1)
+    }
+}
+
+/// Relative tolerance the configurations are meshed for (and checked against).
+const TOLERANCE: f64 = 1e-6;
+
+/// One random configuration as model text, and what makes it special.
+fn configuration(seed: u64) -> (String, &'static str) {
+    let mut r = Rng(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1);
+    let length = r.log_uniform(1.0, 1000.0);
+    let mass = r.log_uniform(0.1, 3.0);
+    let tension = r.log_uniform(100.0, 1e5);
+    let stiffness_ratio = r.log_uniform(1e-9, 1.0);
+    let ei = stiffness_ratio * tension * length * length;
+    let ends = ["pinned", "clamped"];
+    let (left, right) = (ends[r.below(2)], ends[r.below(2)]);
+    let span_mass = mass * length;
+    // the bare string's fundamental sets the absorber tunings
+    let f1 = (tension / mass).sqrt() / (2.0 * length);
+    let mut devices: Vec<String> = Vec::new();
+    let kind = r.below(6);
+    let what;
+    let absorber = |r: &mut Rng, f_hz: f64| {
+        let ma = r.log_uniform(0.005, 0.2) * span_mass;
+        let k = ma * (2.0 * std::f64::consts::PI * f_hz).powi(2);
+        format!("absorber = {{ mass = {ma}, stiffness = {k} }}")
+    };
+    match kind {
+        0 => {
+            what = "general";
+            for _ in 0..r.below(5) {
+                let x = r.uniform(0.02, 0.98) * length;
+                devices.push(format!(
+                    "position = {x}\nmass = {}",
+                    r.log_uniform(0.01, 0.5) * span_mass
+                ));
+            }
+            for _ in 0..r.below(4) {
+                let x = r.uniform(0.02, 0.98) * length;
+                let f = f1 * r.uniform(0.5, 8.0);
+                let carried = if r.next() < 0.5 {
+                    format!("mass = {}\n", r.log_uniform(0.01, 0.2) * span_mass)
+                } else {
+                    String::new()
+                };
+                devices.push(format!("position = {x}\n{carried}{}", absorber(&mut r, f)));
+            }
+        }
+        1 => {
+            what = "identical devices placed symmetrically";
+            let x = r.uniform(0.05, 0.45) * length;
+            let md = r.log_uniform(0.01, 0.5) * span_mass;
+            for p in [x, length - x] {
+                devices.push(format!("position = {p}\nmass = {md}"));
+            }
+            if r.next() < 0.5 {
+                let f = f1 * r.uniform(0.5, 6.0);
+                let a = absorber(&mut r, f);
+                for p in [0.5 * x, length - 0.5 * x] {
+                    devices.push(format!("position = {p}\n{a}"));
+                }
+            }
+        }
+        2 => {
+            what = "absorbers tuned to a mode at its nodes (repeated eigenvalues)";
+            // pinned–pinned: mode n of the bare tensioned beam is sin(nπx/L) whatever EI, its
+            // nodes at jL/n; absorbers there leave it alone and, tuned to it, repeat it
+            let n = 2 + r.below(4);
+            let fn_hz = spanfe::analytic::pinned_beam_frequency_hz(n, length, tension, ei, mass);
+            let count = (1 + r.below(2)).min(n - 1);
+            for j in 1..=count {
+                let a = absorber(&mut r, fn_hz);
+                devices.push(format!("position = {}\n{a}", j as f64 * length / n as f64));
+            }
+            return (
+                model_text(length, mass, tension, ei, "pinned", "pinned", &devices),
+                what,
+            );
+        }
+        3 => {
+            what = "devices a hair apart";
+            let x = r.uniform(0.1, 0.9) * length;
+            let gap = length * 10f64.powf(-r.uniform(3.0, 12.0));
+            for p in [x, x + gap] {
+                devices.push(format!(
+                    "position = {p}\nmass = {}",
+                    r.log_uniform(0.01, 0.3) * span_mass
+                ));
+            }
+        }
+        4 => {
+            what = "a device a hair from a support";
+            let gap = length * 10f64.powf(-r.uniform(3.0, 12.0));
+            let p = if r.next() < 0.5 { gap } else { length - gap };
+            devices.push(format!(
+                "position = {p}\nmass = {}",
+                r.log_uniform(0.01, 0.5) * span_mass
+            ));
+            let x = r.uniform(0.1, 0.9) * length;
+            devices.push(format!(
+                "position = {x}\nmass = {}",
+                r.log_uniform(0.01, 0.3) * span_mass
+            ));
+        }
+        _ => {
+            what = "an absorber tuned exactly to a bare mode";
+            let n = 1 + r.below(5);
+            let fn_hz = if left == "pinned" && right == "pinned" {
+                spanfe::analytic::pinned_beam_frequency_hz(n, length, tension, ei, mass)
+            } else {
+                f1 * n as f64
+            };
+            let x = r.uniform(0.05, 0.95) * length;
+            devices.push(format!("position = {x}\n{}", absorber(&mut r, fn_hz)));
+        }
+    }
+    (
+        model_text(length, mass, tension, ei, left, right, &devices),
+        what,
+    )
+}
+
+fn model_text(
+    length: f64,
+    mass: f64,
+    tension: f64,
+    ei: f64,
+    left: &str,
+    right: &str,
+    devices: &[String],
+) -> String {
+    let mut s = format!(
+        "[conductor]\nlength = {length}\nmass_per_length = {mass}\ntension = {tension}\n\
+         flexural_rigidity = {ei}\n[supports]\nleft = \"{left}\"\nright = \"{right}\"\n\
+         [mesh]\ntolerance = {TOLERANCE}\n"
+    );
+    for d in devices {
+        s.push_str("[[attachments]]\n");
+        s.push_str(d);
+        s.push('\n');
+    }
+    s
+}
+
+/// Figures of a run.
+#[derive(Debug, Default)]
+struct Figures {
+    configurations: usize,
+    modes: usize,
+    misses: usize,
+    extras: usize,
+    worst_error: f64,
+    failures: Vec<String>,
+}
+
+/// Solves every mode of configuration `seed` below a cut between its exact 8th and 9th
+/// frequencies and compares with the exact solution.
+fn certify(seed: u64, figures: &mut Figures) {
+    let (text, what) = configuration(seed);
+    let model = Model::from_toml_str(&text, &format!("seed {seed}")).unwrap();
+    let exact8 = exact::natural_frequencies_hz(&model, 9);
+    let hi = (exact8[7] * exact8[8]).sqrt();
+    let mut fail = |msg: String| {
+        figures
+            .failures
+            .push(format!("seed {seed} ({what}): {msg}"))
+    };
+    let table: ModalTable = match modal_table::analyse(
+        &model,
+        Request::Band {
+            lo_hz: 0.0,
+            hi_hz: hi,
+        },
+        &Settings::default(),
+    ) {
+        Ok(t) => t,
+        Err(e) => {
+            fail(format!("the engine failed: {e}"));
+            return;
+        }
+    };
+    figures.configurations += 1;
+    let (first, want) = exact::natural_frequencies_between_hz(&model, 0.0, hi);
+    assert_eq!(first, 1);
+    figures.modes += want.len();
+    if table.rows.len() < want.len() {
+        figures.misses += want.len() - table.rows.len();
+    }
+    if table.rows.len() > want.len() {
+        figures.extras += table.rows.len() - want.len();
+    }
+    if table.rows.len() != want.len() {
+        fail(format!(
+            "{} modes, the exact count is {}",
+            table.rows.len(),
+            want.len()
+        ));
+        return;
+    }
+    for (r, e) in table.rows.iter().zip(&want) {
+        let err = (r.frequency_hz / e - 1.0).abs();
+        figures.worst_error = figures.worst_error.max(err);
+        if err > TOLERANCE {
+            fail(format!(
+                "mode {} at {} Hz, exact {e} Hz: error {err:.2e}",
+                r.n, r.frequency_hz
+            ));
+        }
+    }
+    // modes closer than the tolerance are a cluster: their vectors must be M-orthogonal
+    let m = &table.system.m;
+    for i in 0..table.rows.len() {
+        for j in i + 1..table.rows.len() {
+            let (fi, fj) = (table.rows[i].frequency_hz, table.rows[j].frequency_hz);
+            if (fj / fi - 1.0).abs() > 1e-4 {
+                break;
+            }
+            let dot = m.bilinear(&table.vectors[i], &table.vectors[j]);
+            if dot.abs() > 1e-8 {
+                fail(format!(
+                    "modes {} and {} (a cluster at {fi} Hz): φᵢᵀMφⱼ = {dot:.2e}",
+                    i + 1,
+                    j + 1
+                ));
+            }
+        }
+    }
+}
+
+fn run(seeds: std::ops::Range<u64>) -> Figures {
+    let mut figures = Figures::default();
+    for seed in seeds {
+        certify(seed, &mut figures);
+    }
+    eprintln!(
+        "{} configurations, {} modes: {} missed, {} extra, worst relative error {:.2e}, {} failure(s)",
+        figures.configurations,
+        figures.modes,
+        figures.misses,
+        figures.extras,
+        figures.worst_error,
+        figures.failures.len()
+    );
+    figures
+}
+
+#[test]
+fn three_hundred_random_configurations_certify() {
+    let f = run(0..300);
+    assert!(f.failures.is_empty(), "{}", f.failures.join("\n"));
+}
+
+#[test]
+#[ignore = "10 000 configurations: a few minutes; the README reports its figures"]
+fn ten_thousand_random_configurations_certify() {
+    let f = run(0..10_000);
+    assert!(
+        f.failures.is_empty(),
+        "{}",
+        f.failures[..f.failures.len().min(50)].join("\n")
+    );
+}
