@@ -13,8 +13,8 @@
 //!   (the memory bandwidth); `benches/newmark_scipy.py` steps scipy on the same matrices.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use spanfe::assembly::System;
 use spanfe::banded::{BandLdl, BandMatrix};
+use spanfe::fe;
 use spanfe::harmonic::{self, Harmonic};
 use spanfe::model::Model;
 use spanfe::tracking::{self, Drive, Rig, Sensor};
@@ -28,7 +28,7 @@ fn robot() -> Model {
 
 fn bench_harmonic(c: &mut Criterion) {
     let model = robot();
-    let sys = System::assemble(&model, harmonic::mesh_for(&model, 32.0).mesh);
+    let sys = fe::discretise(&model, harmonic::mesh_for(&model, 32.0).mesh).unwrap();
     let h = Harmonic::new(&model, &sys).unwrap();
     let mut g = c.benchmark_group("harmonic");
     g.bench_function("harmonic_one_frequency", |b| {

@@ -13,8 +13,8 @@
 //! engine's own exported matrices.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use spanfe::assembly::System;
 use spanfe::banded::{BandLdl, BandMatrix};
+use spanfe::fe;
 use spanfe::modal::{self, Method, Request, Settings};
 use spanfe::model::Model;
 use std::hint::black_box;
@@ -29,7 +29,7 @@ fn drake() -> Model {
 fn bench_drake(c: &mut Criterion) {
     let model = drake();
     let choice = spanfe::mesh::choose(&model, 150.0);
-    let sys = System::assemble(&model, choice.mesh);
+    let sys = fe::discretise(&model, choice.mesh).unwrap();
     let band = Request::Band {
         lo_hz: 3.0,
         hi_hz: 150.0,
@@ -53,8 +53,7 @@ fn bench_drake(c: &mut Criterion) {
     let sagged_mesh = spanfe::mesh::choose(&sagged, 150.0).mesh;
     g.bench_function("drake_gravity_static_and_band", |b| {
         b.iter(|| {
-            let (sys, _) =
-                spanfe::statics::prestressed_system(&sagged, sagged_mesh.clone()).unwrap();
+            let (sys, _) = fe::discretise_with_state(&sagged, sagged_mesh.clone()).unwrap();
             black_box(modal::solve(&sys, band, &settings).unwrap())
         })
     });
@@ -81,7 +80,7 @@ fn bench_final(c: &mut Criterion) {
         })
     });
     let choice = spanfe::mesh::choose(&model, 80.0);
-    let sys = System::assemble(&model, choice.mesh);
+    let sys = fe::discretise(&model, choice.mesh).unwrap();
     let dense = Settings {
         method: Method::Dense,
         ..Settings::default()

@@ -2,7 +2,7 @@
 //! cross-check of the finite-element engine.
 //!
 //! Nothing here is shared with the finite-element path ([`crate::element`],
-//! [`crate::assembly`], [`crate::modal`]): only the [`Model`] it reads and, for first
+//! [`crate::fe`], [`crate::modal`]): only the [`Model`] it reads and, for first
 //! guesses, the closed forms of [`crate::analytic`].
 //!
 //! ## Segments

@@ -605,7 +605,7 @@ fn with_parameters(model: &Model, p: Point) -> Model {
 /// ∫ w'² dx and ∫ w''² dx of the DOF vector `u` over the span, element by element: the
 /// slope squared by three-point Gauss (exact for the quartic), the linear curvature
 /// κ₁ + (κ₂ − κ₁)ξ in closed form, h/3 (κ₁² + κ₁κ₂ + κ₂²).
-fn slope_and_curvature_integrals(sys: &crate::assembly::System, u: &[f64]) -> (f64, f64) {
+fn slope_and_curvature_integrals(sys: &crate::fe::System, u: &[f64]) -> (f64, f64) {
     let g = [
         (0.5 - 0.5 * 0.6f64.sqrt(), 5.0 / 18.0),
         (0.5, 8.0 / 18.0),

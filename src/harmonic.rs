@@ -62,7 +62,7 @@
 //! ## Example: a damped absorber filters the conductor's motion as a base-excited oscillator
 //!
 //! ```
-//! use spanfe::{harmonic::{self, Harmonic}, model::Model, assembly::System};
+//! use spanfe::{fe, harmonic::{self, Harmonic}, model::Model};
 //! let model = Model::from_toml_str(r#"
 //!     [conductor]
 //!     length = 7.32
@@ -82,7 +82,7 @@
 //!     amplitude = 1.0
 //!     frequency = 9.5
 //! "#, "example.toml").unwrap();
-//! let sys = System::assemble(&model, harmonic::mesh_for(&model, 9.5).mesh);
+//! let sys = fe::discretise(&model, harmonic::mesh_for(&model, 9.5).mesh).unwrap();
 //! let h = Harmonic::new(&model, &sys).unwrap();
 //! let r = h.response(9.5, 11).unwrap();
 //! let a = &r.attachments[0];
@@ -94,10 +94,9 @@
 //! ```
 
 use crate::analytic;
-use crate::assembly::{PointCoupling, System};
 use crate::banded::{BandLdl, BandMatrix, Scalar, C64};
-use crate::element;
 use crate::error::{InputError, SolveError};
+use crate::fe::{PointCoupling, System};
 use crate::mesh::{self, MeshChoice};
 use crate::model::Model;
 use crate::sparse::SymCsc;
@@ -266,18 +265,6 @@ pub struct PointLoad {
     pub coupling: PointCoupling,
     /// Complex amplitude (N): a real A is the force A sin ωt.
     pub amplitude_n: C64,
-}
-
-/// The point of the conductor at `x` (m), through its element's shape functions.
-pub fn coupling_at(sys: &System, x: f64) -> PointCoupling {
-    let (e, xi) = sys.mesh.locate(x);
-    PointCoupling {
-        x_m: x,
-        element: e,
-        xi,
-        dofs: sys.dofs.element_dofs(e),
-        weights: element::shape(xi, sys.mesh.element_length(e)),
-    }
 }
 
 /// The lower-triangle entries of the dynamic matrix's polynomial coefficients.
@@ -485,22 +472,7 @@ impl<'a> Harmonic<'a> {
             })
             .collect();
         let damping = ConductorDamping::from_model(model);
-        let ei = model.conductor.flexural_rigidity_nm2;
-        let k_bending = (damping.loss_factor > 0.0).then(|| {
-            let mut kb = SymCsc::zeros(sys.k.pattern().clone());
-            for e in 0..sys.mesh.elements() {
-                let d = sys.dofs.element_dofs(e);
-                let blk = element::bending_stiffness(sys.mesh.element_length(e), ei);
-                for a in 0..4 {
-                    for b in 0..=a {
-                        if let (Some(i), Some(j)) = (d[a], d[b]) {
-                            kb.add_sym(i, j, blk[a][b]);
-                        }
-                    }
-                }
-            }
-            kb
-        });
+        let k_bending = (damping.loss_factor > 0.0).then(|| sys.bending_stiffness());
         let absorbers = model
             .attachments
             .iter()
@@ -683,7 +655,7 @@ impl<'a> Harmonic<'a> {
     /// with its own solution buffer; the sparse pattern and band are shared.
     pub fn sweep(&self, frequencies_hz: &[f64], probes_m: &[f64]) -> Result<Sweep, SolveError> {
         let probes: Vec<PointCoupling> =
-            probes_m.iter().map(|&x| coupling_at(self.sys, x)).collect();
+            probes_m.iter().map(|&x| self.sys.coupling_at(x)).collect();
         let n = self.sys.len();
         let points = frequencies_hz
             .par_iter()
@@ -719,6 +691,7 @@ impl<'a> Harmonic<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fe::discretise;
 
     fn model(text: &str) -> Model {
         Model::from_toml_str(text, "test.toml").unwrap_or_else(|e| panic!("{e}"))
@@ -773,7 +746,7 @@ mod tests {
         f: f64,
     ) -> f64 {
         let m = bare(damping, f);
-        let sys = System::assemble(&m, mesh_for(&m, f).mesh);
+        let sys = discretise(&m, mesh_for(&m, f).mesh).unwrap();
         let u = Harmonic::new(&m, &sys).unwrap().solve(f).unwrap();
         let omega = 2.0 * PI * f;
         [0.7, 2.1, 3.3, 5.55]
@@ -815,7 +788,7 @@ mod tests {
         let (l, mass, t, ei) = (7.32, 0.3493, 872.0, bench_ei());
         for f in [5.0, 0.98 * f1(), 23.0, 41.0] {
             let m = bare(&d, f);
-            let sys = System::assemble(&m, mesh_for(&m, f).mesh);
+            let sys = discretise(&m, mesh_for(&m, f).mesh).unwrap();
             let u = Harmonic::new(&m, &sys).unwrap().solve(f).unwrap();
             let omega = 2.0 * PI * f;
             for x in [0.7, 2.1, 3.3, 5.55] {
@@ -876,7 +849,7 @@ mod tests {
         // m_d ÿ + c(ẏ − ẇ) + k(y − w) = 0 for any conductor motion w:
         // y/w = (k + iωc)/(k − m_d ω² + iωc)
         let m = loaded("[damping]\nmodal_ratio = 0.001");
-        let sys = System::assemble(&m, mesh_for(&m, 60.0).mesh);
+        let sys = discretise(&m, mesh_for(&m, 60.0).mesh).unwrap();
         let h = Harmonic::new(&m, &sys).unwrap();
         for f in [3.0, 9.49, 20.6, 60.0] {
             let r = h.response(f, 5).unwrap();
@@ -910,7 +883,7 @@ mod tests {
         for d in ["", "[damping]\nmodal_ratio = 0.001", all] {
             let m = loaded(d);
             for f in [0.5, 1.7, 3.0, 5.0, 9.49, 22.0, 61.3, 150.0] {
-                let sys = System::assemble(&m, mesh_for(&m, f).mesh);
+                let sys = discretise(&m, mesh_for(&m, f).mesh).unwrap();
                 let r = Harmonic::new(&m, &sys).unwrap().response(f, 3).unwrap();
                 let (pin, pout) = (r.input_power_w, r.dissipated_power_w());
                 assert!(pin > 0.0, "{d} {f} Hz: input {pin}");
@@ -930,7 +903,7 @@ mod tests {
     #[test]
     fn energy_balance_on_a_shared_sweep_mesh_holds_to_round_off() {
         let m = loaded("[damping]\nmodal_ratio = 0.001\nloss_factor = 0.005");
-        let sys = System::assemble(&m, mesh_for(&m, 60.0).mesh);
+        let sys = discretise(&m, mesh_for(&m, 60.0).mesh).unwrap();
         let h = Harmonic::new(&m, &sys).unwrap();
         let freqs = frequency_grid(0.5, 60.0, 0.5).unwrap();
         let s = h.sweep(&freqs, &[]).unwrap();
@@ -947,7 +920,7 @@ mod tests {
     #[test]
     fn sweep_equals_single_solves() {
         let m = loaded("[damping]\nmodal_ratio = 0.001\nloss_factor = 0.002");
-        let sys = System::assemble(&m, mesh_for(&m, 40.0).mesh);
+        let sys = discretise(&m, mesh_for(&m, 40.0).mesh).unwrap();
         let h = Harmonic::new(&m, &sys).unwrap();
         let freqs = frequency_grid(2.0, 40.0, 0.25).unwrap();
         assert_eq!(freqs.len(), 153);
@@ -992,7 +965,7 @@ mod tests {
         let x = 0.5 * kappa * l;
         let k = 2.0 * t * kappa / (x - x.tanh());
         let fn_hz = (k / m0).sqrt() / (2.0 * PI);
-        let sys = System::assemble(&m, mesh_for(&m, 3.0 * fn_hz).mesh);
+        let sys = discretise(&m, mesh_for(&m, 3.0 * fn_hz).mesh).unwrap();
         let h = Harmonic::new(&m, &sys).unwrap();
         for f in [0.3 * fn_hz, 0.97 * fn_hz, fn_hz, 1.1 * fn_hz, 3.0 * fn_hz] {
             let w = 2.0 * PI * f;
@@ -1016,14 +989,14 @@ mod tests {
             )
         };
         let string = model(&text(0.0));
-        let sys = System::assemble(&string, mesh_for(&string, 4.0).mesh);
+        let sys = discretise(&string, mesh_for(&string, 4.0).mesh).unwrap();
         let r = Harmonic::new(&string, &sys)
             .unwrap()
             .response(4.0, 3)
             .unwrap();
         assert_eq!(r.conductor_power_w, 0.0);
         let beam = model(&text(50.0));
-        let sys = System::assemble(&beam, mesh_for(&beam, 4.0).mesh);
+        let sys = discretise(&beam, mesh_for(&beam, 4.0).mesh).unwrap();
         let r = Harmonic::new(&beam, &sys)
             .unwrap()
             .response(4.0, 3)
@@ -1043,7 +1016,7 @@ mod tests {
         let with = ConductorDamping::from_model(&bare("modal_ratio = 0.001", 5.0));
         assert!(with.given && with.describe().contains("0.001"));
         let none = model(BENCH);
-        let sys = System::assemble(&none, mesh_for(&none, 5.0).mesh);
+        let sys = discretise(&none, mesh_for(&none, 5.0).mesh).unwrap();
         let e = Harmonic::new(&none, &sys).unwrap_err();
         assert_eq!(e.key, "forces");
     }

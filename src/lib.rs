@@ -16,7 +16,7 @@
 //! ```
 //!
 //! It is discretised with cubic Hermite elements (w and θ = w' at each node,
-//! [`element`]), assembled into sparse K and M ([`assembly`], [`sparse`]) and solved with
+//! [`element`]), assembled into sparse K and M ([`fe`], [`sparse`]) and solved with
 //! a banded LDLᵀ ([`banded`]) that also counts eigenvalues by Sylvester's law of inertia.
 //! [`modal`] finds every mode in a band and proves none is missing; [`modal_table`] reads
 //! each mode's nodes, antinodes and loops; [`analytic`] holds the closed forms it is
@@ -60,12 +60,12 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod analytic;
-pub mod assembly;
 pub mod banded;
 pub mod cli;
 pub mod element;
 pub mod error;
 pub mod exact;
+pub mod fe;
 pub mod fit;
 pub mod frame;
 pub mod harmonic;

@@ -8,8 +8,8 @@
 //! accuracy it has.
 
 use crate::analytic;
-use crate::assembly::System;
 use crate::error::SolveError;
+use crate::fe::{self, System};
 use crate::mesh::{self, MeshChoice};
 use crate::modal::{self, Certificate, Method, Request, Settings};
 use crate::model::{Model, Support};
@@ -127,11 +127,7 @@ pub fn analyse(
     for _attempt in 0..4 {
         let choice = mesh::choose(model, design);
         choice.require_resolved(model)?;
-        // with [gravity]: the in-plane modes about the sagged static state
-        let system = match model.gravity {
-            Some(_) => crate::statics::prestressed_system(model, choice.mesh.clone())?.0,
-            None => System::assemble(model, choice.mesh.clone()),
-        };
+        let system = fe::discretise(model, choice.mesh.clone())?;
         let spectrum = modal::solve(&system, request, settings)?;
         let f_top = spectrum.modes.last().map_or(0.0, |m| m.frequency_hz());
         if !choice.fixed_by_model && f_top > design * 1.0001 {
@@ -218,6 +214,6 @@ fn row(model: &Model, sys: &System, choice: &MeshChoice, mode: &modal::Mode) -> 
         estimated_error: choice.estimated_error_at(model, mode.frequency_hz()),
         residual: mode.residual,
         devices,
-        axial_energy_fraction: crate::statics::axial_energy_fraction(sys, &mode.vector),
+        axial_energy_fraction: sys.axial_energy_fraction(&mode.vector),
     }
 }

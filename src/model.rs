@@ -345,7 +345,7 @@ impl Model {
         };
         if model.gravity.is_some() {
             // gravity prestress needs EA and a horizontal tension
-            crate::statics::requirements(&model)?;
+            requirements(&model)?;
         }
         Ok(model)
     }
@@ -406,6 +406,52 @@ enum GivenEi {
     Value(f64),
     LayupMin,
     LayupMax,
+}
+
+/// The inputs gravity prestress needs, checked.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Prestressing {
+    /// Gravitational acceleration (m/s²).
+    pub g_m_s2: f64,
+    /// Axial rigidity EA (N).
+    pub axial_rigidity_n: f64,
+    /// Horizontal tension H at the supports (N).
+    pub horizontal_tension_n: f64,
+}
+
+/// Checks that `model` can be prestressed by gravity: a `[gravity]` table, an axial
+/// rigidity and a positive tension. Each failure names the key to fix.
+pub fn requirements(model: &Model) -> Result<Prestressing, InputError> {
+    let g = model.gravity.as_ref().ok_or_else(|| {
+        InputError::new(
+            &model.source,
+            "gravity",
+            "missing table [gravity]: the static sag needs g (m/s²), e.g. `[gravity]` with `g = 9.81`",
+        )
+    })?;
+    let c = &model.conductor;
+    let ea = c.axial_rigidity_n.ok_or_else(|| {
+        InputError::new(
+            &model.source,
+            "conductor.axial_rigidity",
+            "missing: gravity prestress needs the axial rigidity EA (N); give axial_rigidity, or both diameter and youngs_modulus",
+        )
+    })?;
+    if c.tension_n <= 0.0 {
+        return Err(InputError::new(
+            &model.source,
+            "conductor.tension",
+            format!(
+                "must be > 0 with [gravity]: it is the horizontal tension at the supports (got {})",
+                c.tension_n
+            ),
+        ));
+    }
+    Ok(Prestressing {
+        g_m_s2: g.g_m_s2,
+        axial_rigidity_n: ea,
+        horizontal_tension_n: c.tension_n,
+    })
 }
 
 /// Reads `[[conductor.layers]]`, centre outwards, into a checked layup.

@@ -5,8 +5,8 @@
 //! Zero crossings and extrema are found inside each element from the element's own cubic,
 //! not from nodal values, so they are as accurate as the displacement field itself.
 
-use crate::assembly::System;
 use crate::element;
+use crate::fe::System;
 
 /// Where a shape crosses zero and peaks.
 #[derive(Debug, Clone, PartialEq)]

@@ -1,5 +1,5 @@
 //! Gravity prestress: the static sag of the conductor under its own weight and the weight
-//! of every device, and the system linearised about that state for `spanfe modes`.
+//! of every device, which [`crate::fe`] linearises the dynamics about.
 //!
 //! ## What the model's numbers mean here
 //!
@@ -58,73 +58,24 @@
 //!
 //! ## The prestressed system
 //!
-//! [`prestressed_system`] linearises about the converged state: K is the element tangent
-//! (bending, the tension of each element, and the axial stiffness EA coupled to the
-//! transverse motion through the static slope, which is what raises the symmetric
-//! in-plane modes: Irvine's effect), M the conductor's mass in u and w, the devices' masses
-//! (in-span masses move in u and w; a suspended absorber's mass moves with its clamp in u
-//! and on its spring in the vertical), and the absorber springs and dashpots as on the taut
-//! span. The unknowns are numbered node by node, (u, w, θ) then any absorber, so the
-//! matrices stay banded (half-bandwidth 5, or 6 with an absorber).
+//! [`crate::fe::discretise()`] linearises about the converged state (the element tangents,
+//! the conductor's and the devices' mass in u and w, the absorbers as on the taut span),
+//! numbered by [`crate::fe::dofs`]: node by node, (u, w, θ) then any absorber.
 
-use crate::assembly::{DofMap, PointCoupling, System};
 use crate::banded::{BandLdl, BandMatrix};
 use crate::element;
-use crate::error::{InputError, SolveError};
-use crate::frame::{self, Section, Vector6, AXIAL, TRANSVERSE};
+use crate::error::SolveError;
+use crate::fe::dofs::{self, DofMap};
+use crate::fe::scatter;
+use crate::frame::{self, Section, Vector6, TRANSVERSE};
 use crate::mesh::{self, Mesh, MeshChoice};
+pub use crate::model::{requirements, Prestressing};
 use crate::model::{Model, Support};
 use crate::sparse::{Pattern, SymCsc};
 use std::sync::Arc;
 
 /// Elements the `static` job uses when the model does not fix the mesh (at least).
 pub const DEFAULT_STATIC_ELEMENTS: usize = 400;
-
-/// The inputs gravity prestress needs, checked.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Prestressing {
-    /// Gravitational acceleration (m/s²).
-    pub g_m_s2: f64,
-    /// Axial rigidity EA (N).
-    pub axial_rigidity_n: f64,
-    /// Horizontal tension H at the supports (N).
-    pub horizontal_tension_n: f64,
-}
-
-/// Checks that `model` can be prestressed by gravity: a `[gravity]` table, an axial
-/// rigidity and a positive tension. Each failure names the key to fix.
-pub fn requirements(model: &Model) -> Result<Prestressing, InputError> {
-    let g = model.gravity.as_ref().ok_or_else(|| {
-        InputError::new(
-            &model.source,
-            "gravity",
-            "missing table [gravity]: the static sag needs g (m/s²), e.g. `[gravity]` with `g = 9.81`",
-        )
-    })?;
-    let c = &model.conductor;
-    let ea = c.axial_rigidity_n.ok_or_else(|| {
-        InputError::new(
-            &model.source,
-            "conductor.axial_rigidity",
-            "missing: gravity prestress needs the axial rigidity EA (N); give axial_rigidity, or both diameter and youngs_modulus",
-        )
-    })?;
-    if c.tension_n <= 0.0 {
-        return Err(InputError::new(
-            &model.source,
-            "conductor.tension",
-            format!(
-                "must be > 0 with [gravity]: it is the horizontal tension at the supports (got {})",
-                c.tension_n
-            ),
-        ));
-    }
-    Ok(Prestressing {
-        g_m_s2: g.g_m_s2,
-        axial_rigidity_n: ea,
-        horizontal_tension_n: c.tension_n,
-    })
-}
 
 /// Newton–Raphson controls of the static solve.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -302,75 +253,9 @@ pub mod closed_form {
     }
 }
 
-/// Numbering of the sagged system: node by node (u, w, θ) minus what the supports hold,
-/// then, when `absorbers`, each absorber right after the node its host element starts at.
-pub fn numbering(model: &Model, mesh: &Mesh, absorbers: bool) -> DofMap {
-    numbering_with(model, mesh, absorbers, false)
-}
-
-/// [`numbering`], optionally with u free at the right support (the static solve pulls
-/// that end with H and moves it back onto the support through the unstretched length).
-fn numbering_with(model: &Model, mesh: &Mesh, absorbers: bool, free_right_u: bool) -> DofMap {
-    let nodes = mesh.x.len();
-    let last = nodes - 1;
-    let host: Vec<usize> = model
-        .attachments
-        .iter()
-        .map(|a| mesh.locate(a.position_m).0)
-        .collect();
-    let mut next = 0usize;
-    let mut take = || {
-        next += 1;
-        next - 1
-    };
-    let mut u = vec![None; nodes];
-    let mut w = vec![None; nodes];
-    let mut theta = vec![None; nodes];
-    let mut absorber = vec![None; model.attachments.len()];
-    for i in 0..nodes {
-        let end = if i == 0 {
-            Some(model.left)
-        } else if i == last {
-            Some(model.right)
-        } else {
-            None
-        };
-        if end.is_none() || (free_right_u && i == last) {
-            u[i] = Some(take());
-        }
-        if end.is_none() {
-            w[i] = Some(take());
-        }
-        if end != Some(Support::Clamped) {
-            theta[i] = Some(take());
-        }
-        if absorbers && i < last {
-            for (a, att) in model.attachments.iter().enumerate() {
-                if att.absorber.is_some() && host[a] == i {
-                    absorber[a] = Some(take());
-                }
-            }
-        }
-    }
-    DofMap {
-        len: next,
-        w,
-        theta,
-        absorber,
-        u,
-    }
-}
-
 /// Global unknowns of element `e`'s (u₁, w₁, θ₁, u₂, w₂, θ₂), `None` where held.
 pub fn frame_dofs(d: &DofMap, e: usize) -> [Option<usize>; 6] {
-    [
-        d.u[e],
-        d.w[e],
-        d.theta[e],
-        d.u[e + 1],
-        d.w[e + 1],
-        d.theta[e + 1],
-    ]
+    d.frame_dofs(e)
 }
 
 /// The mesh of the `static` job: the model's `[mesh] elements` if given, else at least
@@ -400,29 +285,6 @@ pub fn static_mesh(model: &Model) -> MeshChoice {
         choice.mesh = Mesh::with_breakpoints(c.length_m, &cuts, DEFAULT_STATIC_ELEMENTS);
     }
     choice
-}
-
-fn element_pattern(d: &DofMap, mesh: &Mesh, extra: Vec<(usize, usize)>) -> Arc<Pattern> {
-    let mut pairs = extra;
-    for e in 0..mesh.elements() {
-        let fd = frame_dofs(d, e);
-        for a in fd.iter().flatten() {
-            for b in fd.iter().flatten() {
-                pairs.push((*a, *b));
-            }
-        }
-    }
-    Arc::new(Pattern::from_pairs(d.len, pairs))
-}
-
-fn add_block6(mat: &mut SymCsc, d: &[Option<usize>; 6], blk: &frame::Matrix6) {
-    for a in 0..6 {
-        for b in 0..=a {
-            if let (Some(i), Some(j)) = (d[a], d[b]) {
-                mat.add_sym(i, j, blk[a][b]);
-            }
-        }
-    }
 }
 
 /// The static problem on one mesh.
@@ -509,7 +371,7 @@ impl Problem<'_> {
                 }
             }
             if let (Some(km), Some(kt)) = (k.as_mut(), resp.tangent.as_ref()) {
-                add_block6(km, &d, kt);
+                scatter::add_block(km, &d, kt);
             }
         }
         // the support's pull H on the free right end
@@ -564,8 +426,8 @@ pub fn solve(
             }
         })
         .collect();
-    let dofs = numbering_with(model, &mesh, false, true);
-    let pattern = element_pattern(&dofs, &mesh, Vec::new());
+    let dofs = dofs::number_static(model, &mesh);
+    let pattern = scatter::pattern(&dofs, &mesh, &[]);
     let problem = Problem {
         mesh: &mesh,
         dofs,
@@ -1095,183 +957,6 @@ impl StaticState {
     pub fn final_residual(&self) -> f64 {
         self.history.last().map_or(0.0, |r| r.residual)
     }
-}
-
-/// What the sagged system's stiffness energy needs: every element's linearisation about
-/// the static state.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Prestress {
-    /// The tangent data of every element.
-    pub elements: Vec<frame::Linearisation>,
-    /// Section with the static stretch ratio.
-    pub section: Section,
-}
-
-impl Prestress {
-    /// vᵀK v of the sagged system `sys` (tangent of the conductor plus absorber springs),
-    /// in the cancellation-free form of [`frame::tangent_energy`].
-    pub fn stiffness_energy(&self, sys: &System, v: &[f64]) -> f64 {
-        let mut e = 0.0;
-        for (el, lin) in self.elements.iter().enumerate() {
-            let dq = frame_dofs(&sys.dofs, el).map(|d| d.map_or(0.0, |d| v[d]));
-            e += lin.energy(&dq);
-        }
-        for ((pc, y), k) in sys
-            .attachments
-            .iter()
-            .zip(&sys.dofs.absorber)
-            .zip(&sys.absorber_stiffness)
-        {
-            if let (Some(y), Some(k)) = (y, k) {
-                let stretch = v[*y] - pc.displacement(v);
-                e += k * stretch * stretch;
-            }
-        }
-        e
-    }
-}
-
-/// Solves the static state of `model` on `mesh` and assembles the system linearised about
-/// it (see the module docs).
-pub fn prestressed_system(model: &Model, mesh: Mesh) -> Result<(System, StaticState), SolveError> {
-    let state = solve(model, mesh.clone(), &StaticSettings::default())?;
-    let dofs = numbering(model, &mesh, true);
-    let couple = |x: f64| -> PointCoupling {
-        let (e, xi) = mesh.locate(x);
-        PointCoupling {
-            x_m: x,
-            element: e,
-            xi,
-            dofs: dofs.element_dofs(e),
-            weights: element::shape(xi, mesh.element_length(e)),
-        }
-    };
-    let attachments: Vec<PointCoupling> = model
-        .attachments
-        .iter()
-        .map(|a| couple(a.position_m))
-        .collect();
-    let forces: Vec<PointCoupling> = model.forces.iter().map(|f| couple(f.position_m)).collect();
-    let mut extra = Vec::new();
-    for (a, pc) in attachments.iter().enumerate() {
-        if let Some(y) = dofs.absorber[a] {
-            extra.push((y, y));
-            for d in pc.dofs.iter().flatten() {
-                extra.push((y, *d));
-            }
-        }
-    }
-    let pattern = element_pattern(&dofs, &mesh, extra);
-    let mut k = SymCsc::zeros(pattern.clone());
-    let mut m = SymCsc::zeros(pattern.clone());
-    let mut cd = SymCsc::zeros(pattern);
-    let sec = state.section;
-    let mu = state.mass_per_reference_length_kg_m;
-    let mut elements = Vec::with_capacity(mesh.elements());
-    for e in 0..mesh.elements() {
-        let h = mesh.element_length(e);
-        let (a, b) = (state.nodes[e], state.nodes[e + 1]);
-        let q = [a[0], a[1], a[2], b[0], b[1], b[2]];
-        let d = frame_dofs(&dofs, e);
-        let kt = frame::evaluate(h, &q, &sec, true)
-            .tangent
-            .expect("tangent requested");
-        add_block6(&mut k, &d, &kt);
-        add_block6(&mut m, &d, &frame::mass(h, mu));
-        elements.push(frame::Linearisation::new(h, &q, &sec));
-    }
-    let (k_conductor, m_conductor) = (k.clone(), m.clone());
-    let add4 = |mat: &mut SymCsc, pc: &PointCoupling, s: f64| {
-        for a in 0..4 {
-            for b in 0..=a {
-                if let (Some(i), Some(j)) = (pc.dofs[a], pc.dofs[b]) {
-                    mat.add_sym(i, j, s * pc.weights[a] * pc.weights[b]);
-                }
-            }
-        }
-    };
-    let add_axial = |mat: &mut SymCsc, pc: &PointCoupling, s: f64| {
-        let d = frame_dofs(&dofs, pc.element);
-        let n = [1.0 - pc.xi, pc.xi];
-        for a in 0..2 {
-            for b in 0..=a {
-                if let (Some(i), Some(j)) = (d[AXIAL[a]], d[AXIAL[b]]) {
-                    mat.add_sym(i, j, s * n[a] * n[b]);
-                }
-            }
-        }
-    };
-    for (a, (att, pc)) in model.attachments.iter().zip(&attachments).enumerate() {
-        let md = att.absorber.as_ref().map_or(0.0, |b| b.mass_kg);
-        if att.mass_kg > 0.0 {
-            add4(&mut m, pc, att.mass_kg);
-        }
-        if att.mass_kg + md > 0.0 {
-            add_axial(&mut m, pc, att.mass_kg + md);
-        }
-        if let (Some(abs), Some(y)) = (&att.absorber, dofs.absorber[a]) {
-            for (mat, coef) in [(&mut k, abs.stiffness_n_m), (&mut cd, abs.damping_n_s_m)] {
-                add4(mat, pc, coef);
-                mat.add_sym(y, y, coef);
-                for (d, n) in pc.dofs.iter().zip(pc.weights) {
-                    if let Some(d) = d {
-                        mat.add_sym(y, *d, -coef * n);
-                    }
-                }
-            }
-            m.add_sym(y, y, abs.mass_kg);
-        }
-    }
-    let system = System {
-        mesh,
-        dofs,
-        k,
-        m,
-        c_devices: cd,
-        k_conductor,
-        m_conductor,
-        ei_nm2: model.conductor.flexural_rigidity_nm2,
-        tension_n: state.horizontal_tension_n,
-        absorber_stiffness: model
-            .attachments
-            .iter()
-            .map(|a| a.absorber.as_ref().map(|b| b.stiffness_n_m))
-            .collect(),
-        attachments,
-        forces,
-        prestress: Some(Arc::new(Prestress {
-            elements,
-            section: sec,
-        })),
-    };
-    Ok((system, state))
-}
-
-/// Share of a mode's kinetic energy in axial motion, (φ_uᵀ M φ_u)/(φᵀ M φ), for a sagged
-/// system; `None` for a taut one (no axial unknowns).
-pub fn axial_energy_fraction(sys: &System, phi: &[f64]) -> Option<f64> {
-    if sys.dofs.u.iter().all(|d| d.is_none()) {
-        return None;
-    }
-    let mut pu = vec![0.0; phi.len()];
-    for d in sys.dofs.u.iter().flatten() {
-        pu[*d] = phi[*d];
-    }
-    // both quadratic forms in one pass over M
-    let (p, values) = (sys.m.pattern(), sys.m.values());
-    let (cp, ri) = (p.col_ptr(), p.row_idx());
-    let (mut total, mut axial) = (0.0, 0.0);
-    for j in 0..phi.len() {
-        let (mut t, mut a) = (0.0, 0.0);
-        for k in cp[j]..cp[j + 1] {
-            let i = ri[k];
-            t += values[k] * phi[i];
-            a += values[k] * pu[i];
-        }
-        total += t * phi[j];
-        axial += a * pu[j];
-    }
-    (total > 0.0).then(|| axial / total)
 }
 
 #[cfg(test)]

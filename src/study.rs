@@ -95,8 +95,8 @@
 //! `--resume` makes a re-queued or pre-empted task pick up where it stopped: the output is
 //! rewritten (atomically) after every chunk of configurations.
 
-use crate::assembly::System;
 use crate::error::{Error, InputError, SolveError};
+use crate::fe::{self, System};
 use crate::harmonic::{self, Harmonic};
 use crate::modal::{Request, Settings};
 use crate::modal_table::{self, ModalTable};
@@ -912,7 +912,7 @@ fn section_rms(
 ) -> Result<(SectionRms, Option<(f64, f64)>), Error> {
     let choice = harmonic::mesh_for(model, f_hz);
     choice.require_resolved(model)?;
-    let sys = System::assemble(model, choice.mesh);
+    let sys = fe::discretise(model, choice.mesh)?;
     let h = Harmonic::new(model, &sys)?;
     let r = h.response(f_hz, RESPONSE_STATIONS)?;
     let (from, to) = section.unwrap_or((0.0, model.conductor.length_m));

@@ -28,8 +28,8 @@
 //!
 //! Every strategy is confined to the span less a clearance at each tower.
 
-use crate::assembly::System;
 use crate::error::{Error, InputError};
+use crate::fe::{self, System};
 use crate::harmonic::{self, Harmonic};
 use crate::model::Model;
 
@@ -172,14 +172,9 @@ impl Rig {
 
     fn solve_at(&self, x: f64) -> Result<(System, Vec<crate::banded::C64>), Error> {
         let m = self.model_at(x);
-        let sys = System::assemble(
-            &m,
-            crate::mesh::Mesh::with_breakpoints(
-                m.conductor.length_m,
-                &crate::mesh::breakpoints(&m),
-                m.mesh.elements.unwrap_or(1),
-            ),
-        );
+        // the element count is fixed in the rig's model: the mesh only moves its nodes to
+        // the robot
+        let sys = fe::discretise(&m, harmonic::mesh_for(&m, self.frequency_hz).mesh)?;
         let h = Harmonic::new(&m, &sys)?;
         let u = h.solve(self.frequency_hz)?;
         Ok((sys, u))

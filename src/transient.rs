@@ -135,11 +135,10 @@
 //! assert!(e.residual_j()[k].abs() < 1e-2 * e.input_work_j[k]);
 //! ```
 
-use crate::assembly::{PointCoupling, System};
 use crate::banded::{BandLdl, BandMatrix, Scalar, C64};
-use crate::element;
 use crate::error::{Error, InputError, SolveError};
-use crate::harmonic::{coupling_at, ConductorDamping};
+use crate::fe::{self, PointCoupling, System};
+use crate::harmonic::ConductorDamping;
 use crate::mesh::{self, Mesh, MeshChoice};
 use crate::model::{Absorber, Model, Motion};
 use crate::sparse::SymCsc;
@@ -828,23 +827,6 @@ pub fn mesh_for(model: &Model, plan: &Plan) -> MeshChoice {
     mesh::choose(&fixed, plan.design_frequency_hz)
 }
 
-/// The bending stiffness K_b of `sys` alone (for the loss factor's viscous equivalent).
-fn bending_matrix(sys: &System) -> SymCsc {
-    let mut kb = SymCsc::zeros(sys.k.pattern().clone());
-    for e in 0..sys.mesh.elements() {
-        let d = sys.dofs.element_dofs(e);
-        let blk = element::bending_stiffness(sys.mesh.element_length(e), sys.ei_nm2);
-        for a in 0..4 {
-            for b in 0..=a {
-                if let (Some(i), Some(j)) = (d[a], d[b]) {
-                    kb.add_sym(i, j, blk[a][b]);
-                }
-            }
-        }
-    }
-    kb
-}
-
 /// A moving attachment's fixed data.
 #[derive(Debug, Clone)]
 struct Mover {
@@ -1062,21 +1044,20 @@ impl Transient {
         let mut warnings = plan.warnings.clone();
         // with [gravity], the linear dynamics about the sagged static state of the fixed
         // devices (a moving device's weight is not in that state)
-        let sys = if model.gravity.is_some() {
-            if fixed.attachments.len() != model.attachments.len() {
-                warnings.push("[gravity]: the static sag includes the fixed devices only, not the moving ones".into());
-            }
-            crate::statics::prestressed_system(&fixed, mesh)?.0
-        } else {
-            System::assemble(&fixed, mesh)
-        };
+        if model.gravity.is_some() && fixed.attachments.len() != model.attachments.len() {
+            warnings.push(
+                "[gravity]: the static sag includes the fixed devices only, not the moving ones"
+                    .into(),
+            );
+        }
+        let sys = fe::discretise(&fixed, mesh)?;
         let coef = Coefficients::new(settings.scheme.parameters(), plan.dt_s);
         let mut c_total = sys
             .c_devices
             .combine(1.0, &sys.m_conductor, damping.alpha_per_s);
         c_total = c_total.combine(1.0, &sys.k_conductor, damping.beta_s);
         if damping.loss_coefficient_s > 0.0 {
-            c_total = c_total.combine(1.0, &bending_matrix(&sys), damping.loss_coefficient_s);
+            c_total = c_total.combine(1.0, &sys.bending_stiffness(), damping.loss_coefficient_s);
         }
         let pattern = sys.k.pattern().clone();
         let k_eff = BandMatrix::from_terms(
@@ -1148,13 +1129,13 @@ impl Transient {
                 } else {
                     length * i as f64 / (n_st - 1) as f64
                 };
-                coupling_at(&sys, x)
+                sys.coupling_at(x)
             })
             .collect();
         let probes = settings
             .probes_m
             .iter()
-            .map(|&x| coupling_at(&sys, x))
+            .map(|&x| sys.coupling_at(x))
             .collect();
         Ok(Self {
             name: model.name.clone(),
@@ -1293,7 +1274,7 @@ impl Transient {
             .movers
             .iter()
             .map(|m| {
-                let pc = coupling_at(&self.sys, position(m, 0.0));
+                let pc = self.sys.coupling_at(position(m, 0.0));
                 MoverState {
                     y: pc.displacement(&u),
                     yd: pc.displacement(&v),
@@ -1478,7 +1459,7 @@ impl Transient {
             for (m, s) in self.movers.iter().zip(movers.iter_mut()) {
                 let x = position(m, t1);
                 if x != s.pc.x_m {
-                    let pc = coupling_at(&self.sys, x);
+                    let pc = self.sys.coupling_at(x);
                     let changed = pc.element != s.pc.element;
                     s.pc = pc;
                     if changed {
@@ -1669,14 +1650,8 @@ impl Transient {
 
 /// Adds `g N Nᵀ` of the point `pc` into the band `a`.
 fn add_outer(a: &mut BandMatrix<f64>, pc: &PointCoupling, g: f64) {
-    for i in 0..4 {
-        for j in 0..4 {
-            if let (Some(di), Some(dj)) = (pc.dofs[i], pc.dofs[j]) {
-                if di >= dj {
-                    a.add(di, dj, g * pc.weights[i] * pc.weights[j]);
-                }
-            }
-        }
+    for (i, j, v) in pc.outer(g) {
+        a.add(i, j, v);
     }
 }
 
@@ -2085,7 +2060,7 @@ mod tests {
         let m = moving("{ speed = 0.5, to = 2.5 }");
         let tr = Transient::new(&m, &Settings::new(1.0)).unwrap();
         let mut work = tr.k_eff.clone();
-        let pc = coupling_at(tr.system(), 2.345);
+        let pc = tr.system().coupling_at(2.345);
         add_outer(&mut work, &pc, 1e7);
         let fresh = BandLdl::factor(work.clone()).unwrap();
         let mut again = tr.ldl.clone();

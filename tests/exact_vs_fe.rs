@@ -2,9 +2,9 @@
 //! ([`spanfe::exact`]): natural frequencies, the mode count, and harmonic response, for
 //! spans carrying point masses and absorbers at positions that are not special.
 
-use spanfe::assembly::System;
 use spanfe::banded::{BandLdl, BandMatrix, C64};
 use spanfe::exact;
+use spanfe::fe;
 use spanfe::modal::{Request, Settings};
 use spanfe::model::Model;
 use spanfe::{mesh, modal_table};
@@ -228,11 +228,11 @@ fn fe_harmonic(md: &Model, f_hz: f64, x_force: f64, loss_factor: f64) -> Vec<C64
         frequency_hz: f_hz,
     }];
     let choice = mesh::choose(&with_force, f_hz);
-    let sys = System::assemble(&with_force, choice.mesh.clone());
+    let sys = fe::discretise(&with_force, choice.mesh.clone()).unwrap();
     // the tension-only conductor stiffness on the same mesh and numbering: K_b = K_c − K_t
     let mut string = with_force.clone();
     string.conductor.flexural_rigidity_nm2 = 0.0;
-    let sys_t = System::assemble(&string, choice.mesh);
+    let sys_t = fe::discretise(&string, choice.mesh).unwrap();
     let omega = 2.0 * std::f64::consts::PI * f_hz;
     let band = BandMatrix::<C64>::from_terms(
         sys.k.pattern(),

@@ -5,7 +5,7 @@ mod common;
 
 use common::{bench, model, rel, span};
 use spanfe::analytic;
-use spanfe::assembly::System;
+use spanfe::fe;
 use spanfe::mesh::Mesh;
 use spanfe::modal::{self, Method, Request, Settings};
 use spanfe::modal_table::{self, ModalTable};
@@ -21,7 +21,7 @@ fn freqs(t: &ModalTable) -> Vec<f64> {
 
 /// Frequencies on a fixed uniform mesh of `elements`, without the automatic choice.
 fn on_mesh(m: &Model, elements: usize, count: usize) -> Vec<f64> {
-    let sys = System::assemble(m, Mesh::uniform(m.conductor.length_m, elements));
+    let sys = fe::discretise(m, Mesh::uniform(m.conductor.length_m, elements)).unwrap();
     let s = Settings {
         method: Method::Dense,
         ..Settings::default()
@@ -267,7 +267,7 @@ absorber = { mass = 0.1, stiffness = 3000.0 }
 fn dense_and_sparse_paths_agree() {
     let m = bench(ROBOT_AND_MASSES);
     let choice = spanfe::mesh::choose(&m, 150.0);
-    let sys = System::assemble(&m, choice.mesh);
+    let sys = fe::discretise(&m, choice.mesh).unwrap();
     let dense = modal::solve(
         &sys,
         Request::Lowest(25),

@@ -364,7 +364,7 @@ fn the_sagged_system_has_no_rigid_body_mode_and_both_solvers_agree() {
             "[mesh]\nelements = 30\n[[attachments]]\nposition = 20.0\nmass = 2.0\nabsorber = { mass = 1.0, stiffness = 400.0 }\n",
         );
         let mesh = Mesh::with_breakpoints(50.0, &[20.0], 30);
-        let (sys, _) = statics::prestressed_system(&model, mesh).unwrap();
+        let (sys, _) = spanfe::fe::discretise_with_state(&model, mesh).unwrap();
         assert!(!sys.dofs.u.is_empty());
         // the band the numbering promises: (u, w, θ) per node, plus the absorber
         assert!(sys.k.pattern().half_bandwidth() <= 6);

@@ -4,8 +4,8 @@
 // every test is under `transient::` so that `cargo test transient` selects them
 mod transient {
     use serde_json::Value;
-    use spanfe::assembly::System;
     use spanfe::banded::C64;
+    use spanfe::fe::{self, System};
     use spanfe::harmonic::Harmonic;
     use spanfe::mesh::Mesh;
     use spanfe::model::Model;
@@ -61,7 +61,7 @@ mod transient {
         let tr = Transient::new(&m, &s).unwrap();
         assert!(tr.warnings().is_empty(), "{:?}", tr.warnings());
         let run = tr.run().unwrap();
-        let sys = System::assemble(&m, tr.system().mesh.clone());
+        let sys = fe::discretise(&m, tr.system().mesh.clone()).unwrap();
         let x = &run.profile.x_m;
         let (amp, phase) = compare(
             &run.profile.fundamental_m,
@@ -105,7 +105,7 @@ mod transient {
         assert!(d.ratio_at(f / 1.5) > 0.02 && d.ratio_at(1.5 * f) > 0.02);
         assert!(d.describe().contains("exact and stationary at 12 Hz"));
         let run = tr.run().unwrap();
-        let sys = System::assemble(&m, tr.system().mesh.clone());
+        let sys = fe::discretise(&m, tr.system().mesh.clone()).unwrap();
         let (amp, phase) = compare(
             &run.profile.fundamental_m,
             &harmonic_profile(&m, &sys, f, &run.profile.x_m),
@@ -200,7 +200,7 @@ mod transient {
         let m = model(&format!(
             "{SPAN}{mass}[damping]\nmodal_ratio = 0.001\n{drive}"
         ));
-        let sys = System::assemble(&m, spanfe::harmonic::mesh_for(&m, f).mesh);
+        let sys = fe::discretise(&m, spanfe::harmonic::mesh_for(&m, f).mesh).unwrap();
         let u = Harmonic::new(&m, &sys).unwrap().solve(f).unwrap();
         (0..11)
             .map(|i| {

@@ -2,9 +2,9 @@
 //! response over a grid): argument checks, the job, and its table, CSV and JSON.
 
 use super::{emit, usage_error, Args};
-use crate::assembly::System;
 use crate::banded::C64;
 use crate::error::Error;
+use crate::fe::{self, System};
 use crate::harmonic::{self, ConductorDamping, Harmonic, Response, Sweep};
 use crate::mesh::MeshChoice;
 use crate::model::Model;
@@ -39,16 +39,12 @@ fn required_frequency(args: &Args, name: &str) -> Result<f64, Error> {
         .ok_or_else(|| usage_error(&format!("--{name}"), "missing (a frequency in Hz)"))
 }
 
-/// Mesh and assembled system for a job whose highest frequency is `f_max_hz`: with
-/// `[gravity]`, the tangent system about the sagged static state.
+/// Mesh and system for a job whose highest frequency is `f_max_hz` (with `[gravity]`, the
+/// tangent system about the sagged static state; see [`fe::discretise()`]).
 fn discretise(model: &Model, f_max_hz: f64) -> Result<(MeshChoice, System), Error> {
     let choice = harmonic::mesh_for(model, f_max_hz);
     choice.require_resolved(model)?;
-    let sys = if model.gravity.is_some() {
-        crate::statics::prestressed_system(model, choice.mesh.clone())?.0
-    } else {
-        System::assemble(model, choice.mesh.clone())
-    };
+    let sys = fe::discretise(model, choice.mesh.clone())?;
     Ok((choice, sys))
 }
 

@@ -328,7 +328,7 @@ fn modes_chart(model: &Model, table: &modal_table::ModalTable) -> crate::plot::C
     Chart::new(title, "position along the span x [m]").panel(panel)
 }
 
-fn export_matrices(dir: &Path, sys: &crate::assembly::System) -> Result<(), Error> {
+fn export_matrices(dir: &Path, sys: &crate::fe::System) -> Result<(), Error> {
     let io = |e: std::io::Error| {
         Error::Input(InputError::new(
             dir.display().to_string(),

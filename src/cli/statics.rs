@@ -5,7 +5,7 @@ use crate::error::Error;
 use crate::mesh::MeshChoice;
 use crate::model::Model;
 use crate::report::Format;
-use crate::statics::{self, closed_form, StaticPoint, StaticSettings, StaticState};
+use crate::statics::{self, closed_form, StaticPoint, StaticState};
 use serde_json::{json, Map, Value};
 use std::fmt::Write as _;
 
@@ -39,7 +39,7 @@ pub(super) fn cmd_static(argv: &[String]) -> Result<(), Error> {
     let model = Model::from_file(&path)?;
     statics::requirements(&model)?;
     let choice = statics::static_mesh(&model);
-    let state = statics::solve(&model, choice.mesh.clone(), &StaticSettings::default())?;
+    let state = crate::fe::static_state(&model, choice.mesh.clone())?;
     let profile: Vec<StaticPoint> = (0..stations)
         .map(|i| state.at_horizontal(model.conductor.length_m * i as f64 / (stations - 1) as f64))
         .collect();

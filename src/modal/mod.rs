@@ -20,9 +20,9 @@ pub mod dense;
 pub mod lanczos;
 pub mod tridiag;
 
-use crate::assembly::System;
 use crate::banded::{BandLdl, BandMatrix};
 use crate::error::SolveError;
+use crate::fe::System;
 use rayon::prelude::*;
 use std::f64::consts::PI;
 

@@ -1,0 +1,151 @@
+//! A point of the conductor seen through the shape functions of its element, and the
+//! blocks the devices at such points add to the system.
+//!
+//! A device at x couples through its host element's Hermite functions N(x), so that the
+//! conductor's displacement under it is w(x) = N(x)·u_e; it need not sit on a node:
+//!
+//! ```text
+//! in-span mass m_i:            M_ee += m_i N Nᵀ
+//! absorber spring k (and c):   K += k [N Nᵀ  −N; −Nᵀ  1]   on (u_e, y)
+//! absorber mass m_d:           M_yy += m_d
+//! axial (sagged span only):    M_uu += (m_i + m_d) L Lᵀ,  L = (1 − ξ, ξ) on (u₁, u₂)
+//! ```
+//!
+//! On the sagged span the whole device rides with its clamp along the conductor, so its
+//! mass moves in u too, through the element's linear axial interpolation; vertically the
+//! absorber's mass moves on its spring.
+
+use super::dofs::{DofMap, Fields};
+use crate::banded::Scalar;
+use crate::element;
+use crate::mesh::Mesh;
+use crate::model::Model;
+use crate::sparse::SymCsc;
+
+/// A point on the conductor, seen through the shape functions of its element.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PointCoupling {
+    /// Position (m).
+    pub x_m: f64,
+    /// Host element.
+    pub element: usize,
+    /// Local coordinate in the host element.
+    pub xi: f64,
+    /// Global DOF of each of the element's (w₁, θ₁, w₂, θ₂), `None` where a support holds it.
+    pub dofs: [Option<usize>; 4],
+    /// Shape-function values N(ξ) multiplying those DOFs.
+    pub weights: [f64; 4],
+}
+
+impl PointCoupling {
+    /// The point at `x` (m) of the conductor meshed by `mesh` and numbered by `dofs`.
+    pub fn at(mesh: &Mesh, dofs: &DofMap, x: f64) -> PointCoupling {
+        let (e, xi) = mesh.locate(x);
+        PointCoupling {
+            x_m: x,
+            element: e,
+            xi,
+            dofs: dofs.element_dofs(e),
+            weights: element::shape(xi, mesh.element_length(e)),
+        }
+    }
+
+    /// The conductor displacement at this point for the DOF vector `u`.
+    pub fn displacement<S: Scalar>(&self, u: &[S]) -> S {
+        let mut w = S::zero();
+        for (d, n) in self.dofs.iter().zip(self.weights) {
+            if let Some(d) = d {
+                w += u[*d] * S::from_real(n);
+            }
+        }
+        w
+    }
+
+    /// Adds `scale · N` to the load vector `f` (a unit point force at this point, scaled).
+    pub fn add_force<S: Scalar>(&self, f: &mut [S], scale: S) {
+        for (d, n) in self.dofs.iter().zip(self.weights) {
+            if let Some(d) = d {
+                f[*d] += scale * S::from_real(n);
+            }
+        }
+    }
+
+    /// The lower-triangle entries (i ≥ j, global) of `s · N Nᵀ`: a point mass or spring of
+    /// size `s` at this point. The element's unknowns are numbered in increasing order, so
+    /// local a ≥ b is global i ≥ j.
+    pub fn outer(&self, s: f64) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
+        (0..4).flat_map(move |a| {
+            (0..=a).filter_map(move |b| match (self.dofs[a], self.dofs[b]) {
+                (Some(i), Some(j)) => Some((i, j, s * self.weights[a] * self.weights[b])),
+                _ => None,
+            })
+        })
+    }
+}
+
+/// The couplings of every attachment and every force of `model`, in model order.
+pub fn couplings(
+    model: &Model,
+    mesh: &Mesh,
+    dofs: &DofMap,
+) -> (Vec<PointCoupling>, Vec<PointCoupling>) {
+    let attachments = model
+        .attachments
+        .iter()
+        .map(|a| PointCoupling::at(mesh, dofs, a.position_m))
+        .collect();
+    let forces = model
+        .forces
+        .iter()
+        .map(|f| PointCoupling::at(mesh, dofs, f.position_m))
+        .collect();
+    (attachments, forces)
+}
+
+/// Adds every attachment's blocks (see the module docs) to stiffness `k`, mass `m` and
+/// device damping `c`; `attachments` are the couplings in model order. On a sagged
+/// numbering the devices' mass moves axially as well.
+pub fn add_devices(
+    model: &Model,
+    dofs: &DofMap,
+    attachments: &[PointCoupling],
+    k: &mut SymCsc,
+    m: &mut SymCsc,
+    c: &mut SymCsc,
+) {
+    let axial = dofs.fields() == Fields::Sagged;
+    for (a, (att, pc)) in model.attachments.iter().zip(attachments).enumerate() {
+        let md = att.absorber.as_ref().map_or(0.0, |b| b.mass_kg);
+        if att.mass_kg > 0.0 {
+            for (i, j, v) in pc.outer(att.mass_kg) {
+                m.add_sym(i, j, v);
+            }
+        }
+        if axial && att.mass_kg + md > 0.0 {
+            let d = [dofs.u[pc.element], dofs.u[pc.element + 1]];
+            let n = [1.0 - pc.xi, pc.xi];
+            let s = att.mass_kg + md;
+            for a in 0..2 {
+                for b in 0..=a {
+                    if let (Some(i), Some(j)) = (d[a], d[b]) {
+                        m.add_sym(i, j, s * n[a] * n[b]);
+                    }
+                }
+            }
+        }
+        if let (Some(abs), Some(y)) = (&att.absorber, dofs.absorber[a]) {
+            for (mat, coef) in [(&mut *k, abs.stiffness_n_m), (&mut *c, abs.damping_n_s_m)] {
+                for (i, j, v) in pc.outer(coef) {
+                    mat.add_sym(i, j, v);
+                }
+                mat.add_sym(y, y, coef);
+                for (d, n) in pc.dofs.iter().zip(pc.weights) {
+                    if let Some(d) = d {
+                        mat.add_sym(y, *d, -coef * n);
+                    }
+                }
+            }
+            m.add_sym(y, y, abs.mass_kg);
+        }
+    }
+}

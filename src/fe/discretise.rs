@@ -1,0 +1,172 @@
+//! The one door from a model and a mesh to a system: the only place that reads
+//! `model.gravity`.
+//!
+//! Without `[gravity]` the span is taut: (w, θ) Hermite elements under the tension T.
+//! With it, the static sag under the conductor's and the devices' weight is solved first
+//! ([`crate::statics`]), then the system is linearised about that state: K is each
+//! element's tangent (bending, the tension of each element, and the axial stiffness EA
+//! coupled to the transverse motion through the static slope, which is what raises the
+//! symmetric in-plane modes: Irvine's effect), M the conductor's mass in u and w, the
+//! devices' masses (in-span masses move in u and w; a suspended absorber's mass moves with
+//! its clamp in u and on its spring in the vertical), and the absorber springs and dashpots
+//! as on the taut span.
+
+use super::coupling::{self, PointCoupling};
+use super::dofs::{self, DofMap, Fields};
+use super::scatter;
+use super::system::{Prestress, System};
+use crate::element;
+use crate::error::SolveError;
+use crate::frame;
+use crate::mesh::Mesh;
+use crate::model::Model;
+use crate::sparse::SymCsc;
+use crate::statics::{self, StaticSettings, StaticState};
+use std::sync::Arc;
+
+/// The system of `model` on `mesh`: taut, or linearised about the sagged static state when
+/// the model has `[gravity]`.
+///
+/// # Errors
+/// A [`SolveError`] when the static solve of a `[gravity]` model fails (a taut span always
+/// assembles).
+pub fn discretise(model: &Model, mesh: Mesh) -> Result<System, SolveError> {
+    Ok(discretise_with_state(model, mesh)?.0)
+}
+
+/// [`discretise`], also returning the static state a `[gravity]` model's system is
+/// linearised about (`None` for a taut span).
+///
+/// # Errors
+/// As [`discretise`].
+pub fn discretise_with_state(
+    model: &Model,
+    mesh: Mesh,
+) -> Result<(System, Option<StaticState>), SolveError> {
+    match model.gravity {
+        None => Ok((taut(model, mesh), None)),
+        Some(_) => {
+            let state = static_state(model, mesh.clone())?;
+            Ok((sagged(model, mesh, &state), Some(state)))
+        }
+    }
+}
+
+/// The static sag of a `[gravity]` model on `mesh`, with the default Newton controls.
+///
+/// # Errors
+/// A [`SolveError`] when the model cannot be prestressed or Newton does not converge.
+pub fn static_state(model: &Model, mesh: Mesh) -> Result<StaticState, SolveError> {
+    statics::solve(model, mesh, &StaticSettings::default())
+}
+
+/// Empty matrices on the pattern of `dofs`, with the couplings of the model's devices and
+/// forces: the part every system shares.
+struct Frame {
+    attachments: Vec<PointCoupling>,
+    forces: Vec<PointCoupling>,
+    k: SymCsc,
+    m: SymCsc,
+    c: SymCsc,
+}
+
+impl Frame {
+    fn new(model: &Model, mesh: &Mesh, dofs: &DofMap) -> Frame {
+        let (attachments, forces) = coupling::couplings(model, mesh, dofs);
+        let pattern = scatter::pattern(dofs, mesh, &attachments);
+        Frame {
+            attachments,
+            forces,
+            k: SymCsc::zeros(pattern.clone()),
+            m: SymCsc::zeros(pattern.clone()),
+            c: SymCsc::zeros(pattern),
+        }
+    }
+
+    /// Adds the devices to the conductor's matrices (already scattered) and finishes the
+    /// system.
+    fn finish(
+        mut self,
+        model: &Model,
+        mesh: Mesh,
+        dofs: DofMap,
+        tension_n: f64,
+        prestress: Option<Arc<Prestress>>,
+    ) -> System {
+        let (k_conductor, m_conductor) = (self.k.clone(), self.m.clone());
+        coupling::add_devices(
+            model,
+            &dofs,
+            &self.attachments,
+            &mut self.k,
+            &mut self.m,
+            &mut self.c,
+        );
+        System {
+            mesh,
+            dofs,
+            k: self.k,
+            m: self.m,
+            c_devices: self.c,
+            k_conductor,
+            m_conductor,
+            ei_nm2: model.conductor.flexural_rigidity_nm2,
+            tension_n,
+            absorber_stiffness: model
+                .attachments
+                .iter()
+                .map(|a| a.absorber.as_ref().map(|b| b.stiffness_n_m))
+                .collect(),
+            attachments: self.attachments,
+            forces: self.forces,
+            prestress,
+        }
+    }
+}
+
+/// The taut span: Hermite bending and tension stiffness, consistent mass.
+fn taut(model: &Model, mesh: Mesh) -> System {
+    let c = &model.conductor;
+    let dofs = dofs::number(model, &mesh, Fields::Taut);
+    let mut f = Frame::new(model, &mesh, &dofs);
+    for e in 0..mesh.elements() {
+        let h = mesh.element_length(e);
+        let d = dofs.element_dofs(e);
+        let kb = element::stiffness(h, c.flexural_rigidity_nm2, c.tension_n);
+        scatter::add_block(&mut f.k, &d, &kb);
+        scatter::add_block(&mut f.m, &d, &element::mass(h, c.mass_per_length_kg_m));
+    }
+    f.finish(model, mesh, dofs, c.tension_n, None)
+}
+
+/// The span linearised about the static state `state` (solved on `mesh`).
+fn sagged(model: &Model, mesh: Mesh, state: &StaticState) -> System {
+    let dofs = dofs::number(model, &mesh, Fields::Sagged);
+    let mut f = Frame::new(model, &mesh, &dofs);
+    let sec = state.section;
+    let mu = state.mass_per_reference_length_kg_m;
+    let mut elements = Vec::with_capacity(mesh.elements());
+    for e in 0..mesh.elements() {
+        let h = mesh.element_length(e);
+        let (a, b) = (state.nodes[e], state.nodes[e + 1]);
+        let q = [a[0], a[1], a[2], b[0], b[1], b[2]];
+        let d = dofs.frame_dofs(e);
+        let kt = frame::evaluate(h, &q, &sec, true)
+            .tangent
+            .expect("tangent requested");
+        scatter::add_block(&mut f.k, &d, &kt);
+        scatter::add_block(&mut f.m, &d, &frame::mass(h, mu));
+        elements.push(frame::Linearisation::new(h, &q, &sec));
+    }
+    let prestress = Arc::new(Prestress {
+        elements,
+        section: sec,
+    });
+    f.finish(
+        model,
+        mesh,
+        dofs,
+        state.horizontal_tension_n,
+        Some(prestress),
+    )
+}

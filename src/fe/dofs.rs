@@ -1,0 +1,191 @@
+//! The one numbering of the unknowns, driven by the fields each node carries.
+//!
+//! Unknowns run node by node from the left support: the node's fields ((w, θ) on the taut
+//! span, (u, w, θ) on the sagged one) minus the ones its support holds (u and w at any
+//! support, θ too at a clamp), then the vertical displacement y of every absorber whose
+//! host element starts at that node, in model order. Keeping each absorber next to its host
+//! element keeps the matrices banded: the half-bandwidth is 3 (taut) or 5 (sagged), one
+//! more with an absorber.
+
+use crate::mesh::Mesh;
+use crate::model::{Model, Support};
+
+/// The fields each node carries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Fields {
+    /// Transverse displacement w (m) and slope θ = w' of the taut span.
+    Taut,
+    /// Axial displacement u (m), transverse w (m) and slope θ = dw/dX of the sagged span.
+    Sagged,
+}
+
+/// Where each unknown lives in the global vector.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DofMap {
+    /// Number of unknowns.
+    pub len: usize,
+    /// Global index of w at each node (`None` where held).
+    pub w: Vec<Option<usize>>,
+    /// Global index of θ at each node (`None` where held).
+    pub theta: Vec<Option<usize>>,
+    /// Global index of each attachment's absorber displacement (`None` without absorber),
+    /// in model order.
+    pub absorber: Vec<Option<usize>>,
+    /// Global index of the axial displacement u at each node (`None` where held); empty
+    /// for the taut span, which has no axial unknowns.
+    pub u: Vec<Option<usize>>,
+}
+
+impl DofMap {
+    /// The fields of this numbering: sagged when it has axial unknowns.
+    pub fn fields(&self) -> Fields {
+        if self.u.is_empty() {
+            Fields::Taut
+        } else {
+            Fields::Sagged
+        }
+    }
+
+    /// The global DOFs of element `e`'s (w₁, θ₁, w₂, θ₂).
+    pub fn element_dofs(&self, e: usize) -> [Option<usize>; 4] {
+        [self.w[e], self.theta[e], self.w[e + 1], self.theta[e + 1]]
+    }
+
+    /// The global DOFs of element `e`'s (u₁, w₁, θ₁, u₂, w₂, θ₂) on a sagged numbering.
+    ///
+    /// # Panics
+    /// On a taut numbering (it has no u).
+    pub fn frame_dofs(&self, e: usize) -> [Option<usize>; 6] {
+        [
+            self.u[e],
+            self.w[e],
+            self.theta[e],
+            self.u[e + 1],
+            self.w[e + 1],
+            self.theta[e + 1],
+        ]
+    }
+
+    /// Number of conductor unknowns (excluding absorbers).
+    pub fn conductor_len(&self) -> usize {
+        self.len - self.absorber.iter().flatten().count()
+    }
+}
+
+/// The numbering of `model` on `mesh` with `fields` at every node and an unknown for every
+/// absorber: the numbering of the dynamic system.
+pub fn number(model: &Model, mesh: &Mesh, fields: Fields) -> DofMap {
+    build(model, mesh, fields, true, false)
+}
+
+/// The numbering of the static sag problem: (u, w, θ) per node, no absorber unknowns (an
+/// absorber hangs from its clamp as a weight), and u free at the right support, which the
+/// static solve pulls with H and brings back onto the support through the unstretched length.
+pub fn number_static(model: &Model, mesh: &Mesh) -> DofMap {
+    build(model, mesh, Fields::Sagged, false, true)
+}
+
+fn build(
+    model: &Model,
+    mesh: &Mesh,
+    fields: Fields,
+    absorbers: bool,
+    free_right_u: bool,
+) -> DofMap {
+    let nodes = mesh.x.len();
+    let last = nodes - 1;
+    let host: Vec<usize> = model
+        .attachments
+        .iter()
+        .map(|a| mesh.locate(a.position_m).0)
+        .collect();
+    let sagged = fields == Fields::Sagged;
+    let mut next = 0usize;
+    let mut take = || {
+        next += 1;
+        next - 1
+    };
+    let mut u = vec![None; if sagged { nodes } else { 0 }];
+    let mut w = vec![None; nodes];
+    let mut theta = vec![None; nodes];
+    let mut absorber = vec![None; model.attachments.len()];
+    for i in 0..nodes {
+        let end = if i == 0 {
+            Some(model.left)
+        } else if i == last {
+            Some(model.right)
+        } else {
+            None
+        };
+        if sagged && (end.is_none() || (free_right_u && i == last)) {
+            u[i] = Some(take());
+        }
+        if end.is_none() {
+            w[i] = Some(take());
+        }
+        if end != Some(Support::Clamped) {
+            theta[i] = Some(take());
+        }
+        if absorbers && i < last {
+            for (a, att) in model.attachments.iter().enumerate() {
+                if att.absorber.is_some() && host[a] == i {
+                    absorber[a] = Some(take());
+                }
+            }
+        }
+    }
+    DofMap {
+        len: next,
+        w,
+        theta,
+        absorber,
+        u,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn model(left: &str, right: &str) -> Model {
+        Model::from_toml_str(
+            &format!(
+                "[conductor]\nlength = 4.0\nmass_per_length = 1.0\ntension = 100.0\n\
+                 flexural_rigidity = 1.0\naxial_rigidity = 1e6\n\
+                 [supports]\nleft = \"{left}\"\nright = \"{right}\"\n\
+                 [[attachments]]\nposition = 1.5\nabsorber = {{ mass = 0.1, stiffness = 10.0, damping = 0.0 }}\n\
+                 [[attachments]]\nposition = 2.5\nmass = 0.2\n"
+            ),
+            "t.toml",
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn numbering_runs_node_by_node_with_each_absorber_after_its_host_node() {
+        let m = model("pinned", "clamped");
+        let mesh = Mesh::uniform(4.0, 4);
+        // taut: θ₀ | w₁ θ₁ y | w₂ θ₂ | w₃ θ₃ | (clamped end holds both)
+        let d = number(&m, &mesh, Fields::Taut);
+        assert_eq!(d.len, 8);
+        assert_eq!(d.theta, vec![Some(0), Some(2), Some(5), Some(7), None]);
+        assert_eq!(d.w, vec![None, Some(1), Some(4), Some(6), None]);
+        assert_eq!(d.absorber, vec![Some(3), None]);
+        assert_eq!(d.fields(), Fields::Taut);
+        assert_eq!(d.conductor_len(), 7);
+        // sagged: θ₀ | u₁ w₁ θ₁ y | u₂ w₂ θ₂ | u₃ w₃ θ₃ |
+        let s = number(&m, &mesh, Fields::Sagged);
+        assert_eq!(s.len, 11);
+        assert_eq!(s.u, vec![None, Some(1), Some(5), Some(8), None]);
+        assert_eq!(s.absorber, vec![Some(4), None]);
+        assert_eq!(
+            s.frame_dofs(0),
+            [None, None, Some(0), Some(1), Some(2), Some(3)]
+        );
+        // static: no absorber, u free at the right support
+        let st = number_static(&m, &mesh);
+        assert_eq!(st.len, 11);
+        assert_eq!(st.u[4], Some(10));
+        assert_eq!(st.absorber, vec![None, None]);
+    }
+}

@@ -1,0 +1,53 @@
+//! The one sparse pattern and the one symmetric scatter of element and device blocks.
+//!
+//! The pattern holds every element's block (4×4 on (w, θ) taut, 6×6 on (u, w, θ) sagged)
+//! and every absorber with its host element's transverse unknowns, so that K, M and every
+//! damping matrix share it. Blocks are scattered element by element, in mesh order, then the
+//! devices in model order: each entry's sum is formed in that order, the same for every
+//! command.
+
+use super::coupling::PointCoupling;
+use super::dofs::{DofMap, Fields};
+use crate::mesh::Mesh;
+use crate::sparse::{Pattern, SymCsc};
+use std::sync::Arc;
+
+/// The pattern of the system numbered by `dofs` on `mesh`, with the absorbers of
+/// `attachments` (couplings in model order; empty for the static problem).
+pub fn pattern(dofs: &DofMap, mesh: &Mesh, attachments: &[PointCoupling]) -> Arc<Pattern> {
+    let mut pairs = Vec::new();
+    let mut block = |d: &[Option<usize>]| {
+        for a in d.iter().flatten() {
+            for b in d.iter().flatten() {
+                pairs.push((*a, *b));
+            }
+        }
+    };
+    for e in 0..mesh.elements() {
+        match dofs.fields() {
+            Fields::Taut => block(&dofs.element_dofs(e)),
+            Fields::Sagged => block(&dofs.frame_dofs(e)),
+        }
+    }
+    for (a, pc) in attachments.iter().enumerate() {
+        if let Some(y) = dofs.absorber[a] {
+            pairs.push((y, y));
+            for d in pc.dofs.iter().flatten() {
+                pairs.push((y, *d));
+            }
+        }
+    }
+    Arc::new(Pattern::from_pairs(dofs.len, pairs))
+}
+
+/// Adds the symmetric block `blk` on the global unknowns `d` (`None`: held, skipped) to
+/// `mat`, from its lower triangle.
+pub fn add_block<const N: usize>(mat: &mut SymCsc, d: &[Option<usize>; N], blk: &[[f64; N]; N]) {
+    for a in 0..N {
+        for b in 0..=a {
+            if let (Some(i), Some(j)) = (d[a], d[b]) {
+                mat.add_sym(i, j, blk[a][b]);
+            }
+        }
+    }
+}

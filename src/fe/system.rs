@@ -1,0 +1,193 @@
+//! The discretised span: mesh, numbering, couplings and the global matrices K, M and C,
+//! all on one sparse pattern.
+
+use super::coupling::PointCoupling;
+use super::dofs::DofMap;
+use super::scatter;
+use crate::element;
+use crate::frame;
+use crate::mesh::Mesh;
+use crate::sparse::SymCsc;
+use std::sync::Arc;
+
+/// The discretised span: mesh, numbering and the global matrices, all sharing one pattern.
+#[derive(Debug, Clone)]
+pub struct System {
+    /// The mesh.
+    pub mesh: Mesh,
+    /// The numbering.
+    pub dofs: DofMap,
+    /// Stiffness (N/m …): bending, tension and absorber springs (on the sagged span, the
+    /// tangent about the static state).
+    pub k: SymCsc,
+    /// Mass (kg …): consistent conductor mass, in-span masses, absorber masses.
+    pub m: SymCsc,
+    /// Discrete viscous damping of the absorber dashpots (N s/m).
+    pub c_devices: SymCsc,
+    /// Stiffness of the conductor alone (bending and tension, no absorber springs), for
+    /// the conductor's own damping (N/m …).
+    pub k_conductor: SymCsc,
+    /// Consistent mass of the conductor alone (no in-span or absorber masses), for the
+    /// conductor's own damping (kg …).
+    pub m_conductor: SymCsc,
+    /// Bending rigidity EI the conductor was assembled with (N m²).
+    pub ei_nm2: f64,
+    /// Tension T the conductor was assembled with (N); the horizontal tension H at the
+    /// supports of a sagged span.
+    pub tension_n: f64,
+    /// Spring stiffness of each attachment's absorber (N/m), in model order.
+    pub absorber_stiffness: Vec<Option<f64>>,
+    /// Coupling of each attachment to the conductor, in model order.
+    pub attachments: Vec<PointCoupling>,
+    /// Coupling of each force to the conductor, in model order.
+    pub forces: Vec<PointCoupling>,
+    /// The static state a sagged system is linearised about (`None` for the taut span);
+    /// it gives [`System::stiffness_energy`] the tangent's energy.
+    pub prestress: Option<Arc<Prestress>>,
+}
+
+/// What the sagged system's stiffness energy needs: every element's linearisation about
+/// the static state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Prestress {
+    /// The tangent data of every element.
+    pub elements: Vec<frame::Linearisation>,
+    /// Section with the static stretch ratio.
+    pub section: frame::Section,
+}
+
+impl System {
+    /// The stiffness energy uᵀKu (J for u in m, ×2), summed element by element from
+    /// curvatures and slopes rather than from K's entries.
+    ///
+    /// K's bending entries are ~EI/h³ and cancel for a smooth u, so uᵀKu formed from them
+    /// loses digits as (kh)⁻⁴; in curvature form, EI h/3 (κ₁² + κ₁κ₂ + κ₂²) with
+    /// κ₁,₂ = ∓(6Δw/h − (4,2)θ₁ − (2,4)θ₂)/h, only a first difference remains. The
+    /// tension part ∫T w'² uses three-point Gauss, exact for the quartic integrand. On a
+    /// sagged system each element's tangent energy comes from its linearisation
+    /// ([`frame::Linearisation::energy`]), in the same cancellation-free spirit.
+    pub fn stiffness_energy(&self, u: &[f64]) -> f64 {
+        let mut e = match &self.prestress {
+            Some(p) => self.sagged_energy(p, u),
+            None => self.taut_energy(u),
+        };
+        for ((pc, y), k) in self
+            .attachments
+            .iter()
+            .zip(&self.dofs.absorber)
+            .zip(&self.absorber_stiffness)
+        {
+            if let (Some(y), Some(k)) = (y, k) {
+                let stretch = u[*y] - pc.displacement(u);
+                e += k * stretch * stretch;
+            }
+        }
+        e
+    }
+
+    fn sagged_energy(&self, p: &Prestress, v: &[f64]) -> f64 {
+        let mut e = 0.0;
+        for (el, lin) in p.elements.iter().enumerate() {
+            let dq = self.dofs.frame_dofs(el).map(|d| d.map_or(0.0, |d| v[d]));
+            e += lin.energy(&dq);
+        }
+        e
+    }
+
+    fn taut_energy(&self, u: &[f64]) -> f64 {
+        // 3-point Gauss on [0, 1] (exact for the quartic (w')²): per point, the weight and
+        // the slope's coefficients on the chord (w2 − w1)/h, θ1 and θ2
+        let g = [0.5 - 0.5 * 0.6f64.sqrt(), 0.5, 0.5 + 0.5 * 0.6f64.sqrt()].map(|xi: f64| {
+            let x2 = xi * xi;
+            let wt = if xi == 0.5 { 8.0 / 18.0 } else { 5.0 / 18.0 };
+            (
+                wt,
+                6.0 * (xi - x2),
+                1.0 - 4.0 * xi + 3.0 * x2,
+                3.0 * x2 - 2.0 * xi,
+            )
+        });
+        let mut e = 0.0;
+        for el in 0..self.mesh.elements() {
+            let h = self.mesh.element_length(el);
+            let [w1, t1, w2, t2] = self.element_values(u, el);
+            let chord = (w2 - w1) / h;
+            let k1 = (6.0 * chord - 4.0 * t1 - 2.0 * t2) / h;
+            let k2 = (-6.0 * chord + 2.0 * t1 + 4.0 * t2) / h;
+            e += self.ei_nm2 * h / 3.0 * (k1 * k1 + k1 * k2 + k2 * k2);
+            if self.tension_n != 0.0 {
+                let mut s = 0.0;
+                for (wt, cc, c1, c2) in g {
+                    let slope = cc * chord + c1 * t1 + c2 * t2;
+                    s += wt * slope * slope;
+                }
+                e += self.tension_n * h * s;
+            }
+        }
+        e
+    }
+
+    /// Number of unknowns.
+    pub fn len(&self) -> usize {
+        self.dofs.len
+    }
+
+    /// True for a system with no unknowns (never produced by [`super::discretise()`]).
+    pub fn is_empty(&self) -> bool {
+        self.dofs.len == 0
+    }
+
+    /// The point of the conductor at `x` (m), through its element's shape functions.
+    pub fn coupling_at(&self, x: f64) -> PointCoupling {
+        PointCoupling::at(&self.mesh, &self.dofs, x)
+    }
+
+    /// Conductor displacement w(x) (m) for the DOF vector `u`, from the element shape
+    /// functions.
+    pub fn displacement_at<S: crate::banded::Scalar>(&self, u: &[S], x: f64) -> S {
+        self.coupling_at(x).displacement(u)
+    }
+
+    /// Nodal (w, θ) of element `e` for the DOF vector `u` (zeros where held).
+    pub fn element_values(&self, u: &[f64], e: usize) -> [f64; 4] {
+        self.dofs.element_dofs(e).map(|d| d.map_or(0.0, |d| u[d]))
+    }
+
+    /// The bending stiffness K_b of the conductor alone (N/m …) on the transverse unknowns,
+    /// for a loss factor on EI.
+    pub fn bending_stiffness(&self) -> SymCsc {
+        let mut kb = SymCsc::zeros(self.k.pattern().clone());
+        for e in 0..self.mesh.elements() {
+            let blk = element::bending_stiffness(self.mesh.element_length(e), self.ei_nm2);
+            scatter::add_block(&mut kb, &self.dofs.element_dofs(e), &blk);
+        }
+        kb
+    }
+
+    /// Share of a mode's kinetic energy in axial motion, (φ_uᵀ M φ_u)/(φᵀ M φ), for a
+    /// sagged system; `None` for a taut one (no axial unknowns).
+    pub fn axial_energy_fraction(&self, phi: &[f64]) -> Option<f64> {
+        if self.dofs.u.iter().all(|d| d.is_none()) {
+            return None;
+        }
+        let mut pu = vec![0.0; phi.len()];
+        for d in self.dofs.u.iter().flatten() {
+            pu[*d] = phi[*d];
+        }
+        // both quadratic forms in one pass over M
+        let (p, values) = (self.m.pattern(), self.m.values());
+        let (cp, ri) = (p.col_ptr(), p.row_idx());
+        let (mut total, mut axial) = (0.0, 0.0);
+        for j in 0..phi.len() {
+            let (mut t, mut a) = (0.0, 0.0);
+            for k in cp[j]..cp[j + 1] {
+                let i = ri[k];
+                t += values[k] * phi[i];
+                a += values[k] * pu[i];
+            }
+            total += t * phi[j];
+            axial += a * pu[j];
+        }
+        (total > 0.0).then(|| axial / total)
+    }
+}
