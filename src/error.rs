@@ -42,20 +42,70 @@ impl fmt::Display for InputError {
 
 impl std::error::Error for InputError {}
 
+/// What kind of failure a [`SolveError`] is, with the data a caller can act on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SolveErrorKind {
+    /// A banded LDLᵀ met a pivot too small to trust: the matrix is singular to working
+    /// precision (at that shift, frequency or time step).
+    Breakdown(crate::banded::Breakdown),
+    /// An iteration (Newton, Lanczos restarts, mesh refinement) stopped short of its
+    /// tolerance.
+    NoConvergence,
+    /// An eigen-solve returned another number of modes than the Sylvester inertia count
+    /// promised, or than the job asked for.
+    CountMismatch {
+        /// Modes the count promised (or the job asked for).
+        expected: usize,
+        /// Modes found.
+        found: usize,
+    },
+    /// The job needs a finer mesh than the engine affords.
+    Unresolved,
+    /// Anything else: a degenerate model (no stiffness, a singular mass), an argument out
+    /// of range of a library routine, an internal inconsistency.
+    Other,
+}
+
 /// A computation that could not deliver a trustworthy answer: a singular matrix, a solver
 /// that did not converge, an eigen-solve that returned fewer modes than the inertia count.
+///
+/// It keeps its [`SolveErrorKind`] from where it arose up to the command line, which prints
+/// the one-line [`SolveError::reason`] and exits with code 1.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SolveError {
+    /// What kind of failure.
+    pub kind: SolveErrorKind,
     /// What failed and what was tried.
     pub reason: String,
 }
 
 impl SolveError {
-    /// Builds a solve error from a message.
+    /// A failure of kind [`SolveErrorKind::Other`] with a message.
     pub fn new(reason: impl Into<String>) -> Self {
+        Self::of(SolveErrorKind::Other, reason)
+    }
+
+    /// A failure of the given kind with a message.
+    pub fn of(kind: SolveErrorKind, reason: impl Into<String>) -> Self {
         Self {
+            kind,
             reason: reason.into(),
         }
+    }
+
+    /// A factorisation that broke down at `b`, with a message.
+    pub fn breakdown(b: crate::banded::Breakdown, reason: impl Into<String>) -> Self {
+        Self::of(SolveErrorKind::Breakdown(b), reason)
+    }
+
+    /// An iteration that did not converge, with a message.
+    pub fn no_convergence(reason: impl Into<String>) -> Self {
+        Self::of(SolveErrorKind::NoConvergence, reason)
+    }
+
+    /// `found` modes where `expected` were due, with a message.
+    pub fn count_mismatch(expected: usize, found: usize, reason: impl Into<String>) -> Self {
+        Self::of(SolveErrorKind::CountMismatch { expected, found }, reason)
     }
 }
 

@@ -649,10 +649,14 @@ fn frequencies(
     let trial = with_parameters(model, p);
     let table = modal_table::analyse(&trial, Request::Lowest(top), settings)?;
     if table.rows.len() < top {
-        return Err(SolveError::new(format!(
-            "the model has {} modes, the measured file asks for mode {top}",
-            table.rows.len()
-        )));
+        return Err(SolveError::count_mismatch(
+            top,
+            table.rows.len(),
+            format!(
+                "the model has {} modes, the measured file asks for mode {top}",
+                table.rows.len()
+            ),
+        ));
     }
     let f = measured
         .modes

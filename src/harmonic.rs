@@ -543,7 +543,7 @@ impl<'a> Harmonic<'a> {
             );
         }
         let ldl = BandLdl::factor(band).map_err(|b| {
-            SolveError::new(format!(
+            SolveError::breakdown(b, format!(
                 "the dynamic matrix is singular at {f_hz} Hz (relative pivot {:.1e} at unknown {}): \
                  an undamped resonance; add [damping] or move the frequency",
                 b.relative_pivot, b.row

@@ -161,13 +161,16 @@ impl MeshChoice {
             c.flexural_rigidity_nm2,
             c.mass_per_length_kg_m,
         );
-        Err(crate::error::SolveError::new(format!(
+        Err(crate::error::SolveError::of(
+            crate::error::SolveErrorKind::Unresolved,
+            format!(
             "the automatic mesh would need more than {MAX_ELEMENTS} elements to resolve {f:.4e} Hz \
              to the tolerance {:.1e} (the conductor's wavelength there is {:.3e} m): ask for \
              lower frequencies, or set [mesh] tolerance or elements",
             self.tolerance,
             2.0 * std::f64::consts::PI / k
-        )))
+        ),
+        ))
     }
 
     /// Estimated relative frequency error of a mode at `f_hz` on this mesh.

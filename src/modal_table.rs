@@ -152,7 +152,7 @@ pub fn analyse(
             vectors,
         });
     }
-    Err(SolveError::new(
+    Err(SolveError::no_convergence(
         "the automatic mesh did not settle after 4 refinements",
     ))
 }

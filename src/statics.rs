@@ -485,7 +485,7 @@ pub fn solve(
                 delta = saved_delta;
                 cuts += 1;
                 if cuts > settings.max_step_cuts {
-                    return Err(SolveError::new(format!(
+                    return Err(SolveError::no_convergence(format!(
                         "static equilibrium under gravity did not converge: Newton–Raphson with a backtracking line search, \
                          gravity applied in load steps halved {} times down to an increment of {:.3e} of the full weight, \
                          stopped at {:.4} of the weight after {} iterations; last failure: {}; residuals of the last step: {}",
@@ -582,7 +582,7 @@ fn predict(
     let ev = p.evaluate(nodal, *delta, lambda, true);
     let k = ev.tangent.as_ref().expect("tangent requested");
     let f = BandLdl::factor(BandMatrix::from_terms(&p.pattern, &[(k, 1.0)])).map_err(|b| {
-        SolveError::new(format!(
+        SolveError::breakdown(b, format!(
             "the stiffness of the straight span is singular (pivot {} of {}): is the span held at both ends?",
             b.row, p.dofs.len
         ))

@@ -131,21 +131,20 @@ impl Rig {
         robot: usize,
         frequency_hz: f64,
         drive: &Drive,
-    ) -> Result<Rig, InputError> {
+    ) -> Result<Rig, Error> {
         harmonic::require_forces(model)?;
         if robot >= model.attachments.len() {
             return Err(InputError::new(
                 &model.source,
                 "attachments",
                 "the model has no robot: add an [[attachments]] entry",
-            ));
+            )
+            .into());
         }
         let mut model = model.clone();
         if model.mesh.elements.is_none() {
             let choice = harmonic::mesh_for(&model, frequency_hz);
-            choice
-                .require_resolved(&model)
-                .map_err(|e| InputError::new(&model.source, "frequency", e.to_string()))?;
+            choice.require_resolved(&model)?;
             model.mesh.elements = Some(choice.mesh.elements());
         }
         let l = model.conductor.length_m;

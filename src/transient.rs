@@ -1069,9 +1069,8 @@ impl Transient {
             ],
         );
         let ldl = BandLdl::factor(k_eff.clone()).map_err(|e| {
-            InputError::new(
-                &model.source,
-                "",
+            SolveError::breakdown(
+                e,
                 format!(
                     "the effective matrix is singular (relative pivot {:.1e} at unknown {})",
                     e.relative_pivot, e.row
@@ -1308,7 +1307,7 @@ impl Transient {
             let any = f0.iter().any(|x| *x != 0.0);
             if any {
                 let f = BandLdl::factor(mm)
-                    .map_err(|_| SolveError::new("the mass matrix is singular"))?;
+                    .map_err(|b| SolveError::breakdown(b, "the mass matrix is singular"))?;
                 f.solve_in_place(&mut f0);
             }
             f0
@@ -1501,7 +1500,7 @@ impl Transient {
                             add_outer(&mut work, &s.pc, s.g);
                         }
                         work_ldl.refactor(&work).map_err(|e| {
-                            SolveError::new(format!(
+                            SolveError::breakdown(e, format!(
                                 "the effective matrix broke down at t = {t1} s (relative pivot {:.1e})",
                                 e.relative_pivot
                             ))

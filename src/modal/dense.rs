@@ -34,7 +34,7 @@ pub fn all_eigenpairs(k: &SymCsc, m: &SymCsc) -> Result<Vec<(f64, Vec<f64>)>, So
     let c = Mat::from_fn(n, n, |i, j| 0.5 * (c[(i, j)] + c[(j, i)]));
     let evd = c
         .self_adjoint_eigen(Side::Lower)
-        .map_err(|_| SolveError::new("dense symmetric eigensolver did not converge"))?;
+        .map_err(|_| SolveError::no_convergence("dense symmetric eigensolver did not converge"))?;
     let mu = evd.S();
     let mut y = evd.U().to_owned();
     // φ = L⁻ᵀ y

@@ -11,6 +11,7 @@
 
 use super::tridiag;
 use crate::banded::{BandLdl, BandMatrix};
+use crate::error::SolveError;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, MatMut, MatRef, Par};
 
@@ -162,7 +163,7 @@ pub fn slice(
     (a, b): (f64, f64),
     expected: usize,
     settings: &LanczosSettings,
-) -> Result<Vec<Pair>, String> {
+) -> Result<Vec<Pair>, SolveError> {
     let n = m.dim();
     let mut locked = Basis::with_capacity(n, expected);
     let mut found: Vec<Pair> = Vec::with_capacity(expected);
@@ -226,7 +227,8 @@ pub fn slice(
             let exhausted = steps >= max_steps
                 || bj <= 1e-13 * aj.abs().max(beta.last().copied().unwrap_or(0.0));
             if steps >= next_check || exhausted {
-                let te = tridiag::eigen(&alpha, &beta, &[j]).ok_or("tridiagonal QL failed")?;
+                let te = tridiag::eigen(&alpha, &beta, &[j])
+                    .ok_or_else(|| SolveError::no_convergence("tridiagonal QL failed"))?;
                 let converged = |i: &usize| {
                     let theta = te.values[*i];
                     theta != 0.0 && (bj * te.rows[0][*i]).abs() <= settings.tol * theta.abs()
@@ -264,7 +266,8 @@ pub fn slice(
         // Ritz vectors X = Q S for the converged in-slice θ, one matrix product
         let steps = alpha.len();
         let all_rows: Vec<usize> = (0..steps).collect();
-        let full = tridiag::eigen(&alpha, &beta, &all_rows).ok_or("tridiagonal QL failed")?;
+        let full = tridiag::eigen(&alpha, &beta, &all_rows)
+            .ok_or_else(|| SolveError::no_convergence("tridiagonal QL failed"))?;
         let s_cols: Vec<f64> = good
             .iter()
             .flat_map(|&i| full.rows.iter().map(move |row| row[i]))
@@ -293,13 +296,17 @@ pub fn slice(
         }
     }
     if found.len() != expected {
-        return Err(format!(
+        return Err(SolveError::count_mismatch(
+            expected,
+            found.len(),
+            format!(
             "Lanczos found {} of the {} eigenvalues in [{:.6e}, {:.6e}) rad²/s² after {} restarts",
             found.len(),
             expected,
             a,
             b,
             settings.restarts
+        ),
         ));
     }
     found.sort_by(|p, q| p.lambda.total_cmp(&q.lambda));

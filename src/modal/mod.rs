@@ -161,11 +161,15 @@ pub fn factor_shifted(sys: &System, sigma: f64) -> Result<(BandLdl<f64>, f64), S
     let pattern = sys.k.pattern();
     let mut s = sigma;
     let mut band = BandMatrix::from_terms(pattern, &[(&sys.k, 1.0), (&sys.m, -s)]);
+    let mut last_breakdown = None;
     for attempt in 0..8 {
         let relative = match BandLdl::factor(band.clone()) {
             Ok(f) if f.growth() <= GROWTH_LIMIT => return Ok((f, s)),
             Ok(_) => 1e-7,
-            Err(_) => 1e-10,
+            Err(b) => {
+                last_breakdown = Some(b);
+                1e-10
+            }
         };
         let step = relative * (attempt as f64 + 1.0) * sigma.abs().max(1e-300);
         s = if attempt % 2 == 0 {
@@ -175,9 +179,13 @@ pub fn factor_shifted(sys: &System, sigma: f64) -> Result<(BandLdl<f64>, f64), S
         };
         band.fill_from_terms(pattern, &[(&sys.k, 1.0), (&sys.m, -s)]);
     }
-    Err(SolveError::new(format!(
+    let reason = format!(
         "K − σM is singular or unstably factored at σ = {sigma:.6e} rad²/s² and at every nudge tried: the stiffness is degenerate"
-    )))
+    );
+    Err(match last_breakdown {
+        Some(b) => SolveError::breakdown(b, reason),
+        None => SolveError::new(reason),
+    })
 }
 
 /// Number of eigenvalues of (K, M) below σ (Sylvester's law of inertia), and the σ used.
@@ -220,12 +228,16 @@ pub fn solve(sys: &System, request: Request, settings: &Settings) -> Result<Spec
         _ => sliced_modes(sys, &bands.1, &certificate, settings)?,
     };
     if modes.len() != certificate.expected() {
-        return Err(SolveError::new(format!(
-            "{} returned {} modes where the inertia count says {}",
-            method.as_str(),
+        return Err(SolveError::count_mismatch(
+            certificate.expected(),
             modes.len(),
-            certificate.expected()
-        )));
+            format!(
+                "{} returned {} modes where the inertia count says {}",
+                method.as_str(),
+                modes.len(),
+                certificate.expected()
+            ),
+        ));
     }
     if let Request::Lowest(count) = request {
         modes.truncate(count);
@@ -248,10 +260,14 @@ fn shift_above_lowest(sys: &System, count: usize) -> Result<f64, SolveError> {
         return Ok(0.0);
     }
     if count > sys.len() {
-        return Err(SolveError::new(format!(
-            "asked for {count} modes but the discretised system has only {} unknowns",
-            sys.len()
-        )));
+        return Err(SolveError::count_mismatch(
+            count,
+            sys.len(),
+            format!(
+                "asked for {count} modes but the discretised system has only {} unknowns",
+                sys.len()
+            ),
+        ));
     }
     // bracket: count_below(lo) < count ≤ count_below(hi), searching outwards from the
     // guess with ratios that square at each step (16, 256, 65 536, …), so that a guess off
@@ -269,7 +285,9 @@ fn shift_above_lowest(sys: &System, count: usize) -> Result<f64, SolveError> {
             below = count_below(sys, hi)?.0;
             tries += 1;
             if tries > 60 {
-                return Err(SolveError::new("could not bracket the requested modes"));
+                return Err(SolveError::no_convergence(
+                    "could not bracket the requested modes",
+                ));
             }
         }
     } else {
@@ -313,7 +331,7 @@ fn shift_above_lowest(sys: &System, count: usize) -> Result<f64, SolveError> {
         }
     }
     if below > 4 * count + 100 {
-        return Err(SolveError::new(format!(
+        return Err(SolveError::no_convergence(format!(
             "could not isolate the lowest {count} modes: {below} eigenvalues lie below {hi:.3e} rad²/s², \
              the lowest shift the search reached (the model's scales are beyond what the solver handles)"
         )));
@@ -340,7 +358,7 @@ fn dense_modes(sys: &System, cert: &Certificate) -> Result<Vec<Mode>, SolveError
     // the ranks come from the inertia count; the dense spectrum must agree with it
     let below = |s: f64| pairs.iter().filter(|p| p.0 < s).count();
     if below(cert.sigma_lo) != cert.below_lo || below(cert.sigma_hi) != cert.below_hi {
-        return Err(SolveError::new(format!(
+        return Err(SolveError::count_mismatch(cert.below_hi - cert.below_lo, below(cert.sigma_hi) - below(cert.sigma_lo), format!(
             "dense spectrum disagrees with the inertia count: {} / {} below the band edges, count says {} / {}",
             below(cert.sigma_lo),
             below(cert.sigma_hi),
@@ -453,8 +471,7 @@ fn solve_slice(
     ls.seed = ls
         .seed
         .wrapping_add(index.wrapping_mul(0x9e37_79b9_7f4a_7c15));
-    let pairs =
-        lanczos::slice(mass, &f, sigma, (s.a, s.b), expected, &ls).map_err(SolveError::new)?;
+    let pairs = lanczos::slice(mass, &f, sigma, (s.a, s.b), expected, &ls)?;
     Ok(pairs
         .into_iter()
         .enumerate()
