@@ -15,16 +15,36 @@
 //! m_d ÿ + c (ẏ − ẇ(x_r)) + k (y − w(x_r)) = 0                (suspended absorber)
 //! ```
 //!
-//! It is discretised with cubic Hermite elements (w and θ = w' at each node,
-//! [`element`]), assembled into sparse K and M ([`fe`], [`sparse`]) and solved with
-//! a banded LDLᵀ ([`banded`]) that also counts eigenvalues by Sylvester's law of inertia.
-//! [`modal`] finds every mode in a band and proves none is missing; [`modal_table`] reads
-//! each mode's nodes, antinodes and loops; [`analytic`] holds the closed forms it is
-//! checked against.
+//! ## Layers
 //!
-//! With `[gravity]`, [`statics`] first finds the sagged static state (elements with axial
-//! and transverse motion and exact stretch, [`frame`]) and `modes` linearises about it:
-//! the in-plane modes of the sagging span, with Irvine's stiffening of the symmetric ones.
+//! Data flows one way, from a model file to a report:
+//!
+//! ```text
+//! model ─▶ mesh ─▶ fe::discretise ─▶ System ─▶ modal | harmonic | transient ─▶ tables ─▶ cli
+//!                   └─ [gravity]: statics (the sag), then the tangent about it
+//! ```
+//!
+//! - [`model`]: the checked model file (every error names the key); no analysis imports.
+//! - [`mesh`]: node positions, sized by the a-priori error model of the elements.
+//! - [`fe`]: the only door from a model and a mesh to a [`fe::System`] (sparse K, M and C on
+//!   one pattern, with the couplings of every device and force). [`fe::discretise()`] alone
+//!   reads `[gravity]`: cubic Hermite elements in (w, θ) ([`element`]) for the taut span, or
+//!   the static sag found by [`statics`] (elements with axial and transverse motion and exact
+//!   stretch, [`frame`]) and the tangent about it. Below it, one numbering ([`fe::dofs`]), one
+//!   pattern and block scatter ([`fe::scatter`]) and one coupling through the shape functions
+//!   ([`fe::coupling`]) serve both.
+//! - [`sparse`], [`banded`]: the shared pattern; a banded LDLᵀ that also counts eigenvalues
+//!   by Sylvester's law of inertia.
+//! - Analyses of a system: [`modal`] finds every mode in a band and proves none is missing;
+//!   [`harmonic`] the steady state; [`transient`] the time response, with moving devices.
+//! - What the commands make of them: [`modal_table`] (nodes, antinodes and loops, via
+//!   [`shape`]), [`study`], [`tracking`], [`fit`], [`validation`], [`report`], [`plot`];
+//!   [`analytic`] and [`exact`] hold the closed forms and exact solutions they are checked
+//!   against; [`cli`] reads files and writes formats.
+//! - [`error`]: bad input (exit code 2) or a failed solve that keeps its kind (exit code 1).
+//!
+//! With `[gravity]` the modes are the in-plane modes of the sagging span, with Irvine's
+//! stiffening of the symmetric ones.
 //!
 //! ## Example: the lowest modes of a pinned span with a point mass
 //!
