@@ -149,3 +149,64 @@ pub fn add_devices(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::fe::discretise;
+    use crate::mesh::Mesh;
+    use crate::model::Model;
+
+    /// The bench with a robot at 1.3 m, off the nodes of a uniform 10-element mesh.
+    fn robot(extra: &str) -> Model {
+        Model::from_toml_str(
+            &format!(
+                "[conductor]\nlength = 7.32\nmass_per_length = 0.3493\ntension = 872.0\n\
+                 diameter = 0.0144\nyoungs_modulus = 71e9\n\
+                 [supports]\nleft = \"pinned\"\nright = \"clamped\"\n\
+                 [[attachments]]\nposition = 1.3\nmass = 0.404\n\
+                 absorber = {{ mass = 0.281, stiffness = 1000.0, damping = 0.1 }}\n{extra}"
+            ),
+            "t.toml",
+        )
+        .unwrap()
+    }
+
+    /// A deterministic, irregular vector.
+    fn vector(n: usize) -> Vec<f64> {
+        (0..n).map(|i| ((i * 7 + 3) as f64).sin()).collect()
+    }
+
+    fn rel(a: f64, b: f64) -> f64 {
+        (a / b - 1.0).abs()
+    }
+
+    #[test]
+    fn device_blocks_are_the_point_energies_through_the_shape_functions() {
+        for extra in ["", "[gravity]\ng = 9.81\n"] {
+            let m = robot(extra);
+            let sys = discretise(&m, Mesh::uniform(7.32, 10)).unwrap();
+            let v = vector(sys.len());
+            let pc = &sys.attachments[0];
+            assert!(pc.xi > 0.1 && pc.xi < 0.9, "off the nodes: {}", pc.xi);
+            let w = pc.displacement(&v);
+            let y = v[sys.dofs.absorber[0].unwrap()];
+            // (M − M_c): the in-span mass under w(x), the absorber mass on y, and on the
+            // sagged span the whole device moving axially with its clamp
+            let mut kinetic = 0.404 * w * w + 0.281 * y * y;
+            if !sys.dofs.u.is_empty() {
+                let (a, b) = (sys.dofs.u[pc.element], sys.dofs.u[pc.element + 1]);
+                let at = |d: Option<usize>| d.map_or(0.0, |d| v[d]);
+                let u = (1.0 - pc.xi) * at(a) + pc.xi * at(b);
+                kinetic += (0.404 + 0.281) * u * u;
+            }
+            let dm = sys.m.bilinear(&v, &v) - sys.m_conductor.bilinear(&v, &v);
+            assert!(rel(dm, kinetic) < 1e-12, "{extra}: {dm} vs {kinetic}");
+            // (K − K_c) and C: the spring and dashpot on the stroke y − w(x)
+            let stroke = y - w;
+            let dk = sys.k.bilinear(&v, &v) - sys.k_conductor.bilinear(&v, &v);
+            assert!(rel(dk, 1000.0 * stroke * stroke) < 1e-9, "{extra}: {dk}");
+            let c = sys.c_devices.bilinear(&v, &v);
+            assert!(rel(c, 0.1 * stroke * stroke) < 1e-12, "{extra}: {c}");
+        }
+    }
+}
