@@ -28,8 +28,8 @@
 //!
 //! Every strategy is confined to the span less a clearance at each tower.
 
-use crate::assembly::System;
 use crate::error::{Error, InputError};
+use crate::fe::{self, System};
 use crate::harmonic::{self, Harmonic};
 use crate::model::Model;
 
@@ -131,21 +131,20 @@ impl Rig {
         robot: usize,
         frequency_hz: f64,
         drive: &Drive,
-    ) -> Result<Rig, InputError> {
+    ) -> Result<Rig, Error> {
         harmonic::require_forces(model)?;
         if robot >= model.attachments.len() {
             return Err(InputError::new(
                 &model.source,
                 "attachments",
                 "the model has no robot: add an [[attachments]] entry",
-            ));
+            )
+            .into());
         }
         let mut model = model.clone();
         if model.mesh.elements.is_none() {
             let choice = harmonic::mesh_for(&model, frequency_hz);
-            choice
-                .require_resolved(&model)
-                .map_err(|e| InputError::new(&model.source, "frequency", e.to_string()))?;
+            choice.require_resolved(&model)?;
             model.mesh.elements = Some(choice.mesh.elements());
         }
         let l = model.conductor.length_m;
@@ -172,7 +171,9 @@ impl Rig {
 
     fn solve_at(&self, x: f64) -> Result<(System, Vec<crate::banded::C64>), Error> {
         let m = self.model_at(x);
-        let sys = System::assemble(&m, crate::mesh::fixed(&m, m.mesh.elements.unwrap_or(1)));
+        // the element count is fixed in the rig's model: the mesh only moves its nodes to
+        // the robot
+        let sys = fe::discretise(&m, harmonic::mesh_for(&m, self.frequency_hz).mesh)?;
         let h = Harmonic::new(&m, &sys)?;
         let u = h.solve(self.frequency_hz)?;
         Ok((sys, u))
