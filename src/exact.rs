@@ -110,8 +110,10 @@ use std::ops::{Add, Div, Mul, Neg, Sub};
 /// Relative width of the bracket to which each natural frequency is bisected.
 pub const ROOT_TOLERANCE: f64 = 1e-14;
 
-/// Device points closer than this fraction of the span are merged into one node.
-pub const MERGE_TOLERANCE: f64 = 1e-9;
+/// Device points closer than this fraction of the span are merged into one node: points
+/// that coincide to the rounding of a position (a few units in the last place of L). Any
+/// larger gap is a segment of its own, solved exactly (module docs, *Devices a hair apart*).
+pub const MERGE_TOLERANCE: f64 = 1e-15;
 
 // ---------------------------------------------------------------------------------------
 // scalars
@@ -278,8 +280,15 @@ fn sinc_minus_cos<S: Num>(b: S, s: S, c: S, shift: f64) -> S {
 /// The conductor's wave numbers at one frequency.
 #[derive(Debug, Clone, Copy)]
 enum Waves<S> {
-    /// Tensioned beam: bending rigidity (possibly complex), α, β (1/m).
-    Beam { ei: S, alpha: S, beta: S },
+    /// Tensioned beam: bending rigidity (possibly complex), α, β (1/m), and the
+    /// coefficients R = T/EI (1/m²) and q = mω²/EI (1/m⁴) of the equation itself.
+    Beam {
+        ei: S,
+        alpha: S,
+        beta: S,
+        r: S,
+        q: S,
+    },
     /// String (EI = 0): tension and wave number k (1/m).
     String { t: f64, k: S },
 }
@@ -301,6 +310,8 @@ impl<S: Num> Waves<S> {
             ei,
             alpha: alpha2.sqrt(),
             beta: beta2.sqrt(),
+            r,
+            q,
         }
     }
 }
@@ -337,7 +348,9 @@ fn segment<S: Num>(waves: &Waves<S>, length: f64) -> Seg<S> {
     let h = 0.5 * length;
     let half = S::of(0.5);
     match *waves {
-        Waves::Beam { ei, alpha, beta } => {
+        Waves::Beam {
+            ei, alpha, beta, ..
+        } => {
             let (a, b) = (alpha * S::of(h), beta * S::of(h));
             let shift = b.im_abs();
             let (s, c) = b.sin_cos_scaled(shift);
@@ -503,6 +516,194 @@ fn count_multiples_below(x: f64) -> usize {
 }
 
 // ---------------------------------------------------------------------------------------
+// short segments: transfer matrices and relative coordinates
+// ---------------------------------------------------------------------------------------
+
+/// A segment is short when |α|ℓ and |β|ℓ (|k|ℓ for the string) are at most this: its
+/// transfer matrix is then a fast-converging series and one end's unknowns are taken
+/// relative to the other end (module docs, *Devices a hair apart*).
+const SHORT: f64 = 1.0;
+
+fn is_short<S: Num>(waves: &Waves<S>, length: f64) -> bool {
+    match *waves {
+        Waves::Beam { alpha, beta, .. } => alpha.norm().max(beta.norm()) * length <= SHORT,
+        Waves::String { k, .. } => k.norm() * length <= SHORT,
+    }
+}
+
+/// Transfer matrix Φ(s) of the state y = (w, θ, F, M), F = T w' − EI w''', M = EI w'', over
+/// the signed length s ≠ 0 (m): y(x + s) = Φ(s) y(x). Meant for |α s|, |β s| ≤ [`SHORT`].
+///
+/// y' = A y with w' = θ, θ' = M/EI, F' = −mω² w, M' = Tθ − F. In the scaled state
+/// z = (w, sθ, s³F/EI, s²M/EI) the matrix s·A becomes B with the entries 1, 1, −qs⁴, Rs², −1,
+/// none larger than 1 for a short segment, so exp(B) is summed by its Taylor series
+/// term by term with every small entry built from small terms (no cancellation), and
+/// Φ = S exp(B) S⁻¹ with S = diag(1, 1/s, EI/s³, EI/s²).
+fn beam_transfer<S: Num>(ei: S, r: S, q: S, s: f64) -> [[S; 4]; 4] {
+    let zero = S::of(0.0);
+    let s2 = S::of(s * s);
+    let mut b = [[zero; 4]; 4];
+    b[0][1] = S::of(1.0);
+    b[1][3] = S::of(1.0);
+    b[2][0] = -(q * s2 * s2);
+    b[3][1] = r * s2;
+    b[3][2] = S::of(-1.0);
+    let mut e = [[zero; 4]; 4];
+    let mut term = [[zero; 4]; 4];
+    for i in 0..4 {
+        e[i][i] = S::of(1.0);
+        term[i][i] = S::of(1.0);
+    }
+    // ‖B‖∞ ≤ 2: after 40 terms the remainder is below 2⁴⁰/40! ≈ 1e-36
+    for k in 1..=40 {
+        let mut next = [[zero; 4]; 4];
+        for i in 0..4 {
+            for j in 0..4 {
+                let mut v = zero;
+                for l in 0..4 {
+                    v = v + term[i][l] * b[l][j];
+                }
+                next[i][j] = v / S::of(k as f64);
+            }
+        }
+        term = next;
+        let mut largest = 0.0f64;
+        for i in 0..4 {
+            for j in 0..4 {
+                e[i][j] = e[i][j] + term[i][j];
+                largest = largest.max(term[i][j].norm());
+            }
+        }
+        if largest == 0.0 {
+            break;
+        }
+    }
+    let scale = [
+        S::of(1.0),
+        S::of(1.0 / s),
+        ei / S::of(s * s * s),
+        ei / S::of(s * s),
+    ];
+    let mut phi = [[zero; 4]; 4];
+    for i in 0..4 {
+        for j in 0..4 {
+            phi[i][j] = scale[i] * e[i][j] / scale[j];
+        }
+    }
+    phi
+}
+
+/// String transfer over the signed length s of (w, F), F = T w': cos, sin / (Tk), −Tk sin,
+/// cos of ks.
+fn string_transfer<S: Num>(t: f64, k: S, s: f64) -> [[S; 2]; 2] {
+    let (sn, cs) = (k * S::of(s)).sin_cos_scaled(0.0);
+    let tk = S::of(t) * k;
+    [[cs, sn / tk], [-(tk * sn), cs]]
+}
+
+fn inverse2<S: Num>(a: [[S; 2]; 2]) -> [[S; 2]; 2] {
+    let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+    [
+        [a[1][1] / det, -a[0][1] / det],
+        [-a[1][0] / det, a[0][0] / det],
+    ]
+}
+
+/// A short segment in relative coordinates: the far end's unknowns are
+/// r = u_far − Φ_uu u_near (u = (w, θ)), its near end keeps the node's own coordinates.
+#[derive(Debug, Clone, Copy)]
+struct Relative<S> {
+    /// Signed length from the near end to the far end (m): > 0 when the far end is right.
+    s: f64,
+    /// Φ_uu: the far end's (w, θ) carried rigidly-and-dynamically from the near end's.
+    uu: [[S; 2]; 2],
+    /// Φ_uf⁻¹: the near end's (F, M) from r.
+    kf: [[S; 2]; 2],
+    /// The segment's dynamic stiffness on (w_near, θ_near, r_w, r_θ) (string: slots 0, 2).
+    q: [[S; 4]; 4],
+}
+
+/// The relative form of the segment of signed length s (module docs):
+/// D̃ = σ [Φ_uuᵀΦ_fu, Φ_fuᵀ; Φ_fu, Φ_ff Φ_uf⁻¹], σ = sign s.
+fn relative<S: Num>(waves: &Waves<S>, s: f64) -> Relative<S> {
+    let zero = S::of(0.0);
+    let sigma = S::of(s.signum());
+    match *waves {
+        Waves::Beam { ei, r, q, .. } => {
+            let phi = beam_transfer(ei, r, q, s);
+            let block = |i0: usize, j0: usize| {
+                [
+                    [phi[i0][j0], phi[i0][j0 + 1]],
+                    [phi[i0 + 1][j0], phi[i0 + 1][j0 + 1]],
+                ]
+            };
+            let (uu, uf, fu, ff) = (block(0, 0), block(0, 2), block(2, 0), block(2, 2));
+            let kf = inverse2(uf);
+            let mut aa = [[zero; 2]; 2];
+            let mut rr = [[zero; 2]; 2];
+            for i in 0..2 {
+                for j in 0..2 {
+                    aa[i][j] = uu[0][i] * fu[0][j] + uu[1][i] * fu[1][j];
+                    rr[i][j] = ff[i][0] * kf[0][j] + ff[i][1] * kf[1][j];
+                }
+            }
+            // both are symmetric in exact arithmetic (D̃ is congruent to the symmetric D)
+            let half = S::of(0.5);
+            let (aa01, rr01) = ((aa[0][1] + aa[1][0]) * half, (rr[0][1] + rr[1][0]) * half);
+            let mut qm = [[zero; 4]; 4];
+            for i in 0..2 {
+                for j in 0..2 {
+                    qm[i][j] = sigma * if i == j { aa[i][i] } else { aa01 };
+                    qm[i][j + 2] = sigma * fu[j][i];
+                    qm[i + 2][j] = sigma * fu[i][j];
+                    qm[i + 2][j + 2] = sigma * if i == j { rr[i][i] } else { rr01 };
+                }
+            }
+            Relative { s, uu, kf, q: qm }
+        }
+        Waves::String { t, k } => {
+            let phi = string_transfer(t, k, s);
+            let mut qm = [[zero; 4]; 4];
+            qm[0][0] = sigma * phi[0][0] * phi[1][0];
+            qm[0][2] = sigma * phi[1][0];
+            qm[2][0] = sigma * phi[1][0];
+            qm[2][2] = sigma * phi[1][1] / phi[0][1];
+            Relative {
+                s,
+                uu: [[phi[0][0], zero], [zero, zero]],
+                kf: [[S::of(1.0) / phi[0][1], zero], [zero, zero]],
+                q: qm,
+            }
+        }
+    }
+}
+
+impl<S: Num> Relative<S> {
+    /// Displacement at the signed distance `d` from the near end (|d| ≤ |s|), from the near
+    /// end's (w, θ) and the far end's r: the near end's force pair is Φ_uf⁻¹ r and the
+    /// state is carried by Φ(d).
+    fn displacement(&self, waves: &Waves<S>, d: f64, near: [S; 2], rel: [S; 2]) -> S {
+        if d == 0.0 {
+            return near[0];
+        }
+        let f = [
+            self.kf[0][0] * rel[0] + self.kf[0][1] * rel[1],
+            self.kf[1][0] * rel[0] + self.kf[1][1] * rel[1],
+        ];
+        match *waves {
+            Waves::Beam { ei, r, q, .. } => {
+                let phi = beam_transfer(ei, r, q, d);
+                phi[0][0] * near[0] + phi[0][1] * near[1] + phi[0][2] * f[0] + phi[0][3] * f[1]
+            }
+            Waves::String { t, k } => {
+                let phi = string_transfer(t, k, d);
+                phi[0][0] * near[0] + phi[0][1] * f[0]
+            }
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------
 // layout: nodes, devices and unknowns
 // ---------------------------------------------------------------------------------------
 
@@ -525,6 +726,15 @@ struct Layout {
     ei: f64,
     t: f64,
     m: f64,
+}
+
+/// The unknowns at one frequency: every node keeps its own (w, θ) unknowns except the far
+/// ends of short segments, whose unknowns are relative to the near end.
+struct Coordinates<S> {
+    /// Per segment: its relative form when it is short and taken relatively.
+    rel: Vec<Option<Relative<S>>>,
+    /// Per node: its (w, θ) as Σ c_k v_k over the unknowns v_k, as (k, c_k).
+    maps: Vec<Vec<(usize, [S; 2])>>,
 }
 
 impl Layout {
@@ -602,36 +812,163 @@ impl Layout {
             .collect()
     }
 
-    /// Calls `add(i, j, v)` for every entry of the global D (both triangles), given the
-    /// segments and each node's point stiffness.
-    fn assemble<S: Num>(&self, segs: &[Seg<S>], point: &[S], mut add: impl FnMut(usize, usize, S)) {
-        for (e, seg) in segs.iter().enumerate() {
-            let dofs = [self.w[e], self.theta[e], self.w[e + 1], self.theta[e + 1]];
-            match seg {
-                Seg::Beam { d, .. } => {
-                    for (a, da) in dofs.iter().enumerate() {
-                        for (b, db) in dofs.iter().enumerate() {
-                            if let (Some(i), Some(j)) = (da, db) {
-                                add(*i, *j, d[a][b]);
-                            }
-                        }
-                    }
+    /// The node's own unknowns as a map: (unknown, (∂w/∂v, ∂θ/∂v)).
+    fn own<S: Num>(&self, i: usize) -> Vec<(usize, [S; 2])> {
+        let (one, zero) = (S::of(1.0), S::of(0.0));
+        let mut out = Vec::with_capacity(2);
+        if let Some(k) = self.w[i] {
+            out.push((k, [one, zero]));
+        }
+        if let Some(k) = self.theta[i] {
+            out.push((k, [zero, one]));
+        }
+        out
+    }
+
+    /// The coordinates at one frequency: which short segments are taken in relative
+    /// coordinates and in which direction, and each node's (w, θ) in the unknowns.
+    fn coordinates<S: Num>(&self, waves: &Waves<S>) -> Coordinates<S> {
+        let nseg = self.x.len() - 1;
+        let len = |e: usize| self.x[e + 1] - self.x[e];
+        // +1: the far end is the right one (u_{e+1} relative to u_e), −1: the left one
+        let mut dir = vec![0i8; nseg];
+        let mut e = 0;
+        while e < nseg {
+            if !is_short(waves, len(e)) {
+                e += 1;
+                continue;
+            }
+            let first = e;
+            while e < nseg && is_short(waves, len(e)) {
+                e += 1;
+            }
+            let last = e - 1;
+            // A run of short segments hangs from a node with its own coordinates: a support
+            // when it touches one (the far ends must be free). A run from support to support
+            // keeps its longest segment in nodal form and hangs from both supports.
+            match (first == 0, last == nseg - 1) {
+                (true, true) => {
+                    let longest = (first..=last)
+                        .max_by(|&a, &b| len(a).total_cmp(&len(b)))
+                        .unwrap_or(first);
+                    dir[first..longest].fill(1);
+                    dir[longest + 1..=last].fill(-1);
                 }
-                Seg::String { d, .. } => {
-                    let dofs = [dofs[0], dofs[2]];
-                    for (a, da) in dofs.iter().enumerate() {
-                        for (b, db) in dofs.iter().enumerate() {
-                            if let (Some(i), Some(j)) = (da, db) {
-                                add(*i, *j, d[a][b]);
+                (false, true) => dir[first..=last].fill(-1),
+                _ => dir[first..=last].fill(1),
+            }
+        }
+        let rel: Vec<Option<Relative<S>>> = (0..nseg)
+            .map(|e| match dir[e] {
+                1 => Some(relative(waves, len(e))),
+                -1 => Some(relative(waves, -len(e))),
+                _ => None,
+            })
+            .collect();
+        // u_far = Φ_uu u_near + r_far: left to right for the runs hanging from their left
+        // end, then right to left for the others
+        let carry = |uu: &[[S; 2]; 2], near: &[(usize, [S; 2])], own: Vec<(usize, [S; 2])>| {
+            let mut out: Vec<(usize, [S; 2])> = near
+                .iter()
+                .map(|(k, c)| {
+                    (
+                        *k,
+                        [
+                            uu[0][0] * c[0] + uu[0][1] * c[1],
+                            uu[1][0] * c[0] + uu[1][1] * c[1],
+                        ],
+                    )
+                })
+                .collect();
+            out.extend(own);
+            out
+        };
+        let mut maps: Vec<Vec<(usize, [S; 2])>> = (0..=nseg).map(|i| self.own(i)).collect();
+        for e in 0..nseg {
+            if let (1, Some(r)) = (dir[e], &rel[e]) {
+                maps[e + 1] = carry(&r.uu, &maps[e], self.own(e + 1));
+            }
+        }
+        for e in (0..nseg).rev() {
+            if let (-1, Some(r)) = (dir[e], &rel[e]) {
+                maps[e] = carry(&r.uu, &maps[e + 1], self.own(e));
+            }
+        }
+        Coordinates { rel, maps }
+    }
+
+    /// Calls `add(i, j, v)` for every entry of the global D (both triangles) in the
+    /// coordinates `co`, given the segments and each node's point stiffness on w.
+    fn assemble<S: Num>(
+        &self,
+        segs: &[Seg<S>],
+        co: &Coordinates<S>,
+        point: &[S],
+        mut add: impl FnMut(usize, usize, S),
+    ) {
+        let zero = S::of(0.0);
+        for (e, seg) in segs.iter().enumerate() {
+            // the segment's form q on its local 4-vector, and that vector in the unknowns
+            let (q, first, second) = match &co.rel[e] {
+                Some(r) => {
+                    let (near, far) = if r.s > 0.0 { (e, e + 1) } else { (e + 1, e) };
+                    (r.q, co.maps[near].clone(), self.own(far))
+                }
+                None => {
+                    let q = match seg {
+                        Seg::Beam { d, .. } => *d,
+                        Seg::String { d, .. } => {
+                            let mut q = [[zero; 4]; 4];
+                            q[0][0] = d[0][0];
+                            q[0][2] = d[0][1];
+                            q[2][0] = d[1][0];
+                            q[2][2] = d[1][1];
+                            q
+                        }
+                    };
+                    (q, co.maps[e].clone(), co.maps[e + 1].clone())
+                }
+            };
+            let mut cols: Vec<(usize, [S; 4])> = Vec::with_capacity(first.len() + second.len());
+            for (slot, part) in [(0, first), (2, second)] {
+                for (k, c) in part {
+                    let at = match cols.iter().position(|(j, _)| *j == k) {
+                        Some(at) => at,
+                        None => {
+                            cols.push((k, [zero; 4]));
+                            cols.len() - 1
+                        }
+                    };
+                    cols[at].1[slot] = cols[at].1[slot] + c[0];
+                    cols[at].1[slot + 1] = cols[at].1[slot + 1] + c[1];
+                }
+            }
+            for (i, li) in &cols {
+                for (j, lj) in &cols {
+                    let mut v = zero;
+                    for a in 0..4 {
+                        if li[a] == zero {
+                            continue;
+                        }
+                        let mut qa = zero;
+                        for b in 0..4 {
+                            if lj[b] != zero {
+                                qa = qa + q[a][b] * lj[b];
                             }
                         }
+                        v = v + li[a] * qa;
                     }
+                    add(*i, *j, v);
                 }
             }
         }
-        for (i, p) in point.iter().enumerate() {
-            if let Some(d) = self.w[i] {
-                add(d, d, *p);
+        for (map, p) in co.maps.iter().zip(point) {
+            for (i, ci) in map {
+                for (j, cj) in map {
+                    if ci[0] != zero && cj[0] != zero {
+                        add(*i, *j, *p * ci[0] * cj[0]);
+                    }
+                }
             }
         }
     }
@@ -660,8 +997,18 @@ impl Layout {
                 p
             })
             .collect();
-        let mut band = Band::new(self.unknowns, 3);
-        self.assemble(&segs, &point, |i, j, v| band.add(i, j, v));
+        let co = self.coordinates(&waves);
+        let mut entries = Vec::new();
+        self.assemble(&segs, &co, &point, |i, j, v| {
+            if j <= i {
+                entries.push((i, j, v));
+            }
+        });
+        let bw = entries.iter().map(|(i, j, _)| i - j).max().unwrap_or(0);
+        let mut band = Band::new(self.unknowns, bw);
+        for (i, j, v) in entries {
+            band.add(i, j, v);
+        }
         j0 + band.negative_pivots()
     }
 
@@ -887,6 +1234,7 @@ pub fn harmonic_displacement(
         }
         return solve_harmonic(
             &layout,
+            &waves,
             &segs,
             omega,
             force_position_m,
@@ -901,6 +1249,7 @@ pub fn harmonic_displacement(
 
 fn solve_harmonic(
     layout: &Layout,
+    waves: &Waves<C64>,
     segs: &[Seg<C64>],
     omega: f64,
     force_position_m: f64,
@@ -922,40 +1271,60 @@ fn solve_harmonic(
         })
         .collect();
     let n = layout.unknowns;
+    let co = layout.coordinates(waves);
     let mut d = vec![C64::new(0.0, 0.0); n * n];
-    layout.assemble(segs, &point, |i, j, v| d[i * n + j] += v);
+    layout.assemble(segs, &co, &point, |i, j, v| d[i * n + j] += v);
     let mut rhs = vec![C64::new(0.0, 0.0); n];
     let fnode = nearest(&layout.x, force_position_m);
-    let fdof = layout.w[fnode].ok_or_else(|| SolveError::new("force at a held point"))?;
-    rhs[fdof] = C64::new(amplitude_n, 0.0);
-    let u = dense_solve(d, rhs, n)?;
-    let value = |dof: Option<usize>| dof.map_or(C64::new(0.0, 0.0), |k| u[k]);
+    if layout.w[fnode].is_none() {
+        return Err(SolveError::new("force at a held point"));
+    }
+    // the load vector in the unknowns: the work F·w(x_F) = Σ_k F c_k v_k
+    for (k, c) in &co.maps[fnode] {
+        rhs[*k] += c[0] * C64::new(amplitude_n, 0.0);
+    }
+    let v = dense_solve(d, rhs, n)?;
+    let zero = C64::new(0.0, 0.0);
+    let nodal = |map: &[(usize, [C64; 2])]| {
+        map.iter().fold([zero, zero], |acc, (k, c)| {
+            [acc[0] + c[0] * v[*k], acc[1] + c[1] * v[*k]]
+        })
+    };
+    let u: Vec<[C64; 2]> = co.maps.iter().map(|m| nodal(m)).collect();
     let nseg = segs.len();
     Ok(x_points_m
         .iter()
         .map(|&x| {
             let e = layout.x.partition_point(|&xn| xn <= x).clamp(1, nseg) - 1;
-            let ends = [
-                value(layout.w[e]),
-                value(layout.theta[e]),
-                value(layout.w[e + 1]),
-                value(layout.theta[e + 1]),
-            ];
-            let mid = 0.5 * (layout.x[e] + layout.x[e + 1]);
-            segs[e].displacement(x - mid, ends)
+            match &co.rel[e] {
+                Some(r) => {
+                    let (near, far) = if r.s > 0.0 { (e, e + 1) } else { (e + 1, e) };
+                    let rel = nodal(&layout.own(far));
+                    r.displacement(waves, x - layout.x[near], u[near], rel)
+                }
+                None => {
+                    let ends = [u[e][0], u[e][1], u[e + 1][0], u[e + 1][1]];
+                    let mid = 0.5 * (layout.x[e] + layout.x[e + 1]);
+                    segs[e].displacement(x - mid, ends)
+                }
+            }
         })
         .collect())
 }
 
 /// Gaussian elimination with partial pivoting on a dense complex n × n system.
 fn dense_solve(mut a: Vec<C64>, mut b: Vec<C64>, n: usize) -> Result<Vec<C64>, SolveError> {
-    let scale = a.iter().map(|z| z.abs()).fold(0.0, f64::max);
+    // each column's own scale: the stiff relative unknowns of short segments have entries
+    // ~EI/δ³ that must not make the others' pivots look singular
+    let scale: Vec<f64> = (0..n)
+        .map(|k| (0..n).map(|i| a[i * n + k].abs()).fold(0.0, f64::max))
+        .collect();
     for k in 0..n {
         let p = (k..n)
             .max_by(|&i, &j| a[i * n + k].abs().total_cmp(&a[j * n + k].abs()))
             .unwrap_or(k);
         let piv = a[p * n + k];
-        if !(piv.abs() > 1e-300 && piv.abs() > scale * 1e-15 && Num::finite(piv)) {
+        if !(piv.abs() > 1e-300 && piv.abs() > scale[k] * 1e-15 && Num::finite(piv)) {
             return Err(SolveError::new(
                 "harmonic response: the dynamic stiffness is singular (the frequency is a natural frequency of the undamped model)",
             ));
