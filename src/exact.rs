@@ -62,6 +62,42 @@
 //!
 //! on w. For eigenvalues c is ignored (the engine's modes are those of K and M too).
 //!
+//! ## Devices a hair apart
+//!
+//! Between two devices δ apart the segment's entries are ~EI/δ³ (and T/δ), while what the
+//! modes feel of it is its energy in the motion carried over from one end, ~Tδ and mω²δ.
+//! In nodal unknowns an LDLᵀ finds that only as the difference of the large entries and
+//! loses it for small δ. So a *short* segment (|α|δ, |β|δ ≤ 1; |k|δ ≤ 1 for the string)
+//! is taken in relative coordinates. With the state y = (u, f), u = (w, θ),
+//! f = (F, M) = (T w' − EI w''', EI w''), and its transfer matrix Φ over the signed length
+//! s from the near end to the far end, y_far = Φ y_near, the far end's unknowns become
+//!
+//! ```text
+//! r = u_far − Φ_uu u_near,    f_near = Φ_uf⁻¹ r,
+//! D̃ = σ [ Φ_uuᵀΦ_fu   Φ_fuᵀ        ]     on (u_near, r),  σ = sign s
+//!       [ Φ_fu        Φ_ff Φ_uf⁻¹  ]
+//! ```
+//!
+//! (the end forces are −f at the left end and f at the right, as above). Only the r–r block
+//! is large; the others are products of transfer entries, with no difference of large
+//! numbers: the u–u block is the energy of the carried motion, ≈ diag(−mω²δ, Tδ). Φ is
+//! the exponential of the segment's first-order system, summed as a series in variables
+//! scaled by δ where every entry is at most 1 (string: cos and sin of kδ).
+//!
+//! *The count stays exact.* The old unknowns are u = P v with P unit block triangular: each
+//! node's own unknowns, plus Φ_uu times the near end's (w, θ) for the far end of a short
+//! segment. P is invertible, so the matrix assembled in v, PᵀD(ω)P, is congruent to D(ω)
+//! and has the same number of negative pivots (Sylvester). J₀ is unchanged: holding every
+//! nodal unknown is u = 0, i.e. v = 0, the same clamped structure, and a short segment
+//! contributes 0 to it (its clamped frequencies have βδ > π).
+//!
+//! A run of short segments hangs from one node with its own coordinates: a support when it
+//! touches one (its held unknowns are zero, so the far ends stay free); a run from support
+//! to support keeps its longest segment in nodal form. Within a run a node's (w, θ) is a
+//! combination of the run's unknowns, so the band widens to the run. The harmonic solve uses
+//! the same coordinates (load vector Pᵀf), and the shape on a short segment is carried by
+//! Φ from the near end.
+//!
 //! ## Counting modes: Wittrick–Williams
 //!
 //! For real ω the number of natural frequencies below ω is
