@@ -1579,6 +1579,117 @@ mod tests {
         out
     }
 
+    /// PᵀQP for the segment's nodal form `d` (slots as in [`Relative::q`]) with P taking
+    /// (u_near, r) to the nodal (u₁, u₂), and the scale of its terms.
+    fn congruence(d: &[[f64; 4]; 4], rel: &Relative<f64>) -> ([[f64; 4]; 4], [[f64; 4]; 4]) {
+        let mut p = [[0.0; 4]; 4];
+        let (near, far) = if rel.s > 0.0 { (0, 2) } else { (2, 0) };
+        for i in 0..2 {
+            p[near + i][i] = 1.0;
+            p[far + i][2 + i] = 1.0;
+            for j in 0..2 {
+                p[far + i][j] = rel.uu[i][j];
+            }
+        }
+        let mut out = [[0.0; 4]; 4];
+        let mut scale = [[0.0; 4]; 4];
+        for a in 0..4 {
+            for b in 0..4 {
+                for i in 0..4 {
+                    for j in 0..4 {
+                        out[a][b] += p[i][a] * d[i][j] * p[j][b];
+                        scale[a][b] += (p[i][a] * d[i][j] * p[j][b]).abs();
+                    }
+                }
+            }
+        }
+        (out, scale)
+    }
+
+    #[test]
+    fn relative_form_is_the_congruence_of_the_nodal_form() {
+        // at |α|δ = 0.9 both forms are accurate: D̃ = PᵀDP entry by entry, to the rounding of
+        // the sum PᵀDP; both directions, beam (with and without tension) and string
+        for (t, ei, m) in [
+            (872.0, 149.9, 0.3493),
+            (0.0, 40.0, 1.3),
+            (3000.0, 2000.0, 2.0),
+            (500.0, 0.0, 0.9),
+        ] {
+            for omega in [3.0, 60.0, 400.0] {
+                let waves = Waves::new(omega, ei, t, m);
+                let len = match waves {
+                    Waves::Beam { alpha, beta, .. } => 0.9 / alpha.max(beta),
+                    Waves::String { k, .. } => 0.9 / k,
+                };
+                assert!(is_short(&waves, len) && !is_short(&waves, 1.2 * len));
+                let d = match segment(&waves, len) {
+                    Seg::Beam { d, .. } => d,
+                    Seg::String { d, .. } => {
+                        let mut q = [[0.0; 4]; 4];
+                        q[0][0] = d[0][0];
+                        q[0][2] = d[0][1];
+                        q[2][0] = d[1][0];
+                        q[2][2] = d[1][1];
+                        q
+                    }
+                };
+                for s in [len, -len] {
+                    let rel = relative(&waves, s);
+                    let (want, scale) = congruence(&d, &rel);
+                    for a in 0..4 {
+                        for b in 0..4 {
+                            assert!(
+                                (rel.q[a][b] - want[a][b]).abs() <= 1e-13 * scale[a][b],
+                                "T={t} EI={ei} ω={omega} s={s}: [{a}][{b}] {} vs {}",
+                                rel.q[a][b],
+                                want[a][b]
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn transfer_over_a_short_segment_is_inverted_by_the_way_back_and_is_rigid_in_the_limit() {
+        let (t, ei, m, omega) = (872.0, 149.9, 0.3493, 40.0);
+        let waves = Waves::new(omega, ei, t, m);
+        let (r, q) = match waves {
+            Waves::Beam { r, q, .. } => (r, q),
+            _ => unreachable!(),
+        };
+        for s in [0.3, 1e-3, 1e-9] {
+            let (a, b) = (beam_transfer(ei, r, q, s), beam_transfer(ei, r, q, -s));
+            for i in 0..4 {
+                for j in 0..4 {
+                    let v: f64 = (0..4).map(|k| a[i][k] * b[k][j]).sum();
+                    let size: f64 = (0..4).map(|k| (a[i][k] * b[k][j]).abs()).sum();
+                    let want = if i == j { 1.0 } else { 0.0 };
+                    assert!(
+                        (v - want).abs() <= 1e-14 * size.max(1.0),
+                        "s={s} [{i}][{j}] {v}"
+                    );
+                }
+            }
+        }
+        // the carried motion of a hair segment: w + sθ, θ, and its energy −mω²s, Ts
+        let s = 1e-9;
+        let rel = relative(&waves, s);
+        assert!(rel_eq(rel.uu[0][1], s) && rel_eq(rel.uu[0][0], 1.0) && rel_eq(rel.uu[1][1], 1.0));
+        assert!(rel_eq(rel.q[0][0], -m * omega * omega * s));
+        assert!(rel_eq(rel.q[1][1], t * s));
+        // and the stiff block is the Hermite one, 12EI/s³, −6EI/s², 4EI/s
+        assert!(rel_eq(rel.q[2][2], 12.0 * ei / s.powi(3)));
+        assert!(rel_eq(rel.q[2][3], -6.0 * ei / (s * s)));
+        assert!(rel_eq(rel.q[3][3], 4.0 * ei / s));
+    }
+
+    fn rel_eq(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-6 * b.abs()
+    }
+
     #[test]
     fn closed_form_segment_agrees_with_a_direct_solve_of_the_end_conditions() {
         for (l, t, ei, m) in [

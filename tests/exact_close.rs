@@ -230,3 +230,198 @@ fn masses_a_hair_from_a_clamped_end_leave_the_bare_span() {
     masses_near_an_end_vanish(bench_ei(), "clamped", false, 4, 1e-3);
     masses_near_an_end_vanish(bench_ei(), "clamped", true, 4, 1e-3);
 }
+
+/// A string (EI = 0) shot from x = 0 with the state (w, T w') through closed-form
+/// transfers, point masses (T w' jumps by −m ω² w) and a point force (by −F); `points` get
+/// w recorded. An independent exact solution for strings with devices anywhere.
+fn shoot_string(
+    omega: f64,
+    masses: &[(f64, f64)],
+    force: Option<(f64, f64)>,
+    start: (f64, f64),
+    points: &[f64],
+) -> (f64, Vec<f64>) {
+    let (m, t) = (0.3493f64, 872.0f64);
+    let k = omega * (m / t).sqrt();
+    // events: (x, mass, force, point index)
+    let mut events: Vec<(f64, f64, f64, Option<usize>)> =
+        masses.iter().map(|&(x, mp)| (x, mp, 0.0, None)).collect();
+    if let Some((x, f)) = force {
+        events.push((x, 0.0, f, None));
+    }
+    events.extend(
+        points
+            .iter()
+            .enumerate()
+            .map(|(i, &x)| (x, 0.0, 0.0, Some(i))),
+    );
+    events.push((LENGTH, 0.0, 0.0, None));
+    events.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let (mut x, mut w, mut f) = (0.0, start.0, start.1);
+    let mut out = vec![0.0; points.len()];
+    for (xe, mp, fe, pi) in events {
+        let (s, c) = (k * (xe - x)).sin_cos();
+        (w, f) = (c * w + s / (t * k) * f, -t * k * s * w + c * f);
+        x = xe;
+        if let Some(i) = pi {
+            out[i] = w;
+        }
+        f -= mp * omega * omega * w + fe;
+    }
+    (w, out)
+}
+
+#[test]
+fn string_with_masses_a_hair_apart_equals_its_shooting_solution() {
+    let c = (872.0f64 / 0.3493).sqrt();
+    for d in gaps(1, 12) {
+        let masses = [(3.0, 0.2), (3.0 + d, 0.2), (LENGTH - d, 0.3)];
+        let devices: String = masses.iter().map(|(x, m)| mass_at(*x, *m)).collect();
+        let md = conductor(0.0, "pinned", "pinned", &devices);
+        let f = exact::natural_frequencies_hz(&md, MODES);
+        assert_eq!(f.len(), MODES);
+        // the shooting residual w(L) changes sign at each root: bracket it from a scan of
+        // the string's spectrum and bisect
+        let g = |hz: f64| {
+            shoot_string(
+                2.0 * std::f64::consts::PI * hz,
+                &masses,
+                None,
+                (0.0, 1.0),
+                &[],
+            )
+            .0
+        };
+        let mut want = Vec::new();
+        let (top, steps) = (c / (2.0 * LENGTH) * (MODES as f64 + 0.7), 4000);
+        let mut prev = (1e-3, g(1e-3));
+        for i in 1..=steps {
+            let hz = top * i as f64 / steps as f64;
+            let gi = g(hz);
+            if (gi < 0.0) != (prev.1 < 0.0) {
+                let (mut lo, mut hi) = (prev.0, hz);
+                for _ in 0..200 {
+                    let mid = 0.5 * (lo + hi);
+                    if (g(mid) < 0.0) == (prev.1 < 0.0) {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                want.push(0.5 * (lo + hi));
+            }
+            prev = (hz, gi);
+        }
+        assert_eq!(want.len(), MODES, "δ = {d:e}");
+        for (i, (a, b)) in f.iter().zip(&want).enumerate() {
+            assert!(
+                (a - b).abs() < 1e-13 * b,
+                "δ = {d:e}: mode {}: exact {a} vs shooting {b}",
+                i + 1
+            );
+        }
+    }
+}
+
+#[test]
+fn string_harmonic_response_with_masses_and_force_a_hair_apart_equals_shooting() {
+    for d in gaps(1, 12) {
+        let masses = [(3.0, 0.2), (3.0 + d, 0.2)];
+        let devices: String = masses.iter().map(|(x, m)| mass_at(*x, *m)).collect();
+        let md = conductor(0.0, "pinned", "pinned", &devices);
+        // the force a hair beyond the second mass; points inside both short segments
+        let xf = 3.0 + 1.5 * d;
+        let points = [
+            1.0,
+            3.0,
+            3.0 + 0.25 * d,
+            3.0 + d,
+            3.0 + 1.25 * d,
+            xf,
+            6.0,
+            LENGTH,
+        ];
+        for hz in [2.0, 9.5] {
+            let omega = 2.0 * std::f64::consts::PI * hz;
+            let got = exact::harmonic_displacement(&md, hz, xf, 1.0, &points, 0.0).unwrap();
+            // w = s·w_free + w_forced with s from w(L) = 0
+            let (a, wa) = shoot_string(omega, &masses, None, (0.0, 1.0), &points);
+            let (b, wb) = shoot_string(omega, &masses, Some((xf, 1.0)), (0.0, 0.0), &points);
+            let s = -b / a;
+            let want: Vec<f64> = wa.iter().zip(&wb).map(|(p, q)| s * p + q).collect();
+            let scale = want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for (i, (g, w)) in got.iter().zip(&want).enumerate() {
+                assert!(
+                    (g.re - w).abs() < 1e-12 * scale && g.im == 0.0,
+                    "δ = {d:e}, {hz} Hz, x = {}: exact {g:?} vs shooting {w}",
+                    points[i]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn beam_harmonic_response_with_devices_a_hair_apart_tends_to_the_merged_one() {
+    // two 0.2 kg masses and the force within δ of x₀ against one 0.4 kg mass with the force
+    // at x₀: every displacement differs by O(δ), the constant read at δ = 1e-4 m
+    let ei = bench_ei();
+    let x0 = 3.0;
+    let merged = conductor(ei, "pinned", "pinned", &mass_at(x0, 0.4));
+    let f0 = exact::natural_frequencies_hz(&merged, 2);
+    let response = |d: f64, hz: f64, eta: f64| {
+        let points = [1.0, x0, x0 + 0.25 * d, x0 + 0.5 * d, x0 + d, 6.0];
+        if d == 0.0 {
+            exact::harmonic_displacement(&merged, hz, x0, 1.0, &points, eta).unwrap()
+        } else {
+            let md = conductor(
+                ei,
+                "pinned",
+                "pinned",
+                &(mass_at(x0, 0.2) + &mass_at(x0 + d, 0.2)),
+            );
+            exact::harmonic_displacement(&md, hz, x0 + 0.5 * d, 1.0, &points, eta).unwrap()
+        }
+    };
+    for (hz, eta) in [
+        (0.5 * (f0[0] + f0[1]), 0.0),
+        (0.5 * (f0[0] + f0[1]), 0.03),
+        (1.0, 0.0),
+    ] {
+        let diff = |d: f64| {
+            let (a, b) = (response(d, hz, eta), response(0.0, hz, eta));
+            a.iter()
+                .zip(&b)
+                .map(|(p, q)| (*p - *q).abs())
+                .fold(0.0f64, f64::max)
+        };
+        let scale = response(0.0, hz, eta)
+            .iter()
+            .map(|z| z.abs())
+            .fold(0.0f64, f64::max);
+        let c = diff(1e-4) / 1e-4;
+        assert!(c > 0.0 && c < 10.0 * scale, "{hz} Hz: c = {c}");
+        for d in gaps(3, 12) {
+            let e = diff(d);
+            assert!(
+                e <= 1.5 * c * d + 1e-12 * scale,
+                "{hz} Hz, η = {eta}, δ = {d:e}: max |Δw| = {e:e}, linear bound {:e}",
+                1.5 * c * d
+            );
+        }
+        // reciprocity with the pair 1e-9 m apart: force inside the pair, response at 6 m
+        let md = conductor(
+            ei,
+            "pinned",
+            "pinned",
+            &(mass_at(x0, 0.2) + &mass_at(x0 + 1e-9, 0.2)),
+        );
+        let xa = x0 + 0.5e-9;
+        let ab = exact::harmonic_displacement(&md, hz, xa, 1.0, &[6.0], eta).unwrap()[0];
+        let ba = exact::harmonic_displacement(&md, hz, 6.0, 1.0, &[xa], eta).unwrap()[0];
+        assert!(
+            (ab - ba).abs() < 1e-10 * ab.abs(),
+            "{hz} Hz: {ab:?} vs {ba:?}"
+        );
+    }
+}
