@@ -31,7 +31,7 @@ fn mass_at(x: f64, kg: f64) -> String {
     format!("[[attachments]]\nposition = {x:e}\nmass = {kg:e}\n")
 }
 
-/// Every gap 1e-1, 1e-2, …, 1e-12 m.
+/// The gaps 10^−from, …, 10^−to m.
 fn gaps(from: i32, to: i32) -> Vec<f64> {
     (from..=to).map(|k| 10f64.powi(-k)).collect()
 }
@@ -65,11 +65,27 @@ fn assert_count_brackets(md: &Model, f: &[f64], label: &str) {
 /// Two 0.2 kg masses at x₀ and x₀ + δ against one 0.4 kg mass at x₀, δ = 1e-1 … 1e-12 m:
 /// f(δ)/f₀ − 1 = c δ + O(δ²), c extrapolated from δ = 1e-4 and 2e-4 m.
 fn pair_tends_to_the_merged_mass(ei: f64, left: &str, right: &str, x0: f64) {
-    let label = format!("EI = {ei}, {left}–{right}, pair at {x0} m");
-    let merged = conductor(ei, left, right, &mass_at(x0, 0.4));
+    pair_tends_to_the_merged(ei, left, right, x0, "mass = 0.2", "mass = 0.2", 1.0);
+}
+
+/// Attachments `first` at x₀ and `second` at x₀ + δ (TOML bodies) against both at x₀; the
+/// O(δ²) term is bounded by 2|c|δ²/`scale` (m: the shortest length the modes vary over
+/// there, such as the distance to a clamp).
+fn pair_tends_to_the_merged(
+    ei: f64,
+    left: &str,
+    right: &str,
+    x0: f64,
+    first: &str,
+    second: &str,
+    scale: f64,
+) {
+    let label = format!("EI = {ei}, {left}–{right}, {first} at {x0} m, {second} δ beyond");
+    let at = |x: f64, body: &str| format!("[[attachments]]\nposition = {x:e}\n{body}\n");
+    let merged = conductor(ei, left, right, &(at(x0, first) + &at(x0, second)));
     let f0 = exact::natural_frequencies_hz(&merged, MODES);
     let pair = |d: f64| {
-        let md = conductor(ei, left, right, &(mass_at(x0, 0.2) + &mass_at(x0 + d, 0.2)));
+        let md = conductor(ei, left, right, &(at(x0, first) + &at(x0 + d, second)));
         let f = exact::natural_frequencies_hz(&md, MODES);
         (md, f)
     };
@@ -85,14 +101,16 @@ fn pair_tends_to_the_merged_mass(ei: f64, left: &str, right: &str, x0: f64) {
     };
     let (g1, g2) = (g(1e-4), g(2e-4));
     let c: Vec<f64> = g1.iter().zip(&g2).map(|(a, b)| 2.0 * a - b).collect();
-    for d in gaps(1, 12) {
+    // gaps from a tenth of the scale down to 1e-12 m
+    let largest = (-(scale / 10.0).log10() - 1e-9).ceil() as i32;
+    for d in gaps(largest, 12) {
         let (md, f) = pair(d);
         assert_eq!(f.len(), MODES);
         for i in 0..MODES {
             let dev = f[i] / f0[i] - 1.0 - c[i] * d;
-            // the O(δ²) term with a length scale of 1 m (the data show 0.1–1.2 δ/m), the
-            // rounding of c, and the bisection's relative width on both roots
-            let bound = 2.0 * c[i].abs() * d * d + 2e-9 * d + 4e-14;
+            // the O(δ²) term (midspan the data show 0.1–1.2 δ/m), the rounding of c, and the
+            // bisection's relative width on both roots
+            let bound = 2.0 * c[i].abs() * d * d / scale + 2e-9 * d + 4e-14;
             assert!(
                 dev.abs() <= bound,
                 "{label}: δ = {d:e}: mode {}: f/f₀ − 1 = {:e}, c δ = {:e}, bound {bound:e}",
@@ -114,6 +132,22 @@ fn two_masses_a_hair_apart_tend_linearly_to_their_merged_mass() {
 #[test]
 fn two_masses_a_hair_apart_between_clamped_ends() {
     pair_tends_to_the_merged_mass(bench_ei(), "clamped", "clamped", 3.0);
+}
+
+#[test]
+fn two_masses_a_hair_apart_near_a_clamped_end() {
+    let mass = "mass = 0.2";
+    pair_tends_to_the_merged(bench_ei(), "clamped", "pinned", 0.05, mass, mass, 0.05);
+    let x0 = LENGTH - 0.05;
+    pair_tends_to_the_merged(bench_ei(), "pinned", "clamped", x0, mass, mass, 0.05);
+}
+
+#[test]
+fn an_absorber_a_hair_from_a_mass_tends_to_the_robot_at_one_point() {
+    let absorber = "absorber = { mass = 0.5, stiffness = 1200.0 }";
+    let mass = "mass = 0.3";
+    pair_tends_to_the_merged(bench_ei(), "pinned", "pinned", 3.0, mass, absorber, 0.2);
+    pair_tends_to_the_merged(0.0, "pinned", "clamped", 5.0, absorber, mass, 0.2);
 }
 
 #[test]
