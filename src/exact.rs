@@ -107,7 +107,8 @@
 //! ```
 //!
 //! where s{D} is the number of negative pivots of an LDLᵀ of the global D(ω) (supports
-//! applied, nodes in order along the span) and J₀ counts the frequencies below ω of the
+//! applied, nodes in order along the span, short segments in the relative coordinates
+//! above, which keep its inertia) and J₀ counts the frequencies below ω of the
 //! structure with every nodal unknown held: the segments clamped at both ends, and each
 //! absorber on a fixed base. The latter contributes 1 once ω > √(k/m_d): the condensed
 //! pivot k − m_dω² of y has turned negative (Sylvester: the inertia of the full (w, y)
