@@ -63,13 +63,13 @@ fn assert_count_brackets(md: &Model, f: &[f64], label: &str) {
 }
 
 /// Two 0.2 kg masses at x₀ and x₀ + δ against one 0.4 kg mass at x₀, δ = 1e-1 … 1e-12 m:
-/// f(δ)/f₀ − 1 = c δ + O(δ²), c extrapolated from δ = 1e-4 and 2e-4 m.
+/// f(δ)/f₀ − 1 = c δ + c₂δ² + O(δ³), c and c₂ extrapolated from small δ.
 fn pair_tends_to_the_merged_mass(ei: f64, left: &str, right: &str, x0: f64) {
     pair_tends_to_the_merged(ei, left, right, x0, "mass = 0.2", "mass = 0.2", 1.0);
 }
 
 /// Attachments `first` at x₀ and `second` at x₀ + δ (TOML bodies) against both at x₀; the
-/// O(δ²) term is bounded by 2|c|δ²/`scale` (m: the shortest length the modes vary over
+/// O(δ³) term is bounded by 5|c|δ³/`scale`² (m: the shortest length the modes vary over
 /// there, such as the distance to a clamp).
 fn pair_tends_to_the_merged(
     ei: f64,
@@ -89,8 +89,8 @@ fn pair_tends_to_the_merged(
         let f = exact::natural_frequencies_hz(&md, MODES);
         (md, f)
     };
-    // g(δ) = (f/f₀ − 1)/δ = c + c₂δ + O(δ²): c by Richardson from δ = 1e-4 and 2e-4 m,
-    // its rounding ~3 · 4e-14 / 1e-4 ≈ 1.2e-9 per m
+    // g(δ) = (f/f₀ − 1)/δ = c + c₂δ + c₃δ² + …: c and c₂ from g at h, 2h, 4h
+    // (h = 1e-4 scale) by Richardson; g's rounding is ~4e-14 / h
     let g = |d: f64| -> Vec<f64> {
         pair(d)
             .1
@@ -99,24 +99,40 @@ fn pair_tends_to_the_merged(
             .map(|(f, g)| (f / g - 1.0) / d)
             .collect()
     };
-    let (g1, g2) = (g(1e-4), g(2e-4));
-    let c: Vec<f64> = g1.iter().zip(&g2).map(|(a, b)| 2.0 * a - b).collect();
+    let h = 1e-4 * scale;
+    let (g1, g2, g4) = (g(h), g(2.0 * h), g(4.0 * h));
+    let mut c = vec![0.0; MODES];
+    let mut c2 = vec![0.0; MODES];
+    for i in 0..MODES {
+        let (a, b) = (2.0 * g1[i] - g2[i], 2.0 * g2[i] - g4[i]); // c − 2c₃h², c − 8c₃h²
+        c[i] = (4.0 * a - b) / 3.0;
+        let c3 = (a - b) / (6.0 * h * h);
+        c2[i] = (g2[i] - g1[i]) / h - 3.0 * c3 * h;
+    }
     // gaps from a tenth of the scale down to 1e-12 m
     let largest = (-(scale / 10.0).log10() - 1e-9).ceil() as i32;
     for d in gaps(largest, 12) {
         let (md, f) = pair(d);
         assert_eq!(f.len(), MODES);
         for i in 0..MODES {
-            let dev = f[i] / f0[i] - 1.0 - c[i] * d;
-            // the O(δ²) term (midspan the data show 0.1–1.2 δ/m), the rounding of c, and the
-            // bisection's relative width on both roots
-            let bound = 2.0 * c[i].abs() * d * d / scale + 2e-9 * d + 4e-14;
+            let dev = f[i] / f0[i] - 1.0 - c[i] * d - c2[i] * d * d;
+            // the O(δ³) term (up to 1.8|c|δ³/scale² in the data), the rounding of c
+            // (~10 · 4e-14 / h) and c₂ (~30 · 4e-14 / h²), and the bisection's relative
+            // width on both roots
+            let bound = 5.0 * c[i].abs() * (d / scale).powi(2) * d
+                + 4e-13 / h * d
+                + 1.2e-12 / (h * h) * d * d
+                + 4e-14;
+            eprintln!(
+                "{label} δ={d:e} mode {}: dev {dev:e} bound {bound:e}",
+                i + 1
+            );
             assert!(
                 dev.abs() <= bound,
-                "{label}: δ = {d:e}: mode {}: f/f₀ − 1 = {:e}, c δ = {:e}, bound {bound:e}",
+                "{label}: δ = {d:e}: mode {}: f/f₀ − 1 = {:e}, c δ + c₂δ² = {:e}, bound {bound:e}",
                 i + 1,
                 f[i] / f0[i] - 1.0,
-                c[i] * d
+                c[i] * d + c2[i] * d * d
             );
         }
         assert_count_brackets(&md, &f, &format!("{label}, δ = {d:e}"));
