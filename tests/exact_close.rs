@@ -102,7 +102,7 @@ fn pair_tends_to_the_merged(
     let h = 1e-4 * scale;
     let (g1, g2, g4) = (g(h), g(2.0 * h), g(4.0 * h));
     let mut c = vec![0.0; MODES];
-    let mut c2 = vec![0.0; MODES];
+    let mut c2 = [0.0; MODES];
     for i in 0..MODES {
         let (a, b) = (2.0 * g1[i] - g2[i], 2.0 * g2[i] - g4[i]); // c − 2c₃h², c − 8c₃h²
         c[i] = (4.0 * a - b) / 3.0;
