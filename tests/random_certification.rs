@@ -236,8 +236,11 @@ fn certify(seed: u64, figures: &mut Figures) {
         figures.worst_error = figures.worst_error.max(err);
         if err > TOLERANCE {
             fail(format!(
-                "mode {} at {} Hz, exact {e} Hz: error {err:.2e}",
-                r.n, r.frequency_hz
+                "mode {} at {} Hz, exact {e} Hz: error {err:.2e} (estimate {:.2e}, mesh {} elements)",
+                r.n,
+                r.frequency_hz,
+                r.estimated_error,
+                table.mesh.mesh.elements()
             ));
         }
     }
