@@ -1,78 +1,102 @@
 //! The sagging-conductor element: axial and transverse motion of a tensioned, slightly
-//! stiff cable in its vertical plane, with geometrically exact membrane kinematics.
+//! stiff cable in its vertical plane, geometrically exact in stretch and in bending.
 //!
 //! ## Kinematics
 //!
 //! The reference configuration is the straight chord between the supports, X ∈ [0, L]
 //! (m). A material point X moves to r(X) = (X + u(X), w(X)): u is the horizontal
 //! displacement (m), w the vertical one (m, positive downwards in the sagged state). Each
-//! node carries (u, w, θ = dw/dX); in an element of reference length h, u is linear and w
-//! the Hermite cubic of [`crate::element`]. With a = 1 + u', b = w', c = w'' (′ = d/dX):
+//! node carries (u, w, θ = dw/dX). In an element of reference length h, w is the Hermite
+//! cubic of [`crate::element`] and u is quadratic: the linear interpolant of the nodal u plus
+//! an internal *bubble* 4ξ(1 − ξ)·α with amplitude α (m), which belongs to the element
+//! alone and is condensed out (below), so the element still connects through six unknowns.
+//! With a = 1 + u', b = w' (′ = d/dX):
 //!
 //! ```text
-//! stretch    s = |r'| = √(a² + b²)            (current length per reference length)
-//! curvature  κ = a c / s³                      (exact for u'' = 0, which holds for linear u)
+//! stretch        s = |r'| = √(a² + b²)                (current length per reference length)
+//! turning rate   χ = dφ/dX = (a b' − b a')/s² = b'/a − b s'/(a s)
 //! ```
+//!
+//! with φ the slope angle of the deformed curve; the second form follows from
+//! s s' = a a' + b b'. The element takes χ = b'/a: the last term is the stretch gradient
+//! times the slope, of relative size (N/EA)·b² (≤ 10⁻⁷ at 5 % sag on a conductor at 20 %
+//! of its strength), and leaving it out keeps u'' out of the bending energy. That matters:
+//! u is only continuous across nodes, its u'' misses the jumps of u' there, and an element
+//! bending energy in u'' drives the bubble with a force of order EI b χ/h that does not
+//! vanish with h (the frequencies then diverge as h⁻²). What b'/a keeps is the part a
+//! small-rotation w'' (or a w''/s³, the curvature with u'' dropped) gets wrong by a factor
+//! 1 + b²/a²: at 5 % sag that made the bending share of the sag wrong by ≈ 0.5 %, whatever
+//! the mesh.
+//!
+//! ## Energy
 //!
 //! The conductor's unstretched length per reference length is ρ (the *stretch ratio*,
-//! uniform along the span); the membrane strain of element e is e_e = s̄_e/ρ − 1 with
-//! s̄_e = (1/h)∫ s dX the element's current length over its reference length, and the axial
-//! force is N_e = EA·e_e (N). The strain energy of the element is
+//! uniform along the span). The membrane strain is the stretch projected (in L²) onto the
+//! linear functions of the element, ε̄(ξ) = (s₀ + s₁P₁(ξ))/ρ − 1 with P₁ = 2ξ − 1 and
+//! s₀ = ∫s dξ, s₁ = 3∫s P₁ dξ; the axial force is N = EA ε̄ (N), linear in each element.
+//! The bending moment is EI₀ dφ/dS with S the unstretched arc length (dS = ρ dX). The strain
+//! energy of the element is
 //!
 //! ```text
-//! U_e = ½ EA ρ h (s̄_e/ρ − 1)²  +  ½ EI ∫ κ² dX
+//! U_e = ½ EA ρ h (ε₀² + ε₁²/3)  +  ½ (EI₀/ρ) h ∫ χ² dξ,     ε₀ = s₀/ρ − 1, ε₁ = s₁/ρ
 //! ```
 //!
-//! integrated by four-point Gauss–Legendre quadrature (exact for every polynomial part,
-//! see below). The internal force is f = ∂U/∂q and the tangent K_T = ∂²U/∂q² is its exact
-//! derivative (checked by a Taylor test):
+//! integrated by four-point Gauss–Legendre quadrature. Its gradient f and Hessian K in the
+//! seven unknowns z = (u₁, w₁, θ₁, u₂, w₂, θ₂, α) are exact (checked by Taylor tests):
 //!
 //! ```text
-//! f   = N h ∇s̄ + EI Σ_g w_g h κ Jᵀ∇κ
-//! K_T = (EA h/ρ) ∇s̄ ∇s̄ᵀ + N h Σ_g w_g Bᵀ n nᵀ B / s + EI Σ_g w_g h Jᵀ(∇κ∇κᵀ + κ ∇²κ) J
+//! f = EA h (ε₀∇s₀ + ε₁∇s₁/3) + (EI₀/ρ) h Σ_g w_g χ ∇χ
+//! K = (EA h/ρ)(∇s₀∇s₀ᵀ + ∇s₁∇s₁ᵀ/3) + h Σ_g w_g N(ξ_g) Bᵀn nᵀB/s + (EI₀/ρ) h Σ_g w_g Jᵀ(∇χ∇χᵀ + χ∇²χ)J
 //! ```
 //!
-//! with t = (a, b)/s the unit tangent, n = (−b, a)/s the unit normal, B = ∂(a, b)/∂q and
-//! J = ∂(a, b, c)/∂q (both constant matrices of the element).
+//! with n = (−b, a)/s the unit normal, B = ∂(a, b)/∂z and J = ∂(a, b, a', b')/∂z (constant
+//! matrices of the element).
+//!
+//! ## The bubble, condensed
+//!
+//! No load acts on α, so at equilibrium ∂U/∂α = 0: [`evaluate`] solves that scalar
+//! equation by Newton for the given nodal values and returns the condensed element
+//! Ũ(q) = U(q, α*(q)), whose gradient is f_q and whose Hessian is the Schur complement
+//! K_qq − K_qα K_αq/K_αα. Ũ is a function of the nodal values alone, so the global Newton
+//! solve and its tangent stay exact, and the numbering and band are those of six unknowns.
 //!
 //! ## Why this strain measure
 //!
 //! *Exact stretch rather than von Kármán.* ε = u' + ½w'² is accurate to O(w'²) relative,
-//! and a 5 % sag has slopes up to 0.2 at the supports; its error there is of the size of
-//! the difference between a catenary and a parabola (0.3 % of the sag at sag/span = 5 %).
-//! The exact stretch √((1 + u')² + w'²) is no harder to differentiate and makes the
-//! cable part of the element reproduce the elastic catenary itself (tests/statics.rs).
-//! The bending curvature a c/s³ is likewise exact for linear u, so the bending stiffness
-//! of the sloped end regions is the one of the actual arc (cos⁶ of the slope angle on a
-//! vertical displacement) rather than that of the chord.
+//! and a 5 % sag has slopes up to 0.2 at the supports; the exact stretch makes the cable
+//! part reproduce the elastic catenary itself (tests/statics.rs).
 //!
-//! *One membrane strain per element.* With linear u and cubic w, the pointwise stretch
-//! varies inside an element in a way no choice of nodal u can cancel; with EA/T ≈ 10⁴ on
-//! real conductors that spurious stretching would stiffen every bending of the sagged
-//! curve (membrane locking). A cable without axial load carries an axial force that varies
-//! only slowly along the span, so the element uses its mean stretch s̄_e: the element's
-//! current length over its reference length. This is the least-squares projection of the
-//! stretch onto constants, it is free of locking, and it keeps the formulation
-//! variational (U_e is a function of the nodal values, K_T its Hessian). Quadratic u would
-//! reduce but not remove the locking, at the price of a wider band. The cost is that the
-//! static state converges as h² rather than h⁴ (the axial force is piecewise constant):
-//! 2.5·10⁻⁶ relative on 100 elements at 5 % sag, 1.6·10⁻⁷ on 400.
+//! *A linear membrane strain.* With quadratic u and cubic w, the pointwise stretch varies
+//! inside an element in a way no nodal u can cancel; with EA/T ≈ 10⁴ to 10⁷ that spurious
+//! stretching would stiffen every bending of the sagged curve (membrane locking). The
+//! projection onto linear functions imposes two conditions per element, which the chord's
+//! stretch and the bubble can always meet: no locking. A constant strain per element (one
+//! condition) would also be free of locking, but the axial force of a sagging conductor
+//! varies as H/cos φ, and a piecewise-constant N follows it only to O(h), which makes
+//! frequencies converge as h²; the linear N is O(h²) and they converge as h⁴.
 //!
 //! ## Quadrature
 //!
-//! Four Gauss points on each element integrate polynomials of degree ≤ 7 exactly. On a
-//! straight chord (the taut limit) every integrand is a polynomial of degree ≤ 4, so the
-//! element reduces exactly to the taut Hermite element with tension N plus a linear bar;
-//! about a sagged state they are polynomials times smooth functions of the slope, which
-//! changes by only κh (≲ 10⁻³) across an element, so the rule is exact to far below the
-//! discretisation error (the static sag converges as h² to the elastic catenary,
-//! tests/statics.rs).
+//! Four Gauss points integrate polynomials of degree ≤ 7 exactly. On a straight chord
+//! every integrand is a polynomial of degree ≤ 4, so the element reduces exactly to the
+//! taut Hermite element with tension N plus a linear bar (the bubble decouples); about a
+//! sagged state they are polynomials times smooth functions of the slope, which changes by
+//! only χh (≲ 10⁻³) across an element, so the rule is exact to far below the
+//! discretisation error.
 //!
 //! ## Mass
 //!
-//! Mass per reference length μ (kg/m): the consistent Hermite mass on w and, on u, the
-//! average of the consistent and lumped bar masses, μh/12·[5 1; 1 5], whose frequency
-//! error for axial waves is −(kh)⁴/480 instead of the consistent mass's (kh)²/24.
+//! Mass per reference length μ (kg/m). The consistent mass of the element's own fields
+//! (Hermite w, quadratic u with the bubble) is condensed with the static relation α = G q
+//! of the tangent (Guyan reduction: the bubble's axial natural frequency, ≈ √(10 EA/μ)/h,
+//! is orders of magnitude above the band, and the reduction is a Ritz projection, so its
+//! error is second order in the bubble's dynamic part). To that is added μh³/12 ∇s̄∇s̄ᵀ,
+//! with ∇s̄ the gradient of the element's mean stretch: on the straight chord it turns the
+//! consistent bar mass into the average of the consistent and lumped ones,
+//! μh/12·[5 1; 1 5], whose frequency error for axial waves is −(kh)⁴/480 instead of
+//! (kh)²/24; on the inextensional motions of the sagged curve (∇s̄·q ≈ 0) it vanishes, so
+//! the axial motion that keeps the conductor's length is carried with its consistent mass.
+//! [`mass`] is the straight-chord case; [`Linearisation::mass`] the general one.
 //!
 //! Local order of the element's unknowns: (u₁, w₁, θ₁, u₂, w₂, θ₂).
 
@@ -82,6 +106,11 @@ use crate::element;
 pub type Vector6 = [f64; 6];
 /// A 6×6 element matrix in the local order (u₁, w₁, θ₁, u₂, w₂, θ₂).
 pub type Matrix6 = [[f64; 6]; 6];
+/// The element's unknowns with the bubble: (u₁, w₁, θ₁, u₂, w₂, θ₂, α).
+type Vector7 = [f64; 7];
+type Matrix7 = [[f64; 7]; 7];
+/// Position of the bubble amplitude α in a [`Vector7`].
+const BUBBLE: usize = 6;
 
 /// Local positions of the transverse unknowns (w₁, θ₁, w₂, θ₂) in the element vector, in
 /// the order of [`element::shape`].
@@ -105,7 +134,10 @@ pub fn gauss4() -> [(f64, f64); 4] {
 pub struct Section {
     /// Axial rigidity EA (N).
     pub axial_rigidity_n: f64,
-    /// Flexural rigidity EI (N m²).
+    /// Flexural rigidity EI₀ (N m²) referred to the unstretched conductor: the bending
+    /// moment is EI₀ dφ/dS with S the unstretched arc length. A conductor whose EI is
+    /// measured at tension T has EI₀ = EI/(1 + T/EA), which makes the straight element
+    /// at tension T bend exactly as the taut element with EI.
     pub flexural_rigidity_nm2: f64,
     /// ρ − 1, with ρ the stretch ratio (unstretched length per unit reference length):
     /// negative for a stretched straight chord, positive once sag makes the conductor
@@ -131,175 +163,302 @@ fn stretch_minus_one(up: f64, b: f64, s: f64) -> f64 {
     (up * (2.0 + up) + b * b) / (s + 1.0)
 }
 
-/// Everything the element gives at one state.
+/// Everything the element gives at one state (the bubble condensed).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Response {
-    /// Mean stretch s̄: current length over reference length.
+    /// Mean stretch s̄ = s₀: current length over reference length.
     pub mean_stretch: f64,
-    /// Axial force N = EA (s̄/ρ − 1) (N), tension positive.
+    /// Mean axial force EA (s₀/ρ − 1) (N), tension positive.
     pub axial_force_n: f64,
+    /// Axial force of the element's linear strain field at its two ends, ξ = 0 and 1 (N).
+    pub axial_force_ends_n: [f64; 2],
     /// Mean cosine of the slope angle over the element, Σ w_g t_x (the horizontal share of N).
     pub mean_cosine: f64,
+    /// The bubble amplitude α (m) that makes the element's energy stationary.
+    pub bubble_m: f64,
     /// Strain energy U_e (J).
     pub energy_j: f64,
-    /// Internal force ∂U/∂q (N, N m for θ).
+    /// Internal force ∂Ũ/∂q (N, N m for θ).
     pub force: Vector6,
     /// ∂f/∂ρ: how the internal force changes with the stretch ratio (N).
     pub force_rho: Vector6,
-    /// Tangent stiffness ∂²U/∂q², when asked for.
+    /// Tangent stiffness ∂²Ũ/∂q², when asked for.
     pub tangent: Option<Matrix6>,
 }
 
-/// Rows of ∂b/∂q and ∂c/∂q at ξ (b = w', c = w''); ∂a/∂q is (−1/h, 0, 0, 1/h, 0, 0).
-fn rows(xi: f64, h: f64) -> (Vector6, Vector6) {
+/// Rows of ∂(a, b, a', b')/∂z at ξ for an element of length `h`.
+fn point_rows(xi: f64, h: f64) -> [Vector7; 4] {
     let d1 = element::shape_dx(xi, h);
     let d2 = element::shape_dxx(xi, h);
-    let mut db = [0.0; 6];
-    let mut dc = [0.0; 6];
+    let mut r = [[0.0; 7]; 4];
+    r[0][0] = -1.0 / h;
+    r[0][3] = 1.0 / h;
+    r[0][BUBBLE] = 4.0 * (1.0 - 2.0 * xi) / h;
+    r[2][BUBBLE] = -8.0 / (h * h);
     for (k, &p) in TRANSVERSE.iter().enumerate() {
-        db[p] = d1[k];
-        dc[p] = d2[k];
+        r[1][p] = d1[k];
+        r[3][p] = d2[k];
     }
-    (db, dc)
+    r
 }
 
-fn axial_row(h: f64) -> Vector6 {
-    [-1.0 / h, 0.0, 0.0, 1.0 / h, 0.0, 0.0]
+fn dot7(a: &Vector7, b: &Vector7) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
+#[cfg(test)]
 fn dot(a: &Vector6, b: &Vector6) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
-/// Curvature κ = a c / (a² + b²)^{3/2}, its gradient and Hessian in (a, b, c).
-pub fn curvature(a: f64, b: f64, c: f64) -> (f64, [f64; 3], [[f64; 3]; 3]) {
-    let s2 = a * a + b * b;
-    let s = s2.sqrt();
-    let i3 = 1.0 / (s2 * s);
-    let i5 = i3 / s2;
-    let i7 = i5 / s2;
-    let k = a * c * i3;
-    let g = [
-        c * i5 * (b * b - 2.0 * a * a),
-        -3.0 * a * b * c * i5,
-        a * i3,
-    ];
-    let haa = c * a * i7 * (6.0 * a * a - 9.0 * b * b);
-    let hab = c * b * i7 * (12.0 * a * a - 3.0 * b * b);
-    let hbb = -3.0 * a * c * i7 * (a * a - 4.0 * b * b);
-    let hac = i5 * (b * b - 2.0 * a * a);
-    let hbc = -3.0 * a * b * i5;
-    (k, g, [[haa, hab, hac], [hab, hbb, hbc], [hac, hbc, 0.0]])
+/// The turning rate χ = b'/a of a curve of uniform stretch, its gradient and Hessian in
+/// y = (a, b, a', b') (a' does not enter; see the module docs).
+pub fn turning_rate(a: f64, b: f64, ap: f64, bp: f64) -> (f64, [f64; 4], [[f64; 4]; 4]) {
+    let _ = (b, ap);
+    let ia = 1.0 / a;
+    let chi = bp * ia;
+    let g = [-bp * ia * ia, 0.0, 0.0, ia];
+    let mut h = [[0.0; 4]; 4];
+    h[0][0] = 2.0 * bp * ia * ia * ia;
+    h[0][3] = -ia * ia;
+    h[3][0] = -ia * ia;
+    (chi, g, h)
 }
 
-/// Evaluates the element of reference length `h` (m) at local displacements `q`.
-pub fn evaluate(h: f64, q: &Vector6, sec: &Section, tangent: bool) -> Response {
+/// What the second derivatives are wanted for.
+#[derive(Clone, Copy, PartialEq)]
+enum Second {
+    /// None.
+    No,
+    /// Only ∂²U/∂α² (the local Newton on the bubble).
+    Bubble,
+    /// The whole 7×7 Hessian.
+    Full,
+}
+
+/// The uncondensed element at z.
+struct Full {
+    s0m1: f64,
+    s1: f64,
+    eps0: f64,
+    eps1: f64,
+    cos_bar: f64,
+    energy: f64,
+    grad: Vector7,
+    grad_rho: Vector7,
+    /// ∂U/∂α² when asked for with [`Second::Bubble`]; the whole Hessian with [`Second::Full`].
+    k_bb: f64,
+    hess: Option<Matrix7>,
+    grad_s0: Vector7,
+}
+
+fn full(h: f64, z: &Vector7, sec: &Section, second: Second) -> Full {
     let ea = sec.axial_rigidity_n;
-    let ei = sec.flexural_rigidity_nm2;
     let rho = sec.stretch_ratio();
-    let da = axial_row(h);
-    let up = (q[3] - q[0]) / h;
-    let a = 1.0 + up;
-    let mut s_bar_m1 = 0.0;
+    let eib = sec.flexural_rigidity_nm2 / rho;
+    let chord = (z[3] - z[0]) / h;
+    let mut s0m1 = 0.0;
+    let mut s1 = 0.0;
     let mut cos_bar = 0.0;
-    let mut grad_s = [0.0; 6];
-    let mut hess_s = [[0.0; 6]; 6];
-    let mut bend_energy = 0.0;
-    let mut f_bend = [0.0; 6];
-    let mut k_bend = [[0.0; 6]; 6];
-    for (xi, wg) in gauss4() {
-        let (db, dc) = rows(xi, h);
-        let b = dot(&db, q);
-        let c = dot(&dc, q);
+    let mut grad_s0 = [0.0; 7];
+    let mut grad_s1 = [0.0; 7];
+    let mut bend = 0.0;
+    let mut f_bend = [0.0; 7];
+    let mut k_bend = [[0.0; 7]; 7];
+    let mut k_bend_bb = 0.0;
+    // per point: weight, P₁, (−t_y, t_x)·B row (only what the geometric term needs), 1/s
+    let mut normal = [([0.0; 7], 0.0, 0.0, 0.0); 4];
+    for (g, (xi, wg)) in gauss4().into_iter().enumerate() {
+        let r = point_rows(xi, h);
+        let p1 = 2.0 * xi - 1.0;
+        let up = chord + r[0][BUBBLE] * z[BUBBLE];
+        let a = 1.0 + up;
+        let b = dot7(&r[1], z);
+        let ap = r[2][BUBBLE] * z[BUBBLE];
+        let bp = dot7(&r[3], z);
         let s = (a * a + b * b).sqrt();
         let (tx, ty) = (a / s, b / s);
-        s_bar_m1 += wg * stretch_minus_one(up, b, s);
+        let sm1 = stretch_minus_one(up, b, s);
+        s0m1 += wg * sm1;
+        s1 += 3.0 * wg * p1 * sm1;
         cos_bar += wg * tx;
-        let bt: Vector6 = std::array::from_fn(|i| tx * da[i] + ty * db[i]);
-        for i in 0..6 {
-            grad_s[i] += wg * bt[i];
+        let bt: Vector7 = std::array::from_fn(|i| tx * r[0][i] + ty * r[1][i]);
+        for i in 0..7 {
+            grad_s0[i] += wg * bt[i];
+            grad_s1[i] += 3.0 * wg * p1 * bt[i];
         }
-        let (kappa, gk, hk) = curvature(a, b, c);
-        bend_energy += wg * h * 0.5 * ei * kappa * kappa;
-        let jg: Vector6 = std::array::from_fn(|i| gk[0] * da[i] + gk[1] * db[i] + gk[2] * dc[i]);
-        for i in 0..6 {
-            f_bend[i] += wg * h * ei * kappa * jg[i];
+        let bn: Vector7 = std::array::from_fn(|i| -ty * r[0][i] + tx * r[1][i]);
+        normal[g] = (bn, wg, p1, 1.0 / s);
+        let (chi, gc, hc) = turning_rate(a, b, ap, bp);
+        bend += wg * chi * chi;
+        let jg: Vector7 = std::array::from_fn(|i| (0..4).map(|p| gc[p] * r[p][i]).sum());
+        for i in 0..7 {
+            f_bend[i] += wg * chi * jg[i];
         }
-        if tangent {
-            let bn: Vector6 = std::array::from_fn(|i| -ty * da[i] + tx * db[i]);
-            let rowsj = [&da, &db, &dc];
-            // J_i = (da_i, db_i, dc_i); Jᵀ H J with H the 3×3 Hessian of κ
-            let jv = |i: usize| [rowsj[0][i], rowsj[1][i], rowsj[2][i]];
-            for i in 0..6 {
-                let ji = jv(i);
-                for j in 0..=i {
-                    let jj = jv(j);
-                    let mut quad = 0.0;
-                    for p in 0..3 {
-                        for r in 0..3 {
-                            quad += ji[p] * hk[p][r] * jj[r];
-                        }
+        match second {
+            Second::No => {}
+            Second::Bubble => {
+                let jb = [r[0][BUBBLE], 0.0, r[2][BUBBLE], 0.0];
+                let quad: f64 = (0..4)
+                    .map(|p| jb[p] * (0..4).map(|q| hc[p][q] * jb[q]).sum::<f64>())
+                    .sum();
+                k_bend_bb += wg * (jg[BUBBLE] * jg[BUBBLE] + chi * quad);
+            }
+            Second::Full => {
+                // H J (4×7), then Jᵀ(H J)
+                let hj: [Vector7; 4] = std::array::from_fn(|p| {
+                    std::array::from_fn(|i| (0..4).map(|q| hc[p][q] * r[q][i]).sum())
+                });
+                for i in 0..7 {
+                    for j in 0..=i {
+                        let quad: f64 = (0..4).map(|p| r[p][i] * hj[p][j]).sum();
+                        k_bend[i][j] += wg * (jg[i] * jg[j] + chi * quad);
                     }
-                    hess_s[i][j] += wg * bn[i] * bn[j] / s;
-                    k_bend[i][j] += wg * h * ei * (jg[i] * jg[j] + kappa * quad);
                 }
             }
         }
     }
-    let strain = sec.strain(s_bar_m1);
-    let s_bar = 1.0 + s_bar_m1;
-    let n = ea * strain;
-    let mut force = [0.0; 6];
-    let mut force_rho = [0.0; 6];
-    for i in 0..6 {
-        force[i] = n * h * grad_s[i] + f_bend[i];
-        force_rho[i] = -ea * s_bar / (rho * rho) * h * grad_s[i];
-    }
-    let tangent = tangent.then(|| {
-        let mut k = [[0.0; 6]; 6];
-        for i in 0..6 {
+    let eps0 = sec.strain(s0m1);
+    let eps1 = s1 / rho;
+    let energy = 0.5 * ea * rho * h * (eps0 * eps0 + eps1 * eps1 / 3.0) + 0.5 * eib * h * bend;
+    let s0 = 1.0 + s0m1;
+    let grad: Vector7 = std::array::from_fn(|i| {
+        ea * h * (eps0 * grad_s0[i] + eps1 / 3.0 * grad_s1[i]) + eib * h * f_bend[i]
+    });
+    let grad_rho: Vector7 = std::array::from_fn(|i| {
+        -ea * h / (rho * rho) * (s0 * grad_s0[i] + s1 / 3.0 * grad_s1[i])
+            - eib / rho * h * f_bend[i]
+    });
+    let geometric = |i: usize, j: usize| -> f64 {
+        normal
+            .iter()
+            .map(|(bn, wg, p1, inv_s)| wg * ea * (eps0 + eps1 * p1) * bn[i] * bn[j] * inv_s)
+            .sum()
+    };
+    let membrane =
+        |i: usize, j: usize| ea / rho * (grad_s0[i] * grad_s0[j] + grad_s1[i] * grad_s1[j] / 3.0);
+    let k_bb = match second {
+        Second::No => 0.0,
+        Second::Bubble => {
+            h * (membrane(BUBBLE, BUBBLE) + geometric(BUBBLE, BUBBLE) + eib * k_bend_bb)
+        }
+        Second::Full => 0.0,
+    };
+    let hess = (second == Second::Full).then(|| {
+        let mut k = [[0.0; 7]; 7];
+        for i in 0..7 {
             for j in 0..=i {
-                let v = ea * h / rho * grad_s[i] * grad_s[j] + n * h * hess_s[i][j] + k_bend[i][j];
+                let v = h * (membrane(i, j) + geometric(i, j) + eib * k_bend[i][j]);
                 k[i][j] = v;
                 k[j][i] = v;
             }
         }
         k
     });
+    let k_bb = hess.as_ref().map_or(k_bb, |k| k[BUBBLE][BUBBLE]);
+    Full {
+        s0m1,
+        s1,
+        eps0,
+        eps1,
+        cos_bar,
+        energy,
+        grad,
+        grad_rho,
+        k_bb,
+        hess,
+        grad_s0,
+    }
+}
+
+fn with_bubble(q: &Vector6, alpha: f64) -> Vector7 {
+    [q[0], q[1], q[2], q[3], q[4], q[5], alpha]
+}
+
+/// The bubble amplitude α* (m) at which ∂U/∂α = 0 for nodal values `q`.
+///
+/// The membrane part dominates ∂²U/∂α² (≈ 16 EA/3h), so the equation is nearly linear:
+/// the start s₁ = 0 (the linear part of the stretch removed) is within O(N/EA) of the
+/// root and Newton takes two or three steps.
+pub fn bubble(h: f64, q: &Vector6, sec: &Section) -> f64 {
+    let z0 = with_bubble(q, 0.0);
+    let f0 = full(h, &z0, sec, Second::No);
+    // ∂s₁/∂α ≈ −4 t̄_x/h
+    let mut alpha = f0.s1 * h / (4.0 * f0.cos_bar);
+    for _ in 0..12 {
+        let f = full(h, &with_bubble(q, alpha), sec, Second::Bubble);
+        if !(f.k_bb > 0.0 && f.grad[BUBBLE].is_finite()) {
+            return f64::NAN;
+        }
+        let step = f.grad[BUBBLE] / f.k_bb;
+        alpha -= step;
+        if step.abs() <= 1e-14 * alpha.abs() || step.abs() <= 1e-300 {
+            break;
+        }
+    }
+    alpha
+}
+
+/// Evaluates the element of reference length `h` (m) at local displacements `q`, with its
+/// bubble at equilibrium (condensed).
+pub fn evaluate(h: f64, q: &Vector6, sec: &Section, tangent: bool) -> Response {
+    let alpha = bubble(h, q, sec);
+    let f = full(h, &with_bubble(q, alpha), sec, Second::Full);
+    let k = f.hess.as_ref().expect("full Hessian");
+    let kbb = k[BUBBLE][BUBBLE];
+    // condensation: α moves with q as dα = −K_αq dq / K_αα
+    let force: Vector6 = std::array::from_fn(|i| f.grad[i]);
+    let force_rho: Vector6 =
+        std::array::from_fn(|i| f.grad_rho[i] - k[i][BUBBLE] * f.grad_rho[BUBBLE] / kbb);
+    let tangent = tangent.then(|| {
+        let mut t = [[0.0; 6]; 6];
+        for i in 0..6 {
+            for j in 0..6 {
+                t[i][j] = k[i][j] - k[i][BUBBLE] * k[BUBBLE][j] / kbb;
+            }
+        }
+        t
+    });
+    let ea = sec.axial_rigidity_n;
     Response {
-        mean_stretch: s_bar,
-        axial_force_n: n,
-        mean_cosine: cos_bar,
-        energy_j: 0.5 * ea * rho * h * strain * strain + bend_energy,
+        mean_stretch: 1.0 + f.s0m1,
+        axial_force_n: ea * f.eps0,
+        axial_force_ends_n: [ea * (f.eps0 - f.eps1), ea * (f.eps0 + f.eps1)],
+        mean_cosine: f.cos_bar,
+        bubble_m: alpha,
+        energy_j: f.energy,
         force,
         force_rho,
         tangent,
     }
 }
 
-/// The element's mean stretch minus one, s̄ − 1, and its gradient ∇s̄ at `q`.
+/// The element's mean stretch minus one, s̄ − 1, and its gradient ∇s̄ at `q`, of the
+/// nodal field (bubble at rest). The static solve uses it to rebuild u after a step; the
+/// bubble changes s̄ only at second order.
 pub fn mean_stretch(h: f64, q: &Vector6) -> (f64, Vector6) {
-    let da = axial_row(h);
+    let z = with_bubble(q, 0.0);
     let up = (q[3] - q[0]) / h;
     let a = 1.0 + up;
     let mut s_bar_m1 = 0.0;
     let mut grad = [0.0; 6];
     for (xi, wg) in gauss4() {
-        let (db, _) = rows(xi, h);
-        let b = dot(&db, q);
+        let r = point_rows(xi, h);
+        let b = dot7(&r[1], &z);
         let s = (a * a + b * b).sqrt();
         s_bar_m1 += wg * stretch_minus_one(up, b, s);
         for i in 0..6 {
-            grad[i] += wg * (a * da[i] + b * db[i]) / s;
+            grad[i] += wg * (a * r[0][i] + b * r[1][i]) / s;
         }
     }
     (s_bar_m1, grad)
 }
 
-/// The axial strain u' that gives the element the mean stretch 1 + `target` with the
-/// transverse values (w, θ) of `q` (Newton on the monotone s̄(u')).
+/// The axial strain u' (chord of u) that gives the element the mean stretch 1 + `target`
+/// with the transverse values (w, θ) of `q`, bubble at rest (Newton on the monotone s̄(u')).
 pub fn axial_strain_for_stretch(h: f64, q: &Vector6, target: f64) -> f64 {
-    let slopes: [f64; 4] = std::array::from_fn(|g| dot(&rows(gauss4()[g].0, h).0, q));
+    let z = with_bubble(q, 0.0);
+    let slopes: [f64; 4] = std::array::from_fn(|g| dot7(&point_rows(gauss4()[g].0, h)[1], &z));
     let mean_b2: f64 = gauss4()
         .iter()
         .zip(&slopes)
@@ -324,92 +483,189 @@ pub fn axial_strain_for_stretch(h: f64, q: &Vector6, target: f64) -> f64 {
     up
 }
 
+/// One Gauss point of a [`Linearisation`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct PointData {
+    /// Unit tangent (t_x, t_y) and 1/s.
+    tx: f64,
+    ty: f64,
+    inv_s: f64,
+    /// Axial force N(ξ_g) of the linear strain field (N).
+    n: f64,
+    /// The turning rate, its gradient and Hessian in (a, b, a', b').
+    chi: f64,
+    g: [f64; 4],
+    hess: [[f64; 4]; 4],
+}
+
 /// What the tangent of one element at a fixed state needs, kept to evaluate the tangent
-/// quadratic form of many perturbations (one per mode) cheaply.
+/// quadratic form of many perturbations (one per mode) cheaply, and the condensed mass.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Linearisation {
     /// Reference length h (m).
     pub h: f64,
-    /// Axial force N (N).
+    /// Mean axial force N (N).
     pub axial_force_n: f64,
     /// EA/ρ (N).
     pub axial_stiffness_n: f64,
-    /// EI (N m²).
+    /// EI₀/ρ (N m²): the bending rigidity per reference length.
     pub flexural_rigidity_nm2: f64,
-    /// Per Gauss point: (t_x, t_y, 1/s, κ, ∇κ (3), ∇²κ (aa, ab, ac, bb, bc)).
-    points: [[f64; 12]; 4],
+    /// The static condensation of the bubble: dα = G·dq (G in m per unit of each unknown).
+    pub condensation: Vector6,
+    /// Gradient of the mean stretch s̄ with the bubble condensed (1/m; 1 for θ).
+    pub mean_stretch_gradient: Vector6,
+    points: [PointData; 4],
+}
+
+/// Per Gauss point, the perturbation (δa, δb, δa', δb') of a nodal perturbation `dq`,
+/// formed from first differences (the Hermite slope and curvature in terms of the chord
+/// (w₂ − w₁)/h, θ₁ and θ₂), so that a smooth `dq` loses no digits.
+fn perturbation(h: f64, dq: &Vector6, dalpha: f64) -> [[f64; 4]; 4] {
+    let da = (dq[3] - dq[0]) / h;
+    let chord = (dq[4] - dq[1]) / h;
+    let (t1, t2) = (dq[2], dq[5]);
+    std::array::from_fn(|g| {
+        let xi = gauss4()[g].0;
+        let x2 = xi * xi;
+        let db =
+            6.0 * (xi - x2) * chord + (1.0 - 4.0 * xi + 3.0 * x2) * t1 + (3.0 * x2 - 2.0 * xi) * t2;
+        let dbp = ((6.0 - 12.0 * xi) * chord - (4.0 - 6.0 * xi) * t1 - (2.0 - 6.0 * xi) * t2) / h;
+        [
+            da + 4.0 * (1.0 - 2.0 * xi) / h * dalpha,
+            db,
+            -8.0 / (h * h) * dalpha,
+            dbp,
+        ]
+    })
 }
 
 impl Linearisation {
     /// The linearisation of the element of reference length `h` (m) at state `q`.
     pub fn new(h: f64, q: &Vector6, sec: &Section) -> Linearisation {
-        let up = (q[3] - q[0]) / h;
-        let a = 1.0 + up;
-        let mut s_bar_m1 = 0.0;
-        let mut points = [[0.0; 12]; 4];
-        for (g, (xi, wg)) in gauss4().into_iter().enumerate() {
-            let (db, dc) = rows(xi, h);
-            let b = dot(&db, q);
-            let c = dot(&dc, q);
+        let alpha = bubble(h, q, sec);
+        let z = with_bubble(q, alpha);
+        let f = full(h, &z, sec, Second::Full);
+        let k = f.hess.as_ref().expect("full Hessian");
+        let kbb = k[BUBBLE][BUBBLE];
+        let condensation: Vector6 = std::array::from_fn(|i| -k[BUBBLE][i] / kbb);
+        let mean_stretch_gradient: Vector6 =
+            std::array::from_fn(|i| f.grad_s0[i] + f.grad_s0[BUBBLE] * condensation[i]);
+        let ea = sec.axial_rigidity_n;
+        let chord = (q[3] - q[0]) / h;
+        let points = std::array::from_fn(|g| {
+            let (xi, _) = gauss4()[g];
+            let r = point_rows(xi, h);
+            let up = chord + r[0][BUBBLE] * alpha;
+            let a = 1.0 + up;
+            let b = dot7(&r[1], &z);
+            let ap = r[2][BUBBLE] * alpha;
+            let bp = dot7(&r[3], &z);
             let s = (a * a + b * b).sqrt();
-            s_bar_m1 += wg * stretch_minus_one(up, b, s);
-            let (kappa, gk, hk) = curvature(a, b, c);
-            points[g] = [
-                a / s,
-                b / s,
-                1.0 / s,
-                kappa,
-                gk[0],
-                gk[1],
-                gk[2],
-                hk[0][0],
-                hk[0][1],
-                hk[0][2],
-                hk[1][1],
-                hk[1][2],
-            ];
-        }
+            let (chi, gc, hc) = turning_rate(a, b, ap, bp);
+            PointData {
+                tx: a / s,
+                ty: b / s,
+                inv_s: 1.0 / s,
+                n: ea * (f.eps0 + f.eps1 * (2.0 * xi - 1.0)),
+                chi,
+                g: gc,
+                hess: hc,
+            }
+        });
         Linearisation {
             h,
-            axial_force_n: sec.axial_rigidity_n * sec.strain(s_bar_m1),
-            axial_stiffness_n: sec.axial_rigidity_n / sec.stretch_ratio(),
-            flexural_rigidity_nm2: sec.flexural_rigidity_nm2,
+            axial_force_n: ea * f.eps0,
+            axial_stiffness_n: ea / sec.stretch_ratio(),
+            flexural_rigidity_nm2: sec.flexural_rigidity_nm2 / sec.stretch_ratio(),
+            condensation,
+            mean_stretch_gradient,
             points,
         }
     }
 
-    /// dqᵀ K_T dq, evaluated from the slopes and curvatures of `dq` rather than from K_T's
-    /// entries (which cancel for a smooth dq): the axial stiffness on the mean stretch,
-    /// the tension on the normal slope, bending on the linearised curvature.
-    pub fn energy(&self, dq: &Vector6) -> f64 {
-        let h = self.h;
-        let da = (dq[3] - dq[0]) / h;
-        let chord = (dq[4] - dq[1]) / h;
-        let (t1, t2) = (dq[2], dq[5]);
-        let mut ds_bar = 0.0;
+    /// The tangent bilinear form of two perturbations given per Gauss point as
+    /// (δa, δb, δa', δb').
+    fn bilinear(&self, x: &[[f64; 4]; 4], y: &[[f64; 4]; 4]) -> f64 {
+        let (mut x0, mut x1, mut y0, mut y1) = (0.0, 0.0, 0.0, 0.0);
         let mut geometric = 0.0;
         let mut bending = 0.0;
-        for ((xi, wg), p) in gauss4().into_iter().zip(&self.points) {
-            let [tx, ty, inv_s, kappa, ga, gb, gc, haa, hab, hac, hbb, hbc] = *p;
-            // first-difference forms of the perturbation's slope and curvature
-            let x2 = xi * xi;
-            let db = 6.0 * (xi - x2) * chord
-                + (1.0 - 4.0 * xi + 3.0 * x2) * t1
-                + (3.0 * x2 - 2.0 * xi) * t2;
-            let dc =
-                ((6.0 - 12.0 * xi) * chord - (4.0 - 6.0 * xi) * t1 - (2.0 - 6.0 * xi) * t2) / h;
-            ds_bar += wg * (tx * da + ty * db);
-            let dn = -ty * da + tx * db;
-            geometric += wg * dn * dn * inv_s;
-            let lin = ga * da + gb * db + gc * dc;
-            let quad = haa * da * da
-                + hbb * db * db
-                + 2.0 * (hab * da * db + hac * da * dc + hbc * db * dc);
-            bending += wg * (lin * lin + kappa * quad);
+        for (g, ((xi, wg), p)) in gauss4().into_iter().zip(&self.points).enumerate() {
+            let p1 = 2.0 * xi - 1.0;
+            let (xv, yv) = (x[g], y[g]);
+            let sx = p.tx * xv[0] + p.ty * xv[1];
+            let sy = p.tx * yv[0] + p.ty * yv[1];
+            x0 += wg * sx;
+            y0 += wg * sy;
+            x1 += 3.0 * wg * p1 * sx;
+            y1 += 3.0 * wg * p1 * sy;
+            let nx = -p.ty * xv[0] + p.tx * xv[1];
+            let ny = -p.ty * yv[0] + p.tx * yv[1];
+            geometric += wg * p.n * nx * ny * p.inv_s;
+            let lx: f64 = (0..4).map(|i| p.g[i] * xv[i]).sum();
+            let ly: f64 = (0..4).map(|i| p.g[i] * yv[i]).sum();
+            let quad: f64 = (0..4)
+                .map(|i| xv[i] * (0..4).map(|j| p.hess[i][j] * yv[j]).sum::<f64>())
+                .sum();
+            bending += wg * (lx * ly + p.chi * quad);
         }
-        h * (self.axial_stiffness_n * ds_bar * ds_bar
-            + self.axial_force_n * geometric
-            + self.flexural_rigidity_nm2 * bending)
+        self.h
+            * (self.axial_stiffness_n * (x0 * y0 + x1 * y1 / 3.0)
+                + geometric
+                + self.flexural_rigidity_nm2 * bending)
+    }
+
+    /// dqᵀ K_T dq of the condensed tangent, evaluated from the slopes and curvatures of
+    /// `dq` rather than from K_T's entries (which cancel for a smooth dq): the axial
+    /// stiffness on the linear stretch, the tension on the normal slope, bending on the
+    /// linearised turning rate; the bubble's part is min over δα, −B(dq, α)²/B(α, α).
+    pub fn energy(&self, dq: &Vector6) -> f64 {
+        let x = perturbation(self.h, dq, 0.0);
+        let e = perturbation(self.h, &[0.0; 6], 1.0);
+        let (bxx, bxe, bee) = (
+            self.bilinear(&x, &x),
+            self.bilinear(&x, &e),
+            self.bilinear(&e, &e),
+        );
+        bxx - bxe * bxe / bee
+    }
+
+    /// The element's mass (kg, kg m, kg m²) for mass `mu` (kg/m) per reference length:
+    /// the consistent mass of Hermite w and quadratic u, the bubble condensed with
+    /// [`Linearisation::condensation`], plus μh³/12 ∇s̄∇s̄ᵀ (see the module docs).
+    pub fn mass(&self, mu: f64) -> Matrix6 {
+        let h = self.h;
+        let mut m = [[0.0; 7]; 7];
+        let mw = element::mass(h, mu);
+        for (i, &p) in TRANSVERSE.iter().enumerate() {
+            for (j, &r) in TRANSVERSE.iter().enumerate() {
+                m[p][r] = mw[i][j];
+            }
+        }
+        // u = (1 − ξ)u₁ + ξu₂ + 4ξ(1 − ξ)α: ∫NᵢNⱼ dξ
+        let c = mu * h;
+        let axial = [0usize, 3, BUBBLE];
+        let mu_u = [
+            [1.0 / 3.0, 1.0 / 6.0, 1.0 / 3.0],
+            [1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0],
+            [1.0 / 3.0, 1.0 / 3.0, 8.0 / 15.0],
+        ];
+        for (i, &p) in axial.iter().enumerate() {
+            for (j, &r) in axial.iter().enumerate() {
+                m[p][r] = c * mu_u[i][j];
+            }
+        }
+        let g = &self.condensation;
+
+        let mut out = [[0.0; 6]; 6];
+        for i in 0..6 {
+            for j in 0..6 {
+                out[i][j] = m[i][j]
+                    + m[i][BUBBLE] * g[j]
+                    + g[i] * m[BUBBLE][j]
+                    + g[i] * g[j] * m[BUBBLE][BUBBLE];
+            }
+        }
+        out
     }
 }
 
@@ -419,8 +675,10 @@ pub fn tangent_energy(h: f64, q: &Vector6, sec: &Section, dq: &Vector6) -> f64 {
     Linearisation::new(h, q, sec).energy(dq)
 }
 
-/// Element mass (kg, kg m, kg m²) for mass `mu` (kg/m) per reference length: consistent
-/// Hermite mass on w, averaged consistent/lumped bar mass on u, no u–w coupling.
+/// Element mass (kg, kg m, kg m²) for mass `mu` (kg/m) per reference length on the
+/// straight chord: consistent Hermite mass on w, averaged consistent/lumped bar mass on u,
+/// no u–w coupling (the bubble decouples there). About a sagged state use
+/// [`Linearisation::mass`].
 pub fn mass(h: f64, mu: f64) -> Matrix6 {
     let mw = element::mass(h, mu);
     let mut m = [[0.0; 6]; 6];
@@ -478,22 +736,26 @@ mod tests {
     }
 
     #[test]
-    fn curvature_derivatives_match_finite_differences() {
-        let y = [1.01, 0.17, 0.43];
-        let (_, g, hmat) = curvature(y[0], y[1], y[2]);
+    fn turning_rate_derivatives_match_finite_differences() {
+        let y = [1.01, 0.0, 0.0, 0.43];
+        let (_, g, hmat) = turning_rate(y[0], y[1], y[2], y[3]);
         let d = 1e-6;
-        for p in 0..3 {
+        for p in 0..4 {
             let mut yp = y;
             let mut ym = y;
             yp[p] += d;
             ym[p] -= d;
-            let (kp, gp, _) = curvature(yp[0], yp[1], yp[2]);
-            let (km, gm, _) = curvature(ym[0], ym[1], ym[2]);
+            let (kp, gp, _) = turning_rate(yp[0], yp[1], yp[2], yp[3]);
+            let (km, gm, _) = turning_rate(ym[0], ym[1], ym[2], ym[3]);
             assert!(((kp - km) / (2.0 * d) - g[p]).abs() < 1e-8);
-            for r in 0..3 {
+            for r in 0..4 {
                 assert!(((gp[r] - gm[r]) / (2.0 * d) - hmat[r][p]).abs() < 1e-7);
             }
         }
+        // a circle of radius R traced at unit speed: χ = 1/R
+        let (r0, phi) = (2.5f64, 0.4f64);
+        let (chi, _, _) = turning_rate(phi.cos(), phi.sin(), -phi.sin() / r0, phi.cos() / r0);
+        assert!((chi - 1.0 / r0).abs() < 1e-15);
     }
 
     /// Taylor test: the remainder of a first-order expansion falls as h² when the
@@ -565,9 +827,10 @@ mod tests {
     #[test]
     fn straight_element_is_the_taut_hermite_element_plus_a_bar() {
         let (h, ea, ei, t) = (0.37, 3.0e6, 23.0, 910.0);
+        // EI measured at tension T is EI₀ = EI/(1 + T/EA) on the unstretched conductor
         let sec = Section {
             axial_rigidity_n: ea,
-            flexural_rigidity_nm2: ei,
+            flexural_rigidity_nm2: ei / (1.0 + t / ea),
             unstretched_excess: 1.0 / (1.0 + t / ea) - 1.0,
         };
         let r = evaluate(h, &[0.0; 6], &sec, true);
@@ -584,6 +847,47 @@ mod tests {
         }
         let bar = ea / sec.stretch_ratio() / h;
         assert!((k[0][0] - bar).abs() < 1e-12 * bar && (k[0][3] + bar).abs() < 1e-12 * bar);
+        // and the condensed mass is the straight-chord mass
+        let lin = Linearisation::new(h, &[0.0; 6], &sec);
+        let (m, m0) = (lin.mass(1.7), mass(h, 1.7));
+        for i in 0..6 {
+            for j in 0..6 {
+                assert!((m[i][j] - m0[i][j]).abs() < 1e-14, "{i},{j}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_bubble_makes_the_energy_stationary_and_the_condensation_is_the_schur_complement() {
+        let (h, q, sec) = sample_state();
+        let r = evaluate(h, &q, &sec, true);
+        let alpha = r.bubble_m;
+        let energy = |a: f64| full(h, &with_bubble(&q, a), &sec, Second::No).energy;
+        // stationary: the energy grows on either side of α*, quadratically
+        let d = 1e-3 * h;
+        let (e0, ep, em) = (energy(alpha), energy(alpha + d), energy(alpha - d));
+        assert!(ep > e0 && em > e0);
+        assert!(((ep - e0) / (em - e0) - 1.0).abs() < 1e-3);
+        assert!((r.energy_j - e0).abs() < 1e-14 * e0.abs());
+        // the tangent's quadratic form is the minimum over δα of the full one
+        let lin = Linearisation::new(h, &q, &sec);
+        let k = full(h, &with_bubble(&q, alpha), &sec, Second::Full)
+            .hess
+            .unwrap();
+        let dq = direction();
+        let dz = with_bubble(&dq, dot(&lin.condensation, &dq));
+        let quad7: f64 = (0..7).map(|i| dz[i] * dot7(&k[i], &dz)).sum();
+        let kt = r.tangent.unwrap();
+        let quad6: f64 = (0..6).map(|i| dq[i] * dot(&kt[i], &dq)).sum();
+        assert!(
+            (quad7 - quad6).abs() < 1e-10 * quad6.abs(),
+            "{quad7} vs {quad6}"
+        );
+        for t in [-0.1, 0.1] {
+            let dz_off = with_bubble(&dq, dz[BUBBLE] + t * dz[BUBBLE].abs().max(1e-6));
+            let off: f64 = (0..7).map(|i| dz_off[i] * dot7(&k[i], &dz_off)).sum();
+            assert!(off > quad7);
+        }
     }
 
     #[test]

@@ -125,7 +125,10 @@ pub fn analyse(
         Request::Band { hi_hz, .. } => hi_hz,
     };
     for _attempt in 0..4 {
-        let choice = mesh::choose(model, design);
+        let choice = match model.gravity {
+            Some(_) => crate::statics::sagged_mesh(model, design),
+            None => mesh::choose(model, design),
+        };
         choice.require_resolved(model)?;
         // with [gravity]: the in-plane modes about the sagged static state
         let system = match model.gravity {
@@ -215,7 +218,10 @@ fn row(model: &Model, sys: &System, choice: &MeshChoice, mode: &modal::Mode) -> 
         antinodes_m: f.antinodes_m,
         loop_lengths_m: f.loop_lengths_m,
         modal_mass_kg: 1.0 / (wmax * wmax),
-        estimated_error: choice.estimated_error_at(model, mode.frequency_hz()),
+        estimated_error: match model.gravity {
+            Some(_) => crate::statics::estimated_error_at(model, choice, mode.frequency_hz()),
+            None => choice.estimated_error_at(model, mode.frequency_hz()),
+        },
         residual: mode.residual,
         devices,
         axial_energy_fraction: crate::statics::axial_energy_fraction(sys, &mode.vector),

@@ -197,7 +197,9 @@ pub struct StaticPoint {
     pub sag_m: f64,
     /// Slope d(sag)/dx of the sag profile (positive where the sag grows to the right).
     pub slope: f64,
-    /// Axial tension of the host element (N).
+    /// Axial force N (N, tension positive): the force the span transmits across the
+    /// section, (H, V(X)) by the equilibrium of the part left of it, projected on the
+    /// tangent of the sagged conductor (see [`StaticState::axial_force_n`]).
     pub tension_n: f64,
 }
 
@@ -216,10 +218,14 @@ pub struct StaticState {
     pub g_m_s2: f64,
     /// Horizontal tension achieved at the left support (N).
     pub horizontal_tension_n: f64,
-    /// Axial tension N of each element (N).
+    /// Mean axial force EA(s̄/ρ − 1) of each element's strain field (N). It converges
+    /// to the element's mean of N(X) as h²; for N at a point use
+    /// [`StaticState::axial_force_n`].
     pub element_tension_n: Vec<f64>,
     /// Mean stretch s̄ of each element (current over reference length).
     pub element_stretch: Vec<f64>,
+    /// Amplitude α (m) of each element's axial bubble 4ξ(1 − ξ)α in u.
+    pub element_bubble_m: Vec<f64>,
     /// Reactions of the left and right supports.
     pub reactions: [Reaction; 2],
     /// Each attachment's place and weight, in model order.
@@ -373,8 +379,106 @@ pub fn frame_dofs(d: &DofMap, e: usize) -> [Option<usize>; 6] {
     ]
 }
 
+/// Constant of the sag part of the sagged error model (calibrated, see
+/// [`estimated_relative_error`] and tests/statics.rs).
+pub const ERROR_CONSTANT_SAG: f64 = 6.0e-3;
+
+/// Estimated relative error of an in-plane frequency of the sagged span `model` (which
+/// has `[gravity]`) for a wave of wavenumber `k` (rad/m) on elements of length `h` (m).
+///
+/// ```text
+/// ε = ε_taut(k, h; H, EI) + C_sag (8d/L)² (kh)² (h/L)²,     d = m g L²/8H
+/// ```
+///
+/// ε_taut is the taut Hermite element's model ([`mesh::estimated_relative_error`]) at the
+/// horizontal tension. The second term is what the sag adds: the axial force of a sagging
+/// conductor varies along the span as H/cos φ, over the span's length, with a second
+/// derivative of order H (8d/L)²/L² ((8d/L) is the parabola's slope at the supports), and
+/// the element's linear N follows it to O(h²); that error meets the mode's own
+/// interpolation error, O((kh)²). C_sag = 6·10⁻³ bounds the constant measured against
+/// converged references from 0.1 % to 5 % sag, with EI = 0 (where the taut part falls as
+/// h⁶ and this term decides; measured 2.8·10⁻³ to 3.8·10⁻³ for modes 1 to 12) and with
+/// bending (up to 5.9·10⁻³ on mode 1 at 5 % sag).
+pub fn estimated_relative_error(model: &Model, k: f64, h: f64) -> f64 {
+    let c = &model.conductor;
+    let g = model.gravity.as_ref().map_or(0.0, |g| g.g_m_s2);
+    let slope = 8.0
+        * closed_form::parabolic_sag_m(c.mass_per_length_kg_m, g, c.length_m, c.tension_n)
+        / c.length_m;
+    mesh::estimated_relative_error(k, h, c.tension_n, c.flexural_rigidity_nm2)
+        + ERROR_CONSTANT_SAG * slope * slope * (k * h).powi(2) * (h / c.length_m).powi(2)
+}
+
+/// [`estimated_relative_error`] of a mode at `f_hz` (Hz) on `choice`'s mesh.
+pub fn estimated_error_at(model: &Model, choice: &MeshChoice, f_hz: f64) -> f64 {
+    let c = &model.conductor;
+    let k = crate::analytic::wavenumber(
+        f_hz,
+        c.tension_n,
+        c.flexural_rigidity_nm2,
+        c.mass_per_length_kg_m,
+    );
+    estimated_relative_error(model, k, choice.mesh.max_element_length())
+}
+
+/// The automatic mesh of a sagged span for frequencies up to `f_max_hz`: the fewest
+/// uniform elements (between the device breakpoints) whose [`estimated_relative_error`]
+/// at `f_max_hz` is within the model's tolerance, graded into the clamps' and devices'
+/// boundary layers as the taut mesh is; or the model's `[mesh] elements`.
+pub fn sagged_mesh(model: &Model, f_max_hz: f64) -> MeshChoice {
+    let c = &model.conductor;
+    let length = c.length_m;
+    let mut capped = false;
+    let elements = match model.mesh.elements {
+        Some(n) => n,
+        None => {
+            let k = crate::analytic::wavenumber(
+                f_max_hz.max(1e-9),
+                c.tension_n,
+                c.flexural_rigidity_nm2,
+                c.mass_per_length_kg_m,
+            );
+            // (an error that is not ≤ the tolerance, NaN included, asks for more elements)
+            let coarse = |n: usize| {
+                let e = estimated_relative_error(model, k, length / n as f64);
+                e.is_nan() || e > model.mesh.tolerance
+            };
+            let (mut lo, mut hi) = (mesh::MIN_ELEMENTS, mesh::MIN_ELEMENTS);
+            while coarse(hi) && hi < mesh::MAX_ELEMENTS {
+                lo = hi;
+                hi = (hi * 2).min(mesh::MAX_ELEMENTS);
+            }
+            while hi - lo > 1 {
+                let mid = (lo + hi) / 2;
+                if coarse(mid) {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            capped = coarse(hi);
+            hi
+        }
+    };
+    let mut cuts = mesh::breakpoints(model);
+    if model.mesh.elements.is_none() {
+        cuts.extend(mesh::boundary_layer_points(
+            model,
+            length / elements as f64,
+            model.mesh.tolerance,
+        ));
+    }
+    MeshChoice {
+        mesh: Mesh::with_breakpoints(length, &cuts, elements),
+        design_frequency_hz: f_max_hz,
+        fixed_by_model: model.mesh.elements.is_some(),
+        tolerance: model.mesh.tolerance,
+        capped,
+    }
+}
+
 /// The mesh of the `static` job: the model's `[mesh] elements` if given, else at least
-/// [`DEFAULT_STATIC_ELEMENTS`] elements and what the mesh rules choose for the lowest 12
+/// [`DEFAULT_STATIC_ELEMENTS`] elements and what [`sagged_mesh`] chooses for the lowest 12
 /// modes; nodes at every device, graded into clamped ends.
 pub fn static_mesh(model: &Model) -> MeshChoice {
     let c = &model.conductor;
@@ -392,7 +496,7 @@ pub fn static_mesh(model: &Model) -> MeshChoice {
         c.flexural_rigidity_nm2,
         c.mass_per_length_kg_m,
     ));
-    let mut choice = mesh::choose(model, f12);
+    let mut choice = sagged_mesh(model, f12);
     if !choice.fixed_by_model && choice.mesh.elements() < DEFAULT_STATIC_ELEMENTS {
         let mut cuts = mesh::breakpoints(model);
         let h = c.length_m / DEFAULT_STATIC_ELEMENTS as f64;
@@ -458,11 +562,13 @@ impl Problem<'_> {
         [a[0], a[1], a[2], b[0], b[1], b[2]]
     }
 
-    /// The section at unstretched excess `delta` = ρ − 1.
+    /// The section at unstretched excess `delta` = ρ − 1. The model's EI is the
+    /// conductor's at tension H, as on a taut line; the element takes it per unstretched
+    /// length, EI₀ = EI/(1 + H/EA), so that a vanishing sag gives the taut span exactly.
     fn section(&self, delta: f64) -> Section {
         Section {
             axial_rigidity_n: self.ea,
-            flexural_rigidity_nm2: self.ei,
+            flexural_rigidity_nm2: self.ei / (1.0 + self.h_target / self.ea),
             unstretched_excess: delta,
         }
     }
@@ -653,6 +759,7 @@ pub fn solve(
     let ext = problem.external(delta, 1.0);
     let mut tension = Vec::with_capacity(mesh.elements());
     let mut stretch = Vec::with_capacity(mesh.elements());
+    let mut bubbles = Vec::with_capacity(mesh.elements());
     let mut ends = [[0.0; 3]; 2];
     for e in 0..mesh.elements() {
         let resp = frame::evaluate(
@@ -663,6 +770,7 @@ pub fn solve(
         );
         tension.push(resp.axial_force_n);
         stretch.push(resp.mean_stretch);
+        bubbles.push(resp.bubble_m);
         if e == 0 {
             ends[0] = [resp.force[0], resp.force[1], resp.force[2]];
         }
@@ -691,6 +799,7 @@ pub fn solve(
         horizontal_tension_n: reactions[0].horizontal_n,
         element_tension_n: tension,
         element_stretch: stretch,
+        element_bubble_m: bubbles,
         reactions,
         devices: problem.devices.clone(),
         total_weight_n,
@@ -1029,18 +1138,69 @@ impl StaticState {
         let v = [a[1], a[2], b[1], b[2]];
         let sag: f64 = n.iter().zip(v).map(|(n, v)| n * v).sum();
         let dw: f64 = d.iter().zip(v).map(|(n, v)| n * v).sum();
-        let ux = 1.0 + (b[0] - a[0]) / h;
+        let alpha = self.element_bubble_m[e];
+        let ux = 1.0 + (b[0] - a[0]) / h + 4.0 * (1.0 - 2.0 * xi) * alpha / h;
+        let u = a[0] + xi * (b[0] - a[0]) + 4.0 * xi * (1.0 - xi) * alpha;
         StaticPoint {
             reference_position_m: self.mesh.x[e] + xi * h,
-            x_m: self.mesh.x[e] + xi * h + a[0] + xi * (b[0] - a[0]),
+            x_m: self.mesh.x[e] + xi * h + u,
             sag_m: sag,
             slope: dw / ux,
-            tension_n: self.element_tension_n[e],
+            tension_n: self.force_along_tangent(e, xi, ux, dw),
         }
     }
 
-    /// The point of the conductor at horizontal position `x` (m) from the left support (u
-    /// is linear in each element, so the material point is found exactly).
+    /// The axial force N (N) at local coordinate `xi` of element `e`, from equilibrium.
+    ///
+    /// No load acts horizontally, so the part of the span left of the section pulls on
+    /// the rest with the horizontal force H of the left support and the vertical force
+    /// V(X) = V_left − W(X), W the weight carried between the support and the section;
+    /// the axial force is that force on the unit tangent of the sagged conductor,
+    /// N = (H·(1 + u') + V·w')/s. The only discretised quantity in it is the slope, which
+    /// converges as h³; the constitutive N = EA ε̄ of the element converges only as h²
+    /// and, inside a clamp's bending layer, with a constant that grows as the layer
+    /// sharpens. At a level clamp the slope is zero and N = H exactly.
+    pub fn axial_force_n(&self, e: usize, xi: f64) -> f64 {
+        self.point(e, xi).tension_n
+    }
+
+    fn force_along_tangent(&self, e: usize, xi: f64, ux: f64, dw: f64) -> f64 {
+        let x = self.mesh.x[e] + xi * self.mesh.element_length(e);
+        let mut carried = self.mass_per_reference_length_kg_m * self.g_m_s2 * x;
+        for d in &self.devices {
+            let at = self.mesh.x[d.element] + d.xi * self.mesh.element_length(d.element);
+            if at < x {
+                carried += d.weight_n;
+            }
+        }
+        let v = self.reactions[0].vertical_n - carried;
+        (self.horizontal_tension_n * ux + v * dw) / (ux * ux + dw * dw).sqrt()
+    }
+
+    /// The largest axial force along the span (N) and the point where it is, over the
+    /// nodes and element midpoints.
+    pub fn max_tension(&self) -> StaticPoint {
+        let mut best = self.point(0, 0.0);
+        for e in 0..self.mesh.elements() {
+            for xi in [0.5, 1.0] {
+                let p = self.point(e, xi);
+                if p.tension_n > best.tension_n {
+                    best = p;
+                }
+            }
+        }
+        best
+    }
+
+    /// The smallest axial force along the span (N), over the nodes and element midpoints.
+    pub fn min_tension_n(&self) -> f64 {
+        (0..self.mesh.elements())
+            .flat_map(|e| [0.0, 0.5, 1.0].map(|xi| self.point(e, xi).tension_n))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The point of the conductor at horizontal position `x` (m) from the left support
+    /// (x(ξ) = X + u is quadratic and increasing in each element: Newton from the chord).
     pub fn at_horizontal(&self, x: f64) -> StaticPoint {
         let xs = self.node_positions_m();
         let ne = self.mesh.elements();
@@ -1048,7 +1208,18 @@ impl StaticState {
             Ok(i) => i.min(ne - 1),
             Err(i) => i.saturating_sub(1).min(ne - 1),
         };
-        let xi = ((x - xs[e]) / (xs[e + 1] - xs[e])).clamp(0.0, 1.0);
+        let (x0, x1) = (xs[e], xs[e + 1]);
+        let alpha = self.element_bubble_m[e];
+        let mut xi = ((x - x0) / (x1 - x0)).clamp(0.0, 1.0);
+        for _ in 0..8 {
+            let f = x0 + xi * (x1 - x0) + 4.0 * xi * (1.0 - xi) * alpha - x;
+            let df = (x1 - x0) + 4.0 * (1.0 - 2.0 * xi) * alpha;
+            let step = f / df;
+            xi = (xi - step).clamp(0.0, 1.0);
+            if step.abs() <= 1e-15 {
+                break;
+            }
+        }
         self.point(e, xi)
     }
 
@@ -1176,9 +1347,10 @@ pub fn prestressed_system(model: &Model, mesh: Mesh) -> Result<(System, StaticSt
         let kt = frame::evaluate(h, &q, &sec, true)
             .tangent
             .expect("tangent requested");
+        let lin = frame::Linearisation::new(h, &q, &sec);
         add_block6(&mut k, &d, &kt);
-        add_block6(&mut m, &d, &frame::mass(h, mu));
-        elements.push(frame::Linearisation::new(h, &q, &sec));
+        add_block6(&mut m, &d, &lin.mass(mu));
+        elements.push(lin);
     }
     let (k_conductor, m_conductor) = (k.clone(), m.clone());
     let add4 = |mat: &mut SymCsc, pc: &PointCoupling, s: f64| {

@@ -52,8 +52,8 @@ fn midspan_sag_is_the_elastic_catenary_from_0_1_to_5_percent_sag() {
             fe / cat - 1.0,
             fe / par - 1.0
         );
-        // 400 elements; the error falls as h² (checked below) and grows as (d/L)²
-        assert!(rel(fe, elastic) < 2.5e-7, "r = {r}: {fe} vs {elastic}");
+        // 400 elements; the error falls as h⁴ (checked below) and grows as (d/L)²
+        assert!(rel(fe, elastic) < 1e-11, "r = {r}: {fe} vs {elastic}");
         assert!(
             rel(state.unstretched_length_m(), l0) < 1e-8,
             "unstretched length {} vs {l0}",
@@ -65,17 +65,17 @@ fn midspan_sag_is_the_elastic_catenary_from_0_1_to_5_percent_sag() {
         let t_mid = state.at_horizontal(0.5 * l).tension_n;
         assert!(t_end > t_mid && rel(t_mid, h) < 1e-3 && t_end < h * 1.02);
     }
-    // second-order convergence to the exact curve (one axial force per element)
+    // fourth-order convergence to the exact curve (a linear axial force per element)
     let h = m * g * l / (8.0 * 0.05);
     let model = cable(l, m, h, ea, 0.0, g, "pinned", "");
     let (elastic, _) = closed_form::elastic_catenary(m * (1.0 + h / ea) * g, l, h, ea);
-    let errors: Vec<f64> = [100, 200, 400]
+    let errors: Vec<f64> = [25, 50, 100]
         .iter()
         .map(|&n| rel(solve(&model, n).midspan_sag_m(), elastic))
         .collect();
-    println!("5 % sag, 100/200/400 elements: errors {errors:?}");
+    println!("5 % sag, 25/50/100 elements: errors {errors:?}");
     for w in errors.windows(2) {
-        assert!((w[0] / w[1] - 4.0).abs() < 0.2, "{errors:?}");
+        assert!((w[0] / w[1]).log2() > 3.5, "{errors:?}");
     }
 }
 
@@ -100,7 +100,7 @@ fn with_the_tension_held_the_sag_is_the_catenary_for_any_ea_not_the_parabola() {
                 fe / cat - 1.0,
                 par / cat - 1.0
             );
-            assert!(rel(fe, elastic) < 2.5e-7);
+            assert!(rel(fe, elastic) < 1e-9);
             // stretch makes the weight per current length vary by (T − H)/EA ≈ (H/EA)θ²/2
             assert!(rel(fe, cat) < 2.5e-7 + 0.25 * (4.0 * r).powi(2) / ratio);
             assert!(rel(fe, cat) < 2e-3 * rel(par, cat));
@@ -570,4 +570,299 @@ fn modes_with_gravity_are_in_plane_modes_about_the_sag() {
     let (code, out, _) = spanfe(&["modes", "models/bench-final-gravity.toml", "--count", "3"]);
     assert_eq!(code, 0);
     assert!(out.contains("sagged static state") && out.contains("axial"));
+}
+
+/// The exact extensible elastica of a uniform conductor between level supports, by
+/// shooting: the midspan sag (m) of a conductor of span `l` (m), weight `w0` per
+/// unstretched length (N/m), horizontal tension `h` (N), axial rigidity `ea` (N) and
+/// bending rigidity `ei0` per unstretched length (N m²), pinned or clamped.
+///
+/// Along the unstretched arc length S, with φ the slope angle (sag downwards) and the
+/// pull (H, V) of the part right of S on the part left of it, V = V₀ − w₀S:
+///
+/// ```text
+/// x' = (1 + ε) cos φ,  y' = (1 + ε) sin φ,  φ' = M/EI₀,  M' = (1 + ε)(H sin φ − V cos φ)
+/// ε = (H cos φ + V sin φ)/EA
+/// ```
+///
+/// By symmetry V₀ = w₀L₀/2 and the shot runs over the left half, S ∈ [0, L₀/2], from
+/// y = 0 and M = 0 (pinned; φ₀ unknown) or φ = 0 (clamped; M₀ unknown), to φ = 0 and
+/// x = L/2 at midspan; Newton on (φ₀ or M₀, L₀) with a difference Jacobian, RK4 with
+/// `steps` steps.
+fn elastica_midspan_sag(l: f64, w0: f64, h: f64, ea: f64, ei0: f64, clamped: bool) -> f64 {
+    let shoot = |start: f64, l0: f64, steps: usize| -> [f64; 3] {
+        let v0 = 0.5 * w0 * l0;
+        let rhs = |s: f64, y: [f64; 4]| -> [f64; 4] {
+            let [_, _, phi, m] = y;
+            let v = v0 - w0 * s;
+            let (c, sn) = (phi.cos(), phi.sin());
+            let e = 1.0 + (h * c + v * sn) / ea;
+            [e * c, e * sn, m / ei0, e * (h * sn - v * c)]
+        };
+        let mut y = if clamped {
+            [0.0, 0.0, 0.0, start]
+        } else {
+            [0.0, 0.0, start, 0.0]
+        };
+        let ds = 0.5 * l0 / steps as f64;
+        for i in 0..steps {
+            let s = i as f64 * ds;
+            let k1 = rhs(s, y);
+            let k2 = rhs(
+                s + 0.5 * ds,
+                std::array::from_fn(|j| y[j] + 0.5 * ds * k1[j]),
+            );
+            let k3 = rhs(
+                s + 0.5 * ds,
+                std::array::from_fn(|j| y[j] + 0.5 * ds * k2[j]),
+            );
+            let k4 = rhs(s + ds, std::array::from_fn(|j| y[j] + ds * k3[j]));
+            for j in 0..4 {
+                y[j] += ds / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+            }
+        }
+        // residuals: x = L/2 and φ = 0 at midspan; and the sag there
+        [y[0] - 0.5 * l, y[2], y[1]]
+    };
+    let solve = |steps: usize| -> f64 {
+        // start from the parabolic cable: end slope w₀L/2H, length L(1 + 8(d/L)²/3)
+        let d = w0 * l * l / (8.0 * h);
+        let mut p = [
+            if clamped {
+                0.0
+            } else {
+                (w0 * l / (2.0 * h)).atan()
+            },
+            l * (1.0 + 8.0 / 3.0 * (d / l).powi(2)) / (1.0 + h / ea),
+        ];
+        for _ in 0..50 {
+            let r = shoot(p[0], p[1], steps);
+            let scale = [if clamped { 1e-6 * h * l } else { 1e-7 }, 1e-7 * l];
+            let mut jac = [[0.0; 2]; 2];
+            for k in 0..2 {
+                let mut q = p;
+                q[k] += scale[k];
+                let rq = shoot(q[0], q[1], steps);
+                for i in 0..2 {
+                    jac[i][k] = (rq[i] - r[i]) / scale[k];
+                }
+            }
+            let det = jac[0][0] * jac[1][1] - jac[0][1] * jac[1][0];
+            let dp = [
+                (r[0] * jac[1][1] - r[1] * jac[0][1]) / det,
+                (jac[0][0] * r[1] - jac[1][0] * r[0]) / det,
+            ];
+            p = [p[0] - dp[0], p[1] - dp[1]];
+            if r[0].abs() < 1e-14 * l && r[1].abs() < 1e-14 {
+                break;
+            }
+        }
+        shoot(p[0], p[1], steps)[2]
+    };
+    // RK4 at two step counts: the difference shows the reference's own error
+    let (coarse, fine) = (solve(4000), solve(8000));
+    assert!(
+        rel(coarse, fine) < 1e-10,
+        "elastica not converged: {coarse} vs {fine}"
+    );
+    fine
+}
+
+#[test]
+fn sag_with_bending_is_the_exact_elastica_at_1_3_and_5_percent_sag() {
+    // the final bench's conductor; tensions giving mgL/8H = 1, 3 and 5 %
+    let (l, m, ei, ea, g) = (7.32, 0.3493, 149.857, 1.1563e7, 9.81);
+    println!("ends     sag/span  H [N]     static [m]      elastica [m]    rel. diff");
+    for ends in ["pinned", "clamped"] {
+        for r in [0.01, 0.03, 0.05] {
+            let h = m * g * l / (8.0 * r);
+            let model = cable(l, m, h, ea, ei, g, ends, "");
+            let choice = statics::static_mesh(&model);
+            let state = statics::solve(&model, choice.mesh, &StaticSettings::default()).unwrap();
+            let fe = state.midspan_sag_m();
+            let exact = elastica_midspan_sag(
+                l,
+                m * (1.0 + h / ea) * g,
+                h,
+                ea,
+                ei / (1.0 + h / ea),
+                ends == "clamped",
+            );
+            println!(
+                "{ends:8} {:5.1} %  {h:8.3}  {fe:.10}  {exact:.10}  {:+.2e}",
+                100.0 * r,
+                fe / exact - 1.0
+            );
+            assert!(rel(fe, exact) < 1e-5, "{ends}, {r}: {fe} vs {exact}");
+        }
+    }
+}
+
+/// The lowest `count` in-plane frequencies (Hz) of `model` on `elements` uniform elements.
+fn sagged_frequencies(model: &Model, elements: usize, count: usize) -> Vec<f64> {
+    let mesh = Mesh::uniform(model.conductor.length_m, elements);
+    let (sys, _) = statics::prestressed_system(model, mesh).unwrap();
+    modal::solve(&sys, Request::Lowest(count), &Settings::default())
+        .unwrap()
+        .modes
+        .iter()
+        .map(|m| m.frequency_hz())
+        .collect()
+}
+
+/// The final bench's conductor at sag/span `r` (mgL/8H), with bending rigidity `ei`.
+fn bench_at_sag(r: f64, ei: f64, extra: &str) -> Model {
+    let (l, m) = (7.32, 0.3493);
+    cable(
+        l,
+        m,
+        m * 9.81 * l / (8.0 * r),
+        1.1563e7,
+        ei,
+        9.81,
+        "pinned",
+        extra,
+    )
+}
+
+#[test]
+fn sagged_in_plane_frequencies_converge_at_fourth_order() {
+    // observed order log₂(e_h/e_{h/2}) of the lowest 12 modes on 160 and 320 elements
+    // against 1280; errors below 1e-11 are left out (the reference's own error is
+    // ≈ 1e-14, the eigensolver's ≈ 1e-12)
+    println!("EI [N m²]  sag     orders (modes 1–12)");
+    for ei in [0.0, 149.857] {
+        for r in [0.01, 0.05] {
+            let model = bench_at_sag(r, ei, "");
+            let reference = sagged_frequencies(&model, 1280, 12);
+            let coarse = sagged_frequencies(&model, 160, 12);
+            let fine = sagged_frequencies(&model, 320, 12);
+            let mut orders = Vec::new();
+            let (mut worst1, mut worst2) = (0.0f64, 0.0f64);
+            for k in 0..12 {
+                let (e1, e2) = (rel(coarse[k], reference[k]), rel(fine[k], reference[k]));
+                worst1 = worst1.max(e1);
+                worst2 = worst2.max(e2);
+                if e2 > 1e-11 {
+                    orders.push((e1 / e2).log2());
+                }
+            }
+            let worst_order = (worst1 / worst2).log2();
+            println!(
+                "{ei:9}  {:3.0} %  worst error {worst1:.2e} → {worst2:.2e}: order {worst_order:.2}; per mode {:?}",
+                100.0 * r,
+                orders.iter().map(|o| format!("{o:.2}")).collect::<Vec<_>>()
+            );
+            assert!(
+                orders.len() >= 4,
+                "too few modes above round-off: {orders:?}"
+            );
+            // the table's error (the worst mode) at order ≥ 3.5; a single mode dips to
+            // ≈ 3.1 where the tension's h⁶ term and the sag's h⁴ term, of opposite
+            // signs, cross
+            assert!(worst_order >= 3.5, "EI {ei}, sag {r}: {worst_order}");
+            assert!(
+                orders.iter().all(|&o| o >= 3.0),
+                "EI {ei}, sag {r}: {orders:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn sagged_error_estimate_bounds_the_actual_error_on_automatic_meshes() {
+    // automatic mesh for the lowest 12 in-plane modes at the default tolerance 1e-7;
+    // reference: 1280 uniform elements (errors ≲ 1e-11, from the order test's rates)
+    println!("EI [N m²]  sag      elements  printed est.  worst actual  worst actual/est.");
+    for ei in [0.0, 149.857] {
+        for r in [0.001, 0.01, 0.03, 0.05] {
+            let model = bench_at_sag(r, ei, "");
+            let table = modal_table::analyse(&model, Request::Lowest(12), &Settings::default())
+                .unwrap_or_else(|e| panic!("{e}"));
+            let reference = sagged_frequencies(&model, 1280, 12);
+            let mut worst: f64 = 0.0;
+            let mut worst_ratio: f64 = 0.0;
+            for (row, f) in table.rows.iter().zip(&reference) {
+                let actual = rel(row.frequency_hz, *f);
+                worst = worst.max(actual);
+                worst_ratio = worst_ratio.max(actual / row.estimated_error);
+                assert!(
+                    actual <= 2.0 * row.estimated_error,
+                    "EI {ei}, sag {r}, mode {}: actual {actual:.2e} vs estimate {:.2e}",
+                    row.n,
+                    row.estimated_error
+                );
+            }
+            let printed = table.estimated_error();
+            println!(
+                "{ei:9}  {:5.1} %  {:8}  {printed:.2e}      {worst:.2e}      {worst_ratio:.2}",
+                100.0 * r,
+                table.mesh.mesh.elements()
+            );
+            assert!(printed <= 1e-7 && worst <= 1e-7, "EI {ei}, sag {r}");
+            // and the estimate is not vacuous: within 10× of the worst actual error
+            assert!(
+                printed <= 10.0 * worst,
+                "EI {ei}, sag {r}: {printed:.2e} vs {worst:.2e}"
+            );
+        }
+    }
+}
+
+#[test]
+fn axial_force_and_reactions_at_a_clamp_converge() {
+    // Condor, 400 m, H = 25 kN, clamped, with gravity (EA of its 455 mm² at 65 GPa)
+    let model = cable(400.0, 1.522, 25000.0, 2.96e7, 1500.0, 9.81, "clamped", "");
+    // uniform meshes graded into the clamps' bending layer (√(EI/H) = 0.24 m), as the
+    // automatic mesh is
+    let states: Vec<_> = [2000usize, 8000]
+        .iter()
+        .map(|&n| {
+            let cuts = spanfe::mesh::boundary_layer_points(&model, 400.0 / n as f64, 1e-7);
+            let mesh = Mesh::with_breakpoints(400.0, &cuts, n);
+            statics::solve(&model, mesh, &StaticSettings::default()).unwrap()
+        })
+        .collect();
+    let at_clamp: Vec<f64> = states.iter().map(|s| s.axial_force_n(0, 0.0)).collect();
+    let largest: Vec<f64> = states.iter().map(|s| s.max_tension().tension_n).collect();
+    println!("axial force at the clamp {at_clamp:?} N, largest {largest:?} N");
+    for s in &states {
+        let [l, r] = s.reactions;
+        println!(
+            "{} elements: left reaction H {:.6} V {:.6} M {:.6}; right H {:.6} V {:.6} M {:.6}",
+            s.mesh.elements(),
+            l.horizontal_n,
+            l.vertical_n,
+            l.moment_nm,
+            r.horizontal_n,
+            r.vertical_n,
+            r.moment_nm
+        );
+    }
+    // a level clamp holds the slope at zero: the axial force there is H
+    for n in &at_clamp {
+        assert!(rel(*n, 25000.0) < 1e-9, "{n}");
+    }
+    assert!(rel(at_clamp[0], at_clamp[1]) < 1e-6);
+    // the largest tension converges too (it sits where the bending layer has turned the
+    // conductor to the cable's slope)
+    assert!(rel(largest[0], largest[1]) < 1e-6, "{largest:?}");
+    // and the reactions, a separate quantity: vertical = half the weight, the moment
+    let (a, b) = (states[0].reactions[0], states[1].reactions[0]);
+    assert!(rel(a.vertical_n, 0.5 * states[0].total_weight_n) < 1e-9);
+    assert!(rel(a.vertical_n, b.vertical_n) < 1e-6);
+    // the clamp moment lives in the bending layer and converges more slowly (6.5e-5 here)
+    assert!(
+        rel(a.moment_nm, b.moment_nm) < 2e-4,
+        "{} vs {}",
+        a.moment_nm,
+        b.moment_nm
+    );
+    // a pinned cable: at the support the tension is the catenary's √(H² + (W/2)²)
+    let cable_model = cable(400.0, 1.522, 25000.0, 2.96e7, 0.0, 9.81, "pinned", "");
+    let state = solve(&cable_model, 2000);
+    let end = state.axial_force_n(0, 0.0);
+    let exact = (25000.0f64.powi(2) + (0.5 * state.total_weight_n).powi(2)).sqrt();
+    println!("pinned cable: support tension {end} N, catenary {exact} N");
+    assert!(rel(end, exact) < 1e-9);
 }

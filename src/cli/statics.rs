@@ -136,7 +136,7 @@ fn static_json(
         "sag_to_span": max.sag_m / model.conductor.length_m,
         "attachments": attachments,
         "horizontal_tension_n": state.horizontal_tension_n,
-        "max_tension_n": state.element_tension_n.iter().copied().fold(0.0, f64::max),
+        "max_tension_n": state.max_tension().tension_n,
         "reactions": {"left": reaction_json(&state.reactions[0]), "right": reaction_json(&state.reactions[1])},
         "weight_n": state.total_weight_n,
         "unstretched_length_m": state.unstretched_length_m(),
@@ -263,12 +263,8 @@ fn static_table(
         state.total_weight_n,
         state.unstretched_length_m(),
         state.arc_length_m(),
-        state
-            .element_tension_n
-            .iter()
-            .copied()
-            .fold(f64::INFINITY, f64::min),
-        state.element_tension_n.iter().copied().fold(0.0, f64::max)
+        state.min_tension_n(),
+        state.max_tension().tension_n
     )
     .unwrap();
     for (side, r) in ["left", "right"].iter().zip(&state.reactions) {
