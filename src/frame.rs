@@ -89,13 +89,14 @@
 //! Mass per reference length μ (kg/m). The consistent mass of the element's own fields
 //! (Hermite w, quadratic u with the bubble) is condensed with the static relation α = G q
 //! of the tangent (Guyan reduction: the bubble's axial natural frequency, ≈ √(10 EA/μ)/h,
-//! is orders of magnitude above the band, and the reduction is a Ritz projection, so its
-//! error is second order in the bubble's dynamic part). To that is added μh³/12 ∇s̄∇s̄ᵀ,
-//! with ∇s̄ the gradient of the element's mean stretch: on the straight chord it turns the
-//! consistent bar mass into the average of the consistent and lumped ones,
-//! μh/12·[5 1; 1 5], whose frequency error for axial waves is −(kh)⁴/480 instead of
-//! (kh)²/24; on the inextensional motions of the sagged curve (∇s̄·q ≈ 0) it vanishes, so
-//! the axial motion that keeps the conductor's length is carried with its consistent mass.
+//! is orders of magnitude above the transverse band, and the reduction is a Ritz
+//! projection, so its error is second order in the bubble's dynamic part). The axial
+//! motion that keeps the sagged conductor's length (u' ≈ −y'w', a share ≈ (8d/L)²/3 of a
+//! transverse mode's kinetic energy) is so carried with its consistent mass, to O(h⁴).
+//! The price is paid by the longitudinal waves, whose bubble the static condensation
+//! leaves at rest: they see the consistent bar mass, with frequency error (kh)²/24 for an
+//! axial wavenumber k = ω√(μ/EA) (a lumped–consistent average, −(kh)⁴/480 on waves, would
+//! put an O((h/L)²(8d/L)²) error on every stretching transverse mode instead).
 //! [`mass`] is the straight-chord case; [`Linearisation::mass`] the general one.
 //!
 //! Local order of the element's unknowns: (u₁, w₁, θ₁, u₂, w₂, θ₂).
@@ -230,8 +231,9 @@ pub fn turning_rate(a: f64, b: f64, ap: f64, bp: f64) -> (f64, [f64; 4], [[f64; 
 enum Second {
     /// None.
     No,
-    /// Only ∂²U/∂α² (the local Newton on the bubble).
-    Bubble,
+    /// Only the bubble's column ∂²U/∂z∂α (the local Newton on the bubble, and ∂f/∂ρ of
+    /// the condensed element).
+    Column,
     /// The whole 7×7 Hessian.
     Full,
 }
@@ -246,10 +248,9 @@ struct Full {
     energy: f64,
     grad: Vector7,
     grad_rho: Vector7,
-    /// ∂U/∂α² when asked for with [`Second::Bubble`]; the whole Hessian with [`Second::Full`].
-    k_bb: f64,
+    /// The Hessian's bubble column ∂²U/∂z∂α (with [`Second::Column`] or [`Second::Full`]).
+    k_col: Vector7,
     hess: Option<Matrix7>,
-    grad_s0: Vector7,
 }
 
 fn full(h: f64, z: &Vector7, sec: &Section, second: Second) -> Full {
@@ -265,7 +266,7 @@ fn full(h: f64, z: &Vector7, sec: &Section, second: Second) -> Full {
     let mut bend = 0.0;
     let mut f_bend = [0.0; 7];
     let mut k_bend = [[0.0; 7]; 7];
-    let mut k_bend_bb = 0.0;
+    let mut k_bend_col = [0.0; 7];
     // per point: weight, P₁, (−t_y, t_x)·B row (only what the geometric term needs), 1/s
     let mut normal = [([0.0; 7], 0.0, 0.0, 0.0); 4];
     for (g, (xi, wg)) in gauss4().into_iter().enumerate() {
@@ -297,12 +298,13 @@ fn full(h: f64, z: &Vector7, sec: &Section, second: Second) -> Full {
         }
         match second {
             Second::No => {}
-            Second::Bubble => {
-                let jb = [r[0][BUBBLE], 0.0, r[2][BUBBLE], 0.0];
-                let quad: f64 = (0..4)
-                    .map(|p| jb[p] * (0..4).map(|q| hc[p][q] * jb[q]).sum::<f64>())
-                    .sum();
-                k_bend_bb += wg * (jg[BUBBLE] * jg[BUBBLE] + chi * quad);
+            Second::Column => {
+                let hjb: [f64; 4] =
+                    std::array::from_fn(|p| (0..4).map(|q| hc[p][q] * r[q][BUBBLE]).sum());
+                for i in 0..7 {
+                    let quad: f64 = (0..4).map(|p| r[p][i] * hjb[p]).sum();
+                    k_bend_col[i] += wg * (jg[i] * jg[BUBBLE] + chi * quad);
+                }
             }
             Second::Full => {
                 // H J (4×7), then Jᵀ(H J)
@@ -337,13 +339,9 @@ fn full(h: f64, z: &Vector7, sec: &Section, second: Second) -> Full {
     };
     let membrane =
         |i: usize, j: usize| ea / rho * (grad_s0[i] * grad_s0[j] + grad_s1[i] * grad_s1[j] / 3.0);
-    let k_bb = match second {
-        Second::No => 0.0,
-        Second::Bubble => {
-            h * (membrane(BUBBLE, BUBBLE) + geometric(BUBBLE, BUBBLE) + eib * k_bend_bb)
-        }
-        Second::Full => 0.0,
-    };
+    let mut k_col: Vector7 = std::array::from_fn(|i| {
+        h * (membrane(i, BUBBLE) + geometric(i, BUBBLE) + eib * k_bend_col[i])
+    });
     let hess = (second == Second::Full).then(|| {
         let mut k = [[0.0; 7]; 7];
         for i in 0..7 {
@@ -355,7 +353,9 @@ fn full(h: f64, z: &Vector7, sec: &Section, second: Second) -> Full {
         }
         k
     });
-    let k_bb = hess.as_ref().map_or(k_bb, |k| k[BUBBLE][BUBBLE]);
+    if let Some(k) = &hess {
+        k_col = std::array::from_fn(|i| k[i][BUBBLE]);
+    }
     Full {
         s0m1,
         s1,
@@ -365,9 +365,8 @@ fn full(h: f64, z: &Vector7, sec: &Section, second: Second) -> Full {
         energy,
         grad,
         grad_rho,
-        k_bb,
+        k_col,
         hess,
-        grad_s0,
     }
 }
 
@@ -376,45 +375,57 @@ fn with_bubble(q: &Vector6, alpha: f64) -> Vector7 {
 }
 
 /// The bubble amplitude α* (m) at which ∂U/∂α = 0 for nodal values `q`.
+pub fn bubble(h: f64, q: &Vector6, sec: &Section) -> f64 {
+    at_bubble_equilibrium(h, q, sec, Second::No).0
+}
+
+/// α* and the element evaluated there with the second derivatives `second`.
 ///
 /// The membrane part dominates ∂²U/∂α² (≈ 16 EA/3h), so the equation is nearly linear:
 /// the start s₁ = 0 (the linear part of the stretch removed) is within O(N/EA) of the
-/// root and Newton takes two or three steps.
-pub fn bubble(h: f64, q: &Vector6, sec: &Section) -> f64 {
-    let z0 = with_bubble(q, 0.0);
-    let f0 = full(h, &z0, sec, Second::No);
+/// root, and once a Newton step is below 10⁻⁸ |α| the next residual is at round-off
+/// (quadratic convergence), so that evaluation is the one returned.
+fn at_bubble_equilibrium(h: f64, q: &Vector6, sec: &Section, second: Second) -> (f64, Full) {
+    let f0 = full(h, &with_bubble(q, 0.0), sec, Second::No);
     // ∂s₁/∂α ≈ −4 t̄_x/h
     let mut alpha = f0.s1 * h / (4.0 * f0.cos_bar);
     for _ in 0..12 {
-        let f = full(h, &with_bubble(q, alpha), sec, Second::Bubble);
-        if !(f.k_bb > 0.0 && f.grad[BUBBLE].is_finite()) {
-            return f64::NAN;
+        let f = full(h, &with_bubble(q, alpha), sec, Second::Column);
+        let kbb = f.k_col[BUBBLE];
+        if !(kbb > 0.0 && f.grad[BUBBLE].is_finite()) {
+            alpha = f64::NAN;
+            break;
         }
-        let step = f.grad[BUBBLE] / f.k_bb;
+        let step = f.grad[BUBBLE] / kbb;
         alpha -= step;
-        if step.abs() <= 1e-14 * alpha.abs() || step.abs() <= 1e-300 {
+        if step.abs() <= 1e-8 * alpha.abs() || step.abs() <= 1e-300 {
             break;
         }
     }
-    alpha
+    let f = full(h, &with_bubble(q, alpha), sec, second);
+    (alpha, f)
 }
 
 /// Evaluates the element of reference length `h` (m) at local displacements `q`, with its
 /// bubble at equilibrium (condensed).
 pub fn evaluate(h: f64, q: &Vector6, sec: &Section, tangent: bool) -> Response {
-    let alpha = bubble(h, q, sec);
-    let f = full(h, &with_bubble(q, alpha), sec, Second::Full);
-    let k = f.hess.as_ref().expect("full Hessian");
-    let kbb = k[BUBBLE][BUBBLE];
+    let second = if tangent {
+        Second::Full
+    } else {
+        Second::Column
+    };
+    let (alpha, f) = at_bubble_equilibrium(h, q, sec, second);
+    let kc = &f.k_col;
+    let kbb = kc[BUBBLE];
     // condensation: α moves with q as dα = −K_αq dq / K_αα
     let force: Vector6 = std::array::from_fn(|i| f.grad[i]);
     let force_rho: Vector6 =
-        std::array::from_fn(|i| f.grad_rho[i] - k[i][BUBBLE] * f.grad_rho[BUBBLE] / kbb);
-    let tangent = tangent.then(|| {
+        std::array::from_fn(|i| f.grad_rho[i] - kc[i] * f.grad_rho[BUBBLE] / kbb);
+    let tangent = f.hess.as_ref().map(|k| {
         let mut t = [[0.0; 6]; 6];
         for i in 0..6 {
             for j in 0..6 {
-                t[i][j] = k[i][j] - k[i][BUBBLE] * k[BUBBLE][j] / kbb;
+                t[i][j] = k[i][j] - kc[i] * kc[j] / kbb;
             }
         }
         t
@@ -512,8 +523,6 @@ pub struct Linearisation {
     pub flexural_rigidity_nm2: f64,
     /// The static condensation of the bubble: dα = G·dq (G in m per unit of each unknown).
     pub condensation: Vector6,
-    /// Gradient of the mean stretch s̄ with the bubble condensed (1/m; 1 for θ).
-    pub mean_stretch_gradient: Vector6,
     points: [PointData; 4],
 }
 
@@ -542,14 +551,11 @@ fn perturbation(h: f64, dq: &Vector6, dalpha: f64) -> [[f64; 4]; 4] {
 impl Linearisation {
     /// The linearisation of the element of reference length `h` (m) at state `q`.
     pub fn new(h: f64, q: &Vector6, sec: &Section) -> Linearisation {
-        let alpha = bubble(h, q, sec);
+        let (alpha, f) = at_bubble_equilibrium(h, q, sec, Second::Full);
         let z = with_bubble(q, alpha);
-        let f = full(h, &z, sec, Second::Full);
         let k = f.hess.as_ref().expect("full Hessian");
         let kbb = k[BUBBLE][BUBBLE];
         let condensation: Vector6 = std::array::from_fn(|i| -k[BUBBLE][i] / kbb);
-        let mean_stretch_gradient: Vector6 =
-            std::array::from_fn(|i| f.grad_s0[i] + f.grad_s0[BUBBLE] * condensation[i]);
         let ea = sec.axial_rigidity_n;
         let chord = (q[3] - q[0]) / h;
         let points = std::array::from_fn(|g| {
@@ -578,7 +584,6 @@ impl Linearisation {
             axial_stiffness_n: ea / sec.stretch_ratio(),
             flexural_rigidity_nm2: sec.flexural_rigidity_nm2 / sec.stretch_ratio(),
             condensation,
-            mean_stretch_gradient,
             points,
         }
     }
@@ -631,7 +636,7 @@ impl Linearisation {
 
     /// The element's mass (kg, kg m, kg m²) for mass `mu` (kg/m) per reference length:
     /// the consistent mass of Hermite w and quadratic u, the bubble condensed with
-    /// [`Linearisation::condensation`], plus μh³/12 ∇s̄∇s̄ᵀ (see the module docs).
+    /// [`Linearisation::condensation`] (see the module docs).
     pub fn mass(&self, mu: f64) -> Matrix6 {
         let h = self.h;
         let mut m = [[0.0; 7]; 7];
@@ -676,9 +681,9 @@ pub fn tangent_energy(h: f64, q: &Vector6, sec: &Section, dq: &Vector6) -> f64 {
 }
 
 /// Element mass (kg, kg m, kg m²) for mass `mu` (kg/m) per reference length on the
-/// straight chord: consistent Hermite mass on w, averaged consistent/lumped bar mass on u,
+/// straight chord: consistent Hermite mass on w, consistent bar mass μh/6·[2 1; 1 2] on u,
 /// no u–w coupling (the bubble decouples there). About a sagged state use
-/// [`Linearisation::mass`].
+/// [`Linearisation::mass`], of which this is the limit.
 pub fn mass(h: f64, mu: f64) -> Matrix6 {
     let mw = element::mass(h, mu);
     let mut m = [[0.0; 6]; 6];
@@ -687,9 +692,9 @@ pub fn mass(h: f64, mu: f64) -> Matrix6 {
             m[p][r] = mw[i][j];
         }
     }
-    let c = mu * h / 12.0;
-    m[0][0] = 5.0 * c;
-    m[3][3] = 5.0 * c;
+    let c = mu * h / 6.0;
+    m[0][0] = 2.0 * c;
+    m[3][3] = 2.0 * c;
     m[0][3] = c;
     m[3][0] = c;
     m
