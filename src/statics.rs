@@ -56,6 +56,22 @@
 //! the round-off floor (see [`StaticSettings`]). Failure is a [`SolveError`] that lists
 //! what was tried and the residuals of the last step.
 //!
+//! ## What the static state reports
+//!
+//! Two quantities that are easily confused are kept apart. The *axial force* N(X) along
+//! the span ([`StaticState::axial_force_n`]) is recovered from equilibrium: nothing pulls
+//! horizontally, so the part left of a section transmits the left support's H and V less
+//! the weight between, and N is that force on the sagged conductor's tangent; it converges
+//! with the slope (h³) and equals H at a level clamp. The *support reactions*
+//! ([`Reaction`]) are the nodal residual f_int − f_ext at the support's unknowns, the
+//! variationally consistent reactions: horizontal H, vertical, and the moment of a clamp.
+//!
+//! ## The mesh of a sagged span
+//!
+//! [`sagged_mesh`] sizes the mesh with [`estimated_relative_error`], the taut element's
+//! error model plus the term the sag adds, calibrated against converged references
+//! (tests/statics.rs); [`static_mesh`] uses it for the `static` job.
+//!
 //! ## The prestressed system
 //!
 //! [`prestressed_system`] linearises about the converged state: K is the element tangent
@@ -163,7 +179,8 @@ pub struct NewtonRecord {
     pub step_length: f64,
 }
 
-/// Force (and moment) a support exerts on the conductor.
+/// Force (and moment) a support exerts on the conductor: the nodal residual
+/// f_int − f_ext at the support's unknowns of the converged state.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Reaction {
     /// Horizontal pull, outwards from the span (N).
