@@ -47,7 +47,7 @@
 //! centimetres long: its stiffness (≈ 12 EI/h³ + 1.2 T/h) would dwarf its neighbours' by
 //! many orders of magnitude and round-off would lose the frequencies. A device, force or probe
 //! position closer to an existing node than the length whose element stiffness is
-//! [`MAX_STIFFNESS_RATIO`] times the local element's gets no node of its own: it couples
+//! [`MAX_STIFFNESS_RATIO`] times the bulk element's gets no node of its own: it couples
 //! through the shape functions of the element it falls in (exactly what a device between
 //! nodes always does), so the result is continuous in the device's position, and two devices
 //! at x and x + δ become one device at x as δ → 0. A device that near a support couples to the
@@ -63,9 +63,9 @@ pub const ERROR_CONSTANT_TENSION: f64 = 1.0 / 30240.0;
 /// Share of the tolerance the automatic mesh leaves to the boundary layers (clamps and
 /// devices); the bulk element length takes the rest.
 pub const LAYER_SHARE: f64 = 0.2;
-/// Largest ratio of an element's stiffness scale (12 EI/h³ + 1.2 T/h) to that of the element
-/// the size field asks for at the same place: positions that would need a shorter element are
-/// not made nodes (see the module docs). At 10⁴ a factorisation keeps about 12 digits where
+/// Largest ratio of an element's stiffness scale (12 EI/h³ + 1.2 T/h) to that of the bulk
+/// element: positions that would need a shorter element are not made nodes, and graded
+/// layers stop there (see the module docs). At 10⁴ a factorisation keeps about 12 digits where
 /// the merged-away cases of the tests lost all of them (ratios of 10⁹ and more).
 pub const MAX_STIFFNESS_RATIO: f64 = 1e4;
 /// Factor on the error model in the printed estimate, so that it bounds the actual error:
@@ -74,9 +74,6 @@ pub const MAX_STIFFNESS_RATIO: f64 = 1e4;
 pub const ESTIMATE_SAFETY: f64 = 1.25;
 /// Largest ratio of consecutive element lengths in a graded zone.
 pub const GRADING_RATIO: f64 = 1.5;
-/// Largest ratio of the bulk element length to the element length at a boundary layer's
-/// source: the stiffness scale (∝ h⁻³ where bending rules) then spans at most about 10⁸.
-pub const MAX_GRADING: f64 = 500.0;
 /// Fewest elements the automatic choice uses.
 pub const MIN_ELEMENTS: usize = 8;
 /// Most elements the automatic choice uses (beyond this round-off outgrows the gain); a job
@@ -96,6 +93,39 @@ pub fn estimated_relative_error(k: f64, h: f64, t: f64, ei: f64) -> f64 {
     }
     0.5 * (bend * ERROR_CONSTANT_BENDING * kh.powi(4) + tens * ERROR_CONSTANT_TENSION * kh.powi(6))
         / total
+}
+
+/// Constant of the sag part of the sagged element's error model (calibrated, see
+/// [`bulk_error`] and tests/statics.rs).
+pub const ERROR_CONSTANT_SAG: f64 = 6.0e-3;
+
+/// Estimated relative error of an in-plane frequency of the sagged span `model` (which
+/// may have `[gravity]`) for a wave of wavenumber `k` (rad/m) on elements of length `h` (m).
+///
+/// ```text
+/// ε = ε_taut(k, h; H, EI) + C_sag (8d/L)² (kh)² (h/L)²,     d = m g L²/8H
+/// ```
+///
+/// ε_taut is the taut Hermite element's model ([`estimated_relative_error`]) at the
+/// horizontal tension. The second term is what the sag adds: the axial force of a sagging
+/// conductor varies along the span as H/cos φ, over the span's length, with a second
+/// derivative of order H (8d/L)²/L² ((8d/L) is the parabola's slope at the supports), and
+/// the element's linear N follows it to O(h²); that error meets the mode's own
+/// interpolation error, O((kh)²). C_sag = 6·10⁻³ bounds the constant measured against
+/// converged references from 0.1 % to 5 % sag, with EI = 0 (where the taut part falls as
+/// h⁶ and this term decides; measured 2.8·10⁻³ to 3.8·10⁻³ for modes 1 to 12) and with
+/// bending (up to 5.9·10⁻³ on mode 1 at 5 % sag).
+pub fn bulk_error(model: &Model, k: f64, h: f64) -> f64 {
+    let c = &model.conductor;
+    let taut = estimated_relative_error(k, h, c.tension_n, c.flexural_rigidity_nm2);
+    match &model.gravity {
+        None => taut,
+        Some(g) => {
+            // slope of the parabola at the supports, 8d/L with d = m g L²/8H
+            let slope = c.mass_per_length_kg_m * g.g_m_s2 * c.length_m / c.tension_n;
+            taut + ERROR_CONSTANT_SAG * slope * slope * (k * h).powi(2) * (h / c.length_m).powi(2)
+        }
+    }
 }
 
 /// Node positions of a 1-D mesh of the span.
@@ -320,10 +350,11 @@ pub fn required_nodes(model: &Model, field: &SizeField) -> Vec<f64> {
         .filter(|b| *b > 0.0 && *b < length)
         .collect();
     bps.sort_by(f64::total_cmp);
-    let near = |a: f64, b: f64| {
-        let local = field.size_at(0.5 * (a + b)).min(length);
-        (b - a).abs() < shortest_element(local, c.tension_n, c.flexural_rigidity_nm2)
-    };
+    // the stiffness scale of every element stays within MAX_STIFFNESS_RATIO of the bulk
+    // element's: round-off in a factorisation grows with that spread, not only with the
+    // ratio of neighbours (two masses 1 µm apart inside a graded layer still lost 5 digits)
+    let shortest = shortest_element(field.h_m.min(length), c.tension_n, c.flexural_rigidity_nm2);
+    let near = |a: f64, b: f64| (b - a).abs() < shortest;
     let mut cuts = vec![0.0];
     for b in bps {
         let last = *cuts.last().expect("starts with the support");
@@ -380,8 +411,48 @@ impl MeshChoice {
         ))
     }
 
-    /// Estimated relative frequency error of a mode at `f_hz` on this mesh: the bulk term at
-    /// the longest element plus every boundary layer's term on the actual elements.
+    /// Estimated relative error of a computed mode at `f_hz` (Hz) whose devices push on the
+    /// conductor with the forces `device_forces` (N, at their positions, for the mode's
+    /// M-normalised vector): the bulk and clamp terms of [`MeshChoice::estimated_error_at`],
+    /// each device's term read off the mode ([`device_layer_error`]), times
+    /// [`ESTIMATE_SAFETY`].
+    ///
+    /// Returns (the estimate, its part from devices off the nodes).
+    pub fn estimated_error_of_mode(
+        &self,
+        model: &Model,
+        f_hz: f64,
+        device_forces: &[(f64, f64)],
+    ) -> (f64, f64) {
+        let c = &model.conductor;
+        let k = analytic::wavenumber(
+            f_hz,
+            c.tension_n,
+            c.flexural_rigidity_nm2,
+            c.mass_per_length_kg_m,
+        );
+        let bulk = bulk_error(model, k, self.mesh.max_element_length());
+        let clamps: Vec<Layer> = self
+            .layers
+            .iter()
+            .filter(|l| l.device_mass_kg.is_none())
+            .copied()
+            .collect();
+        let lambda = (2.0 * std::f64::consts::PI * f_hz).powi(2);
+        let (layers, off_node) = device_forces
+            .iter()
+            .map(|&(x, f)| device_layer_error(model, &self.mesh, x, f, lambda))
+            .fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
+        let clamp_layers = layer_error_on_mesh(model, &self.mesh, &clamps, f_hz);
+        (
+            ESTIMATE_SAFETY * (bulk + clamp_layers + layers + off_node),
+            ESTIMATE_SAFETY * off_node,
+        )
+    }
+
+    /// Estimated relative frequency error of a mode at `f_hz` on this mesh, before it is
+    /// computed: the bulk term at the longest element plus every boundary layer's term on the
+    /// actual elements (a device's with the a-priori weight of the module docs).
     pub fn estimated_error_at(&self, model: &Model, f_hz: f64) -> f64 {
         let c = &model.conductor;
         let k = analytic::wavenumber(
@@ -390,12 +461,7 @@ impl MeshChoice {
             c.flexural_rigidity_nm2,
             c.mass_per_length_kg_m,
         );
-        let bulk = estimated_relative_error(
-            k,
-            self.mesh.max_element_length(),
-            c.tension_n,
-            c.flexural_rigidity_nm2,
-        );
+        let bulk = bulk_error(model, k, self.mesh.max_element_length());
         ESTIMATE_SAFETY * (bulk + layer_error_on_mesh(model, &self.mesh, &self.layers, f_hz))
     }
 }
@@ -531,6 +597,48 @@ fn layer_sum(mesh: &Mesh, x0: f64, lb: f64) -> f64 {
         .sum()
 }
 
+/// The layer term of a device that pushes on the conductor with a force of amplitude
+/// `force_n` (N) at `x_m` in a mode of eigenvalue `lambda` (rad²/s²) whose vector is
+/// M-normalised (φᵀMφ = 1, so φᵀKφ = λ): the slope jump F/T, smoothed over ℓ_b, puts the
+/// curvature F/(2Tℓ_b) e^{−d/ℓ_b} on either side, and its discretisation error relative to
+/// the mode's strain energy is ½ C_B (F² ℓ_b/8T) Σ_e (h_e/ℓ_b)⁴ (e^{−2d₁/ℓ_b} − e^{−2d₂/ℓ_b})/λ.
+/// Read off the computed mode, it holds where the a-priori weight cannot: an absorber at its
+/// own resonance pushes far harder than its mass times the conductor's motion.
+///
+/// Returns (layer term, off-node term): the second is what a device costs when it shares its
+/// neighbour's node (module docs), which no refinement of the mesh removes.
+pub fn device_layer_error(
+    model: &Model,
+    mesh: &Mesh,
+    x_m: f64,
+    force_n: f64,
+    lambda: f64,
+) -> (f64, f64) {
+    let t = model.conductor.tension_n;
+    if !(lambda > 0.0 && t > 0.0) {
+        return (0.0, 0.0);
+    }
+    let lb = layer_width(model).unwrap_or(0.0);
+    // a device off the nodes (merged with a neighbour, or not aligned): the slope jump sits
+    // δ from the node where the discrete kink is, which costs T Δθ² δ of energy for a string,
+    // and only the O(δ²) shear-jump error once ℓ_b ≫ δ smooths the kink: T Δθ² δ²/(δ + ℓ_b)
+    let (e, xi) = mesh.locate(x_m);
+    let delta = (xi.min(1.0 - xi) * mesh.element_length(e)).max(0.0);
+    let off_node = if delta > 0.0 {
+        0.5 * force_n * force_n / t * delta * delta / (delta + lb) / lambda
+    } else {
+        0.0
+    };
+    let layer = if lb > 0.0 && model.mesh.align_to_devices {
+        0.5 * ERROR_CONSTANT_BENDING * force_n * force_n * lb / (8.0 * t) * layer_sum(mesh, x_m, lb)
+            / lambda
+    } else {
+        0.0
+    };
+    let finite = |v: f64| if v.is_finite() { v } else { 0.0 };
+    (finite(layer), finite(off_node))
+}
+
 /// Continuous estimate of one side's layer term for exponential grading from h_b up to h:
 /// (h_b/ℓ_b)⁴ (4 ln(h/h_b) + 1), times the prefactor of [`layer_error_on_mesh`].
 fn graded_side_error(hb: f64, h: f64, lb: f64) -> f64 {
@@ -570,9 +678,9 @@ fn layer_element_length(model: &Model, layers: &[Layer], h: f64, tol: f64, f_hz:
     }
     // never so short that round-off would cost more than the layer's error: elements of
     // ℓ_b/100 already resolve a layer to (1/100)⁴/720 of its energy share
-    // nor so much shorter than the bulk elements that the stiffness scale spans more than
-    // about 10⁸ (h/h_b ≤ [`MAX_GRADING`])
-    let floor = (0.01 * lb).max(h / MAX_GRADING);
+    // nor so short that its stiffness scale exceeds the bulk element's by more than
+    // [`MAX_STIFFNESS_RATIO`] (see [`shortest_element`])
+    let floor = (0.01 * lb).max(shortest_element(h, c.tension_n, c.flexural_rigidity_nm2));
     if err(floor) > budget {
         return floor.min(h);
     }
@@ -642,9 +750,7 @@ pub fn choose(model: &Model, f_max_hz: f64) -> MeshChoice {
             );
             let budget = (1.0 - LAYER_SHARE) * model.mesh.tolerance / ESTIMATE_SAFETY;
             // ε grows monotonically with h: bisect on the element count
-            let err = |n: usize| {
-                estimated_relative_error(k, length / n as f64, c.tension_n, c.flexural_rigidity_nm2)
-            };
+            let err = |n: usize| bulk_error(model, k, length / n as f64);
             // (an error that is not ≤ the budget, NaN included, asks for more elements)
             let coarse = |n: usize| {
                 let e = err(n);

@@ -51,6 +51,10 @@ pub struct ModeRow {
     pub modal_mass_kg: f64,
     /// Estimated relative discretisation error of the frequency.
     pub estimated_error: f64,
+    /// The part of `estimated_error` from devices that share a neighbour's node instead of
+    /// having their own (a hair apart, or a hair from a support): a finer mesh does not
+    /// remove it ([`mesh::device_layer_error`]).
+    pub placement_error: f64,
     /// Normwise backward error of the computed pair (see [`modal::Mode::residual`]).
     pub residual: f64,
     /// Amplitude at each device, in model order.
@@ -124,8 +128,17 @@ pub fn analyse(
         Request::Lowest(n) => design_frequency_for_lowest(model, n),
         Request::Band { hi_hz, .. } => hi_hz,
     };
-    for _attempt in 0..4 {
-        let choice = mesh::choose(model, design);
+    // the tolerance the mesh is chosen for: the model's, tightened when the computed modes'
+    // own estimates (which see how hard each device pushes) exceed it
+    let mut working = model.clone();
+    let mut best: Option<ModalTable> = None;
+    for _attempt in 0..6 {
+        let mut choice = mesh::choose(&working, design);
+        choice.tolerance = model.mesh.tolerance;
+        if choice.capped && best.is_some() {
+            // tightening reached the element cap: keep the last table, its estimate honest
+            break;
+        }
         choice.require_resolved(model)?;
         let system = fe::discretise(model, choice.mesh.clone())?;
         let spectrum = modal::solve(&system, request, settings)?;
@@ -134,13 +147,13 @@ pub fn analyse(
             design = f_top * 1.05;
             continue;
         }
-        let rows = spectrum
+        let rows: Vec<ModeRow> = spectrum
             .modes
             .par_iter()
             .map(|m| row(model, &system, &choice, m))
             .collect();
         let vectors = spectrum.modes.into_iter().map(|m| m.vector).collect();
-        return Ok(ModalTable {
+        let table = ModalTable {
             dofs: system.len(),
             mesh: choice,
             method: spectrum.method,
@@ -150,11 +163,22 @@ pub fn analyse(
             rows,
             system,
             vectors,
-        });
+        };
+        // only what a finer mesh can reduce
+        let worst = table
+            .rows
+            .iter()
+            .map(|r| r.estimated_error - r.placement_error)
+            .fold(0.0, f64::max);
+        if table.mesh.fixed_by_model || worst <= model.mesh.tolerance {
+            return Ok(table);
+        }
+        working.mesh.tolerance *= 0.8 * model.mesh.tolerance / worst;
+        best = Some(table);
     }
-    Err(SolveError::no_convergence(
-        "the automatic mesh did not settle after 4 refinements",
-    ))
+    best.ok_or_else(|| {
+        SolveError::no_convergence("the automatic mesh did not settle after 6 refinements")
+    })
 }
 
 /// The string and beam formula frequencies of mode `n` for a bare span.
@@ -182,6 +206,25 @@ pub fn formula_frequencies(model: &Model, n: usize) -> (Option<f64>, Option<f64>
     (string, beam)
 }
 
+/// The force each attachment exerts on the conductor in `mode` (position m, amplitude N):
+/// its in-span mass's inertia m ω² w and its absorber spring's k (y − w).
+fn device_forces(model: &Model, sys: &System, mode: &modal::Mode) -> Vec<(f64, f64)> {
+    model
+        .attachments
+        .iter()
+        .zip(&sys.attachments)
+        .enumerate()
+        .map(|(i, (a, pc))| {
+            let w = pc.displacement(&mode.vector);
+            let spring = match (&a.absorber, sys.dofs.absorber[i]) {
+                (Some(b), Some(y)) => b.stiffness_n_m * (mode.vector[y] - w),
+                _ => 0.0,
+            };
+            (a.position_m, (a.mass_kg * mode.lambda * w + spring).abs())
+        })
+        .collect()
+}
+
 fn row(model: &Model, sys: &System, choice: &MeshChoice, mode: &modal::Mode) -> ModeRow {
     let f = shape::features(sys, &mode.vector);
     let wmax = f.max_abs.max(f64::MIN_POSITIVE);
@@ -197,6 +240,11 @@ fn row(model: &Model, sys: &System, choice: &MeshChoice, mode: &modal::Mode) -> 
             absorber_relative_amplitude: sys.dofs.absorber[i].map(|d| mode.vector[d] / wmax),
         })
         .collect();
+    let (estimated_error, placement_error) = choice.estimated_error_of_mode(
+        model,
+        mode.frequency_hz(),
+        &device_forces(model, sys, mode),
+    );
     // the taut formulas do not describe a sagged span's in-plane spectrum
     let (string_hz, beam_hz) = match model.gravity {
         Some(_) => (None, None),
@@ -211,7 +259,8 @@ fn row(model: &Model, sys: &System, choice: &MeshChoice, mode: &modal::Mode) -> 
         antinodes_m: f.antinodes_m,
         loop_lengths_m: f.loop_lengths_m,
         modal_mass_kg: 1.0 / (wmax * wmax),
-        estimated_error: choice.estimated_error_at(model, mode.frequency_hz()),
+        estimated_error,
+        placement_error,
         residual: mode.residual,
         devices,
         axial_energy_fraction: sys.axial_energy_fraction(&mode.vector),

@@ -56,6 +56,22 @@
 //! the round-off floor (see [`StaticSettings`]). Failure is a [`SolveError`] that lists
 //! what was tried and the residuals of the last step.
 //!
+//! ## What the static state reports
+//!
+//! Two quantities that are easily confused are kept apart. The *axial force* N(X) along
+//! the span ([`StaticState::axial_force_n`]) is recovered from equilibrium: nothing pulls
+//! horizontally, so the part left of a section transmits the left support's H and V less
+//! the weight between, and N is that force on the sagged conductor's tangent; it converges
+//! with the slope (h³) and equals H at a level clamp. The *support reactions*
+//! ([`Reaction`]) are the nodal residual f_int − f_ext at the support's unknowns, the
+//! variationally consistent reactions: horizontal H, vertical, and the moment of a clamp.
+//!
+//! ## The mesh of a sagged span
+//!
+//! [`sagged_mesh`] sizes the mesh with [`estimated_relative_error`], the taut element's
+//! error model plus the term the sag adds, calibrated against converged references
+//! (tests/statics.rs); [`static_mesh`] uses it for the `static` job.
+//!
 //! ## The prestressed system
 //!
 //! [`crate::fe::discretise()`] linearises about the converged state (the element tangents,
@@ -114,7 +130,8 @@ pub struct NewtonRecord {
     pub step_length: f64,
 }
 
-/// Force (and moment) a support exerts on the conductor.
+/// Force (and moment) a support exerts on the conductor: the nodal residual
+/// f_int − f_ext at the support's unknowns of the converged state.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Reaction {
     /// Horizontal pull, outwards from the span (N).
@@ -148,7 +165,9 @@ pub struct StaticPoint {
     pub sag_m: f64,
     /// Slope d(sag)/dx of the sag profile (positive where the sag grows to the right).
     pub slope: f64,
-    /// Axial tension of the host element (N).
+    /// Axial force N (N, tension positive): the force the span transmits across the
+    /// section, (H, V(X)) by the equilibrium of the part left of it, projected on the
+    /// tangent of the sagged conductor (see [`StaticState::axial_force_n`]).
     pub tension_n: f64,
 }
 
@@ -167,10 +186,14 @@ pub struct StaticState {
     pub g_m_s2: f64,
     /// Horizontal tension achieved at the left support (N).
     pub horizontal_tension_n: f64,
-    /// Axial tension N of each element (N).
+    /// Mean axial force EA(s̄/ρ − 1) of each element's strain field (N). It converges
+    /// to the element's mean of N(X) as h²; for N at a point use
+    /// [`StaticState::axial_force_n`].
     pub element_tension_n: Vec<f64>,
     /// Mean stretch s̄ of each element (current over reference length).
     pub element_stretch: Vec<f64>,
+    /// Amplitude α (m) of each element's axial bubble 4ξ(1 − ξ)α in u.
+    pub element_bubble_m: Vec<f64>,
     /// Reactions of the left and right supports.
     pub reactions: [Reaction; 2],
     /// Each attachment's place and weight, in model order.
@@ -258,8 +281,23 @@ pub fn frame_dofs(d: &DofMap, e: usize) -> [Option<usize>; 6] {
     d.frame_dofs(e)
 }
 
+/// Constant of the sag part of the sagged error model: [`mesh::ERROR_CONSTANT_SAG`].
+pub const ERROR_CONSTANT_SAG: f64 = mesh::ERROR_CONSTANT_SAG;
+
+/// Estimated relative error of an in-plane frequency of the sagged span `model` for a wave of
+/// wavenumber `k` (rad/m) on elements of length `h` (m): [`mesh::bulk_error`].
+pub fn estimated_relative_error(model: &Model, k: f64, h: f64) -> f64 {
+    mesh::bulk_error(model, k, h)
+}
+
+/// The automatic mesh of a sagged span for frequencies up to `f_max_hz`: [`mesh::choose`],
+/// which sizes a `[gravity]` model's elements with the sagged element's error model.
+pub fn sagged_mesh(model: &Model, f_max_hz: f64) -> MeshChoice {
+    mesh::choose(model, f_max_hz)
+}
+
 /// The mesh of the `static` job: the model's `[mesh] elements` if given, else at least
-/// [`DEFAULT_STATIC_ELEMENTS`] elements and what the mesh rules choose for the lowest 12
+/// [`DEFAULT_STATIC_ELEMENTS`] elements and what [`sagged_mesh`] chooses for the lowest 12
 /// modes; nodes at every device, graded into clamped ends.
 pub fn static_mesh(model: &Model) -> MeshChoice {
     let c = &model.conductor;
@@ -277,7 +315,7 @@ pub fn static_mesh(model: &Model) -> MeshChoice {
         c.flexural_rigidity_nm2,
         c.mass_per_length_kg_m,
     ));
-    let mut choice = mesh::choose(model, f12);
+    let mut choice = sagged_mesh(model, f12);
     if !choice.fixed_by_model && choice.mesh.elements() < DEFAULT_STATIC_ELEMENTS {
         choice.mesh = mesh::graded(model, DEFAULT_STATIC_ELEMENTS, f12);
     }
@@ -317,11 +355,13 @@ impl Problem<'_> {
         [a[0], a[1], a[2], b[0], b[1], b[2]]
     }
 
-    /// The section at unstretched excess `delta` = ρ − 1.
+    /// The section at unstretched excess `delta` = ρ − 1. The model's EI is the
+    /// conductor's at tension H, as on a taut line; the element takes it per unstretched
+    /// length, EI₀ = EI/(1 + H/EA), so that a vanishing sag gives the taut span exactly.
     fn section(&self, delta: f64) -> Section {
         Section {
             axial_rigidity_n: self.ea,
-            flexural_rigidity_nm2: self.ei,
+            flexural_rigidity_nm2: self.ei / (1.0 + self.h_target / self.ea),
             unstretched_excess: delta,
         }
     }
@@ -512,6 +552,7 @@ pub fn solve(
     let ext = problem.external(delta, 1.0);
     let mut tension = Vec::with_capacity(mesh.elements());
     let mut stretch = Vec::with_capacity(mesh.elements());
+    let mut bubbles = Vec::with_capacity(mesh.elements());
     let mut ends = [[0.0; 3]; 2];
     for e in 0..mesh.elements() {
         let resp = frame::evaluate(
@@ -522,6 +563,7 @@ pub fn solve(
         );
         tension.push(resp.axial_force_n);
         stretch.push(resp.mean_stretch);
+        bubbles.push(resp.bubble_m);
         if e == 0 {
             ends[0] = [resp.force[0], resp.force[1], resp.force[2]];
         }
@@ -550,6 +592,7 @@ pub fn solve(
         horizontal_tension_n: reactions[0].horizontal_n,
         element_tension_n: tension,
         element_stretch: stretch,
+        element_bubble_m: bubbles,
         reactions,
         devices: problem.devices.clone(),
         total_weight_n,
@@ -888,18 +931,69 @@ impl StaticState {
         let v = [a[1], a[2], b[1], b[2]];
         let sag: f64 = n.iter().zip(v).map(|(n, v)| n * v).sum();
         let dw: f64 = d.iter().zip(v).map(|(n, v)| n * v).sum();
-        let ux = 1.0 + (b[0] - a[0]) / h;
+        let alpha = self.element_bubble_m[e];
+        let ux = 1.0 + (b[0] - a[0]) / h + 4.0 * (1.0 - 2.0 * xi) * alpha / h;
+        let u = a[0] + xi * (b[0] - a[0]) + 4.0 * xi * (1.0 - xi) * alpha;
         StaticPoint {
             reference_position_m: self.mesh.x[e] + xi * h,
-            x_m: self.mesh.x[e] + xi * h + a[0] + xi * (b[0] - a[0]),
+            x_m: self.mesh.x[e] + xi * h + u,
             sag_m: sag,
             slope: dw / ux,
-            tension_n: self.element_tension_n[e],
+            tension_n: self.force_along_tangent(e, xi, ux, dw),
         }
     }
 
-    /// The point of the conductor at horizontal position `x` (m) from the left support (u
-    /// is linear in each element, so the material point is found exactly).
+    /// The axial force N (N) at local coordinate `xi` of element `e`, from equilibrium.
+    ///
+    /// No load acts horizontally, so the part of the span left of the section pulls on
+    /// the rest with the horizontal force H of the left support and the vertical force
+    /// V(X) = V_left − W(X), W the weight carried between the support and the section;
+    /// the axial force is that force on the unit tangent of the sagged conductor,
+    /// N = (H·(1 + u') + V·w')/s. The only discretised quantity in it is the slope, which
+    /// converges as h³; the constitutive N = EA ε̄ of the element converges only as h²
+    /// and, inside a clamp's bending layer, with a constant that grows as the layer
+    /// sharpens. At a level clamp the slope is zero and N = H exactly.
+    pub fn axial_force_n(&self, e: usize, xi: f64) -> f64 {
+        self.point(e, xi).tension_n
+    }
+
+    fn force_along_tangent(&self, e: usize, xi: f64, ux: f64, dw: f64) -> f64 {
+        let x = self.mesh.x[e] + xi * self.mesh.element_length(e);
+        let mut carried = self.mass_per_reference_length_kg_m * self.g_m_s2 * x;
+        for d in &self.devices {
+            let at = self.mesh.x[d.element] + d.xi * self.mesh.element_length(d.element);
+            if at < x {
+                carried += d.weight_n;
+            }
+        }
+        let v = self.reactions[0].vertical_n - carried;
+        (self.horizontal_tension_n * ux + v * dw) / (ux * ux + dw * dw).sqrt()
+    }
+
+    /// The largest axial force along the span (N) and the point where it is, over the
+    /// nodes and element midpoints.
+    pub fn max_tension(&self) -> StaticPoint {
+        let mut best = self.point(0, 0.0);
+        for e in 0..self.mesh.elements() {
+            for xi in [0.5, 1.0] {
+                let p = self.point(e, xi);
+                if p.tension_n > best.tension_n {
+                    best = p;
+                }
+            }
+        }
+        best
+    }
+
+    /// The smallest axial force along the span (N), over the nodes and element midpoints.
+    pub fn min_tension_n(&self) -> f64 {
+        (0..self.mesh.elements())
+            .flat_map(|e| [0.0, 0.5, 1.0].map(|xi| self.point(e, xi).tension_n))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The point of the conductor at horizontal position `x` (m) from the left support
+    /// (x(ξ) = X + u is quadratic and increasing in each element: Newton from the chord).
     pub fn at_horizontal(&self, x: f64) -> StaticPoint {
         let xs = self.node_positions_m();
         let ne = self.mesh.elements();
@@ -907,7 +1001,18 @@ impl StaticState {
             Ok(i) => i.min(ne - 1),
             Err(i) => i.saturating_sub(1).min(ne - 1),
         };
-        let xi = ((x - xs[e]) / (xs[e + 1] - xs[e])).clamp(0.0, 1.0);
+        let (x0, x1) = (xs[e], xs[e + 1]);
+        let alpha = self.element_bubble_m[e];
+        let mut xi = ((x - x0) / (x1 - x0)).clamp(0.0, 1.0);
+        for _ in 0..8 {
+            let f = x0 + xi * (x1 - x0) + 4.0 * xi * (1.0 - xi) * alpha - x;
+            let df = (x1 - x0) + 4.0 * (1.0 - 2.0 * xi) * alpha;
+            let step = f / df;
+            xi = (xi - step).clamp(0.0, 1.0);
+            if step.abs() <= 1e-15 {
+                break;
+            }
+        }
         self.point(e, xi)
     }
 

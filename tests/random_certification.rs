@@ -184,6 +184,8 @@ struct Figures {
     misses: usize,
     extras: usize,
     worst_error: f64,
+    /// Largest ratio of an actual error to its printed estimate.
+    worst_ratio: f64,
     failures: Vec<String>,
 }
 
@@ -234,7 +236,11 @@ fn certify(seed: u64, figures: &mut Figures) {
     for (r, e) in table.rows.iter().zip(&want) {
         let err = (r.frequency_hz / e - 1.0).abs();
         figures.worst_error = figures.worst_error.max(err);
-        if err > TOLERANCE {
+        // within the tolerance, and within 2.5 times the printed estimate (on clamped spans it
+        // is an upper bound, tests/placement.rs; beside devices it has fallen short by up to
+        // 2.02× over 10 000 configurations), round-off of the count aside
+        figures.worst_ratio = figures.worst_ratio.max(err / (r.estimated_error + 1e-10));
+        if err > TOLERANCE || err > 2.5 * r.estimated_error + 1e-10 {
             fail(format!(
                 "mode {} at {} Hz, exact {e} Hz: error {err:.2e} (estimate {:.2e}, mesh {} elements)",
                 r.n,
@@ -270,12 +276,13 @@ fn run(seeds: std::ops::Range<u64>) -> Figures {
         certify(seed, &mut figures);
     }
     eprintln!(
-        "{} configurations, {} modes: {} missed, {} extra, worst relative error {:.2e}, {} failure(s)",
+        "{} configurations, {} modes: {} missed, {} extra, worst relative error {:.2e}, worst actual/estimate {:.2}, {} failure(s)",
         figures.configurations,
         figures.modes,
         figures.misses,
         figures.extras,
         figures.worst_error,
+        figures.worst_ratio,
         figures.failures.len()
     );
     figures

@@ -155,8 +155,11 @@ fn sagged(model: &Model, mesh: Mesh, state: &StaticState) -> System {
             .tangent
             .expect("tangent requested");
         scatter::add_block(&mut f.k, &d, &kt);
-        scatter::add_block(&mut f.m, &d, &frame::mass(h, mu));
-        elements.push(frame::Linearisation::new(h, &q, &sec));
+        // the consistent mass with the axial bubble condensed as the tangent condenses it:
+        // the straight bar's mass would cost the stretching modes their h⁴ convergence
+        let lin = frame::Linearisation::new(h, &q, &sec);
+        scatter::add_block(&mut f.m, &d, &lin.mass(mu));
+        elements.push(lin);
     }
     let prestress = Arc::new(Prestress {
         elements,
