@@ -74,6 +74,9 @@ pub enum Error {
     Input(InputError),
     /// Failed computation (exit code 1).
     Solve(SolveError),
+    /// A result computed but not delivered: standard output could not be written (a full
+    /// disk, a file-size limit). Exit code 1, like a failed computation: the input was fine.
+    Output(String),
 }
 
 impl Error {
@@ -81,7 +84,7 @@ impl Error {
     pub fn exit_code(&self) -> i32 {
         match self {
             Error::Input(_) => 2,
-            Error::Solve(_) => 1,
+            Error::Solve(_) | Error::Output(_) => 1,
         }
     }
 }
@@ -91,6 +94,7 @@ impl fmt::Display for Error {
         match self {
             Error::Input(e) => e.fmt(f),
             Error::Solve(e) => e.fmt(f),
+            Error::Output(reason) => write!(f, "output failed: {}", reason.replace('\n', " ")),
         }
     }
 }

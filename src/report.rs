@@ -8,7 +8,6 @@ use crate::modal_table::ModalTable;
 use crate::model::Model;
 use serde_json::{json, Map, Value};
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::Path;
 
 /// Output format of a command.
@@ -34,28 +33,11 @@ impl Format {
     }
 }
 
-/// Writes `contents` to `path` atomically: a temporary file beside it, then a rename, so a
-/// reader never sees a partial file and a failure leaves any old file untouched.
+/// Writes `contents` to `path` whole or not at all: see [`crate::output::write_whole`]
+/// (a temporary file and a rename; symbolic links followed; FIFOs and devices written
+/// through).
 pub fn write_atomic(path: &Path, contents: &[u8]) -> std::io::Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(contents)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+    crate::output::write_whole(path, contents)
 }
 
 fn list(v: &[f64]) -> String {

@@ -216,6 +216,111 @@ pub struct Study {
     pub axes: Vec<Axis>,
     /// What to report.
     pub output: OutputSpec,
+    /// SHA-256 of the study file's bytes (hex), for the provenance of its outputs.
+    pub study_sha256: String,
+    /// SHA-256 of the model file's bytes (hex).
+    pub model_sha256: String,
+}
+
+/// Where a study CSV's rows came from: the first line of every study CSV, a comment
+///
+/// ```text
+/// # spanfe-study engine=0.1.0 study_sha256=… model_sha256=… shard=2/4 configurations=14
+/// ```
+///
+/// (`shard=1/1` for a whole study, merged or not). CSV readers skip it as a comment
+/// (pandas `read_csv(path, comment="#")`, R `read.csv(path, comment.char = "#")`, NumPy
+/// `genfromtxt`'s default). `--resume` and `study merge` refuse rows whose provenance is not
+/// the study's own.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Provenance {
+    /// The engine's version (`CARGO_PKG_VERSION`).
+    pub engine: String,
+    /// SHA-256 of the study file (hex).
+    pub study_sha256: String,
+    /// SHA-256 of the model file (hex).
+    pub model_sha256: String,
+    /// The shard `(K, N)`: configurations with `index % N == K − 1`.
+    pub shard: (usize, usize),
+    /// The study's number of configurations.
+    pub configurations: usize,
+}
+
+/// The word that opens a provenance line, after `# `.
+const PROVENANCE_TAG: &str = "spanfe-study";
+
+impl Provenance {
+    /// The provenance line (without its newline).
+    pub fn line(&self) -> String {
+        format!(
+            "# {PROVENANCE_TAG} engine={} study_sha256={} model_sha256={} shard={}/{} configurations={}",
+            self.engine,
+            self.study_sha256,
+            self.model_sha256,
+            self.shard.0,
+            self.shard.1,
+            self.configurations
+        )
+    }
+
+    /// Reads a provenance line; `None` if `line` is not one.
+    pub fn parse(line: &str) -> Option<Provenance> {
+        let mut words = line.strip_prefix("# ")?.split(' ');
+        if words.next()? != PROVENANCE_TAG {
+            return None;
+        }
+        let mut field = |key: &str| -> Option<String> {
+            Some(words.next()?.strip_prefix(key)?.strip_prefix('=')?.to_string())
+        };
+        let engine = field("engine")?;
+        let study_sha256 = field("study_sha256")?;
+        let model_sha256 = field("model_sha256")?;
+        let shard = field("shard")?;
+        let configurations = field("configurations")?.parse().ok()?;
+        if words.next().is_some() {
+            return None;
+        }
+        let (k, n) = shard.split_once('/')?;
+        let shard = (k.parse().ok()?, n.parse().ok()?);
+        Some(Provenance {
+            engine,
+            study_sha256,
+            model_sha256,
+            shard,
+            configurations,
+        })
+    }
+
+    /// Why rows of provenance `self` are not rows of `expected`, or `None` if they are.
+    /// Compares everything but the shard.
+    pub fn mismatch(&self, expected: &Provenance) -> Option<String> {
+        let short = |h: &str| h.chars().take(12).collect::<String>();
+        if self.engine != expected.engine {
+            Some(format!(
+                "written by spanfe {}, and this is spanfe {}",
+                self.engine, expected.engine
+            ))
+        } else if self.study_sha256 != expected.study_sha256 {
+            Some(format!(
+                "rows of a different study file (study_sha256 {}…, this study's {}…)",
+                short(&self.study_sha256),
+                short(&expected.study_sha256)
+            ))
+        } else if self.model_sha256 != expected.model_sha256 {
+            Some(format!(
+                "rows of a different model file (model_sha256 {}…, this study's {}…)",
+                short(&self.model_sha256),
+                short(&expected.model_sha256)
+            ))
+        } else if self.configurations != expected.configurations {
+            Some(format!(
+                "{} configurations, this study has {}",
+                self.configurations, expected.configurations
+            ))
+        } else {
+            None
+        }
+    }
 }
 
 /// One cell of a result row.
@@ -547,7 +652,15 @@ impl Study {
             Some(_) => return Err(err(file, "model", "expected a path string")),
             None => return Err(err(file, "model", "missing: the model file to study")),
         };
-        let mut model = Model::from_file(&model_path)?;
+        let model_label = model_path.display().to_string();
+        let model_text = std::fs::read_to_string(&model_path).map_err(|e| {
+            err(
+                &model_label,
+                "",
+                format!("cannot read the file (the study's model): {e}"),
+            )
+        })?;
+        let mut model = Model::from_toml_str(&model_text, &model_label)?;
         let device = match root.get("device") {
             Some(toml::Value::String(name)) => model
                 .attachments
@@ -733,7 +846,20 @@ impl Study {
                 frequency_hz,
                 section_m,
             },
+            study_sha256: crate::hash::sha256_hex(text.as_bytes()),
+            model_sha256: crate::hash::sha256_hex(model_text.as_bytes()),
         })
+    }
+
+    /// The provenance of shard `k` of `n` of this study (`(1, 1)`: the whole study).
+    pub fn provenance(&self, k: usize, n: usize) -> Provenance {
+        Provenance {
+            engine: env!("CARGO_PKG_VERSION").to_string(),
+            study_sha256: self.study_sha256.clone(),
+            model_sha256: self.model_sha256.clone(),
+            shard: (k, n),
+            configurations: self.len(),
+        }
     }
 
     /// Number of configurations of the grid.
@@ -1093,9 +1219,15 @@ pub fn run(study: &Study, refs: &References, indices: &[usize]) -> Result<Vec<Ro
         .collect()
 }
 
-/// The rows as a JSON document `{ "study", "model", "configurations", "columns", "rows" }`,
-/// each row an object keyed by column.
+/// The rows of a whole study as a JSON document: [`json_of_shard`] of shard 1/1.
 pub fn json(study: &Study, rows: &[Row]) -> serde_json::Value {
+    json_of_shard(study, rows, (1, 1))
+}
+
+/// The rows of shard `shard` = (K, N) as a JSON document `{ "study", "model", "provenance",
+/// "configurations", "columns", "rows" }`, each row an object keyed by column; `provenance`
+/// holds `engine`, `study_sha256`, `model_sha256` and `shard` (`"K/N"`), as [`Provenance`].
+pub fn json_of_shard(study: &Study, rows: &[Row], shard: (usize, usize)) -> serde_json::Value {
     let columns = study.columns();
     let items: Vec<serde_json::Value> = rows
         .iter()
@@ -1107,9 +1239,16 @@ pub fn json(study: &Study, rows: &[Row]) -> serde_json::Value {
             serde_json::Value::Object(o)
         })
         .collect();
+    let p = study.provenance(shard.0, shard.1);
     serde_json::json!({
         "study": study.source,
         "model": study.model.source,
+        "provenance": {
+            "engine": p.engine,
+            "study_sha256": p.study_sha256,
+            "model_sha256": p.model_sha256,
+            "shard": format!("{}/{}", shard.0, shard.1),
+        },
         "configurations": study.len(),
         "columns": columns,
         "rows": items,

@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 
 mod fit;
 mod harmonic;
+mod slurm;
 mod statics;
 mod study;
 mod track;
@@ -55,9 +56,21 @@ commands:
       balance, RMS profile over the last N periods (default 10); csv: the histories;
       --plot draws w(t) at the probes and under each device, with absorber strokes
 
-  study STUDY [--shard K/N] [--resume] [--format csv|json] [--output FILE]
-      a parameter study (TOML: model, device, [[axis]], [output]); `study merge FILE...`
-      joins shard CSVs
+  study STUDY [--shard K/N] [--resume] [--threads N] [--checkpoint S] [--format csv|json]
+        [--output FILE]
+      a parameter study (TOML: model, device, [[axis]], [output]); the CSV's first line is a
+      `# spanfe-study` provenance comment (engine version, study and model SHA-256, shard);
+      --threads: worker threads (default: all cores; the rows do not depend on it);
+      --resume keeps the rows of --output that are this study's, saved every S s (default 30)
+  study merge FILE... [--output FILE]
+      joins shard CSVs; refuses shards of other studies or engines, missing or duplicated rows
+  study STUDY --slurm DIR (--shards N | --task-time T) [--max-running K] [--cpus-per-task C]
+        [--partition P] [--account A] [--time LIMIT] [--checkpoint S] [--engine PATH]
+        [--output MERGED] [--submit]
+      writes DIR/array.sh (a Slurm job array, one resumable shard per task, C threads each)
+      and DIR/merge.sh (the merge, to run after the array: --dependency=afterok); --task-time
+      chooses N from the first configuration timed on one thread; --submit runs sbatch and
+      prints the job ids; the tasks run this executable unless --engine names another
   validate [CASE...] [--dir DIR] [--report OUT]
       run the validation catalogue (default DIR: validation); exit 1 if an asserted case fails;
       --report writes OUT/report.md with one SVG plot per case; --side-by-side yes pivots
@@ -215,14 +228,15 @@ pub(crate) fn emit(args: &Args, text: String) -> Result<(), Error> {
                 format!("cannot write the output: {e}"),
             ))
         }),
-        None => {
-            use std::io::Write;
-            let mut out = std::io::stdout().lock();
-            // a closed pipe (e.g. `| head`) is not an error of ours
-            let _ = out.write_all(text.as_bytes());
-            Ok(())
-        }
+        None => to_stdout(text.as_bytes()),
     }
+}
+
+/// Writes `bytes` to standard output; a failure other than a closed pipe is an error
+/// (exit 1), never a silent loss.
+pub(crate) fn to_stdout(bytes: &[u8]) -> Result<(), Error> {
+    crate::output::write_stdout(bytes)
+        .map_err(|e| Error::Output(format!("cannot write to standard output: {e}")))
 }
 
 fn cmd_modes(argv: &[String]) -> Result<(), Error> {
@@ -469,14 +483,11 @@ fn cmd_validate(argv: &[String]) -> Result<(), Error> {
 
 /// Runs the command line `argv` (without the program name); returns the exit code.
 pub fn run(argv: &[String]) -> i32 {
+    crate::output::install();
     let result = match argv.first().map(String::as_str) {
-        None | Some("--help") | Some("-h") | Some("help") => {
-            println!("{USAGE}");
-            Ok(())
-        }
+        None | Some("--help") | Some("-h") | Some("help") => to_stdout(format!("{USAGE}\n").as_bytes()),
         Some("--version") | Some("-V") => {
-            println!("spanfe {}", env!("CARGO_PKG_VERSION"));
-            Ok(())
+            to_stdout(format!("spanfe {}\n", env!("CARGO_PKG_VERSION")).as_bytes())
         }
         Some("modes") => cmd_modes(argv),
         Some("harmonic") => harmonic::cmd_harmonic(argv),

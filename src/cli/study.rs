@@ -1,22 +1,31 @@
 //! `spanfe study`: parameter studies over a grid of device configurations, with shards,
-//! resume and merge (see [`crate::study`]).
+//! resume, merge and Slurm job arrays (see [`crate::study`] and [`crate::slurm`]).
 
 use super::{usage_error, Args};
 use crate::error::{Error, InputError};
 use crate::report::{self, Format};
-use crate::study::{self, Study};
+use crate::study::{self, Provenance, Study};
 use std::collections::BTreeMap;
 use std::io::IsTerminal;
 use std::path::Path;
+use std::time::{Duration, Instant};
 
-/// Configurations computed between two writes of the output file.
-const CHUNK: usize = 256;
+/// Default seconds between two saves of the finished rows to `--output` (`--checkpoint`).
+const CHECKPOINT_S: f64 = 30.0;
 
-fn io_error(path: &str, what: &str, e: std::io::Error) -> Error {
-    Error::Input(InputError::new(path, "", format!("cannot {what}: {e}")))
+/// Configurations per parallel batch, per worker thread: enough to keep the threads
+/// balanced, few enough that a due checkpoint follows soon.
+const BATCH_PER_THREAD: usize = 4;
+
+fn input(file: &str, key: impl Into<String>, reason: impl Into<String>) -> Error {
+    Error::Input(InputError::new(file, key, reason))
 }
 
-fn parse_shard(s: &str) -> Result<(usize, usize), Error> {
+fn io_error(path: &str, what: &str, e: std::io::Error) -> Error {
+    input(path, "", format!("cannot {what}: {e}"))
+}
+
+pub(crate) fn parse_shard(s: &str) -> Result<(usize, usize), Error> {
     let bad = || {
         usage_error(
             "--shard",
@@ -32,44 +41,76 @@ fn parse_shard(s: &str) -> Result<(usize, usize), Error> {
     Ok((k, n))
 }
 
-/// Rows of a study CSV keyed by index, after checking its header is `header`.
-fn read_rows(
-    path: &str,
-    text: &str,
-    header: Option<&str>,
-) -> Result<(String, Vec<(usize, String)>), Error> {
-    let mut lines = text.lines();
-    let head = lines
-        .next()
-        .ok_or_else(|| Error::Input(InputError::new(path, "", "empty file: no CSV header")))?;
-    if let Some(h) = header {
-        if head != h {
-            return Err(Error::Input(InputError::new(
-                path,
-                "header",
-                format!(
-                    "the columns differ from this study's ({})",
-                    first_difference(head, h)
-                ),
-            )));
-        }
+/// A study CSV read back.
+struct StudyCsv {
+    provenance: Provenance,
+    /// The column names line.
+    header: String,
+    /// Whole rows, in file order, with their configuration index.
+    rows: Vec<(usize, String)>,
+    /// Whether a last row that was not whole was dropped.
+    dropped_tail: bool,
+}
+
+/// Reads a study CSV: the provenance line, the header, then rows of exactly the header's
+/// number of fields, each ending in a newline. With `tolerate_tail`, a last row that is not
+/// whole (cut short by an interrupted copy or write) is dropped and reported in
+/// [`StudyCsv::dropped_tail`]; anywhere else, and without `tolerate_tail`, it is an error.
+fn parse_csv(path: &str, text: &str, tolerate_tail: bool) -> Result<StudyCsv, Error> {
+    let complete = text.ends_with('\n');
+    let mut lines: Vec<&str> = text.split('\n').collect();
+    if complete {
+        lines.pop();
     }
+    let provenance = lines
+        .first()
+        .and_then(|l| Provenance::parse(l))
+        .ok_or_else(|| {
+            input(
+                path,
+                "line 1",
+                "no provenance line (# spanfe-study engine=… study_sha256=…): not a study CSV \
+                 written by this engine",
+            )
+        })?;
+    let header = match lines.get(1) {
+        Some(h) if lines.len() > 2 || complete => h.to_string(),
+        _ => return Err(input(path, "line 2", "no whole CSV header")),
+    };
+    let columns = header.split(',').count();
+    let last = lines.len() - 1;
     let mut rows = Vec::new();
-    for (k, line) in lines.enumerate() {
-        if line.is_empty() {
-            continue;
+    let mut dropped_tail = false;
+    for (k, line) in lines.iter().enumerate().skip(2) {
+        let fields = line.split(',').count();
+        if fields != columns || (k == last && !complete) {
+            if k == last && tolerate_tail {
+                dropped_tail = true;
+                continue;
+            }
+            let why = if fields != columns {
+                format!("{fields} fields where the header has {columns}")
+            } else {
+                "the last row has no newline: the file was cut short".into()
+            };
+            return Err(input(path, format!("line {}", k + 1), why));
         }
         let field = line.split(',').next().unwrap_or("");
         let index: usize = field.parse().map_err(|_| {
-            Error::Input(InputError::new(
+            input(
                 path,
-                format!("line {}", k + 2),
+                format!("line {}", k + 1),
                 format!("expected a configuration index in the first column (got '{field}')"),
-            ))
+            )
         })?;
         rows.push((index, line.to_string()));
     }
-    Ok((head.to_string(), rows))
+    Ok(StudyCsv {
+        provenance,
+        header,
+        rows,
+        dropped_tail,
+    })
 }
 
 fn first_difference(a: &str, b: &str) -> String {
@@ -86,8 +127,10 @@ fn first_difference(a: &str, b: &str) -> String {
     "same columns".into()
 }
 
-fn render_csv(header: &str, rows: &BTreeMap<usize, String>) -> String {
-    let mut s = String::with_capacity(header.len() + rows.len() * 200);
+fn render_csv(provenance: &Provenance, header: &str, rows: &BTreeMap<usize, String>) -> String {
+    let mut s = String::with_capacity(200 + header.len() + rows.len() * 200);
+    s.push_str(&provenance.line());
+    s.push('\n');
     s.push_str(header);
     s.push('\n');
     for line in rows.values() {
@@ -105,23 +148,144 @@ fn write(path: &str, text: &str) -> Result<(), Error> {
 fn emit_text(output: Option<&str>, text: &str) -> Result<(), Error> {
     match output {
         Some(p) => write(p, text),
-        None => {
-            use std::io::Write;
-            let _ = std::io::stdout().lock().write_all(text.as_bytes());
-            Ok(())
-        }
+        None => super::to_stdout(text.as_bytes()),
     }
 }
 
-/// `spanfe study STUDY.toml ...` and `spanfe study merge FILE...`.
+/// The finished rows of shard `k`/`n` of `study` in the `--resume` file `out`, after
+/// checking they are this study's: the same provenance (engine, study and model hashes,
+/// shard, grid size) and columns, each index of the shard once. A last row that is not whole
+/// is dropped (and computed again).
+fn resumed_rows(
+    out: &str,
+    study: &Study,
+    (k, n): (usize, usize),
+    header: &str,
+) -> Result<BTreeMap<usize, String>, Error> {
+    let text = match std::fs::read(out) {
+        Ok(bytes) => String::from_utf8_lossy(&bytes).into_owned(),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(BTreeMap::new()),
+        Err(e) => return Err(io_error(out, "read the output to resume", e)),
+    };
+    if text.is_empty() {
+        return Ok(BTreeMap::new());
+    }
+    let csv = parse_csv(out, &text, true)?;
+    let expected = study.provenance(k, n);
+    if let Some(why) = csv.provenance.mismatch(&expected) {
+        return Err(input(
+            out,
+            "provenance",
+            format!("{why}: these are not this study's rows (remove the file or choose another --output)"),
+        ));
+    }
+    if csv.provenance.shard != (k, n) {
+        return Err(input(
+            out,
+            "provenance",
+            format!(
+                "rows of shard {}/{}, and this run is shard {k}/{n}",
+                csv.provenance.shard.0, csv.provenance.shard.1
+            ),
+        ));
+    }
+    if csv.header != header {
+        return Err(input(
+            out,
+            "header",
+            format!(
+                "the columns differ from this study's ({})",
+                first_difference(&csv.header, header)
+            ),
+        ));
+    }
+    let mut done = BTreeMap::new();
+    for (i, line) in csv.rows {
+        if i % n != k - 1 || i >= study.len() {
+            return Err(input(
+                out,
+                "index",
+                format!("configuration {i} does not belong to shard {k}/{n} of this study"),
+            ));
+        }
+        if done.insert(i, line).is_some() {
+            return Err(input(
+                out,
+                "index",
+                format!("configuration {i} appears twice"),
+            ));
+        }
+    }
+    let mine = (study.len() + n - k) / n;
+    eprintln!(
+        "study: resuming {out}: {} of the {mine} configurations of shard {k}/{n} done{}",
+        done.len(),
+        if csv.dropped_tail {
+            "; a last row cut short dropped, to be computed again"
+        } else {
+            ""
+        }
+    );
+    Ok(done)
+}
+
+/// `spanfe study STUDY.toml ...`, `spanfe study merge FILE...`, and with `--slurm DIR` the
+/// job-array scripts of a study.
 pub(crate) fn cmd_study(argv: &[String]) -> Result<(), Error> {
     if argv.get(1).map(String::as_str) == Some("merge") {
         return cmd_merge(&argv[1..]);
     }
-    // --resume is a flag without a value
+    // --resume and --submit are flags without a value
     let resume = argv.iter().any(|a| a == "--resume");
-    let rest: Vec<String> = argv.iter().filter(|a| *a != "--resume").cloned().collect();
-    let args = Args::parse(&rest, &["shard", "format", "output", "plot", "plot-column"])?;
+    let submit = argv.iter().any(|a| a == "--submit");
+    let rest: Vec<String> = argv
+        .iter()
+        .filter(|a| *a != "--resume" && *a != "--submit")
+        .cloned()
+        .collect();
+    let mut known = vec![
+        "shard",
+        "format",
+        "output",
+        "plot",
+        "plot-column",
+        "threads",
+        "checkpoint",
+        "slurm",
+    ];
+    known.extend_from_slice(super::slurm::OPTIONS);
+    let args = Args::parse(&rest, &known)?;
+    let path = args.model_path().map_err(|_| {
+        usage_error(
+            "STUDY",
+            "`study` needs one study file: spanfe study STUDY.toml",
+        )
+    })?;
+    if let Some(dir) = args.get("slurm") {
+        for flag in ["shard", "plot", "plot-column", "format"] {
+            if args.get(flag).is_some() {
+                return Err(usage_error(
+                    &format!("--{flag}"),
+                    "not with --slurm (the job scripts choose the shards and write CSV)",
+                ));
+            }
+        }
+        if resume {
+            return Err(usage_error(
+                "--resume",
+                "not with --slurm (every task of the job array resumes its shard)",
+            ));
+        }
+        return super::slurm::cmd_slurm(&path, dir, &args, submit);
+    }
+    if submit {
+        return Err(usage_error("--submit", "needs --slurm DIR"));
+    }
+    for o in super::slurm::OPTIONS {
+        if args.get(o).is_some() {
+            return Err(usage_error(&format!("--{o}"), "needs --slurm DIR"));
+        }
+    }
     if let Some(p) = args.get("plot") {
         crate::plot::check_target(p)?;
         if args.get("shard").is_some() {
@@ -131,12 +295,6 @@ pub(crate) fn cmd_study(argv: &[String]) -> Result<(), Error> {
             ));
         }
     }
-    let path = args.model_path().map_err(|_| {
-        usage_error(
-            "STUDY",
-            "`study` needs one study file: spanfe study STUDY.toml",
-        )
-    })?;
     let format = match args.get("format") {
         None | Some("csv") => Format::Csv,
         Some("json") => Format::Json,
@@ -147,7 +305,7 @@ pub(crate) fn cmd_study(argv: &[String]) -> Result<(), Error> {
             ))
         }
     };
-    let (k, n) = match args.get("shard") {
+    let shard = match args.get("shard") {
         Some(s) => parse_shard(s)?,
         None => (1, 1),
     };
@@ -158,84 +316,132 @@ pub(crate) fn cmd_study(argv: &[String]) -> Result<(), Error> {
             "needs --output FILE in CSV format (the file whose finished rows are kept)",
         ));
     }
+    let checkpoint = match args.get("checkpoint") {
+        None => CHECKPOINT_S,
+        Some(s) => match s.parse::<f64>() {
+            Ok(x) if x.is_finite() && x >= 0.0 => x,
+            _ => {
+                return Err(usage_error(
+                    "--checkpoint",
+                    format!("expected seconds ≥ 0 (got '{s}')"),
+                ))
+            }
+        },
+    };
+    let threads = args.positive_integer("threads")?;
     let study = Study::from_file(&path)?;
-    let header = study.columns().join(",");
-    let mine: Vec<usize> = (0..study.len()).filter(|i| i % n == k - 1).collect();
-    let mut done: BTreeMap<usize, String> = BTreeMap::new();
-    if resume {
-        let out = output.expect("checked");
-        match std::fs::read_to_string(out) {
-            Ok(text) => {
-                for (i, line) in read_rows(out, &text, Some(&header))?.1 {
-                    if i % n == k - 1 && i < study.len() {
-                        done.insert(i, line);
-                    } else {
-                        return Err(Error::Input(InputError::new(
-                            out,
-                            "index",
-                            format!(
-                                "configuration {i} does not belong to shard {k}/{n} of this study"
-                            ),
-                        )));
-                    }
-                }
-            }
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-            Err(e) => return Err(io_error(out, "read the output to resume", e)),
-        }
+    let job = Job {
+        study: &study,
+        shard,
+        format,
+        output,
+        resume,
+        checkpoint: Duration::from_secs_f64(checkpoint),
+        plot: args.get("plot"),
+        plot_column: args.get("plot-column"),
+    };
+    match threads {
+        None => job.run(),
+        Some(t) => rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build()
+            .map_err(|e| usage_error("--threads", format!("cannot start {t} threads: {e}")))?
+            .install(|| job.run()),
     }
-    let todo: Vec<usize> = mine
-        .iter()
-        .copied()
-        .filter(|i| !done.contains_key(i))
-        .collect();
-    let refs = study::references(&study, &mine)?;
-    let progress = std::io::stderr().is_terminal();
-    let mut rows: Vec<study::Row> = Vec::new();
-    let chunk_writes = format == Format::Csv && output.is_some();
-    let mut finished = mine.len() - todo.len();
-    for chunk in todo.chunks(CHUNK) {
-        let got = study::run(&study, &refs, chunk)?;
-        if format == Format::Csv {
-            for r in got {
-                let mut line = r.csv();
-                line.pop();
-                done.insert(r.index, line);
-            }
-            if chunk_writes {
-                write(output.expect("checked"), &render_csv(&header, &done))?;
-            }
+}
+
+/// One run of a study (or of one shard), as the command line asked for it.
+struct Job<'a> {
+    study: &'a Study,
+    shard: (usize, usize),
+    format: Format,
+    output: Option<&'a str>,
+    resume: bool,
+    /// Least time between two saves of the finished rows to the output.
+    checkpoint: Duration,
+    plot: Option<&'a str>,
+    plot_column: Option<&'a str>,
+}
+
+impl Job<'_> {
+    /// Computes the shard's configurations (in the current rayon pool) and writes them.
+    fn run(&self) -> Result<(), Error> {
+        let study = self.study;
+        let (k, n) = self.shard;
+        let provenance = study.provenance(k, n);
+        let header = study.columns().join(",");
+        let mine: Vec<usize> = (0..study.len()).filter(|i| i % n == k - 1).collect();
+        let mut done = match (self.resume, self.output) {
+            (true, Some(out)) => resumed_rows(out, study, self.shard, &header)?,
+            _ => BTreeMap::new(),
+        };
+        let todo: Vec<usize> = mine
+            .iter()
+            .copied()
+            .filter(|i| !done.contains_key(i))
+            .collect();
+        let refs = study::references(study, &mine)?;
+        let progress = std::io::stderr().is_terminal();
+        let mut rows: Vec<study::Row> = Vec::new();
+        let checkpoints = self.format == Format::Csv && self.output.is_some();
+        // without checkpoints one parallel batch is best; with them, batches small enough
+        // that a due save is not long delayed
+        let batch = if checkpoints {
+            BATCH_PER_THREAD * rayon::current_num_threads()
         } else {
-            rows.extend(got);
+            todo.len()
         }
-        finished += chunk.len();
+        .max(1);
+        let mut finished = mine.len() - todo.len();
+        let mut saved = Instant::now();
+        for chunk in todo.chunks(batch) {
+            let got = study::run(study, &refs, chunk)?;
+            if self.format == Format::Csv {
+                for r in got {
+                    let mut line = r.csv();
+                    line.pop();
+                    done.insert(r.index, line);
+                }
+            } else {
+                rows.extend(got);
+            }
+            finished += chunk.len();
+            if checkpoints && finished < mine.len() && saved.elapsed() >= self.checkpoint {
+                write(
+                    self.output.expect("checked"),
+                    &render_csv(&provenance, &header, &done),
+                )?;
+                saved = Instant::now();
+            }
+            if progress {
+                eprint!("\rstudy: {finished}/{} configurations", mine.len());
+            }
+        }
         if progress {
-            eprint!("\rstudy: {finished}/{} configurations", mine.len());
+            eprintln!();
         }
-    }
-    if progress {
-        eprintln!();
-    }
-    if let Some(p) = args.get("plot") {
-        if format != Format::Csv {
-            return Err(usage_error(
-                "--plot",
-                "plots are drawn from the CSV rows: use --format csv",
-            ));
+        if let Some(p) = self.plot {
+            if self.format != Format::Csv {
+                return Err(usage_error(
+                    "--plot",
+                    "plots are drawn from the CSV rows: use --format csv",
+                ));
+            }
+            let svg = plot_study(study, &header, &done, self.plot_column)?;
+            crate::report::write_atomic(std::path::Path::new(p), svg.as_bytes())
+                .map_err(|e| io_error(p, "write the plot", e))?;
         }
-        let svg = plot_study(&study, &header, &done, args.get("plot-column"))?;
-        crate::report::write_atomic(std::path::Path::new(p), svg.as_bytes())
-            .map_err(|e| io_error(p, "write the plot", e))?;
-    }
-    match format {
-        Format::Json => {
-            rows.sort_by_key(|r| r.index);
-            let mut s = serde_json::to_string_pretty(&study::json(&study, &rows))
-                .expect("JSON of plain data");
-            s.push('\n');
-            emit_text(output, &s)
+        match self.format {
+            Format::Json => {
+                rows.sort_by_key(|r| r.index);
+                let mut s =
+                    serde_json::to_string_pretty(&study::json_of_shard(study, &rows, self.shard))
+                        .expect("JSON of plain data");
+                s.push('\n');
+                emit_text(self.output, &s)
+            }
+            _ => emit_text(self.output, &render_csv(&provenance, &header, &done)),
         }
-        _ => emit_text(output, &render_csv(&header, &done)),
     }
 }
 
@@ -356,7 +562,9 @@ fn plot_study(
     ))
 }
 
-/// `spanfe study merge FILE... [--output FILE]`: joins shard CSVs.
+/// `spanfe study merge FILE... [--output FILE]`: joins shard CSVs into the file one run of
+/// the whole study writes, after checking they are shards of one study by one engine
+/// version, each shard once, every configuration once.
 fn cmd_merge(argv: &[String]) -> Result<(), Error> {
     let args = Args::parse(argv, &["output"])?;
     if args.positional.is_empty() {
@@ -365,62 +573,71 @@ fn cmd_merge(argv: &[String]) -> Result<(), Error> {
             "`study merge` needs the shard CSV files",
         ));
     }
-    let mut header: Option<String> = None;
+    // the first file's provenance and header, which every other file must share
+    let mut first: Option<(String, Provenance, String)> = None;
+    let mut shards: BTreeMap<usize, String> = BTreeMap::new();
     let mut rows: BTreeMap<usize, (String, String)> = BTreeMap::new();
-    let mut total: Option<(usize, String)> = None;
     for file in &args.positional {
-        let text =
-            std::fs::read_to_string(file).map_err(|e| io_error(file, "read the shard", e))?;
-        let (head, lines) = read_rows(file, &text, header.as_deref())?;
-        if header.is_none() {
-            if head.split(',').nth(1) != Some("configurations") {
-                return Err(Error::Input(InputError::new(
-                    file,
-                    "header",
-                    "not a study CSV (expected index,configurations,...)",
-                )));
-            }
-            header = Some(head);
-        }
-        for (i, line) in lines {
-            let t: usize = line
-                .split(',')
-                .nth(1)
-                .and_then(|s| s.parse().ok())
-                .ok_or_else(|| {
-                    Error::Input(InputError::new(
+        let bytes = std::fs::read(file).map_err(|e| io_error(file, "read the shard", e))?;
+        let csv = parse_csv(file, &String::from_utf8_lossy(&bytes), false)?;
+        let p = &csv.provenance;
+        let (k, n) = p.shard;
+        match &first {
+            None => first = Some((file.clone(), p.clone(), csv.header.clone())),
+            Some((f0, p0, h0)) => {
+                if let Some(why) = p.mismatch(p0) {
+                    return Err(input(
                         file,
-                        format!("index {i}"),
-                        "no configuration count in the second column",
-                    ))
-                })?;
-            match &total {
-                None => total = Some((t, file.clone())),
-                Some((t0, f0)) if *t0 != t => {
-                    return Err(Error::Input(InputError::new(
-                        file,
-                        "configurations",
-                        format!(
-                            "{t} configurations, but {f0} has {t0}: shards of different studies"
-                        ),
-                    )))
+                        "provenance",
+                        format!("{why} (in {f0}): shards of different studies or engines"),
+                    ));
                 }
-                _ => {}
+                if n != p0.shard.1 {
+                    return Err(input(
+                        file,
+                        "provenance",
+                        format!("shard {k}/{n}, but {f0} is one of {} shards", p0.shard.1),
+                    ));
+                }
+                if csv.header != *h0 {
+                    return Err(input(
+                        file,
+                        "header",
+                        format!(
+                            "the columns differ from {f0}'s ({})",
+                            first_difference(&csv.header, h0)
+                        ),
+                    ));
+                }
+            }
+        }
+        if let Some(other) = shards.insert(k, file.clone()) {
+            return Err(input(
+                file,
+                "provenance",
+                format!("duplicated: shard {k}/{n} is also {other}"),
+            ));
+        }
+        for (i, line) in csv.rows {
+            if i % n != k - 1 || i >= p.configurations {
+                return Err(input(
+                    file,
+                    format!("index {i}"),
+                    format!("configuration {i} does not belong to shard {k}/{n}"),
+                ));
             }
             if let Some((other, _)) = rows.get(&i) {
-                return Err(Error::Input(InputError::new(
+                return Err(input(
                     file,
                     format!("index {i}"),
                     format!("duplicated: configuration {i} is also in {other}"),
-                )));
+                ));
             }
             rows.insert(i, (file.clone(), line));
         }
     }
-    let header = header.expect("at least one file");
-    let Some((total, _)) = total else {
-        return Err(usage_error("FILE", "the shards hold no configurations"));
-    };
+    let (_, p0, header) = first.expect("at least one file");
+    let total = p0.configurations;
     let missing: Vec<usize> = (0..total).filter(|i| !rows.contains_key(i)).collect();
     if !missing.is_empty() {
         let shown: Vec<String> = missing.iter().take(10).map(|i| i.to_string()).collect();
@@ -434,12 +651,10 @@ fn cmd_merge(argv: &[String]) -> Result<(), Error> {
             ),
         ));
     }
-    if let Some(i) = rows.keys().find(|i| **i >= total) {
-        return Err(usage_error(
-            "FILE",
-            format!("configuration {i} is beyond the study's {total}"),
-        ));
-    }
     let lines: BTreeMap<usize, String> = rows.into_iter().map(|(i, (_, l))| (i, l)).collect();
-    emit_text(args.get("output"), &render_csv(&header, &lines))
+    let whole = Provenance {
+        shard: (1, 1),
+        ..p0
+    };
+    emit_text(args.get("output"), &render_csv(&whole, &header, &lines))
 }
