@@ -206,10 +206,7 @@ pub fn remove_stale(path: &Path) -> usize {
         let Ok(pid) = pid.parse::<u32>() else {
             continue;
         };
-        if pid != std::process::id()
-            && !sys::alive(pid)
-            && std::fs::remove_file(e.path()).is_ok()
-        {
+        if pid != std::process::id() && !sys::alive(pid) && std::fs::remove_file(e.path()).is_ok() {
             removed += 1;
         }
     }

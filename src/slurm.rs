@@ -248,7 +248,11 @@ mod tests {
         assert!(s.contains("'/home/a/it'\\''s a study.toml'"), "{s}");
         // every directive precedes the first command, as sbatch requires
         let first_cmd = s.lines().position(|l| l.starts_with("set ")).unwrap();
-        let last_directive = s.lines().rposition(|l| l.starts_with("#SBATCH")).unwrap();
+        let lines: Vec<&str> = s.lines().collect();
+        let last_directive = lines
+            .iter()
+            .rposition(|l| l.starts_with("#SBATCH"))
+            .unwrap();
         assert!(last_directive < first_cmd);
     }
 

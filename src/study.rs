@@ -67,33 +67,20 @@
 //! The model's own `[mesh]` settings apply (its `tolerance` sets the mesh of every
 //! configuration; `studies/bench-final-shaker.toml` loosens it to 1e-6 for speed).
 //!
-//! ## Running on a cluster
+//! ## Provenance, resume and shards
+//!
+//! Every study CSV opens with a comment line, its [`Provenance`]: the engine version, the
+//! SHA-256 of the study file and of its model file, the shard and the grid size. CSV readers
+//! skip it as a comment (pandas `comment="#"`). `--resume` keeps the rows of `--output`
+//! only when that line is this run's (another study, model, engine or shard is refused,
+//! exit 2), drops a last row cut short and computes it again. The output is saved
+//! (atomically) every `--checkpoint` seconds, so an interrupted run loses at most that.
 //!
 //! `--shard K/N` runs the configurations with `index % N == K − 1`; `spanfe study merge`
-//! joins the shards' CSV files into the file one run would have written. A Slurm job array:
-//!
-//! ```bash
-//! #!/bin/bash
-//! #SBATCH --job-name=span-study
-//! #SBATCH --array=0-15
-//! #SBATCH --cpus-per-task=2
-//! #SBATCH --time=01:00:00
-//! #SBATCH --output=logs/study-%A_%a.log
-//! set -euo pipefail
-//! mkdir -p shards
-//! spanfe study studies/bench-final-masses.toml \
-//!     --shard $((SLURM_ARRAY_TASK_ID+1))/$SLURM_ARRAY_TASK_COUNT \
-//!     --resume --output shards/part-$SLURM_ARRAY_TASK_ID.csv
-//! ```
-//!
-//! then, once the array has finished (e.g. `sbatch --dependency=afterok:JOBID merge.sh`):
-//!
-//! ```bash
-//! spanfe study merge shards/part-*.csv --output study.csv
-//! ```
-//!
-//! `--resume` makes a re-queued or pre-empted task pick up where it stopped: the output is
-//! rewritten (atomically) after every chunk of configurations.
+//! joins the shards' CSV files into the file one run would have written, provenance line
+//! included, and refuses shards of other studies or engine versions, a shard given twice
+//! and missing or duplicated configurations. `spanfe study STUDY --slurm DIR` writes the
+//! Slurm job array and its dependent merge job (see [`crate::slurm`]).
 
 use crate::assembly::System;
 use crate::error::{Error, InputError, SolveError};
@@ -270,7 +257,13 @@ impl Provenance {
             return None;
         }
         let mut field = |key: &str| -> Option<String> {
-            Some(words.next()?.strip_prefix(key)?.strip_prefix('=')?.to_string())
+            Some(
+                words
+                    .next()?
+                    .strip_prefix(key)?
+                    .strip_prefix('=')?
+                    .to_string(),
+            )
         };
         let engine = field("engine")?;
         let study_sha256 = field("study_sha256")?;

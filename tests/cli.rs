@@ -179,3 +179,266 @@ fn a_mesh_the_engine_cannot_afford_is_a_failed_solve_not_a_coarse_answer() {
     let (code, _, err) = spanfe(&["harmonic", loose.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
 }
+
+fn scratch(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("spanfe-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn bin() -> std::process::Command {
+    std::process::Command::new(env!("CARGO_BIN_EXE_spanfe"))
+}
+
+/// Names in `dir` of spanfe's temporary files.
+fn temporaries(dir: &std::path::Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".spanfe-tmp-"))
+        .collect()
+}
+
+#[test]
+fn stdout_write_errors_are_exit_1_not_a_silent_loss() {
+    let full = || {
+        std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap()
+    };
+    for args in [
+        vec!["modes", "models/bench-final.toml"],
+        vec!["--help"],
+        vec!["study", "studies/table-2.3.toml"],
+    ] {
+        let out = bin().args(&args).stdout(full()).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains("standard output"), "{err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    }
+    // past a file-size limit (1 KiB; the JSON is larger): an error, not a cut file and exit 0
+    let dir = scratch("fsize");
+    let file = dir.join("modes.json");
+    let out = std::process::Command::new("bash")
+        .arg("-c")
+        .arg(format!(
+            "ulimit -f 1; exec '{}' modes models/bench-final.toml --format json > '{}'",
+            env!("CARGO_BIN_EXE_spanfe"),
+            file.display()
+        ))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("standard output"), "{err}");
+    // and through --output, the destination is not created at all
+    let dest = dir.join("out.json");
+    let out = std::process::Command::new("bash")
+        .arg("-c")
+        .arg(format!(
+            "ulimit -f 1; exec '{}' modes models/bench-final.toml --format json --output '{}'",
+            env!("CARGO_BIN_EXE_spanfe"),
+            dest.display()
+        ))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(!dest.exists());
+    assert!(temporaries(&dir).is_empty());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn output_onto_a_symlink_writes_its_target_and_onto_a_fifo_writes_through() {
+    use std::os::unix::fs::FileTypeExt;
+    let dir = scratch("links");
+    let (_, expected, _) = spanfe(&["modes", "models/bench-final.toml", "--count", "3"]);
+    let target = dir.join("target.txt");
+    std::fs::write(&target, "old").unwrap();
+    let link = dir.join("link.txt");
+    std::os::unix::fs::symlink("target.txt", &link).unwrap();
+    let args = |o: &std::path::Path| {
+        vec![
+            "modes".to_string(),
+            "models/bench-final.toml".into(),
+            "--count".into(),
+            "3".into(),
+            "--output".into(),
+            o.display().to_string(),
+        ]
+    };
+    let st = bin().args(args(&link)).status().unwrap();
+    assert!(st.success());
+    assert!(std::fs::symlink_metadata(&link)
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    assert_eq!(std::fs::read_to_string(&target).unwrap(), expected);
+    // a dangling link: its target is created
+    let dangling = dir.join("dangling.txt");
+    std::os::unix::fs::symlink("made.txt", &dangling).unwrap();
+    assert!(bin().args(args(&dangling)).status().unwrap().success());
+    assert_eq!(
+        std::fs::read_to_string(dir.join("made.txt")).unwrap(),
+        expected
+    );
+    // a FIFO is written through and stays a FIFO
+    let fifo = dir.join("pipe");
+    assert!(std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap()
+        .success());
+    let mut child = bin().args(args(&fifo)).spawn().unwrap();
+    let got = std::fs::read_to_string(&fifo).unwrap();
+    assert!(child.wait().unwrap().success());
+    assert_eq!(got, expected);
+    assert!(std::fs::symlink_metadata(&fifo)
+        .unwrap()
+        .file_type()
+        .is_fifo());
+    assert!(temporaries(&dir).is_empty());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+fn host() -> String {
+    std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .unwrap()
+        .trim()
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '.' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+/// Waits until a temporary file of the destination appears in `dir`.
+fn wait_for_temporary(dir: &std::path::Path, child: &mut std::process::Child) {
+    let t0 = std::time::Instant::now();
+    while temporaries(dir).is_empty() {
+        assert!(child.try_wait().unwrap().is_none(), "finished too early");
+        assert!(t0.elapsed().as_secs() < 60, "no temporary file appeared");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+}
+
+#[test]
+fn a_killed_output_write_leaves_no_partial_file_and_its_temporary_is_cleaned() {
+    use std::os::unix::process::ExitStatusExt;
+    let dir = scratch("killed-write");
+    let dest = dir.join("modes.json");
+    std::fs::write(&dest, "old\n").unwrap();
+    let run = |pause: &str| {
+        bin()
+            .args(["modes", "models/bench-final.toml", "--format", "json"])
+            .arg("--output")
+            .arg(&dest)
+            .env("SPANFE_FAULT_PAUSE_MS", pause)
+            .spawn()
+            .unwrap()
+    };
+    // SIGKILL between writing the temporary file and the rename: the destination keeps
+    // its old whole content; the temporary file cannot be removed by the killed process
+    let mut child = run("20000");
+    wait_for_temporary(&dir, &mut child);
+    child.kill().unwrap();
+    assert_eq!(child.wait().unwrap().signal(), Some(9));
+    assert_eq!(std::fs::read_to_string(&dest).unwrap(), "old\n");
+    let stale = temporaries(&dir);
+    assert_eq!(stale.len(), 1);
+    assert!(stale[0].starts_with(&format!(".modes.json.spanfe-tmp-{}-", host())));
+    // SIGTERM at the same point: this run first removed the killed run's file (its
+    // process is gone), and its handler removes its own
+    let mut child = run("20000");
+    let own = format!("-{}", child.id());
+    while !temporaries(&dir).iter().any(|t| t.ends_with(&own)) {
+        assert!(child.try_wait().unwrap().is_none());
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    assert!(!temporaries(&dir).contains(&stale[0]), "stale file removed");
+    let st = std::process::Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(st.success());
+    assert_eq!(child.wait().unwrap().signal(), Some(15));
+    assert!(temporaries(&dir).is_empty(), "{:?}", temporaries(&dir));
+    assert_eq!(std::fs::read_to_string(&dest).unwrap(), "old\n");
+    // a temporary file of a live process (this test) is not touched by the next run; one
+    // of a process that does not exist is
+    let tmp = |pid: u32| dir.join(format!(".modes.json.spanfe-tmp-{}-{pid}", host()));
+    let live = tmp(std::process::id());
+    std::fs::write(&live, "in progress").unwrap();
+    std::fs::write(tmp(999_999_999), "left by a killed run").unwrap();
+    // the next write removes the dead process's file and writes the whole output
+    let (code, _, err) = spanfe(&[
+        "modes",
+        "models/bench-final.toml",
+        "--format",
+        "json",
+        "--output",
+        dest.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&dest).unwrap()).unwrap();
+    assert_eq!(v["modes"].as_array().unwrap().len(), 12);
+    assert_eq!(
+        temporaries(&dir),
+        vec![live.file_name().unwrap().to_string_lossy().into_owned()]
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn concurrent_jobs_writing_one_output_leave_one_whole_file() {
+    let dir = scratch("concurrent");
+    let dest = dir.join("modes.json");
+    let counts = ["3", "5", "8", "12"];
+    let expected: Vec<String> = counts
+        .iter()
+        .map(|c| {
+            spanfe(&[
+                "modes",
+                "models/bench-final.toml",
+                "--format",
+                "json",
+                "--count",
+                c,
+            ])
+            .1
+        })
+        .collect();
+    for round in 0..3 {
+        // the pause makes the four writes overlap: all four temporary files exist at once
+        let children: Vec<_> = counts
+            .iter()
+            .map(|c| {
+                bin()
+                    .args(["modes", "models/bench-final.toml", "--format", "json"])
+                    .args(["--count", c, "--output"])
+                    .arg(&dest)
+                    .env("SPANFE_FAULT_PAUSE_MS", "300")
+                    .spawn()
+                    .unwrap()
+            })
+            .collect();
+        for mut c in children {
+            assert!(c.wait().unwrap().success(), "round {round}");
+        }
+        let got = std::fs::read_to_string(&dest).unwrap();
+        assert!(
+            expected.contains(&got),
+            "round {round}: the file is not one whole output"
+        );
+        assert!(temporaries(&dir).is_empty());
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

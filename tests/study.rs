@@ -77,7 +77,8 @@ fn shards_merged_equal_one_run() {
     args.extend(["--output", merged.to_str().unwrap()]);
     ok(&spanfe(&args));
     let a = std::fs::read(&full).unwrap();
-    assert_eq!(String::from_utf8_lossy(&a).lines().count(), 1 + 14);
+    // the provenance line, the header and one row per configuration
+    assert_eq!(String::from_utf8_lossy(&a).lines().count(), 2 + 14);
     assert_eq!(a, std::fs::read(&merged).unwrap(), "merged shards differ");
 
     // a missing shard and a duplicated one are errors naming the problem
@@ -121,7 +122,14 @@ fn deterministic_across_thread_counts() {
     // and the command line writes the same bytes
     let cli = spanfe(&["study", s.to_str().unwrap()]);
     ok(&cli);
-    assert_eq!(String::from_utf8_lossy(&cli.stdout), one);
+    let stdout = String::from_utf8_lossy(&cli.stdout);
+    let (provenance, csv) = stdout.split_once('\n').unwrap();
+    assert_eq!(csv, one);
+    assert_eq!(
+        provenance,
+        study.provenance(1, 1).line(),
+        "the first line records the study"
+    );
 }
 
 #[test]
@@ -148,11 +156,11 @@ fn resume_keeps_finished_rows_and_completes_the_rest() {
     ok(&spanfe(&["study", s, "--resume", "--output", o]));
     assert_eq!(std::fs::read_to_string(&out).unwrap(), marked);
 
-    // a file from another study is refused
+    // a file without provenance is refused
     std::fs::write(&out, "index,configurations,tension_n\n0,1,800\n").unwrap();
     let r = spanfe(&["study", s, "--resume", "--output", o]);
     assert_eq!(r.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&r.stderr).contains("header"));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("provenance"));
 }
 
 #[test]
@@ -373,6 +381,366 @@ fn a_section_bounds_the_rms_maximum_of_device_and_bare_span() {
     assert!(
         part[0][1] < whole[0][1],
         "the bare maximum lies outside the section"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Lines of a study CSV after its provenance line and header.
+fn data_rows(text: &str) -> Vec<&str> {
+    text.lines().skip(2).collect()
+}
+
+fn code_and_err(out: &Output) -> (Option<i32>, String) {
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// A refusal: exit 2, one line, naming the file and containing `why`.
+fn refused(out: &Output, file: &str, why: &str) {
+    let (code, err) = code_and_err(out);
+    assert_eq!(code, Some(2), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(
+        err.contains(file) && err.contains(why),
+        "want '{why}': {err}"
+    );
+}
+
+#[test]
+fn resume_refuses_rows_of_another_study_and_recomputes_a_row_cut_short() {
+    let dir = scratch("resume-honest");
+    let s = write_study(&dir, GRID, OUT);
+    let s = s.to_str().unwrap();
+    let out = dir.join("out.csv");
+    let o = out.to_str().unwrap();
+    ok(&spanfe(&["study", s, "--output", o]));
+    let full = std::fs::read_to_string(&out).unwrap();
+    let resume = || spanfe(&["study", s, "--resume", "--output", o]);
+
+    // the last row cut mid-line (no newline): dropped and computed again
+    let cut = &full[..full.len() - 40];
+    std::fs::write(&out, cut).unwrap();
+    let r = resume();
+    ok(&r);
+    assert!(String::from_utf8_lossy(&r.stderr).contains("cut short"));
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), full);
+    // ... and cut to its first 12 fields, newline kept
+    let last = *data_rows(&full).last().unwrap();
+    let twelve: Vec<&str> = last.split(',').take(12).collect();
+    let cut = full.replace(last, &twelve.join(","));
+    std::fs::write(&out, &cut).unwrap();
+    ok(&resume());
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), full);
+
+    // a row cut short that is not the last is damage, not an interruption
+    let second = data_rows(&full)[1];
+    let damaged = full.replace(second, &second[..second.len() / 2]);
+    std::fs::write(&out, &damaged).unwrap();
+    refused(&resume(), "out.csv", "line 4");
+    // a row given twice
+    let first = data_rows(&full)[0];
+    std::fs::write(&out, full.replace(first, &format!("{first}\n{first}"))).unwrap();
+    refused(&resume(), "out.csv", "appears twice");
+
+    // the rows of the same columns from other axis values: another study file
+    let other = dir.join("other");
+    std::fs::create_dir_all(&other).unwrap();
+    let s2 = write_study(&other, &GRID.replace("0.132", "0.2"), OUT);
+    std::fs::write(&out, &full).unwrap();
+    let r = spanfe(&["study", s2.to_str().unwrap(), "--resume", "--output", o]);
+    refused(&r, "out.csv", "different study file");
+    assert_eq!(
+        std::fs::read_to_string(&out).unwrap(),
+        full,
+        "file untouched"
+    );
+
+    // the same study text on another model file
+    let model = std::fs::read_to_string(repo("studies/bench-final-shaker.toml")).unwrap();
+    let same_dir = dir.join("same");
+    std::fs::create_dir_all(&same_dir).unwrap();
+    std::fs::write(same_dir.join("m.toml"), &model).unwrap();
+    let twin = same_dir.join("study.toml");
+    std::fs::write(
+        &twin,
+        format!("model = \"m.toml\"\n[device]\nname = \"mass\"\nposition = 1.0\nmass = 0.1\n{GRID}\n[output]\n{OUT}\n"),
+    )
+    .unwrap();
+    let t = twin.to_str().unwrap();
+    let o2 = same_dir.join("out.csv");
+    let o2 = o2.to_str().unwrap();
+    ok(&spanfe(&["study", t, "--shard", "1/3", "--output", o2]));
+    std::fs::write(same_dir.join("m.toml"), model.replace("872.0", "880.0")).unwrap();
+    let r = spanfe(&["study", t, "--shard", "1/3", "--resume", "--output", o2]);
+    refused(&r, "out.csv", "different model file");
+
+    // another shard of the same study
+    std::fs::write(same_dir.join("m.toml"), &model).unwrap();
+    let r = spanfe(&["study", t, "--shard", "2/3", "--resume", "--output", o2]);
+    refused(&r, "out.csv", "shard 1/3");
+    // another engine version
+    let text = std::fs::read_to_string(o2).unwrap();
+    std::fs::write(o2, text.replacen("engine=", "engine=0.0.0-", 1)).unwrap();
+    let r = spanfe(&["study", t, "--shard", "1/3", "--resume", "--output", o2]);
+    refused(&r, "out.csv", "written by spanfe 0.0.0-");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn merge_refuses_shards_of_other_studies_versions_or_cut_short() {
+    let dir = scratch("merge-provenance");
+    let a = write_study(&dir, GRID, OUT);
+    let other = dir.join("b");
+    std::fs::create_dir_all(&other).unwrap();
+    let b = write_study(&other, &GRID.replace("0.383", "0.4"), OUT);
+    let shard = |study: &Path, k: usize, name: &str| -> String {
+        let p = dir.join(name);
+        ok(&spanfe(&[
+            "study",
+            study.to_str().unwrap(),
+            "--shard",
+            &format!("{k}/2"),
+            "--output",
+            p.to_str().unwrap(),
+        ]));
+        p.to_str().unwrap().to_string()
+    };
+    let (a1, a2, b2) = (
+        shard(&a, 1, "a1.csv"),
+        shard(&a, 2, "a2.csv"),
+        shard(&b, 2, "b2.csv"),
+    );
+    let merged = spanfe(&["study", "merge", &a1, &a2]);
+    ok(&merged);
+    let full = spanfe(&["study", a.to_str().unwrap()]);
+    assert_eq!(
+        merged.stdout, full.stdout,
+        "merged equals one run, provenance too"
+    );
+
+    refused(
+        &spanfe(&["study", "merge", &a1, &b2]),
+        "b2.csv",
+        "different study",
+    );
+    let text = std::fs::read_to_string(&a2).unwrap();
+    let v = dir.join("v.csv");
+    std::fs::write(&v, text.replacen("engine=", "engine=9.9.9-", 1)).unwrap();
+    refused(
+        &spanfe(&["study", "merge", &a1, v.to_str().unwrap()]),
+        "v.csv",
+        "written by spanfe",
+    );
+    let copy = dir.join("copy.csv");
+    std::fs::copy(&a1, &copy).unwrap();
+    refused(
+        &spanfe(&["study", "merge", &a1, copy.to_str().unwrap(), &a2]),
+        "copy.csv",
+        "duplicated",
+    );
+    let cut = dir.join("cut.csv");
+    std::fs::write(&cut, &text[..text.len() - 10]).unwrap();
+    refused(
+        &spanfe(&["study", "merge", &a1, cut.to_str().unwrap()]),
+        "cut.csv",
+        "cut short",
+    );
+    // a shard without provenance (a plain CSV) is not a shard
+    let plain = dir.join("plain.csv");
+    std::fs::write(&plain, text.split_once('\n').unwrap().1).unwrap();
+    refused(
+        &spanfe(&["study", "merge", &a1, plain.to_str().unwrap()]),
+        "plain.csv",
+        "provenance",
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Kills a study mid-run with `signal`, then resumes it: the file left behind is a whole
+/// checkpoint, nothing of the temporary file remains (SIGTERM) or it is cleaned by the
+/// next run (SIGKILL), and the resumed file is byte for byte the uninterrupted run's.
+fn kill_and_resume(signal: &str) {
+    use std::os::unix::process::ExitStatusExt;
+    let dir = scratch(&format!("kill-{signal}"));
+    let s = write_study(&dir, GRID, OUT);
+    let s = s.to_str().unwrap();
+    let whole = dir.join("whole.csv");
+    ok(&spanfe(&["study", s, "--output", whole.to_str().unwrap()]));
+    let whole = std::fs::read_to_string(&whole).unwrap();
+    let total = data_rows(&whole).len();
+    let out = dir.join("out.csv");
+    // one thread: batches of 4 configurations, a save after each (--checkpoint 0), each
+    // save held 300 ms before its rename so the kill lands while rows remain to do
+    let mut child = Command::new(env!("CARGO_BIN_EXE_spanfe"))
+        .args(["study", s, "--threads", "1", "--checkpoint", "0"])
+        .args(["--resume", "--output", out.to_str().unwrap()])
+        .env("SPANFE_FAULT_PAUSE_MS", "300")
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    let saved = loop {
+        if let Ok(t) = std::fs::read_to_string(&out) {
+            let n = data_rows(&t).len();
+            if n > 0 {
+                break n;
+            }
+        }
+        assert!(t0.elapsed().as_secs() < 120, "no checkpoint written");
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "finished before a kill"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    };
+    assert!(saved < total, "{saved} of {total} rows saved");
+    let pid = child.id().to_string();
+    let sig = if signal == "KILL" { 9 } else { 15 };
+    assert!(Command::new("kill")
+        .args([&format!("-{signal}"), &pid])
+        .status()
+        .unwrap()
+        .success());
+    let status = child.wait().unwrap();
+    assert_eq!(status.signal(), Some(sig), "{status:?}");
+    // what was left is a whole checkpoint: a prefix of the uninterrupted rows
+    let left = std::fs::read_to_string(&out).unwrap();
+    assert!(left.ends_with('\n'));
+    assert!(
+        whole.starts_with(&left),
+        "the checkpoint is the run's first rows"
+    );
+    let temporaries = || {
+        std::fs::read_dir(&dir)
+            .unwrap()
+            .filter(|e| {
+                let name = e.as_ref().unwrap().file_name();
+                name.to_string_lossy().contains(".spanfe-tmp-")
+            })
+            .count()
+    };
+    if signal == "TERM" {
+        assert_eq!(temporaries(), 0, "SIGTERM removes the temporary file");
+    }
+    let r = spanfe(&["study", s, "--resume", "--output", out.to_str().unwrap()]);
+    ok(&r);
+    let done = data_rows(&left).len();
+    assert!(
+        String::from_utf8_lossy(&r.stderr).contains(&format!("{done} of the {total}")),
+        "resumed from the checkpoint: {}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), whole);
+    assert_eq!(temporaries(), 0, "no temporary file left");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_study_killed_by_sigterm_resumes_to_the_uninterrupted_bytes() {
+    kill_and_resume("TERM");
+}
+
+#[test]
+fn a_study_killed_by_sigkill_resumes_to_the_uninterrupted_bytes() {
+    kill_and_resume("KILL");
+}
+
+#[test]
+fn threads_option_gives_the_same_bytes() {
+    let dir = scratch("threads-cli");
+    let s = write_study(&dir, GRID, OUT);
+    let s = s.to_str().unwrap();
+    let one = spanfe(&["study", s, "--threads", "1"]);
+    ok(&one);
+    let three = spanfe(&["study", s, "--threads", "3"]);
+    ok(&three);
+    assert_eq!(one.stdout, three.stdout);
+    refused(
+        &spanfe(&["study", s, "--threads", "0"]),
+        "command line",
+        "--threads",
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn slurm_scripts_run_the_shards_and_their_merge() {
+    let dir = scratch("slurm");
+    let s = write_study(&dir, GRID, OUT);
+    let s = s.to_str().unwrap();
+    let jobs = dir.join("jobs");
+    let out = spanfe(&[
+        "study",
+        s,
+        "--slurm",
+        jobs.to_str().unwrap(),
+        "--shards",
+        "3",
+        "--max-running",
+        "2",
+        "--cpus-per-task",
+        "2",
+        "--partition",
+        "short",
+        "--time",
+        "00:10:00",
+    ]);
+    ok(&out);
+    let array = std::fs::read_to_string(jobs.join("array.sh")).unwrap();
+    assert!(array.contains("#SBATCH --array=0-2%2"));
+    assert!(array.contains(&format!("'{}'", env!("CARGO_BIN_EXE_spanfe"))));
+    // without Slurm, run each task as Slurm would: SLURM_ARRAY_TASK_ID = 0, 1, 2, then merge
+    for i in 0..3 {
+        let st = Command::new("bash")
+            .arg(jobs.join("array.sh"))
+            .env("SLURM_ARRAY_TASK_ID", i.to_string())
+            .status()
+            .unwrap();
+        assert!(st.success());
+    }
+    assert!(Command::new("bash")
+        .arg(jobs.join("merge.sh"))
+        .status()
+        .unwrap()
+        .success());
+    let single = spanfe(&["study", s]);
+    ok(&single);
+    assert_eq!(
+        std::fs::read(jobs.join("study.csv")).unwrap(),
+        single.stdout
+    );
+
+    // the shard count from a target time per task: a tiny target gives one shard per
+    // configuration, a generous one a single shard
+    let n = |t: &str| -> String {
+        let o = spanfe(&[
+            "study",
+            s,
+            "--slurm",
+            jobs.to_str().unwrap(),
+            "--task-time",
+            t,
+        ]);
+        ok(&o);
+        String::from_utf8_lossy(&o.stdout)
+            .lines()
+            .next()
+            .unwrap()
+            .to_string()
+    };
+    assert!(n("0.000001").starts_with("14 configurations in 14 shards"));
+    assert!(n("10h").starts_with("14 configurations in 1 shards"));
+    refused(
+        &spanfe(&["study", s, "--slurm", jobs.to_str().unwrap()]),
+        "command line",
+        "--shards",
+    );
+    refused(
+        &spanfe(&["study", s, "--shards", "2"]),
+        "command line",
+        "needs --slurm",
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }

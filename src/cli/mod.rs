@@ -485,7 +485,9 @@ fn cmd_validate(argv: &[String]) -> Result<(), Error> {
 pub fn run(argv: &[String]) -> i32 {
     crate::output::install();
     let result = match argv.first().map(String::as_str) {
-        None | Some("--help") | Some("-h") | Some("help") => to_stdout(format!("{USAGE}\n").as_bytes()),
+        None | Some("--help") | Some("-h") | Some("help") => {
+            to_stdout(format!("{USAGE}\n").as_bytes())
+        }
         Some("--version") | Some("-V") => {
             to_stdout(format!("spanfe {}\n", env!("CARGO_PKG_VERSION")).as_bytes())
         }

@@ -33,8 +33,7 @@ fn slurm_word(args: &Args, name: &str) -> Result<Option<String>, Error> {
         None => Ok(None),
         Some(s)
             if !s.is_empty()
-                && s
-                    .chars()
+                && s.chars()
                     .all(|c| c.is_ascii_alphanumeric() || "_.,-".contains(c)) =>
         {
             Ok(Some(s.to_string()))
@@ -48,12 +47,8 @@ fn slurm_word(args: &Args, name: &str) -> Result<Option<String>, Error> {
 
 /// An absolute form of `p` (against the current directory), without requiring it to exist.
 fn absolute(p: &Path) -> Result<PathBuf, Error> {
-    std::path::absolute(p).map_err(|e| {
-        usage_error(
-            "",
-            format!("cannot make {} absolute: {e}", p.display()),
-        )
-    })
+    std::path::absolute(p)
+        .map_err(|e| usage_error("", format!("cannot make {} absolute: {e}", p.display())))
 }
 
 /// Seconds to solve the first configuration's bare reference and then the configuration
@@ -73,7 +68,12 @@ fn time_first_configuration(study: &Study) -> Result<(f64, f64), Error> {
 }
 
 /// `spanfe study STUDY --slurm DIR [--shards N | --task-time T] ...`.
-pub(crate) fn cmd_slurm(study_path: &Path, dir: &str, args: &Args, submit: bool) -> Result<(), Error> {
+pub(crate) fn cmd_slurm(
+    study_path: &Path,
+    dir: &str,
+    args: &Args,
+    submit: bool,
+) -> Result<(), Error> {
     let study = Study::from_file(study_path)?;
     let cpus = args.positive_integer("cpus-per-task")?.unwrap_or(1);
     let checkpoint_s = match args.get("checkpoint") {
@@ -92,7 +92,8 @@ pub(crate) fn cmd_slurm(study_path: &Path, dir: &str, args: &Args, submit: bool)
         None => None,
         Some(t)
             if !t.is_empty()
-                && t.chars().all(|c| c.is_ascii_digit() || c == ':' || c == '-') =>
+                && t.chars()
+                    .all(|c| c.is_ascii_digit() || c == ':' || c == '-') =>
         {
             Some(t.to_string())
         }
@@ -156,7 +157,10 @@ pub(crate) fn cmd_slurm(study_path: &Path, dir: &str, args: &Args, submit: bool)
     let dir_abs = std::fs::canonicalize(dir)
         .map_err(|e| usage_error("--slurm", format!("cannot resolve {dir}: {e}")))?;
     let dir_str = dir_abs.display().to_string();
-    if dir_str.chars().any(|c| c.is_whitespace() || "%'\"\\".contains(c)) {
+    if dir_str
+        .chars()
+        .any(|c| c.is_whitespace() || "%'\"\\".contains(c))
+    {
         return Err(usage_error(
             "--slurm",
             format!("{dir_str}: Slurm log paths cannot hold spaces, quotes or '%': choose another directory"),
@@ -182,7 +186,11 @@ pub(crate) fn cmd_slurm(study_path: &Path, dir: &str, args: &Args, submit: bool)
     let job_name = format!(
         "spanfe-{}",
         stem.chars()
-            .map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' })
+            .map(|c| if c.is_ascii_alphanumeric() || c == '-' {
+                c
+            } else {
+                '_'
+            })
             .collect::<String>()
     );
     let plan = Plan {

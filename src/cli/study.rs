@@ -88,10 +88,10 @@ fn parse_csv(path: &str, text: &str, tolerate_tail: bool) -> Result<StudyCsv, Er
                 dropped_tail = true;
                 continue;
             }
-            let why = if fields != columns {
-                format!("{fields} fields where the header has {columns}")
+            let why = if k == last && !complete {
+                "the last row has no newline: the file was cut short".to_string()
             } else {
-                "the last row has no newline: the file was cut short".into()
+                format!("{fields} fields where the header has {columns}: a row cut short")
             };
             return Err(input(path, format!("line {}", k + 1), why));
         }
