@@ -244,6 +244,8 @@ if ls -A "$W/run2/shards" | grep -q '^\.shard-1-of-4\.csv\.spanfe-tmp-'; then
 fi
 say "task ${A2}_0 cancelled with $saved of 12 rows saved; requeueing it"
 scontrol requeue "${A2}_0" || fail "scontrol requeue ${A2}_0 failed"
+# a requeued job is held back two minutes by default before it may start again
+scontrol update JobId="${A2}_0" StartTime=now || fail "cannot release ${A2}_0 at once"
 wait_job "$A2" 300
 grep -q "resuming .*: $saved of the 12 configurations of shard 1/4 done" "$W/run2/logs/shard-0.log" ||
     fail "the requeued task did not resume from its $saved saved rows"
@@ -263,4 +265,27 @@ wait_job "$M2" 300
 cmp "$W/single.csv" "$W/run2/study.csv" || fail "merged CSV after the requeue differs from the single run"
 END=$(date +%s)
 say "requeued task resumed; merged CSV equals the single run byte for byte ($((END - PHASE1)) s)"
+
+# with SLURM_SCALING=1: wall times of studies/bench-final-speed.toml through the cluster in
+# 1, 2 and 4 shards (from submission to the merged file), beside one process on every core
+if [ "${SLURM_SCALING:-0}" = 1 ]; then
+    SPEED="$ROOT/studies/bench-final-speed.toml"
+    t0=$(date +%s.%N)
+    "$BIN" study "$SPEED" --threads "$CPUS" --output "$W/speed-single.csv"
+    t1=$(date +%s.%N)
+    say "scaling: one process, $CPUS threads: $(awk "BEGIN { printf \"%.2f\", $t1 - $t0 }") s"
+    for n in 1 2 4; do
+        c=$((CPUS / n))
+        [ $c -ge 1 ] || c=1
+        t0=$(date +%s.%N)
+        "$BIN" study "$SPEED" --slurm "$W/speed$n" --shards $n --cpus-per-task $c \
+            --submit >"$W/speed$n.out"
+        m=$(job_id merge "$W/speed$n.out")
+        while [ -n "$(squeue -h -j "$m" -o %i 2>/dev/null)" ]; do sleep 0.1; done
+        t1=$(date +%s.%N)
+        cmp "$W/speed-single.csv" "$W/speed$n/study.csv" || fail "speed study in $n shards differs"
+        tasks=$(grep -h "^study: .*in [0-9.]* s" "$W/speed$n"/logs/shard-*.log | sed 's/.* in \([0-9.]*\) s.*/\1/' | tr '\n' ' ')
+        say "scaling: $n shard(s) x $c CPU(s): $(awk "BEGIN { printf \"%.2f\", $t1 - $t0 }") s from submission to merged file; tasks: $tasks s"
+    done
+fi
 say "PASS in $((END - START)) s (install $((INSTALLED - START)) s, cluster start $((UP - INSTALLED)) s)"

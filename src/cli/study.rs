@@ -380,6 +380,7 @@ impl Job<'_> {
             .copied()
             .filter(|i| !done.contains_key(i))
             .collect();
+        let started = Instant::now();
         let refs = study::references(study, &mine)?;
         let progress = std::io::stderr().is_terminal();
         let mut rows: Vec<study::Row> = Vec::new();
@@ -441,7 +442,17 @@ impl Job<'_> {
                 emit_text(self.output, &s)
             }
             _ => emit_text(self.output, &render_csv(&provenance, &header, &done)),
+        }?;
+        if let Some(out) = self.output {
+            // for batch logs: what this run did
+            eprintln!(
+                "study: shard {k}/{n}: {} configurations ({} computed) in {:.2} s, written to {out}",
+                mine.len(),
+                todo.len(),
+                started.elapsed().as_secs_f64()
+            );
         }
+        Ok(())
     }
 }
 
