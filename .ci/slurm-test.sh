@@ -109,7 +109,6 @@ PIDS+=($!)
 for _ in $(seq 100); do [ -S "$W/munge/munge.sock" ] && break; sleep 0.1; done
 [ -S "$W/munge/munge.sock" ] || fail "munged did not start"
 
-NODE=$(hostname -s)
 HW=$(slurmd -C | head -n 1)
 case "$HW" in NodeName=*) ;; *) fail "slurmd -C printed no node line: $HW" ;; esac
 NODE=$(echo "$HW" | sed 's/^NodeName=\([^ ]*\).*/\1/')
