@@ -1247,3 +1247,81 @@ pub fn json_of_shard(study: &Study, rows: &[Row], shard: (usize, usize)) -> serd
         "rows": items,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Provenance;
+
+    fn sample() -> Provenance {
+        Provenance {
+            engine: "0.1.0".into(),
+            study_sha256: "ab".repeat(32),
+            model_sha256: "cd".repeat(32),
+            shard: (3, 8),
+            configurations: 120,
+        }
+    }
+
+    #[test]
+    fn provenance_line_reads_back_and_malformed_lines_are_not_provenance() {
+        let p = sample();
+        let line = p.line();
+        assert!(line.starts_with("# spanfe-study engine=0.1.0 study_sha256=abab"));
+        assert_eq!(Provenance::parse(&line), Some(p.clone()));
+        for bad in [
+            line.replace("# ", "#"),
+            line.replace("spanfe-study", "spanfe"),
+            line.replace("shard=3/8", "shard=3"),
+            line.replace("configurations=120", "configurations=many"),
+            format!("{line} extra=1"),
+            "index,configurations".to_string(),
+            String::new(),
+        ] {
+            assert_eq!(Provenance::parse(&bad), None, "{bad}");
+        }
+    }
+
+    #[test]
+    fn mismatch_names_what_differs_and_ignores_the_shard() {
+        let p = sample();
+        let other_shard = Provenance {
+            shard: (1, 8),
+            ..p.clone()
+        };
+        assert_eq!(p.mismatch(&other_shard), None);
+        let cases = [
+            (
+                Provenance {
+                    engine: "0.2.0".into(),
+                    ..p.clone()
+                },
+                "written by spanfe 0.2.0",
+            ),
+            (
+                Provenance {
+                    study_sha256: "ef".repeat(32),
+                    ..p.clone()
+                },
+                "different study file",
+            ),
+            (
+                Provenance {
+                    model_sha256: "ef".repeat(32),
+                    ..p.clone()
+                },
+                "different model file",
+            ),
+            (
+                Provenance {
+                    configurations: 7,
+                    ..p.clone()
+                },
+                "7 configurations",
+            ),
+        ];
+        for (q, why) in cases {
+            let m = q.mismatch(&p).expect("a difference");
+            assert!(m.contains(why), "{m}");
+        }
+    }
+}

@@ -657,6 +657,19 @@ fn threads_option_gives_the_same_bytes() {
     let three = spanfe(&["study", s, "--threads", "3"]);
     ok(&three);
     assert_eq!(one.stdout, three.stdout);
+    // the JSON output carries the same provenance
+    let json = spanfe(&["study", s, "--format", "json", "--shard", "2/3"]);
+    ok(&json);
+    let v: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    let study = Study::from_file(Path::new(s)).unwrap();
+    assert_eq!(v["provenance"]["study_sha256"], study.study_sha256.as_str());
+    assert_eq!(v["provenance"]["model_sha256"], study.model_sha256.as_str());
+    assert_eq!(v["provenance"]["shard"], "2/3");
+    assert_eq!(v["provenance"]["engine"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(
+        study.model_sha256,
+        spanfe::hash::sha256_hex(&std::fs::read(repo("studies/bench-final-shaker.toml")).unwrap())
+    );
     refused(
         &spanfe(&["study", s, "--threads", "0"]),
         "command line",
