@@ -67,33 +67,20 @@
 //! The model's own `[mesh]` settings apply (its `tolerance` sets the mesh of every
 //! configuration; `studies/bench-final-shaker.toml` loosens it to 1e-6 for speed).
 //!
-//! ## Running on a cluster
+//! ## Provenance, resume and shards
+//!
+//! Every study CSV opens with a comment line, its [`Provenance`]: the engine version, the
+//! SHA-256 of the study file and of its model file, the shard and the grid size. CSV readers
+//! skip it as a comment (pandas `comment="#"`). `--resume` keeps the rows of `--output`
+//! only when that line is this run's (another study, model, engine or shard is refused,
+//! exit 2), drops a last row cut short and computes it again. The output is saved
+//! (atomically) every `--checkpoint` seconds, so an interrupted run loses at most that.
 //!
 //! `--shard K/N` runs the configurations with `index % N == K − 1`; `spanfe study merge`
-//! joins the shards' CSV files into the file one run would have written. A Slurm job array:
-//!
-//! ```bash
-//! #!/bin/bash
-//! #SBATCH --job-name=span-study
-//! #SBATCH --array=0-15
-//! #SBATCH --cpus-per-task=2
-//! #SBATCH --time=01:00:00
-//! #SBATCH --output=logs/study-%A_%a.log
-//! set -euo pipefail
-//! mkdir -p shards
-//! spanfe study studies/bench-final-masses.toml \
-//!     --shard $((SLURM_ARRAY_TASK_ID+1))/$SLURM_ARRAY_TASK_COUNT \
-//!     --resume --output shards/part-$SLURM_ARRAY_TASK_ID.csv
-//! ```
-//!
-//! then, once the array has finished (e.g. `sbatch --dependency=afterok:JOBID merge.sh`):
-//!
-//! ```bash
-//! spanfe study merge shards/part-*.csv --output study.csv
-//! ```
-//!
-//! `--resume` makes a re-queued or pre-empted task pick up where it stopped: the output is
-//! rewritten (atomically) after every chunk of configurations.
+//! joins the shards' CSV files into the file one run would have written, provenance line
+//! included, and refuses shards of other studies or engine versions, a shard given twice
+//! and missing or duplicated configurations. `spanfe study STUDY --slurm DIR` writes the
+//! Slurm job array and its dependent merge job (see [`crate::slurm`]).
 
 use crate::error::{Error, InputError, SolveError};
 use crate::fe::{self, System};
@@ -216,6 +203,117 @@ pub struct Study {
     pub axes: Vec<Axis>,
     /// What to report.
     pub output: OutputSpec,
+    /// SHA-256 of the study file's bytes (hex), for the provenance of its outputs.
+    pub study_sha256: String,
+    /// SHA-256 of the model file's bytes (hex).
+    pub model_sha256: String,
+}
+
+/// Where a study CSV's rows came from: the first line of every study CSV, a comment
+///
+/// ```text
+/// # spanfe-study engine=0.1.0 study_sha256=… model_sha256=… shard=2/4 configurations=14
+/// ```
+///
+/// (`shard=1/1` for a whole study, merged or not). CSV readers skip it as a comment
+/// (pandas `read_csv(path, comment="#")`, R `read.csv(path, comment.char = "#")`, NumPy
+/// `genfromtxt`'s default). `--resume` and `study merge` refuse rows whose provenance is not
+/// the study's own.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Provenance {
+    /// The engine's version (`CARGO_PKG_VERSION`).
+    pub engine: String,
+    /// SHA-256 of the study file (hex).
+    pub study_sha256: String,
+    /// SHA-256 of the model file (hex).
+    pub model_sha256: String,
+    /// The shard `(K, N)`: configurations with `index % N == K − 1`.
+    pub shard: (usize, usize),
+    /// The study's number of configurations.
+    pub configurations: usize,
+}
+
+/// The word that opens a provenance line, after `# `.
+const PROVENANCE_TAG: &str = "spanfe-study";
+
+impl Provenance {
+    /// The provenance line (without its newline).
+    pub fn line(&self) -> String {
+        format!(
+            "# {PROVENANCE_TAG} engine={} study_sha256={} model_sha256={} shard={}/{} configurations={}",
+            self.engine,
+            self.study_sha256,
+            self.model_sha256,
+            self.shard.0,
+            self.shard.1,
+            self.configurations
+        )
+    }
+
+    /// Reads a provenance line; `None` if `line` is not one.
+    pub fn parse(line: &str) -> Option<Provenance> {
+        let mut words = line.strip_prefix("# ")?.split(' ');
+        if words.next()? != PROVENANCE_TAG {
+            return None;
+        }
+        let mut field = |key: &str| -> Option<String> {
+            Some(
+                words
+                    .next()?
+                    .strip_prefix(key)?
+                    .strip_prefix('=')?
+                    .to_string(),
+            )
+        };
+        let engine = field("engine")?;
+        let study_sha256 = field("study_sha256")?;
+        let model_sha256 = field("model_sha256")?;
+        let shard = field("shard")?;
+        let configurations = field("configurations")?.parse().ok()?;
+        if words.next().is_some() {
+            return None;
+        }
+        let (k, n) = shard.split_once('/')?;
+        let shard = (k.parse().ok()?, n.parse().ok()?);
+        Some(Provenance {
+            engine,
+            study_sha256,
+            model_sha256,
+            shard,
+            configurations,
+        })
+    }
+
+    /// Why rows of provenance `self` are not rows of `expected`, or `None` if they are.
+    /// Compares everything but the shard.
+    pub fn mismatch(&self, expected: &Provenance) -> Option<String> {
+        let short = |h: &str| h.chars().take(12).collect::<String>();
+        if self.engine != expected.engine {
+            Some(format!(
+                "written by spanfe {}, and this is spanfe {}",
+                self.engine, expected.engine
+            ))
+        } else if self.study_sha256 != expected.study_sha256 {
+            Some(format!(
+                "rows of a different study file (study_sha256 {}…, this study's {}…)",
+                short(&self.study_sha256),
+                short(&expected.study_sha256)
+            ))
+        } else if self.model_sha256 != expected.model_sha256 {
+            Some(format!(
+                "rows of a different model file (model_sha256 {}…, this study's {}…)",
+                short(&self.model_sha256),
+                short(&expected.model_sha256)
+            ))
+        } else if self.configurations != expected.configurations {
+            Some(format!(
+                "{} configurations, this study has {}",
+                self.configurations, expected.configurations
+            ))
+        } else {
+            None
+        }
+    }
 }
 
 /// One cell of a result row.
@@ -547,7 +645,15 @@ impl Study {
             Some(_) => return Err(err(file, "model", "expected a path string")),
             None => return Err(err(file, "model", "missing: the model file to study")),
         };
-        let mut model = Model::from_file(&model_path)?;
+        let model_label = model_path.display().to_string();
+        let model_text = std::fs::read_to_string(&model_path).map_err(|e| {
+            err(
+                &model_label,
+                "",
+                format!("cannot read the file (the study's model): {e}"),
+            )
+        })?;
+        let mut model = Model::from_toml_str(&model_text, &model_label)?;
         let device = match root.get("device") {
             Some(toml::Value::String(name)) => model
                 .attachments
@@ -733,7 +839,20 @@ impl Study {
                 frequency_hz,
                 section_m,
             },
+            study_sha256: crate::hash::sha256_hex(text.as_bytes()),
+            model_sha256: crate::hash::sha256_hex(model_text.as_bytes()),
         })
+    }
+
+    /// The provenance of shard `k` of `n` of this study (`(1, 1)`: the whole study).
+    pub fn provenance(&self, k: usize, n: usize) -> Provenance {
+        Provenance {
+            engine: env!("CARGO_PKG_VERSION").to_string(),
+            study_sha256: self.study_sha256.clone(),
+            model_sha256: self.model_sha256.clone(),
+            shard: (k, n),
+            configurations: self.len(),
+        }
     }
 
     /// Number of configurations of the grid.
@@ -1093,9 +1212,15 @@ pub fn run(study: &Study, refs: &References, indices: &[usize]) -> Result<Vec<Ro
         .collect()
 }
 
-/// The rows as a JSON document `{ "study", "model", "configurations", "columns", "rows" }`,
-/// each row an object keyed by column.
+/// The rows of a whole study as a JSON document: [`json_of_shard`] of shard 1/1.
 pub fn json(study: &Study, rows: &[Row]) -> serde_json::Value {
+    json_of_shard(study, rows, (1, 1))
+}
+
+/// The rows of shard `shard` = (K, N) as a JSON document `{ "study", "model", "provenance",
+/// "configurations", "columns", "rows" }`, each row an object keyed by column; `provenance`
+/// holds `engine`, `study_sha256`, `model_sha256` and `shard` (`"K/N"`), as [`Provenance`].
+pub fn json_of_shard(study: &Study, rows: &[Row], shard: (usize, usize)) -> serde_json::Value {
     let columns = study.columns();
     let items: Vec<serde_json::Value> = rows
         .iter()
@@ -1107,11 +1232,96 @@ pub fn json(study: &Study, rows: &[Row]) -> serde_json::Value {
             serde_json::Value::Object(o)
         })
         .collect();
+    let p = study.provenance(shard.0, shard.1);
     serde_json::json!({
         "study": study.source,
         "model": study.model.source,
+        "provenance": {
+            "engine": p.engine,
+            "study_sha256": p.study_sha256,
+            "model_sha256": p.model_sha256,
+            "shard": format!("{}/{}", shard.0, shard.1),
+        },
         "configurations": study.len(),
         "columns": columns,
         "rows": items,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Provenance;
+
+    fn sample() -> Provenance {
+        Provenance {
+            engine: "0.1.0".into(),
+            study_sha256: "ab".repeat(32),
+            model_sha256: "cd".repeat(32),
+            shard: (3, 8),
+            configurations: 120,
+        }
+    }
+
+    #[test]
+    fn provenance_line_reads_back_and_malformed_lines_are_not_provenance() {
+        let p = sample();
+        let line = p.line();
+        assert!(line.starts_with("# spanfe-study engine=0.1.0 study_sha256=abab"));
+        assert_eq!(Provenance::parse(&line), Some(p.clone()));
+        for bad in [
+            line.replace("# ", "#"),
+            line.replace("spanfe-study", "spanfe"),
+            line.replace("shard=3/8", "shard=3"),
+            line.replace("configurations=120", "configurations=many"),
+            format!("{line} extra=1"),
+            "index,configurations".to_string(),
+            String::new(),
+        ] {
+            assert_eq!(Provenance::parse(&bad), None, "{bad}");
+        }
+    }
+
+    #[test]
+    fn mismatch_names_what_differs_and_ignores_the_shard() {
+        let p = sample();
+        let other_shard = Provenance {
+            shard: (1, 8),
+            ..p.clone()
+        };
+        assert_eq!(p.mismatch(&other_shard), None);
+        let cases = [
+            (
+                Provenance {
+                    engine: "0.2.0".into(),
+                    ..p.clone()
+                },
+                "written by spanfe 0.2.0",
+            ),
+            (
+                Provenance {
+                    study_sha256: "ef".repeat(32),
+                    ..p.clone()
+                },
+                "different study file",
+            ),
+            (
+                Provenance {
+                    model_sha256: "ef".repeat(32),
+                    ..p.clone()
+                },
+                "different model file",
+            ),
+            (
+                Provenance {
+                    configurations: 7,
+                    ..p.clone()
+                },
+                "7 configurations",
+            ),
+        ];
+        for (q, why) in cases {
+            let m = q.mismatch(&p).expect("a difference");
+            assert!(m.contains(why), "{m}");
+        }
+    }
 }
