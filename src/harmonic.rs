@@ -148,6 +148,24 @@ pub fn mesh_for(model: &Model, f_max_hz: f64) -> MeshChoice {
     }
 }
 
+/// The mesh and the assembled system of a harmonic job whose highest frequency is
+/// `f_max_hz` (Hz): the mesh of [`mesh_for`], and with `[gravity]` the tangent system about
+/// the sagged static state. `spanfe harmonic`, `spanfe sweep` and the Python bindings all
+/// discretise through here, so they solve the same system.
+pub fn discretise(
+    model: &Model,
+    f_max_hz: f64,
+) -> Result<(MeshChoice, System), crate::error::Error> {
+    let choice = mesh_for(model, f_max_hz);
+    choice.require_resolved(model)?;
+    let sys = if model.gravity.is_some() {
+        crate::statics::prestressed_system(model, choice.mesh.clone())?.0
+    } else {
+        System::assemble(model, choice.mesh.clone())
+    };
+    Ok((choice, sys))
+}
+
 /// The frequencies f₀, f₀ + Δf, … ≤ f₁ (Hz) of a sweep, or why they are not a sweep.
 pub fn frequency_grid(from_hz: f64, to_hz: f64, step_hz: f64) -> Result<Vec<f64>, String> {
     if !(from_hz.is_finite() && from_hz > 0.0) {

@@ -39,19 +39,6 @@ fn required_frequency(args: &Args, name: &str) -> Result<f64, Error> {
         .ok_or_else(|| usage_error(&format!("--{name}"), "missing (a frequency in Hz)"))
 }
 
-/// Mesh and assembled system for a job whose highest frequency is `f_max_hz`: with
-/// `[gravity]`, the tangent system about the sagged static state.
-fn discretise(model: &Model, f_max_hz: f64) -> Result<(MeshChoice, System), Error> {
-    let choice = harmonic::mesh_for(model, f_max_hz);
-    choice.require_resolved(model)?;
-    let sys = if model.gravity.is_some() {
-        crate::statics::prestressed_system(model, choice.mesh.clone())?.0
-    } else {
-        System::assemble(model, choice.mesh.clone())
-    };
-    Ok((choice, sys))
-}
-
 fn damping_json(d: &ConductorDamping) -> Value {
     json!({
         "description": d.describe(),
@@ -139,7 +126,7 @@ pub(super) fn cmd_harmonic(argv: &[String]) -> Result<(), Error> {
             f0
         }
     };
-    let (choice, sys) = discretise(&model, f)?;
+    let (choice, sys) = harmonic::discretise(&model, f)?;
     let h = Harmonic::new(&model, &sys)?;
     let r = h.response(f, stations)?;
     if let Some(p) = args.get("plot") {
@@ -443,7 +430,7 @@ pub(super) fn cmd_sweep(argv: &[String]) -> Result<(), Error> {
         }
     }
     let f_max = *freqs.last().expect("a grid has a point");
-    let (choice, sys) = discretise(&model, f_max)?;
+    let (choice, sys) = harmonic::discretise(&model, f_max)?;
     let h = Harmonic::new(&model, &sys)?;
     let s = h.sweep(&freqs, &probes)?;
     if let Some(p) = args.get("plot") {
