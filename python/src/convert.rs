@@ -85,8 +85,9 @@ pub fn to_toml(v: &Bound<'_, PyAny>, file: &str, at: &str) -> PyResult<toml::Val
         };
         if plain.is_instance_of::<PyList>() || plain.is_instance_of::<PyTuple>() {
             let mut out = Vec::new();
+            // entries numbered from 1, as the model reader numbers them
             for (i, item) in plain.try_iter()?.enumerate() {
-                out.push(to_toml(&item?, file, &format!("{at}[{i}]"))?);
+                out.push(to_toml(&item?, file, &format!("{at}[{}]", i + 1))?);
             }
             return Ok(toml::Value::Array(out));
         }

@@ -490,7 +490,11 @@ impl Model {
             Some(toml::Value::Array(a)) => a.len(),
             _ => 0,
         };
-        let value = toml::Value::Table(dict_to_toml(item, &source, &format!("{key}[{index}]"))?);
+        let value = toml::Value::Table(dict_to_toml(
+            item,
+            &source,
+            &format!("{key}[{}]", index + 1),
+        )?);
         match table
             .entry(key)
             .or_insert_with(|| toml::Value::Array(Vec::new()))

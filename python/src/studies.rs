@@ -543,12 +543,14 @@ pub fn run_fit(
                 "T" | "tension" => Parameter::Tension,
                 "EI" | "flexural_rigidity" => Parameter::FlexuralRigidity,
                 "EA" | "axial_rigidity" => Parameter::AxialRigidity,
-                _ => return Err(arg_err(
-                    "parameters",
-                    format!(
+                _ => {
+                    return Err(arg_err(
+                        "parameters",
+                        format!(
                         "expected tension, flexural_rigidity and/or axial_rigidity (got '{word}')"
                     ),
-                )),
+                    ))
+                }
             };
             if out.contains(&p) {
                 return Err(arg_err("parameters", format!("{} given twice", p.key())));
