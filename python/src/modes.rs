@@ -221,8 +221,7 @@ pub fn run(
     stations: i64,
 ) -> PyResult<ModalResult> {
     let request = request(count, band)?;
-    let mut settings = Settings::default();
-    settings.method = match solver {
+    let method = match solver {
         "auto" => Method::Auto,
         "dense" => Method::Dense,
         "lanczos" => Method::Lanczos,
@@ -232,6 +231,10 @@ pub fn run(
                 format!("expected auto, dense or lanczos (got '{solver}')"),
             ))
         }
+    };
+    let settings = Settings {
+        method,
+        ..Settings::default()
     };
     if shapes && !(2..=1_000_000).contains(&stations) {
         return Err(arg_err(
