@@ -94,20 +94,24 @@ def test_solves_release_the_gil():
 
     def work():
         t0 = time.perf_counter()
-        robot.transient(4.0, probes=[1.83])
+        robot.transient(20.0, probes=[1.83])   # about 60 000 steps: a tenth of a second or more
         span["solve"] = (t0, time.perf_counter())
 
     worker = threading.Thread(target=work)
-    ticks = []
+    stalls = []   # (end, length) of every pause of this loop longer than a millisecond
     worker.start()
+    last = time.perf_counter()
     while worker.is_alive():
-        ticks.append(time.perf_counter())
+        now = time.perf_counter()
+        if now - last > 1e-3:
+            stalls.append((now, now - last))
+        last = now
     worker.join()
     t0, t1 = span["solve"]
-    inside = [t for t in ticks if t0 <= t <= t1]
-    gaps = [b - a for a, b in zip(inside, inside[1:])]
     assert t1 - t0 > 0.05, "the solve is too short to tell"
-    assert inside and max(gaps, default=t1 - t0) < 0.5 * (t1 - t0)
+    # the part of each stall that fell inside the solve
+    during = [min(end, t1) - max(end - length, t0) for end, length in stalls]
+    assert max(during, default=0.0) < 0.5 * (t1 - t0)
 
 
 def test_threads_give_what_one_thread_gives():
