@@ -41,6 +41,8 @@ fn cell_to_py(py: Python<'_>, c: &Cell) -> PyResult<Py<PyAny>> {
     use pyo3::IntoPyObjectExt;
     match c {
         Cell::Int(i) => i.into_py_any(py),
+        // a non-finite number is `null` in the CLI's JSON: None here too, never NaN
+        Cell::Num(x) if !x.is_finite() => Ok(py.None()),
         Cell::Num(x) => x.into_py_any(py),
         Cell::List(v) => v.clone().into_py_any(py),
         Cell::Text(s) => s.into_py_any(py),

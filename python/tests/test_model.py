@@ -135,3 +135,23 @@ def test_reprs_summarise():
     r = bench.modes(count=3)
     assert "3 mode(s)" in repr(r) and "certified" in repr(r)
     assert repr(r[0]).startswith("Mode(n=1, frequency_hz=3.46")
+
+
+def test_ctrl_c_stops_a_long_sweep():
+    # SIGINT arrives 0.2 s into a sweep of 312 chunks: the sweep checks for it between
+    # chunks and raises KeyboardInterrupt long before it would have finished
+    import _thread
+    import time
+
+    robot = spanfe.Model.from_toml("models/bench-final-robot.toml")
+    t0 = time.perf_counter()
+    robot.sweep(10.0, 10.0 + 639 * 0.001, 0.001)           # 640 frequencies: 10 chunks
+    per_chunk = (time.perf_counter() - t0) / 10
+    timer = threading.Timer(0.2, _thread.interrupt_main)
+    timer.start()
+    t0 = time.perf_counter()
+    with pytest.raises(KeyboardInterrupt):
+        robot.sweep(10.0, 10.0 + 19967 * 0.001, 0.001)     # 19 968 frequencies: 312 chunks
+    elapsed = time.perf_counter() - t0
+    timer.join()
+    assert elapsed < 0.2 + 100 * per_chunk
