@@ -212,3 +212,27 @@ def test_fit_from_numbers_equals_fit_from_file():
         from_file.values["flexural_rigidity"], rel=5e-7
     )
     assert fitted.modes(count=5).frequency_hz == pytest.approx(from_file.fitted_hz, rel=1e-6)
+
+
+def test_moving_robot_transient_equals_cli(cli, tmp_path):
+    # a robot driving along the span during the run, built from Python and written out
+    model = (
+        spanfe.Model.from_toml(BENCH)
+        .replace(damping={"modal_ratio": 0.001})
+        .with_attachment(1.0, mass=0.404, name="robot",
+                         absorber={"mass": 0.281, "stiffness": 1000.0, "damping": 0.1},
+                         motion={"speed": 0.5, "to": 1.4})
+        .with_force(3.66, 17.0, 32.0)
+    )
+    path = tmp_path / "moving.toml"
+    path.write_text(model.to_toml())
+    ours = spanfe.Model.from_toml(str(path)).transient(1.0, probes=[3.0])
+    theirs = cli("transient", str(path), "--duration", "1", "--probe", "3.0")
+    device = theirs["attachments"][0]
+    assert device["moving"] and ours.attachments[0]["moving"]
+    assert as_list(ours.attachments[0]["position_m"]) == device["position_m"]
+    assert as_list(ours.attachments[0]["conductor_m"]) == device["conductor_m"]
+    assert as_list(ours.displacement_m[:, 0]) == theirs["probes"][0]["displacement_m"]
+    # and the model used in memory, never written, gives the same run
+    direct = model.transient(1.0, probes=[3.0])
+    assert as_list(direct.displacement_m) == as_list(ours.displacement_m)
