@@ -455,7 +455,7 @@ pub fn run_sweep(
     let (choice, sys) = py
         .detach(|| harmonic::discretise(model, f_max))
         .map_err(py_err)?;
-    let h = Harmonic::new(model, &sys).map_err(py_err)?;
+    let h = py.detach(|| Harmonic::new(model, &sys)).map_err(py_err)?;
     let mut points = Vec::with_capacity(freqs.len());
     for chunk in freqs.chunks(SWEEP_CHUNK) {
         let s = py.detach(|| h.sweep(chunk, &probes)).map_err(py_err)?;
