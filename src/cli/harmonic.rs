@@ -4,7 +4,7 @@
 use super::{emit, usage_error, Args};
 use crate::banded::C64;
 use crate::error::Error;
-use crate::fe::{self, System};
+use crate::fe::System;
 use crate::harmonic::{self, ConductorDamping, Harmonic, Response, Sweep};
 use crate::mesh::MeshChoice;
 use crate::model::Model;
@@ -37,15 +37,6 @@ fn frequency_option(args: &Args, name: &str) -> Result<Option<f64>, Error> {
 fn required_frequency(args: &Args, name: &str) -> Result<f64, Error> {
     frequency_option(args, name)?
         .ok_or_else(|| usage_error(&format!("--{name}"), "missing (a frequency in Hz)"))
-}
-
-/// Mesh and system for a job whose highest frequency is `f_max_hz` (with `[gravity]`, the
-/// tangent system about the sagged static state; see [`fe::discretise()`]).
-fn discretise(model: &Model, f_max_hz: f64) -> Result<(MeshChoice, System), Error> {
-    let choice = harmonic::mesh_for(model, f_max_hz);
-    choice.require_resolved(model)?;
-    let sys = fe::discretise(model, choice.mesh.clone())?;
-    Ok((choice, sys))
 }
 
 fn damping_json(d: &ConductorDamping) -> Value {
@@ -135,7 +126,7 @@ pub(super) fn cmd_harmonic(argv: &[String]) -> Result<(), Error> {
             f0
         }
     };
-    let (choice, sys) = discretise(&model, f)?;
+    let (choice, sys) = harmonic::discretise(&model, f)?;
     let h = Harmonic::new(&model, &sys)?;
     let r = h.response(f, stations)?;
     if let Some(p) = args.get("plot") {
@@ -439,7 +430,7 @@ pub(super) fn cmd_sweep(argv: &[String]) -> Result<(), Error> {
         }
     }
     let f_max = *freqs.last().expect("a grid has a point");
-    let (choice, sys) = discretise(&model, f_max)?;
+    let (choice, sys) = harmonic::discretise(&model, f_max)?;
     let h = Harmonic::new(&model, &sys)?;
     let s = h.sweep(&freqs, &probes)?;
     if let Some(p) = args.get("plot") {
