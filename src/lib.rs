@@ -59,6 +59,7 @@
 // Index loops mirror the matrix algebra they implement; iterator rewrites obscure it.
 #![allow(clippy::needless_range_loop)]
 
+pub mod aeolian;
 pub mod analytic;
 pub mod assembly;
 pub mod banded;

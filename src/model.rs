@@ -232,6 +232,12 @@ pub struct Model {
     pub gravity: Option<Gravity>,
     /// Harmonic point forces.
     pub forces: Vec<Force>,
+    /// Stockbridge dampers (`[[attachments]]` with `stockbridge = { … }`), in file order.
+    /// They enter the Aeolian energy balance and `spanfe damper` through their impedance;
+    /// they are not unknowns of the finite-element system.
+    pub stockbridges: Vec<crate::aeolian::StockbridgeDevice>,
+    /// The `[aeolian]` table, when given.
+    pub aeolian: Option<crate::aeolian::Settings>,
 }
 
 impl Model {
@@ -261,6 +267,7 @@ impl Model {
                 "damping",
                 "gravity",
                 "forces",
+                "aeolian",
             ],
         )?;
         let name = top.string("name")?.unwrap_or_else(|| file_stem(source));
@@ -288,15 +295,27 @@ impl Model {
             None => MeshSettings::default(),
         };
         let mut attachments = Vec::new();
+        let mut stockbridges = Vec::new();
         for (i, mut t) in top
             .array_of_tables(
                 "attachments",
-                &["name", "position", "mass", "absorber", "motion"],
+                &[
+                    "name",
+                    "position",
+                    "mass",
+                    "absorber",
+                    "motion",
+                    "stockbridge",
+                ],
             )?
             .into_iter()
             .enumerate()
         {
-            attachments.push(read_attachment(&mut t, i, conductor.length_m)?);
+            if t.get("stockbridge").is_some() {
+                stockbridges.push(read_stockbridge(&mut t, i, conductor.length_m)?);
+            } else {
+                attachments.push(read_attachment(&mut t, i, conductor.length_m)?);
+            }
         }
         let damping = match top.table(
             "damping",
@@ -331,6 +350,15 @@ impl Model {
                 frequency_hz: frequency,
             });
         }
+        let aeolian = match top.table("aeolian", AEOLIAN_KEYS)? {
+            Some(mut t) => Some(read_aeolian(
+                &mut t,
+                &conductor,
+                &attachments,
+                !stockbridges.is_empty(),
+            )?),
+            None => None,
+        };
         let model = Model {
             name,
             source: source.to_string(),
@@ -342,6 +370,8 @@ impl Model {
             damping,
             gravity,
             forces,
+            stockbridges,
+            aeolian,
         };
         if model.gravity.is_some() {
             // gravity prestress needs EA and a horizontal tension
@@ -646,6 +676,454 @@ fn read_attachment(
         mass_kg: mass,
         absorber,
         motion,
+    })
+}
+
+/// Keys of `[aeolian]`.
+const AEOLIAN_KEYS: &[&str] = &[
+    "wind_speeds",
+    "strouhal",
+    "wind_power",
+    "turbulence_intensity",
+    "self_damping",
+    "self_damping_k",
+    "rated_tensile_strength",
+    "limit_curvature_coefficient",
+    "flexural_rigidity_max",
+    "fatigue_class",
+    "outer_wire_diameter",
+    "outer_wire_modulus",
+    "clamp_distance",
+    "weibull_shape",
+    "weibull_scale",
+    "configurations",
+    "robot",
+];
+
+/// Reads `[[attachments]]` with `stockbridge = { clamp_mass, arms = [{…}, {…}] }`.
+fn read_stockbridge(
+    t: &mut Fields<'_>,
+    index: usize,
+    length: f64,
+) -> Result<crate::aeolian::StockbridgeDevice, InputError> {
+    use crate::aeolian::impedance::{Arm, Stockbridge};
+    for k in ["mass", "absorber", "motion"] {
+        if t.get(k).is_some() {
+            return Err(t.error(
+                k,
+                "a Stockbridge attachment takes name, position and stockbridge only",
+            ));
+        }
+    }
+    let name = t
+        .string("name")?
+        .unwrap_or_else(|| format!("attachment {}", index + 1));
+    let position = t.required_f64("position")?;
+    t.check_inside("position", position, length)?;
+    let mut s = t
+        .table("stockbridge", &["clamp_mass", "arms"])?
+        .ok_or_else(|| t.error("stockbridge", "expected a table"))?;
+    let clamp = s.required_f64("clamp_mass")?;
+    s.check(clamp >= 0.0, "clamp_mass", clamp, "must be ≥ 0 (kg)")?;
+    let arm_keys = [
+        "length",
+        "messenger_flexural_rigidity",
+        "loss_factor",
+        "messenger_mass_per_length",
+        "mass",
+        "rotary_inertia",
+        "cg_offset",
+    ];
+    let tables = s.array_of_tables("arms", &arm_keys)?;
+    if tables.len() != 2 {
+        return Err(s.error(
+            "arms",
+            &format!(
+                "expected two arms (towards the left support, then the right), got {}",
+                tables.len()
+            ),
+        ));
+    }
+    let mut arms = Vec::new();
+    for mut a in tables {
+        let l = a.required_f64("length")?;
+        a.check(l > 0.0, "length", l, "must be > 0 (m)")?;
+        let ei = a.required_f64("messenger_flexural_rigidity")?;
+        a.check(
+            ei > 0.0,
+            "messenger_flexural_rigidity",
+            ei,
+            "must be > 0 (N m²)",
+        )?;
+        let eta = a.f64("loss_factor")?.unwrap_or(0.0);
+        a.check(
+            (0.0..1.0).contains(&eta),
+            "loss_factor",
+            eta,
+            "must be in [0, 1)",
+        )?;
+        let mm = a.f64("messenger_mass_per_length")?.unwrap_or(0.0);
+        a.check(
+            mm >= 0.0,
+            "messenger_mass_per_length",
+            mm,
+            "must be ≥ 0 (kg/m)",
+        )?;
+        let m = a.required_f64("mass")?;
+        a.check(m > 0.0, "mass", m, "must be > 0 (kg)")?;
+        let j = a.f64("rotary_inertia")?.unwrap_or(0.0);
+        a.check(j >= 0.0, "rotary_inertia", j, "must be ≥ 0 (kg m²)")?;
+        let e = a.f64("cg_offset")?.unwrap_or(0.0);
+        a.check(
+            e.abs() < l,
+            "cg_offset",
+            e,
+            "must be shorter than the arm (m)",
+        )?;
+        arms.push(Arm {
+            length_m: l,
+            messenger_ei_nm2: ei,
+            loss_factor: eta,
+            messenger_mass_kg_m: mm,
+            mass_kg: m,
+            rotary_inertia_kg_m2: j,
+            cg_offset_m: e,
+        });
+    }
+    Ok(crate::aeolian::StockbridgeDevice {
+        name,
+        position_m: position,
+        damper: Stockbridge {
+            clamp_mass_kg: clamp,
+            arms: [arms[0], arms[1]],
+        },
+    })
+}
+
+/// Reads `[aeolian]` against the conductor (its diameter, layup and tension) and the
+/// devices (the robot's name, whether there are dampers).
+fn read_aeolian(
+    t: &mut Fields<'_>,
+    conductor: &Conductor,
+    attachments: &[Attachment],
+    has_dampers: bool,
+) -> Result<crate::aeolian::Settings, InputError> {
+    use crate::aeolian::damping::{self, SelfDamping};
+    use crate::aeolian::fatigue::{FatigueClass, Weibull};
+    use crate::aeolian::wind::WindPower;
+    use crate::aeolian::ConfigurationKind;
+    let diameter = conductor.diameter_m.ok_or_else(|| {
+        t.error(
+            "wind_power",
+            "the energy balance needs conductor.diameter (or [[conductor.layers]])",
+        )
+    })?;
+    let (from, to, step) = match t.table("wind_speeds", &["from", "to", "step"])? {
+        Some(mut w) => {
+            let from = w.required_f64("from")?;
+            w.check(from > 0.0, "from", from, "must be > 0 (m/s)")?;
+            let to = w.required_f64("to")?;
+            w.check(
+                to >= from,
+                "to",
+                to,
+                &format!("must be ≥ from = {from} (m/s)"),
+            )?;
+            let step = w.required_f64("step")?;
+            w.check(step > 0.0, "step", step, "must be > 0 (m/s)")?;
+            w.check(
+                (to - from) / step <= 100_000.0,
+                "step",
+                step,
+                "gives more than 100000 wind speeds",
+            )?;
+            (from, to, step)
+        }
+        None => (0.5, 7.0, 0.05),
+    };
+    let strouhal = t.f64("strouhal")?.unwrap_or(0.2);
+    t.check(
+        strouhal > 0.0 && strouhal < 1.0,
+        "strouhal",
+        strouhal,
+        "must be in (0, 1)",
+    )?;
+    let iv = t.f64("turbulence_intensity")?.unwrap_or(0.0);
+    t.check(
+        (0.0..1.0).contains(&iv),
+        "turbulence_intensity",
+        iv,
+        "must be in [0, 1)",
+    )?;
+    let wind_name = t.string("wind_power")?.unwrap_or_else(|| "cigre".into());
+    let wind = WindPower::parse(&wind_name, iv).map_err(|r| t.error("wind_power", &r))?;
+    if iv > 0.0 && !matches!(wind, WindPower::Cigre { .. }) {
+        return Err(t.error(
+            "turbulence_intensity",
+            "only the cigre / foti curve takes a turbulence intensity",
+        ));
+    }
+    let rts = t.f64("rated_tensile_strength")?;
+    if let Some(r) = rts {
+        t.check(r > 0.0, "rated_tensile_strength", r, "must be > 0 (N)")?;
+    }
+    let (m, tension) = (conductor.mass_per_length_kg_m, conductor.tension_n);
+    if tension <= 0.0 {
+        return Err(t.error(
+            "self_damping",
+            "the self-damping laws need a tensioned conductor (conductor.tension > 0)",
+        ));
+    }
+    let law = t.string("self_damping")?.unwrap_or_else(|| "foti".into());
+    let given_k = t.f64("self_damping_k")?;
+    let alpha = t.f64("limit_curvature_coefficient")?;
+    let given_ei_max = t.f64("flexural_rigidity_max")?;
+    let damping = match law.as_str() {
+        "foti" => {
+            let alpha = alpha.ok_or_else(|| {
+                t.error(
+                    "limit_curvature_coefficient",
+                    "missing: the foti law needs α (1/m) of x₀ = α·T/RTS",
+                )
+            })?;
+            t.check(
+                alpha > 0.0,
+                "limit_curvature_coefficient",
+                alpha,
+                "must be > 0 (1/m)",
+            )?;
+            let rts = rts.ok_or_else(|| {
+                t.error(
+                    "rated_tensile_strength",
+                    "missing: the foti law needs RTS (N)",
+                )
+            })?;
+            let ei_max = match (given_ei_max, &conductor.layup) {
+                (Some(e), _) => {
+                    t.check(e > 0.0, "flexural_rigidity_max", e, "must be > 0 (N m²)")?;
+                    e
+                }
+                (None, Some(l)) => l.flexural_rigidity_max_nm2(),
+                (None, None) => {
+                    return Err(t.error(
+                        "flexural_rigidity_max",
+                        "missing: the foti law needs EI_max (N m²), or [[conductor.layers]]",
+                    ))
+                }
+            };
+            SelfDamping::Foti {
+                mass_kg_m: m,
+                tension_n: tension,
+                ei_max_nm2: ei_max,
+                limit_curvature_per_m: alpha * tension / rts,
+            }
+        }
+        "noiseux1992" => SelfDamping::Noiseux1992 {
+            diameter_m: diameter,
+            mass_kg_m: m,
+            tension_n: tension,
+        },
+        name => {
+            let exponents = damping::POWER_LAWS
+                .iter()
+                .find(|e| e.name == name)
+                .copied()
+                .ok_or_else(|| {
+                    t.error(
+                        "self_damping",
+                        &format!(
+                            "unknown self-damping law \"{name}\" ({})",
+                            damping::NAMES.join(" | ")
+                        ),
+                    )
+                })?;
+            let k = match (given_k, rts) {
+                (Some(k), _) => {
+                    t.check(k > 0.0, "self_damping_k", k, "must be > 0")?;
+                    k
+                }
+                (None, Some(r)) => damping::lilien_k(diameter, m, r),
+                (None, None) => {
+                    return Err(t.error(
+                        "rated_tensile_strength",
+                        "missing: a power law needs self_damping_k or RTS for Lilien's k",
+                    ))
+                }
+            };
+            SelfDamping::PowerLaw {
+                exponents,
+                k,
+                tension_n: tension,
+            }
+        }
+    };
+    if given_k.is_some() && !matches!(damping, SelfDamping::PowerLaw { .. }) {
+        return Err(t.error("self_damping_k", "only a power-law self_damping takes k"));
+    }
+    let outer = conductor.layup.as_ref().and_then(|l| l.layers.last());
+    let wire_d = match (t.f64("outer_wire_diameter")?, outer) {
+        (Some(d), _) => {
+            t.check(
+                d > 0.0 && d < diameter,
+                "outer_wire_diameter",
+                d,
+                "must be in (0, D) (m)",
+            )?;
+            d
+        }
+        (None, Some(l)) => l.wire_diameter_m,
+        (None, None) => {
+            return Err(t.error(
+                "outer_wire_diameter",
+                "missing: give it (m) or [[conductor.layers]]",
+            ))
+        }
+    };
+    let wire_e = match (t.f64("outer_wire_modulus")?, outer) {
+        (Some(e), _) => {
+            t.check(e > 0.0, "outer_wire_modulus", e, "must be > 0 (Pa)")?;
+            e
+        }
+        (None, Some(l)) => l.youngs_modulus_pa,
+        (None, None) => match conductor.youngs_modulus_pa {
+            Some(e) => e,
+            None => {
+                return Err(t.error(
+                    "outer_wire_modulus",
+                    "missing: give it (Pa), [[conductor.layers]] or conductor.youngs_modulus",
+                ))
+            }
+        },
+    };
+    let fatigue_class = match (t.string("fatigue_class")?, &conductor.layup) {
+        (Some(s), _) => match s.as_str() {
+            "single" => FatigueClass::SingleLayer,
+            "multi" => FatigueClass::MultiLayer,
+            other => {
+                return Err(t.error(
+                    "fatigue_class",
+                    &format!("expected \"single\" or \"multi\" (got \"{other}\")"),
+                ))
+            }
+        },
+        // a centre plus one layer is single-layer; more layers, multi-layer
+        (None, Some(l)) if l.layers.len() <= 2 => FatigueClass::SingleLayer,
+        (None, Some(_)) => FatigueClass::MultiLayer,
+        (None, None) => {
+            return Err(t.error(
+                "fatigue_class",
+                "missing: \"single\" or \"multi\" (or give [[conductor.layers]])",
+            ))
+        }
+    };
+    let xb = t.f64("clamp_distance")?.unwrap_or(0.089);
+    t.check(
+        xb > 0.0 && xb < conductor.length_m / 2.0,
+        "clamp_distance",
+        xb,
+        "must be in (0, L/2) (m)",
+    )?;
+    let weibull = match (t.f64("weibull_shape")?, t.f64("weibull_scale")?) {
+        (Some(k), Some(c)) => {
+            t.check(k > 0.0, "weibull_shape", k, "must be > 0")?;
+            t.check(c > 0.0, "weibull_scale", c, "must be > 0 (m/s)")?;
+            Some(Weibull {
+                shape: k,
+                scale_m_s: c,
+            })
+        }
+        (None, None) => None,
+        (Some(_), None) => {
+            return Err(t.error("weibull_scale", "missing: give it with weibull_shape"))
+        }
+        (None, Some(_)) => {
+            return Err(t.error("weibull_shape", "missing: give it with weibull_scale"))
+        }
+    };
+    let robot =
+        match t.string("robot")? {
+            Some(name) => Some(attachments.iter().position(|a| a.name == name).ok_or_else(
+                || {
+                    t.error(
+                        "robot",
+                        &format!("no attachment (other than a Stockbridge) is named \"{name}\""),
+                    )
+                },
+            )?),
+            None if attachments.len() == 1 => Some(0),
+            None => None,
+        };
+    let configurations = match t.get("configurations") {
+        None => {
+            let mut c = vec![ConfigurationKind::Bare];
+            if has_dampers {
+                c.push(ConfigurationKind::Dampers);
+            }
+            if !attachments.is_empty() {
+                c.push(ConfigurationKind::Robot);
+            }
+            if robot.is_some() {
+                c.push(ConfigurationKind::RobotAtAntinode);
+            }
+            c
+        }
+        Some(toml::Value::Array(items)) if !items.is_empty() => {
+            let mut out = Vec::new();
+            for v in items {
+                let kind = v.as_str().and_then(ConfigurationKind::parse).ok_or_else(|| {
+                    t.error(
+                        "configurations",
+                        &format!(
+                            "expected names among \"bare\", \"dampers\", \"robot\", \"robot-at-antinode\" (got {v})"
+                        ),
+                    )
+                })?;
+                let missing = match kind {
+                    ConfigurationKind::Dampers if !has_dampers => {
+                        Some("\"dampers\" needs a Stockbridge attachment")
+                    }
+                    ConfigurationKind::Robot if attachments.is_empty() => {
+                        Some("\"robot\" needs an attachment")
+                    }
+                    ConfigurationKind::RobotAtAntinode if robot.is_none() => {
+                        Some("\"robot-at-antinode\" needs one attachment, or robot = \"NAME\"")
+                    }
+                    _ => None,
+                };
+                if let Some(why) = missing {
+                    return Err(t.error("configurations", why));
+                }
+                if out.contains(&kind) {
+                    return Err(t.error(
+                        "configurations",
+                        &format!("\"{}\" given twice", kind.as_str()),
+                    ));
+                }
+                out.push(kind);
+            }
+            out
+        }
+        Some(_) => {
+            return Err(t.error(
+                "configurations",
+                "expected a non-empty array of configuration names",
+            ))
+        }
+    };
+    Ok(crate::aeolian::Settings {
+        wind_from_m_s: from,
+        wind_to_m_s: to,
+        wind_step_m_s: step,
+        strouhal,
+        wind,
+        damping,
+        fatigue_class,
+        outer_wire_diameter_m: wire_d,
+        outer_wire_modulus_pa: wire_e,
+        clamp_distance_m: xb,
+        weibull,
+        configurations,
+        robot,
     })
 }
 

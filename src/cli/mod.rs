@@ -8,6 +8,7 @@ use crate::model::Model;
 use crate::report::{self, Format};
 use std::path::{Path, PathBuf};
 
+mod aeolian;
 mod fit;
 mod harmonic;
 mod statics;
@@ -54,6 +55,14 @@ commands:
       histories at each probe (default: each force position), absorber strokes, energy
       balance, RMS profile over the last N periods (default 10); csv: the histories;
       --plot draws w(t) at the probes and under each device, with absorber strokes
+
+  aeolian MODEL [--plot FILE.svg]
+      Aeolian severity from the model's [aeolian] table: at each wind speed the locked-in
+      mode, the energy balance on it, clamp strain and stress, and the fatigue life, per
+      device configuration (bare, Stockbridge dampers, robot, robot at the antinode);
+      `spanfe help aeolian` lists the keys
+  damper MODEL --name NAME [--from F0 --to F1 --step DF]
+      a Stockbridge damper's impedance Z(f) = F/v at its clamp, and its four resonances
 
   study STUDY [--shard K/N] [--resume] [--format csv|json] [--output FILE]
       a parameter study (TOML: model, device, [[axis]], [output]); `study merge FILE...`
@@ -470,6 +479,10 @@ fn cmd_validate(argv: &[String]) -> Result<(), Error> {
 /// Runs the command line `argv` (without the program name); returns the exit code.
 pub fn run(argv: &[String]) -> i32 {
     let result = match argv.first().map(String::as_str) {
+        Some("help") if argv.get(1).map(String::as_str) == Some("aeolian") => {
+            println!("{}", aeolian::HELP);
+            Ok(())
+        }
         None | Some("--help") | Some("-h") | Some("help") => {
             println!("{USAGE}");
             Ok(())
@@ -486,6 +499,8 @@ pub fn run(argv: &[String]) -> i32 {
         Some("validate") => cmd_validate(argv),
         Some("track") => track::cmd_track(argv),
         Some("study") => study::cmd_study(argv),
+        Some("aeolian") => aeolian::cmd_aeolian(argv),
+        Some("damper") => aeolian::cmd_damper(argv),
         Some("transient") => transient::cmd_transient(argv),
         Some(other) => Err(usage_error(
             "",
