@@ -18,16 +18,38 @@ use crate::assembly::System;
 use crate::element;
 use std::f64::consts::PI;
 
-/// Curvature w''(x) (1/m) at a support of the DOF vector `u`: `left` for x = 0, else x = L.
-pub fn support_curvature(sys: &System, u: &[f64], left: bool) -> f64 {
+/// Curvature w''(x) (1/m) at a clamped support of the mode `u` vibrating at ω² =
+/// `omega2` (rad²/s²), for a conductor of tension `tension_n` (N), bending stiffness
+/// `ei_nm2` (N m²) and mass `m_kg_m` (kg/m): `left` for x = 0, else x = L.
+///
+/// Read from the support's reaction moment, not from the cubic's second derivative: the
+/// rotation row of the support element's (K − ω²M) u_e is the weak form's boundary term
+/// ∓EI w''(support), which converges as fast as the frequencies (the cubic's w'' is one
+/// order of h less accurate). Assumes no device inside the support's element (devices sit
+/// on nodes unless `[mesh] align_to_devices = false`).
+pub fn support_curvature(
+    sys: &System,
+    u: &[f64],
+    left: bool,
+    tension_n: f64,
+    ei_nm2: f64,
+    m_kg_m: f64,
+    omega2: f64,
+) -> f64 {
     let e = if left { 0 } else { sys.mesh.elements() - 1 };
-    let xi = if left { 0.0 } else { 1.0 };
-    let d = element::shape_dxx(xi, sys.mesh.element_length(e));
-    sys.element_values(u, e)
-        .iter()
-        .zip(d)
-        .map(|(v, n)| v * n)
-        .sum()
+    let h = sys.mesh.element_length(e);
+    let k = element::stiffness(h, ei_nm2, tension_n);
+    let mm = element::mass(h, m_kg_m);
+    let v = sys.element_values(u, e);
+    let row = if left { 1 } else { 3 };
+    let r: f64 = (0..4)
+        .map(|j| (k[row][j] - omega2 * mm[row][j]) * v[j])
+        .sum();
+    if left {
+        -r / ei_nm2
+    } else {
+        r / ei_nm2
+    }
 }
 
 /// The boundary-layer wavenumbers (a, b) (1/m) of a tensioned beam at `f_hz`: the

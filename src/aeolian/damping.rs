@@ -11,7 +11,11 @@
 //!   (Kraus & Hagedorn 1991, 2.47 / 5.38 / 2.80), `noiseux1991` (2.44 / 5.63 / 2.76),
 //!   `mocks` (Möcks & Schmidt 1989, 2.45 / 5.38 / 2.4), `pdm` (Politecnico di Milano 2000,
 //!   2.43 / 5.5 / 2). k is laboratory-specific: the choice dominates the answer.
-//! * **Noiseux 1992**: P = D⁴ f^0.11 y^2.44 / λ^5.52, λ = √(T/m)/f (SI units).
+//! * **Noiseux 1992**: P = D⁴ f^0.11 y^2.44 / λ^5.52, λ = √(T/m)/f, in SI units as the
+//!   reference sheet and pallas-dohl (`ebp.damping_power_noiseux1992`) write it. So written
+//!   it dissipates far less than the other laws (about 1e-17 W/m for Aster 570 at y = D,
+//!   6.4 Hz), so a balance with it sits where the wind curve itself falls to zero; its
+//!   coefficient is not verified against Noiseux's paper.
 //! * **Foti & Martinelli 2018** (micro-slip + gross-slip), eqs 23–30 as coded in
 //!   pallas-dohl (`ebp.damping_power_foti`): P_ms = 128π⁵ m³ EI_max y³ f⁷/(x₀ T³),
 //!   P_gs = 4π³ m² EI_max y² f⁵/T², k_n = asin(min(1, λ² x₀/(4π² y)))/(2π),

@@ -17,6 +17,7 @@
 //! effect on the mode shape is included.
 
 pub mod balance;
+pub mod chart;
 pub mod clamp;
 pub mod damping;
 pub mod fatigue;

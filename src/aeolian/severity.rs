@@ -186,7 +186,19 @@ fn mode_info(
     for (support, left) in [(fe.left, true), (fe.right, false)] {
         if support == Support::Clamped {
             let x = if left { xb } else { length - xb };
-            let curvature = super::clamp::support_curvature(sys, u, left).abs() / wmax;
+            let c = &fe.conductor;
+            let omega2 = (2.0 * PI * table.rows[i].frequency_hz).powi(2);
+            let curvature = super::clamp::support_curvature(
+                sys,
+                u,
+                left,
+                c.tension_n,
+                c.flexural_rigidity_nm2,
+                c.mass_per_length_kg_m,
+                omega2,
+            )
+            .abs()
+                / wmax;
             let yb = sys.displacement_at(u, x).abs() / wmax;
             clamps.push((curvature, yb));
         }
@@ -341,6 +353,14 @@ fn with_attachments(model: &Model, keep: &[usize]) -> Model {
 /// Runs every configuration of the model's `[aeolian]` table.
 pub fn analyse(model: &Model) -> Result<Severity, Error> {
     let s = settings(model)?;
+    if model.gravity.is_some() {
+        return Err(InputError::new(
+            &model.source,
+            "gravity",
+            "the Aeolian balance runs on the taut span's modes: remove [gravity]",
+        )
+        .into());
+    }
     let c = &model.conductor;
     let d = c.diameter_m.ok_or_else(|| {
         InputError::new(

@@ -67,7 +67,14 @@ pub(super) fn cmd_aeolian(argv: &[String]) -> Result<(), Error> {
     let model = Model::from_file(&path)?;
     let result = severity::analyse(&model)?;
     if let Some(p) = args.get("plot") {
-        chart(&model, &result).write(std::path::Path::new(p))?;
+        let doc = chart(&model, &result);
+        crate::report::write_atomic(std::path::Path::new(p), doc.as_bytes()).map_err(|e| {
+            Error::Input(crate::error::InputError::new(
+                p,
+                "--plot",
+                format!("cannot write the plot: {e}"),
+            ))
+        })?;
     }
     let text = match format {
         Format::Json => {
@@ -224,62 +231,57 @@ fn to_table(model: &Model, s: &Severity) -> String {
     o
 }
 
-fn chart(model: &Model, s: &Severity) -> crate::plot::Chart {
-    use crate::plot::{Chart, Panel, Series};
-    let mut amp = Panel::new("antinode amplitude y_max / D [–]");
-    let mut strain = Panel::new("clamp bending strain, zero to peak [µε]");
-    let mut stress = Panel::new("Poffenberger–Swart stress σ_a [MPa]");
+fn chart(model: &Model, s: &Severity) -> String {
+    use crate::aeolian::chart::{svg, Curve, Panel};
     let (mut v0, mut v1) = (f64::INFINITY, f64::NEG_INFINITY);
-    for c in &s.configurations {
-        let pts = |f: &dyn Fn(&Row) -> f64| -> Vec<(f64, f64)> {
-            c.rows.iter().map(|r| (r.wind_speed_m_s, f(r))).collect()
-        };
-        amp.series
-            .push(Series::line(&c.name, pts(&|r| r.y_max_over_d)));
-        strain
-            .series
-            .push(Series::line(&c.name, pts(&|r| r.clamp_strain_microstrain)));
-        stress
-            .series
-            .push(Series::line(&c.name, pts(&|r| r.poffenberger_swart_mpa)));
-        for r in &c.rows {
-            v0 = v0.min(r.wind_speed_m_s);
-            v1 = v1.max(r.wind_speed_m_s);
-        }
+    for r in s.configurations.iter().flat_map(|c| &c.rows) {
+        v0 = v0.min(r.wind_speed_m_s);
+        v1 = v1.max(r.wind_speed_m_s);
     }
-    let flat =
-        |label: String, y: f64| Series::line(label, vec![(v0, y), (v1, y)]).with_color("black");
-    strain.series.push(flat(
-        format!("{} µε peak to peak", STRAIN_LIMIT_PP_MICROSTRAIN),
+    let panel = |label: &str, f: &dyn Fn(&Row) -> f64| Panel {
+        y_label: label.into(),
+        curves: s
+            .configurations
+            .iter()
+            .map(|c| Curve {
+                label: c.name.clone(),
+                points: c.rows.iter().map(|r| (r.wind_speed_m_s, f(r))).collect(),
+                limit: false,
+            })
+            .collect(),
+    };
+    let limit = |label: String, y: f64| Curve {
+        label,
+        points: vec![(v0, y), (v1, y)],
+        limit: true,
+    };
+    let amp = panel("antinode amplitude y_max / D [–]", &|r| r.y_max_over_d);
+    let mut strain = panel("clamp bending strain, zero to peak [µε]", &|r| {
+        r.clamp_strain_microstrain
+    });
+    strain.curves.push(limit(
+        format!("{STRAIN_LIMIT_PP_MICROSTRAIN} µε p-p"),
         STRAIN_LIMIT_PP_MICROSTRAIN / 2.0,
     ));
+    let mut stress = panel("Poffenberger–Swart stress σ_a [MPa]", &|r| {
+        r.poffenberger_swart_mpa
+    });
     if let Some(a) = &model.aeolian {
         let class = a.fatigue_class;
-        stress.series.push(flat(
-            format!("endurance limit {} MPa", class.endurance_limit_mpa()),
+        stress.curves.push(limit(
+            format!("endurance {} MPa", class.endurance_limit_mpa()),
             class.endurance_limit_mpa(),
         ));
-        stress.series.push(
-            flat(
-                format!(
-                    "safe border line at 5e8 cycles {:.1} MPa",
-                    class.safe_border_mpa(severity::SAFE_BORDER_CYCLES)
-                ),
-                class.safe_border_mpa(severity::SAFE_BORDER_CYCLES),
-            )
-            .with_color("gray"),
-        );
+        let sbl = class.safe_border_mpa(severity::SAFE_BORDER_CYCLES);
+        stress
+            .curves
+            .push(limit(format!("SBL at 5e8: {sbl:.1} MPa"), sbl));
     }
-    Chart::new(
-        format!(
-            "{}: Aeolian severity ({}; {})",
-            model.name, s.wind, s.damping
-        ),
+    svg(
+        &format!("{}: Aeolian severity", model.name),
         "wind speed V [m/s]",
+        &[amp, strain, stress],
     )
-    .panel(amp)
-    .panel(strain)
-    .panel(stress)
 }
 
 /// `spanfe damper MODEL --name NAME [--from F0 --to F1 --step DF]`.
