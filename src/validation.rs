@@ -26,6 +26,17 @@
 //! reported = true
 //! ```
 //!
+//! An *Aeolian case* compares one column of `spanfe aeolian`'s rows for one device
+//! configuration, one value per wind speed of the model's `[aeolian]` table:
+//!
+//! ```toml
+//! title = "Aster 570 at 15 % RTS: antinode amplitude, CIGRE wind, Foti damping"
+//! model = "model.toml"            # with an [aeolian] table
+//! aeolian = "y_max_over_d"        # y_max_over_d | y_max_m | frequency_hz |
+//!                                 # clamp_strain_microstrain | poffenberger_swart_mpa
+//! configuration = "bare"          # optional (default bare)
+//! ```
+//!
 //! A *study case* compares one numeric column of a parameter study (see [`crate::study`])
 //! instead of frequencies, one value per configuration, e.g. loop shortening against a
 //! measurement:
@@ -103,6 +114,40 @@ pub struct Case {
     /// For a case whose engine values come from a parameter study's column rather than
     /// from natural frequencies.
     pub study: Option<StudyColumn>,
+    /// For a case whose engine values are a column of the Aeolian severity rows.
+    pub aeolian: Option<AeolianColumn>,
+}
+
+/// The engine values of an Aeolian case: one column of one configuration's rows.
+#[derive(Debug, Clone)]
+pub struct AeolianColumn {
+    /// Row column compared ([`AEOLIAN_COLUMNS`]).
+    pub column: String,
+    /// Configuration name (`bare`, `dampers`, `robot`, `robot-at-antinode`).
+    pub configuration: String,
+    /// The wind speeds of the rows (m/s).
+    pub wind_speeds_m_s: Vec<f64>,
+}
+
+/// Columns an Aeolian case may compare.
+pub const AEOLIAN_COLUMNS: [&str; 5] = [
+    "y_max_over_d",
+    "y_max_m",
+    "frequency_hz",
+    "clamp_strain_microstrain",
+    "poffenberger_swart_mpa",
+];
+
+impl AeolianColumn {
+    fn value(&self, r: &crate::aeolian::severity::Row) -> f64 {
+        match self.column.as_str() {
+            "y_max_over_d" => r.y_max_over_d,
+            "y_max_m" => r.y_max_m,
+            "frequency_hz" => r.frequency_hz,
+            "clamp_strain_microstrain" => r.clamp_strain_microstrain,
+            _ => r.poffenberger_swart_mpa,
+        }
+    }
 }
 
 /// The engine values of a study case: one column of a parameter study, one value per
@@ -125,6 +170,9 @@ impl Case {
     /// Where the i-th compared quantity (0-based) sits on a plot's x axis: the mode number,
     /// or for a study case the configuration's value of the study's first axis.
     pub fn abscissa(&self, i: usize) -> f64 {
+        if let Some(a) = &self.aeolian {
+            return a.wind_speeds_m_s[i];
+        }
         match &self.study {
             Some(sc) => sc
                 .study
@@ -138,6 +186,9 @@ impl Case {
 
     /// Label of the plot's x axis.
     pub fn abscissa_label(&self) -> String {
+        if self.aeolian.is_some() {
+            return "wind speed V [m/s]".to_string();
+        }
         match &self.study {
             Some(sc) => sc
                 .study
@@ -150,6 +201,9 @@ impl Case {
 
     /// Label of the i-th compared quantity (0-based).
     pub fn quantity(&self, i: usize) -> String {
+        if let Some(a) = &self.aeolian {
+            return format!("{} at V={} m/s", a.column, a.wind_speeds_m_s[i]);
+        }
         match &self.study {
             Some(sc) => {
                 let at: Vec<String> = sc
@@ -221,7 +275,9 @@ pub fn load_case(dir: &Path) -> Result<Case, InputError> {
     let root: toml::Table = text.parse().map_err(|e: toml::de::Error| {
         bad(&file, "", format!("TOML syntax error: {}", e.message()))
     })?;
-    const KNOWN: [&str; 9] = [
+    const KNOWN: [&str; 11] = [
+        "aeolian",
+        "configuration",
         "title",
         "model",
         "modes",
@@ -254,7 +310,7 @@ pub fn load_case(dir: &Path) -> Result<Case, InputError> {
         }
     };
     const STUDY_ONLY: [&str; 4] = ["column", "relative_to", "scale", "quantity"];
-    let (model, modes, study) = if let Some(study_rel) = text("study")? {
+    let (model, modes, study, aeolian) = if let Some(study_rel) = text("study")? {
         // a study case: the engine values are one column of the study's rows
         for k in ["model", "modes"] {
             if root.contains_key(k) {
@@ -315,7 +371,7 @@ pub fn load_case(dir: &Path) -> Result<Case, InputError> {
             scale,
             quantity,
         };
-        (sc.study.model.clone(), modes, Some(sc))
+        (sc.study.model.clone(), modes, Some(sc), None)
     } else {
         if let Some(k) = STUDY_ONLY.iter().find(|k| root.contains_key(**k)) {
             return Err(bad(
@@ -326,22 +382,70 @@ pub fn load_case(dir: &Path) -> Result<Case, InputError> {
         }
         let model_rel = text("model")?.ok_or_else(|| bad(&file, "model", "missing (a path)"))?;
         let model = Model::from_file(&dir.join(model_rel))?;
-        let modes: Vec<usize> = match root.get("modes") {
-            Some(toml::Value::Integer(n)) if *n > 0 => (1..=*n as usize).collect(),
-            Some(toml::Value::Array(a)) => a
-                .iter()
-                .map(|v| v.as_integer().filter(|n| *n > 0).map(|n| n as usize))
-                .collect::<Option<Vec<_>>>()
-                .ok_or_else(|| bad(&file, "modes", "expected positive mode numbers"))?,
-            _ => {
+        if let Some(col) = text("aeolian")? {
+            if root.contains_key("modes") {
                 return Err(bad(
                     &file,
                     "modes",
-                    "expected a count or a list of mode numbers",
-                ))
+                    "an Aeolian case compares one value per wind speed, not modes",
+                ));
             }
-        };
-        (model, modes, None)
+            if !AEOLIAN_COLUMNS.contains(&col.as_str()) {
+                return Err(bad(
+                    &file,
+                    "aeolian",
+                    format!("expected one of {}", AEOLIAN_COLUMNS.join(", ")),
+                ));
+            }
+            let settings = model
+                .aeolian
+                .as_ref()
+                .ok_or_else(|| bad(&file, "aeolian", "the case's model has no [aeolian] table"))?;
+            let configuration = text("configuration")?.unwrap_or_else(|| "bare".into());
+            if !settings
+                .configurations
+                .iter()
+                .any(|k| k.as_str() == configuration)
+            {
+                return Err(bad(
+                    &file,
+                    "configuration",
+                    format!("the model does not run a \"{configuration}\" configuration"),
+                ));
+            }
+            let speeds = settings.wind_speeds();
+            let modes = (1..=speeds.len()).collect();
+            let a = AeolianColumn {
+                column: col,
+                configuration,
+                wind_speeds_m_s: speeds,
+            };
+            (model, modes, None, Some(a))
+        } else {
+            if root.contains_key("configuration") {
+                return Err(bad(
+                    &file,
+                    "configuration",
+                    "only an Aeolian case takes this key",
+                ));
+            }
+            let modes: Vec<usize> = match root.get("modes") {
+                Some(toml::Value::Integer(n)) if *n > 0 => (1..=*n as usize).collect(),
+                Some(toml::Value::Array(a)) => a
+                    .iter()
+                    .map(|v| v.as_integer().filter(|n| *n > 0).map(|n| n as usize))
+                    .collect::<Option<Vec<_>>>()
+                    .ok_or_else(|| bad(&file, "modes", "expected positive mode numbers"))?,
+                _ => {
+                    return Err(bad(
+                        &file,
+                        "modes",
+                        "expected a count or a list of mode numbers",
+                    ))
+                }
+            };
+            (model, modes, None, None)
+        }
     };
     let refs = root
         .get("reference")
@@ -378,11 +482,11 @@ pub fn load_case(dir: &Path) -> Result<Case, InputError> {
             )
         })?;
         let values = match (s("formula"), t.get("values")) {
-            (Some(_), None) if study.is_some() => {
+            (Some(_), None) if study.is_some() || aeolian.is_some() => {
                 return Err(bad(
                     &file,
                     &key("formula"),
-                    "a study case compares tabulated values only",
+                    "a study or Aeolian case compares tabulated values only",
                 ))
             }
             (Some(f), None) if ["string", "beam", "bare-beam"].contains(&f.as_str()) => {
@@ -469,6 +573,7 @@ pub fn load_case(dir: &Path) -> Result<Case, InputError> {
         modes,
         references,
         study,
+        aeolian,
     })
 }
 
@@ -510,9 +615,23 @@ fn study_values(sc: &StudyColumn) -> Result<Vec<f64>, Error> {
 
 /// Runs one case.
 pub fn run_case(case: &Case) -> Result<Vec<Comparison>, Error> {
-    let engine_values: Vec<f64> = match &case.study {
-        Some(sc) => study_values(sc)?,
-        None => {
+    let engine_values: Vec<f64> = match (&case.study, &case.aeolian) {
+        (Some(sc), _) => study_values(sc)?,
+        (None, Some(a)) => {
+            let result = crate::aeolian::severity::analyse(&case.model)?;
+            let c = result
+                .configurations
+                .iter()
+                .find(|c| c.name == a.configuration)
+                .ok_or_else(|| {
+                    crate::error::SolveError::new(format!(
+                        "no {} configuration in the result",
+                        a.configuration
+                    ))
+                })?;
+            c.rows.iter().map(|r| a.value(r)).collect()
+        }
+        (None, None) => {
             let top = *case.modes.iter().max().unwrap_or(&1);
             let table =
                 modal_table::analyse(&case.model, Request::Lowest(top), &Settings::default())?;

@@ -17,8 +17,11 @@
 //! The root is the first amplitude, going up from zero, at which the net power turns
 //! negative: scanned on a geometric grid of y/D from 10⁻⁶ to [`MAX_Y_OVER_D`] (steps of
 //! [`SCAN_RATIO`]), then bisected to round-off. Loops whose relative amplitudes agree to
-//! [`MERGE_TOLERANCE`] are evaluated once with their lengths summed (the interior loops
-//! of a uniform span are equal to that accuracy), which keeps a 200-loop mode cheap.
+//! [`MERGE_TOLERANCE`] are evaluated once, at their length-weighted mean amplitude with
+//! their lengths summed: the error is of second order in the spread, below 10⁻¹⁰ (the
+//! interior loops of a uniform span differ only by the cubic interpolation of the mode,
+//! ~10⁻⁶), and it keeps a 200-loop mode cheap. The reported powers are summed over every
+//! loop unmerged.
 
 use super::damping::SelfDamping;
 use super::wind::WindPower;
@@ -30,7 +33,7 @@ pub const MAX_Y_OVER_D: f64 = 2.0;
 pub const SCAN_RATIO: f64 = 1.25;
 
 /// Relative difference below which two loops' amplitudes are treated as one.
-pub const MERGE_TOLERANCE: f64 = 1e-10;
+pub const MERGE_TOLERANCE: f64 = 1e-5;
 
 /// One loop of a mode.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -78,23 +81,30 @@ pub struct Balance {
     pub wind_in_range: bool,
 }
 
-/// `loops` with amplitudes equal to [`MERGE_TOLERANCE`] merged, lengths summed.
+/// `loops` with amplitudes within [`MERGE_TOLERANCE`] of a group's first merged into one
+/// loop of the summed length at the length-weighted mean amplitude.
 fn merged(loops: &[Loop]) -> Vec<Loop> {
     let mut sorted = loops.to_vec();
     sorted.sort_by(|a, b| a.relative_amplitude.total_cmp(&b.relative_amplitude));
-    let mut out: Vec<Loop> = Vec::with_capacity(sorted.len());
+    // (first amplitude of the group, Σ L, Σ L·a)
+    let mut groups: Vec<(f64, f64, f64)> = Vec::with_capacity(sorted.len());
     for l in sorted {
-        match out.last_mut() {
-            Some(last)
-                if (l.relative_amplitude - last.relative_amplitude).abs()
-                    <= MERGE_TOLERANCE * l.relative_amplitude =>
-            {
-                last.length_m += l.length_m
+        let a = l.relative_amplitude;
+        match groups.last_mut() {
+            Some(g) if a - g.0 <= MERGE_TOLERANCE * a => {
+                g.1 += l.length_m;
+                g.2 += l.length_m * a;
             }
-            _ => out.push(l),
+            _ => groups.push((a, l.length_m, l.length_m * a)),
         }
     }
-    out
+    groups
+        .into_iter()
+        .map(|(_, len, la)| Loop {
+            length_m: len,
+            relative_amplitude: if len > 0.0 { la / len } else { 0.0 },
+        })
+        .collect()
 }
 
 impl ModeTerms {
@@ -159,7 +169,8 @@ impl ModeTerms {
                 ));
             }
         }
-        for _ in 0..200 {
+        // bisection to 1e-13 relative: ~40 halvings of the factor-1.25 bracket
+        while hi - lo > 1e-13 * hi {
             let mid = 0.5 * (lo + hi);
             if mid <= lo || mid >= hi {
                 break;
