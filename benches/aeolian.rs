@@ -2,6 +2,8 @@
 //! (`models/drake-300m-aeolian.toml`, CIGRE wind, Foti damping), 0.5–7 m/s by 0.05 m/s
 //! (131 wind speeds, locked-in modes 3.5–50 Hz):
 //!
+//! - `drake_band_baseline`: the band solve of the modal table alone (2.85–50.4 Hz, the
+//!   locked-in modes with their margin), the baseline the severity curve adds to;
 //! - `drake_severity_bare`: one band solve of all the locked-in modes, then the balance,
 //!   clamp stress and life at every wind speed (goal ≤ 0.5 s);
 //! - `drake_severity_bare_and_dampers`: the same plus the Stockbridge configuration
@@ -33,6 +35,14 @@ fn bench_severity(c: &mut Criterion) {
             .len(),
         131
     );
+    let band = spanfe::modal::Request::Band {
+        lo_hz: 2.85,
+        hi_hz: 50.4,
+    };
+    let settings = spanfe::modal::Settings::default();
+    g.bench_function("drake_band_baseline", |b| {
+        b.iter(|| black_box(spanfe::modal_table::analyse(&bare, band, &settings).unwrap()))
+    });
     g.bench_function("drake_severity_bare", |b| {
         b.iter(|| black_box(severity::analyse(&bare).unwrap()))
     });

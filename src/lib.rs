@@ -26,6 +26,10 @@
 //! and transverse motion and exact stretch, [`frame`]) and `modes` linearises about it:
 //! the in-plane modes of the sagging span, with Irvine's stiffening of the symmetric ones.
 //!
+//! [`aeolian`] runs the energy balance of Aeolian vibration on these modes: amplitude,
+//! clamp strain and fatigue life per wind speed, bare, with Stockbridge dampers and with
+//! the robot.
+//!
 //! ## Example: the lowest modes of a pinned span with a point mass
 //!
 //! ```

@@ -135,9 +135,11 @@ impl ModeTerms {
 
     /// Solves the balance for a conductor of diameter `d_m` (m).
     ///
+    /// When the dissipation exceeds the wind input already at y/D = 10⁻⁶ the mode stays at
+    /// rest: y_max = 0 and every power 0.
+    ///
     /// # Errors
-    /// When the net power is not positive at the smallest amplitude (nothing to balance) or
-    /// stays positive up to y/D = [`MAX_Y_OVER_D`].
+    /// When the net power stays positive up to y/D = [`MAX_Y_OVER_D`].
     pub fn solve(
         &self,
         wind: &WindPower,
@@ -151,10 +153,15 @@ impl ModeTerms {
         };
         let mut lo = 1e-6 * d_m;
         if net(lo) <= 0.0 {
-            return Err(format!(
-                "at {:.4} Hz the damping exceeds the wind input already at y/D = 1e-6: no vibration to balance",
-                self.frequency_hz
-            ));
+            // the dissipation wins at every amplitude down to y/D = 1e-6: the mode stays
+            // at rest (a strongly damped mode, or a curve extended below its data)
+            return Ok(Balance {
+                y_max_m: 0.0,
+                wind_power_w: 0.0,
+                self_damping_power_w: 0.0,
+                device_power_w: vec![0.0; self.devices.len()],
+                wind_in_range: self.loops.iter().all(|_| wind.in_range(0.0)),
+            });
         }
         // geometric scan for the first sign change
         let ratio = SCAN_RATIO;
@@ -245,6 +252,13 @@ mod tests {
         });
         let c = damped.solve(&wind, &damping, d).unwrap();
         assert!(c.y_max_m < b.y_max_m);
+        // a damper that outweighs the wind at every amplitude leaves the mode at rest (with
+        // a curve that vanishes at zero amplitude; CIGRE's does not)
+        let mut heavy = damped.clone();
+        heavy.devices[0].resistance_n_s_m = 1e6;
+        let rawlins = WindPower::Tabulated(crate::aeolian::wind::RAWLINS_1983);
+        let rest = heavy.solve(&rawlins, &damping, d).unwrap();
+        assert_eq!(rest.y_max_m, 0.0);
         let total = c.self_damping_power_w + c.device_power_w[0];
         assert!((c.wind_power_w / total - 1.0).abs() < 1e-9);
     }
