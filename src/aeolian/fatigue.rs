@@ -6,8 +6,9 @@
 //!   `damage._mlc`): single-layer ACSR σ = 730 N^−0.2 for N ≤ 2·10⁷, 430 N^−0.17 above;
 //!   multi-layer ACSR 450 N^−0.2 for N ≤ 1.56·10⁷, 263 N^−0.17 above. The two branches do
 //!   not quite meet at the knee; a stress between them fails at the knee N.
-//! * Endurance limits: 22.5 MPa single-layer, 8.5 MPa multi-layer (EPRI, as given by the
-//!   project's reference sheet; reported as a margin only, not used in the damage).
+//! * Endurance limits: 22.5 MPa single-layer, 8.5 MPa multi-layer (EPRI values as given by
+//!   the project's reference sheet, which marks them to be verified; no primary text was
+//!   found to check them, so they are reported as a margin only and not used in the damage).
 //! * Miner: damage per year D = ∫ pdf(V) · f(V) · 365.25·86 400 s / N(σ(V)) dV over the
 //!   wind speeds solved (trapezoidal rule), pdf the Weibull density
 //!   (k/c)(V/c)^{k−1} e^{−(V/c)^k}; wind outside the solved range adds nothing (at higher
