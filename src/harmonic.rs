@@ -59,6 +59,13 @@
 //!
 //! the second sum being the conductor's own damping; the tests check this balance.
 //!
+//! **Stockbridge dampers** (`[[attachments]]` with `stockbridge`) enter exactly in the
+//! frequency domain: their clamp's 2×2 dynamic stiffness S(ω) (force and moment against
+//! displacement and slope, [`crate::aeolian::impedance::Stockbridge::dynamic_stiffness`],
+//! hysteretic messengers included) is added at the clamp point through the element's shape
+//! functions and their slopes, [N N']·S·[N N']ᵀ. Each dissipates ½ ω Im(qᴴ S q), q = (w, w')
+//! at its clamp, which joins the balance above.
+//!
 //! ## Example: a damped absorber filters the conductor's motion as a base-excited oscillator
 //!
 //! ```
@@ -357,6 +364,30 @@ pub struct Harmonic<'a> {
     absorbers: Vec<Option<AbsorberLink>>,
     loads: Vec<PointLoad>,
     load: Vec<C64>,
+    /// Stockbridge dampers: (the element's DOFs, N(x), N'(x) at the clamp, the damper).
+    stockbridges: Vec<StockbridgeLink>,
+}
+
+#[derive(Debug, Clone)]
+struct StockbridgeLink {
+    dofs: [Option<usize>; 4],
+    n: [f64; 4],
+    dn: [f64; 4],
+    damper: crate::aeolian::impedance::Stockbridge,
+}
+
+impl StockbridgeLink {
+    /// (w, w') at the clamp for `u`.
+    fn motion(&self, u: &[C64]) -> [C64; 2] {
+        let mut q = [C64::zero(); 2];
+        for (k, d) in self.dofs.iter().enumerate() {
+            if let Some(d) = d {
+                q[0] += u[*d].scale(self.n[k]);
+                q[1] += u[*d].scale(self.dn[k]);
+            }
+        }
+        q
+    }
 }
 
 /// The response of every attachment.
@@ -391,6 +422,8 @@ pub struct Response {
     pub input_power_w: f64,
     /// Mean power dissipated by the conductor's own damping (W).
     pub conductor_power_w: f64,
+    /// Mean power dissipated by the Stockbridge dampers (W).
+    pub stockbridge_power_w: f64,
 }
 
 impl Response {
@@ -434,10 +467,10 @@ impl Response {
             .sum()
     }
 
-    /// Total dissipated power, absorbers plus conductor (W); equals
+    /// Total dissipated power, absorbers, Stockbridge dampers and conductor (W); equals
     /// [`Response::input_power_w`] in steady state.
     pub fn dissipated_power_w(&self) -> f64 {
-        self.absorber_power_w() + self.conductor_power_w
+        self.absorber_power_w() + self.stockbridge_power_w + self.conductor_power_w
     }
 }
 
@@ -524,6 +557,20 @@ impl<'a> Harmonic<'a> {
             absorbers,
             loads: Vec::new(),
             load: Vec::new(),
+            stockbridges: model
+                .stockbridges
+                .iter()
+                .map(|s| {
+                    let (e, xi) = sys.mesh.locate(s.position_m);
+                    let h = sys.mesh.element_length(e);
+                    StockbridgeLink {
+                        dofs: sys.dofs.element_dofs(e),
+                        n: element::shape(xi, h),
+                        dn: element::shape_dx(xi, h),
+                        damper: s.damper,
+                    }
+                })
+                .collect(),
         };
         h.set_loads(loads);
         Ok(h)
@@ -569,6 +616,26 @@ impl<'a> Harmonic<'a> {
                 e.j,
                 C64::new(e.k - w2 * e.m, e.d0 + omega * e.d1 + w2 * e.d2),
             );
+        }
+        for sb in &self.stockbridges {
+            let s = sb.damper.dynamic_stiffness(omega);
+            // G = [N N'] S [N N']ᵀ, lower triangle; S is symmetric
+            for a in 0..4 {
+                for b in 0..4 {
+                    if let (Some(i), Some(j)) = (sb.dofs[a], sb.dofs[b]) {
+                        if i >= j {
+                            let (na, nb) = ([sb.n[a], sb.dn[a]], [sb.n[b], sb.dn[b]]);
+                            let mut g = C64::zero();
+                            for p in 0..2 {
+                                for q in 0..2 {
+                                    g += s[p][q].scale(na[p] * nb[q]);
+                                }
+                            }
+                            band.add(i, j, g);
+                        }
+                    }
+                }
+            }
         }
         let ldl = BandLdl::factor(band).map_err(|b| {
             SolveError::new(format!(
@@ -621,6 +688,26 @@ impl<'a> Harmonic<'a> {
         0.5 * omega * p
     }
 
+    /// Mean power dissipated by the Stockbridge dampers for `u` at `f_hz` (W):
+    /// Σ ½ ω Im(qᴴ S(ω) q), q = (w, w') at each clamp.
+    pub fn stockbridge_power_w(&self, u: &[C64], f_hz: f64) -> f64 {
+        let omega = 2.0 * PI * f_hz;
+        self.stockbridges
+            .iter()
+            .map(|sb| {
+                let q = sb.motion(u);
+                let s = sb.damper.dynamic_stiffness(omega);
+                let mut form = C64::zero();
+                for p in 0..2 {
+                    for r in 0..2 {
+                        form += q[p].conj() * s[p][r] * q[r];
+                    }
+                }
+                0.5 * omega * form.im
+            })
+            .sum()
+    }
+
     /// Complex amplitude of attachment `i`'s absorber mass in `u` (m), if it has one.
     pub fn absorber_amplitude(&self, u: &[C64], i: usize) -> Option<C64> {
         self.absorbers[i].map(|a| u[a.dof])
@@ -671,6 +758,7 @@ impl<'a> Harmonic<'a> {
             frequency_hz: f_hz,
             input_power_w: self.input_power_w(&u, f_hz),
             conductor_power_w: self.conductor_power_w(&u, f_hz),
+            stockbridge_power_w: self.stockbridge_power_w(&u, f_hz),
             stations_m,
             stations: station_values,
             attachments,

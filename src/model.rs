@@ -233,8 +233,9 @@ pub struct Model {
     /// Harmonic point forces.
     pub forces: Vec<Force>,
     /// Stockbridge dampers (`[[attachments]]` with `stockbridge = { … }`), in file order.
-    /// They enter the Aeolian energy balance and `spanfe damper` through their impedance;
-    /// they are not unknowns of the finite-element system.
+    /// They enter the Aeolian energy balance and `spanfe damper` through their impedance
+    /// and the harmonic dynamic matrix through their dynamic stiffness; they are not
+    /// unknowns of the modal or transient systems.
     pub stockbridges: Vec<crate::aeolian::StockbridgeDevice>,
     /// The `[aeolian]` table, when given.
     pub aeolian: Option<crate::aeolian::Settings>,

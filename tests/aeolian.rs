@@ -623,3 +623,46 @@ fn wind_and_damping_names_of_the_contract_parse() {
         SelfDamping::Foti { .. }
     ));
 }
+
+#[test]
+fn a_stockbridge_in_the_harmonic_solve_balances_the_input_power() {
+    use spanfe::harmonic::{self, Harmonic};
+    let text = std::fs::read_to_string("models/drake-300m-aeolian.toml").unwrap();
+    // the Drake span shortened to 40 m with the left Z5 damper, a force and conductor damping
+    let base: String = text
+        .split("[[attachments]]")
+        .next()
+        .unwrap()
+        .replace("length = 300.0", "length = 40.0");
+    let z5 = text
+        .split("[[attachments]]")
+        .nth(1)
+        .unwrap()
+        .split("\n#")
+        .next()
+        .unwrap();
+    let m = model(&format!(
+        "{base}\n[[attachments]]{z5}\n[damping]\nmodal_ratio = 0.001\n\
+         [[forces]]\nposition = 13.0\namplitude = 10.0\nfrequency = 20.0\n"
+    ));
+    assert_eq!(m.stockbridges.len(), 1);
+    let sys = spanfe::assembly::System::assemble(&m, harmonic::mesh_for(&m, 40.0).mesh);
+    let h = Harmonic::new(&m, &sys).unwrap();
+    let mut bare = m.clone();
+    bare.stockbridges.clear();
+    let hb = Harmonic::new(&bare, &sys).unwrap();
+    for f in [11.26, 18.3, 25.0, 38.1] {
+        let r = h.response(f, 11).unwrap();
+        assert!(r.stockbridge_power_w > 0.0);
+        let out = r.dissipated_power_w();
+        assert!(
+            rel(r.input_power_w, out) < 1e-9,
+            "{f} Hz: {} vs {out}",
+            r.input_power_w
+        );
+        // the damper changes the response (its impedance is in the matrix)
+        let rb = hb.response(f, 11).unwrap();
+        assert_eq!(rb.stockbridge_power_w, 0.0);
+        assert!(rel(r.input_power_w, rb.input_power_w) > 1e-3);
+    }
+}

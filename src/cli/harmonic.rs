@@ -254,6 +254,7 @@ fn harmonic_json(
         "input_power_w": r.input_power_w,
         "conductor_power_w": r.conductor_power_w,
         "absorber_power_total_w": r.absorber_power_w(),
+        "stockbridge_power_w": r.stockbridge_power_w,
         "dissipated_power_w": r.dissipated_power_w(),
         "damping": damping_json(h.damping()),
         "mesh": mesh_json(choice, sys),
@@ -330,7 +331,7 @@ fn harmonic_table(
 ) -> String {
     let mut out = String::new();
     header(&mut out, model, choice, sys, h);
-    writeln!(
+    write!(
         out,
         "steady state at {} Hz: input {:.6e} W = conductor {:.6e} W + absorbers {:.6e} W",
         r.frequency_hz,
@@ -339,6 +340,16 @@ fn harmonic_table(
         r.absorber_power_w()
     )
     .unwrap();
+    if !model.stockbridges.is_empty() {
+        write!(
+            out,
+            " + Stockbridge dampers {:.6e} W",
+            r.stockbridge_power_w
+        )
+        .unwrap();
+    }
+    writeln!(out).unwrap();
+
     writeln!(
         out,
         "w(t) = amplitude · sin(2π f t + phase), phase relative to the forces\n"
