@@ -214,6 +214,17 @@ fn parse_band(s: &str) -> Result<Request, Error> {
     })
 }
 
+/// Says on stderr that the model's Stockbridge dampers are left out of `command`'s system
+/// (they are not yet unknowns of the modal and transient systems).
+pub(crate) fn note_stockbridges(model: &Model, command: &str) {
+    if !model.stockbridges.is_empty() {
+        eprintln!(
+            "spanfe: note: `{command}` leaves out the {} Stockbridge damper(s) (not yet unknowns of this system; `harmonic`, `sweep` and `aeolian` include them)",
+            model.stockbridges.len()
+        );
+    }
+}
+
 /// Writes the rendered output to `--output` or stdout.
 pub(crate) fn emit(args: &Args, text: String) -> Result<(), Error> {
     match args.get("output") {
@@ -276,6 +287,7 @@ fn cmd_modes(argv: &[String]) -> Result<(), Error> {
         };
     }
     let model = Model::from_file(&path)?;
+    note_stockbridges(&model, "modes");
     let table = modal_table::analyse(&model, request, &settings)?;
     if let Some(dir) = args.get("export-matrices") {
         export_matrices(Path::new(dir), &table.system)?;
