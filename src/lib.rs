@@ -46,6 +46,10 @@
 //! With `[gravity]` the modes are the in-plane modes of the sagging span, with Irvine's
 //! stiffening of the symmetric ones.
 //!
+//! [`aeolian`] runs the energy balance of Aeolian vibration on these modes: amplitude,
+//! clamp strain and fatigue life per wind speed, bare, with Stockbridge dampers and with
+//! the robot.
+//!
 //! ## Example: the lowest modes of a pinned span with a point mass
 //!
 //! ```
@@ -79,6 +83,7 @@
 // Index loops mirror the matrix algebra they implement; iterator rewrites obscure it.
 #![allow(clippy::needless_range_loop)]
 
+pub mod aeolian;
 pub mod analytic;
 pub mod banded;
 pub mod cli;

@@ -8,6 +8,7 @@ use crate::model::Model;
 use crate::report::{self, Format};
 use std::path::{Path, PathBuf};
 
+mod aeolian;
 mod fit;
 mod harmonic;
 mod slurm;
@@ -55,6 +56,14 @@ commands:
       histories at each probe (default: each force position), absorber strokes, energy
       balance, RMS profile over the last N periods (default 10); csv: the histories;
       --plot draws w(t) at the probes and under each device, with absorber strokes
+
+  aeolian MODEL [--plot FILE.svg]
+      Aeolian severity from the model's [aeolian] table: at each wind speed the locked-in
+      mode, the energy balance on it, clamp strain and stress, and the fatigue life, per
+      device configuration (bare, Stockbridge dampers, robot, robot at the antinode);
+      `spanfe help aeolian` lists the keys
+  damper MODEL --name NAME [--from F0 --to F1 --step DF]
+      a Stockbridge damper's impedance Z(f) = F/v at its clamp, and its four resonances
 
   study STUDY [--shard K/N] [--resume] [--threads N] [--checkpoint S] [--format csv|json]
         [--output FILE]
@@ -218,6 +227,17 @@ fn parse_band(s: &str) -> Result<Request, Error> {
     })
 }
 
+/// Says on stderr that the model's Stockbridge dampers are left out of `command`'s system
+/// (they are not yet unknowns of the modal and transient systems).
+pub(crate) fn note_stockbridges(model: &Model, command: &str) {
+    if !model.stockbridges.is_empty() {
+        eprintln!(
+            "spanfe: note: `{command}` leaves out the {} Stockbridge damper(s) (not yet unknowns of this system; `harmonic`, `sweep` and `aeolian` include them)",
+            model.stockbridges.len()
+        );
+    }
+}
+
 /// Writes the rendered output to `--output` or stdout.
 pub(crate) fn emit(args: &Args, text: String) -> Result<(), Error> {
     match args.get("output") {
@@ -281,6 +301,7 @@ fn cmd_modes(argv: &[String]) -> Result<(), Error> {
         };
     }
     let model = Model::from_file(&path)?;
+    note_stockbridges(&model, "modes");
     let table = modal_table::analyse(&model, request, &settings)?;
     if let Some(dir) = args.get("export-matrices") {
         export_matrices(Path::new(dir), &table.system)?;
@@ -485,6 +506,10 @@ fn cmd_validate(argv: &[String]) -> Result<(), Error> {
 pub fn run(argv: &[String]) -> i32 {
     crate::output::install();
     let result = match argv.first().map(String::as_str) {
+        Some("help") if argv.get(1).map(String::as_str) == Some("aeolian") => {
+            println!("{}", aeolian::HELP);
+            Ok(())
+        }
         None | Some("--help") | Some("-h") | Some("help") => {
             to_stdout(format!("{USAGE}\n").as_bytes())
         }
@@ -499,6 +524,8 @@ pub fn run(argv: &[String]) -> i32 {
         Some("validate") => cmd_validate(argv),
         Some("track") => track::cmd_track(argv),
         Some("study") => study::cmd_study(argv),
+        Some("aeolian") => aeolian::cmd_aeolian(argv),
+        Some("damper") => aeolian::cmd_damper(argv),
         Some("transient") => transient::cmd_transient(argv),
         Some(other) => Err(usage_error(
             "",
