@@ -206,7 +206,7 @@ fn device_power_from_impedance_is_the_harmonic_dashpot_power() {
             frequency = 9.0
             "#
         ));
-        let sys = spanfe::assembly::System::assemble(&m, harmonic::mesh_for(&m, 20.0).mesh);
+        let sys = spanfe::fe::discretise(&m, harmonic::mesh_for(&m, 20.0).mesh).unwrap();
         let h = Harmonic::new(&m, &sys).unwrap();
         for f in [5.3, 9.43, 14.0] {
             let r = h.response(f, 11).unwrap();
@@ -646,7 +646,7 @@ fn a_stockbridge_in_the_harmonic_solve_balances_the_input_power() {
          [[forces]]\nposition = 13.0\namplitude = 10.0\nfrequency = 20.0\n"
     ));
     assert_eq!(m.stockbridges.len(), 1);
-    let sys = spanfe::assembly::System::assemble(&m, harmonic::mesh_for(&m, 40.0).mesh);
+    let sys = spanfe::fe::discretise(&m, harmonic::mesh_for(&m, 40.0).mesh).unwrap();
     let h = Harmonic::new(&m, &sys).unwrap();
     let mut bare = m.clone();
     bare.stockbridges.clear();

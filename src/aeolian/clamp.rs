@@ -14,8 +14,8 @@
 //!   r = mω²/EI, whose far-field amplitude is C√(1 + b²/a²) and whose clamp curvature is
 //!   w''(0) = C b(a² + b²)/a.
 
-use crate::fe::System;
 use crate::element;
+use crate::fe::System;
 use std::f64::consts::PI;
 
 /// Curvature w''(x) (1/m) at a clamped support of the mode `u` vibrating at ω² =
