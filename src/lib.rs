@@ -106,7 +106,7 @@ pub mod report;
 pub mod shape;
 pub mod slurm;
 pub mod sparse;
-pub mod statics;
+pub use fe::statics;
 pub mod study;
 pub mod tracking;
 pub mod transient;

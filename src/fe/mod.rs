@@ -3,7 +3,10 @@
 //! [`discretise()`] is the only place that decides taut or sagged (it alone reads
 //! `[gravity]`); below it, one numbering ([`dofs`]), one pattern and block scatter
 //! ([`scatter`]) and one construction of a device's coupling through the shape functions
-//! at its position, with the device blocks it adds ([`coupling`]), serve both kinds of span.
+//! at its position, with the device blocks it adds ([`coupling`]), serve both kinds of span;
+//! [`statics`] finds the sagged static state a sagged system is linearised about (also
+//! reachable as `spanfe::statics`). Nothing in `fe` is used by what it is built from (model,
+//! mesh, elements, banded algebra), so the layers have no cycle.
 //!
 //! ```
 //! use spanfe::{fe, mesh::Mesh, model::Model};
@@ -27,6 +30,7 @@ pub mod coupling;
 pub mod discretise;
 pub mod dofs;
 pub mod scatter;
+pub mod statics;
 pub mod system;
 
 pub use coupling::PointCoupling;
