@@ -269,6 +269,30 @@ mod transient {
     }
 
     #[test]
+    fn a_robot_moving_in_steps_is_told_its_jumps_inject_energy() {
+        let steps = moving_model().replace(
+            "motion = { speed = 0.00833, to = 2.5 }",
+            "motion = { steps = [[0.0, 1.3725], [0.5, 1.6]] }",
+        );
+        assert_ne!(steps, moving_model());
+        let p = temp_model("steps.toml", &steps);
+        let (code, out, err) = spanfe(&["transient", &p, "--duration", "1", "--format", "json"]);
+        assert_eq!(code, 0, "{err}");
+        let v: Value = serde_json::from_str(&out).unwrap();
+        let said = v["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|w| w.as_str().unwrap().contains("stored energy jumps"));
+        assert!(said, "{}", v["warnings"]);
+        // a robot moving at a speed is not warned so
+        let p = temp_model("moving.toml", &moving_model());
+        let (_, out, _) = spanfe(&["transient", &p, "--duration", "1", "--format", "json"]);
+        let v: Value = serde_json::from_str(&out).unwrap();
+        assert!(!v["warnings"].to_string().contains("stored energy jumps"));
+    }
+
+    #[test]
     fn json_follows_the_contract() {
         let p = temp_model("moving.toml", &moving_model());
         let (code, out, err) = spanfe(&[

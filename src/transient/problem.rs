@@ -108,6 +108,21 @@ impl Transient {
                     .into(),
             );
         }
+        if model
+            .attachments
+            .iter()
+            .any(|a| matches!(a.motion, Some(crate::model::Motion::Steps(_))))
+        {
+            // a jump moves the device's mass (and its absorber's spring) to a new point of the
+            // conductor between two steps, with the conductor's state unchanged: the stored
+            // energy jumps with it, and the energy residual shows the jump as a drive's work
+            warnings.push(
+                "motion steps: each jump re-couples the device at its new position in one time step; \
+                 the stored energy jumps there (not momentum-conserving), which the energy residual \
+                 counts as work done by the drive"
+                    .into(),
+            );
+        }
         let sys = fe::discretise(&fixed, mesh)?;
         let coef = Coefficients::new(settings.scheme.parameters(), plan.dt_s);
         let mut c_total = sys
