@@ -41,6 +41,7 @@
 //!   [`shape`]), [`study`], [`tracking`], [`fit`], [`validation`], [`report`], [`plot`];
 //!   [`analytic`] and [`exact`] hold the closed forms and exact solutions they are checked
 //!   against; [`cli`] reads files and writes formats.
+//! - [`budget`]: the size of every job estimated before it runs, and refused past the limits.
 //! - [`error`]: bad input (exit code 2) or a failed solve that keeps its kind (exit code 1).
 //!
 //! With `[gravity]` the modes are the in-plane modes of the sagging span, with Irvine's
@@ -81,6 +82,7 @@
 
 pub mod analytic;
 pub mod banded;
+pub mod budget;
 pub mod cli;
 pub mod element;
 pub mod error;

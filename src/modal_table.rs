@@ -114,16 +114,22 @@ fn design_frequency_for_lowest(model: &Model, count: usize) -> f64 {
     pinned.max(clamped)
 }
 
+/// The highest frequency (Hz) the first mesh of a modal job for `request` is chosen for:
+/// the top of the band, or the beam formula's frequency a few modes above the count.
+pub fn design_frequency(model: &Model, request: Request) -> f64 {
+    match request {
+        Request::Lowest(n) => design_frequency_for_lowest(model, n),
+        Request::Band { hi_hz, .. } => hi_hz,
+    }
+}
+
 /// Runs the modal job for `model`.
 pub fn analyse(
     model: &Model,
     request: Request,
     settings: &Settings,
 ) -> Result<ModalTable, SolveError> {
-    let mut design = match request {
-        Request::Lowest(n) => design_frequency_for_lowest(model, n),
-        Request::Band { hi_hz, .. } => hi_hz,
-    };
+    let mut design = design_frequency(model, request);
     for _attempt in 0..4 {
         let choice = mesh::choose(model, design);
         choice.require_resolved(model)?;

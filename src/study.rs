@@ -828,7 +828,9 @@ impl Study {
         s
     }
 
-    fn modes_to_solve(&self, model: &Model) -> usize {
+    /// How many of the lowest modes each configuration of `model` is solved for: the
+    /// highest output mode, one per absorber and one more.
+    pub fn modes_to_solve(&self, model: &Model) -> usize {
         let top = self
             .output
             .modes

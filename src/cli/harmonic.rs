@@ -41,9 +41,24 @@ fn required_frequency(args: &Args, name: &str) -> Result<f64, Error> {
 
 /// Mesh and system for a job whose highest frequency is `f_max_hz` (with `[gravity]`, the
 /// tangent system about the sagged static state; see [`fe::discretise()`]).
-fn discretise(model: &Model, f_max_hz: f64) -> Result<(MeshChoice, System), Error> {
+/// A job of `frequencies` solves past the [`crate::budget`] limits is refused here, before
+/// the system is built.
+fn discretise(
+    model: &Model,
+    f_max_hz: f64,
+    frequencies: usize,
+) -> Result<(MeshChoice, System), Error> {
     let choice = harmonic::mesh_for(model, f_max_hz);
     choice.require_resolved(model)?;
+    let key = if frequencies > 1 {
+        "--step"
+    } else {
+        "--frequency"
+    };
+    crate::budget::harmonic(model, &choice, frequencies).check(
+        key,
+        "use a larger step or a lower frequency, or set a coarser [mesh] tolerance",
+    )?;
     let sys = fe::discretise(model, choice.mesh.clone())?;
     Ok((choice, sys))
 }
@@ -135,7 +150,7 @@ pub(super) fn cmd_harmonic(argv: &[String]) -> Result<(), Error> {
             f0
         }
     };
-    let (choice, sys) = discretise(&model, f)?;
+    let (choice, sys) = discretise(&model, f, 1)?;
     let h = Harmonic::new(&model, &sys)?;
     let r = h.response(f, stations)?;
     if let Some(p) = args.get("plot") {
@@ -439,7 +454,7 @@ pub(super) fn cmd_sweep(argv: &[String]) -> Result<(), Error> {
         }
     }
     let f_max = *freqs.last().expect("a grid has a point");
-    let (choice, sys) = discretise(&model, f_max)?;
+    let (choice, sys) = discretise(&model, f_max, freqs.len())?;
     let h = Harmonic::new(&model, &sys)?;
     let s = h.sweep(&freqs, &probes)?;
     if let Some(p) = args.get("plot") {

@@ -267,6 +267,11 @@ fn cmd_modes(argv: &[String]) -> Result<(), Error> {
         };
     }
     let model = Model::from_file(&path)?;
+    let key = if count.is_some() { "--count" } else { "--band" };
+    crate::budget::modes(&model, request, settings.method)?.check(
+        key,
+        "ask for fewer modes or a narrower band, or set a coarser [mesh] tolerance",
+    )?;
     let table = modal_table::analyse(&model, request, &settings)?;
     if let Some(dir) = args.get("export-matrices") {
         export_matrices(Path::new(dir), &table.system)?;

@@ -114,6 +114,24 @@ fn emit_text(output: Option<&str>, text: &str) -> Result<(), Error> {
 }
 
 /// `spanfe study STUDY.toml ...` and `spanfe study merge FILE...`.
+/// The [`crate::budget`] estimate of one configuration of `study` (its first): the modal
+/// solve and, with an output frequency, the harmonic solve.
+fn study_estimate(study: &Study) -> Result<crate::budget::Estimate, Error> {
+    let model = study.configure(0);
+    let count = study.modes_to_solve(&model);
+    let mut e = crate::budget::modes(
+        &model,
+        crate::modal::Request::Lowest(count),
+        crate::modal::Method::Auto,
+    )?;
+    if let Some(f) = study.output.frequency_hz {
+        let choice = crate::harmonic::mesh_for(&model, f);
+        choice.require_resolved(&model)?;
+        e.seconds += crate::budget::harmonic(&model, &choice, 1).seconds;
+    }
+    Ok(e)
+}
+
 pub(crate) fn cmd_study(argv: &[String]) -> Result<(), Error> {
     if argv.get(1).map(String::as_str) == Some("merge") {
         return cmd_merge(&argv[1..]);
@@ -160,6 +178,13 @@ pub(crate) fn cmd_study(argv: &[String]) -> Result<(), Error> {
     }
     let study = Study::from_file(&path)?;
     let header = study.columns().join(",");
+    let mine_count = study.len().div_ceil(n);
+    study_estimate(&study)?
+        .repeated(mine_count as f64, "configurations")
+        .check(
+            "STUDY",
+            "use fewer axis values or shard the study (--shard K/N)",
+        )?;
     let mine: Vec<usize> = (0..study.len()).filter(|i| i % n == k - 1).collect();
     let mut done: BTreeMap<usize, String> = BTreeMap::new();
     if resume {

@@ -185,6 +185,15 @@ pub(crate) fn cmd_track(argv: &[String]) -> Result<(), Error> {
             })?,
     };
     let rig = Rig::new(&model, robot, f, &drive)?;
+    // each strategy stops at most max_steps times; a plot tabulates the whole curve
+    let curve_points = if args.get("plot").is_some() {
+        model.conductor.length_m / CURVE_STEP_M
+    } else {
+        0.0
+    };
+    let solves = (3 * max_steps) as f64 + curve_points;
+    track_estimate(&rig.model_at(rig.bounds_m.0), f, solves)?
+        .check("--max-steps", "use fewer --max-steps")?;
     let start = match args.get("start") {
         Some(_) => number(
             &args,
@@ -307,6 +316,13 @@ fn track_chart(
     Ok(Chart::new(title, "robot position x [m]").panel(panel))
 }
 
+/// The [`crate::budget`] estimate of `solves` harmonic solves of the rig's model at `f_hz`.
+fn track_estimate(model: &Model, f_hz: f64, solves: f64) -> Result<crate::budget::Estimate, Error> {
+    let choice = crate::harmonic::mesh_for(model, f_hz);
+    choice.require_resolved(model)?;
+    Ok(crate::budget::harmonic(model, &choice, 1).repeated(solves, "robot positions"))
+}
+
 #[allow(clippy::too_many_arguments)]
 fn study(
     args: &Args,
@@ -332,6 +348,13 @@ fn study(
     // the wind locks onto the bare line's modes: excite at those frequencies
     let mut bare = model.clone();
     bare.attachments.clear();
+    let request = crate::modal::Request::Lowest(m1 as usize);
+    let way_out = "use fewer --modes";
+    crate::budget::modes(&bare, request, crate::modal::Method::Auto)?.check("--modes", way_out)?;
+    // every mode tabulates the robot's response along the span once
+    let solves = (m1 - m0 + 1.0) * (model.conductor.length_m / CURVE_STEP_M);
+    let f_top = crate::modal_table::design_frequency(&bare, request);
+    track_estimate(model, f_top, solves)?.check("--modes", way_out)?;
     let table = crate::modal_table::analyse(
         &bare,
         crate::modal::Request::Lowest(m1 as usize),

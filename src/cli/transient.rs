@@ -182,6 +182,18 @@ pub(super) fn cmd_transient(argv: &[String]) -> Result<(), Error> {
         }
     }
     settings.probes_m = probes;
+    // the time grid and the mesh are fixed before the run: its size is known up front
+    let plan = transient::plan(&model, &settings)?;
+    let choice = transient::mesh_for(&model, &plan);
+    choice.require_resolved(&model)?;
+    crate::budget::transient(&model, &choice, plan.steps).check(
+        if settings.dt_s.is_some() {
+            "--dt"
+        } else {
+            "--duration"
+        },
+        "use a shorter run or a larger --dt, or set a coarser [mesh] tolerance",
+    )?;
     let job = Transient::new(&model, &settings)?;
     let run = job.run()?;
     let warnings = job.warnings();
