@@ -535,7 +535,12 @@ impl<'a> Harmonic<'a> {
         let omega = 2.0 * PI * f_hz;
         let w2 = omega * omega;
         let mut band = BandMatrix::zeros(self.sys.len(), self.bandwidth);
+        // the largest entry of the dynamic matrix bounds the energies of the response
+        let mut scale = 0.0f64;
         for e in &self.entries {
+            scale = scale.max(
+                e.k.abs() + w2 * e.m.abs() + e.d0.abs() + omega * e.d1.abs() + w2 * e.d2.abs(),
+            );
             band.set(
                 e.i,
                 e.j,
@@ -560,6 +565,21 @@ impl<'a> Harmonic<'a> {
             return Err(SolveError::new(format!(
                 "the harmonic solve at {f_hz} Hz overflowed (a non-finite amplitude at unknown {row}): \
                  the model's values span more than double precision can hold"
+            )));
+        }
+        // a finite amplitude can still overflow what is made of it: accelerations ω²|u|,
+        // powers ω|F||u|, energies |u|²‖K − ω²M‖ (forces of 1e300 N)
+        let peak = u.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let push = self.load.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let derived = [
+            peak * w2.max(1.0),
+            peak * push * omega.max(1.0),
+            peak * peak * scale * self.sys.len() as f64,
+        ];
+        if derived.iter().any(|d| d.is_nan() || *d >= 1e300) {
+            return Err(SolveError::new(format!(
+                "the harmonic response at {f_hz} Hz overflows double precision (amplitude {peak:.1e} m \
+                 under forces of {push:.1e} N): the model's values span more than it can hold"
             )));
         }
         Ok(())

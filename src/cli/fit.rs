@@ -34,13 +34,13 @@ fn parse_parameters(s: &str) -> Result<Vec<Parameter>, Error> {
     Ok(out)
 }
 
+/// A bound as `[lo, hi]`, or `≥ lo` when it has no upper end (no output spells infinity).
 fn bound_text(b: [f64; 2]) -> String {
-    let hi = if b[1].is_finite() {
-        format!("{}]", sig(b[1], 6))
+    if b[1].is_finite() {
+        format!("[{}, {}]", sig(b[0], 6), sig(b[1], 6))
     } else {
-        "inf)".to_string()
-    };
-    format!("[{}, {hi}", sig(b[0], 6))
+        format!("≥ {}", sig(b[0], 6))
+    }
 }
 
 /// `v` to `digits` significant digits, without trailing noise.
