@@ -740,6 +740,29 @@ mod tests {
         right = "pinned"
     "#;
 
+    #[test]
+    fn a_response_whose_powers_overflow_is_a_failed_solve_and_one_just_below_scales_exactly() {
+        // amplitudes of about 1e-5 m per newton: 1e300 N leaves |u| finite (1e295 m) but
+        // its power ω|F||u| and energy |u|²‖K‖ overflow; 1e100 N is linear scaling of 1 N
+        let at = |amplitude: f64| {
+            let m = model(&format!(
+                "{BENCH}\n[damping]\nmodal_ratio = 0.001\n[[forces]]\nposition = 3.66\n\
+                 amplitude = {amplitude:e}\nfrequency = 32.0\n"
+            ));
+            let sys = discretise(&m, mesh_for(&m, 32.0).mesh).unwrap();
+            Harmonic::new(&m, &sys).unwrap().solve(32.0)
+        };
+        let e = at(1e300).unwrap_err().to_string();
+        assert!(e.contains("overflows double precision"), "{e}");
+        let (one, big) = (at(1.0).unwrap(), at(1e100).unwrap());
+        let peak = one.iter().fold(0.0f64, |p, a| p.max(a.abs()));
+        assert!(peak > 1e-9 && peak < 1e-2, "{peak}");
+        for (a, b) in one.iter().zip(&big) {
+            let d = C64::new(b.re - 1e100 * a.re, b.im - 1e100 * a.im).abs();
+            assert!(d <= 1e-9 * 1e100 * peak, "{d:e}");
+        }
+    }
+
     fn bench_ei() -> f64 {
         71e9 * PI * 0.0144f64.powi(4) / 64.0
     }

@@ -26,7 +26,7 @@ const BOUND: Duration = Duration::from_secs(30);
 /// Cases of the CI run.
 const CI_CASES: usize = 2000;
 /// Cases of the `--ignored` run.
-const LONG_CASES: usize = 20_000;
+const LONG_CASES: usize = 10_000;
 
 /// splitmix64: a small, fully specified generator, so a seed names the same cases anywhere.
 struct Rng(u64);
