@@ -17,6 +17,9 @@
 //! | estimated memory | [`MAX_MEMORY_BYTES`] = 2 GB | the same |
 //! | dense solver | [`dense::MAX_UNKNOWNS`] unknowns | the Lanczos solver (the default) |
 //!
+//! The environment variable `SPANFE_MAX_SECONDS` (a number of seconds > 0) lowers or raises
+//! the time limit, e.g. for a batch machine or a test harness that runs thousands of jobs.
+//!
 //! A study multiplies its configurations by the estimate of one configuration (its first,
 //! with the study's output modes and frequency) and is refused before the first runs.
 
@@ -27,6 +30,36 @@ use crate::model::Model;
 
 /// Longest job accepted, in estimated seconds on one core.
 pub const MAX_SECONDS: f64 = 300.0;
+/// The environment variable that replaces [`MAX_SECONDS`].
+pub const MAX_SECONDS_VAR: &str = "SPANFE_MAX_SECONDS";
+
+/// The time limit in force (s): [`MAX_SECONDS_VAR`] when set, else [`MAX_SECONDS`].
+///
+/// # Errors
+/// An input error when the variable is set to anything but a finite number > 0.
+pub fn max_seconds() -> Result<f64, Error> {
+    match std::env::var(MAX_SECONDS_VAR) {
+        Err(std::env::VarError::NotPresent) => Ok(MAX_SECONDS),
+        Ok(v)
+            if v.trim()
+                .parse::<f64>()
+                .is_ok_and(|x| x > 0.0 && x.is_finite()) =>
+        {
+            Ok(v.trim().parse().expect("checked"))
+        }
+        Ok(v) => Err(Error::Input(InputError::new(
+            "environment",
+            MAX_SECONDS_VAR,
+            format!("expected a number of seconds > 0 (got '{v}')"),
+        ))),
+        Err(_) => Err(Error::Input(InputError::new(
+            "environment",
+            MAX_SECONDS_VAR,
+            "expected a number of seconds > 0 (not valid Unicode)",
+        ))),
+    }
+}
+
 /// Largest memory a job may be estimated to need (bytes).
 pub const MAX_MEMORY_BYTES: f64 = 2e9;
 
@@ -69,11 +102,12 @@ impl Estimate {
         }
     }
 
-    /// Ok within [`MAX_SECONDS`] and [`MAX_MEMORY_BYTES`]; otherwise an input error on `key`
+    /// Ok within [`max_seconds`] and [`MAX_MEMORY_BYTES`]; otherwise an input error on `key`
     /// that states the estimate and `way_out`.
     pub fn check(&self, key: &str, way_out: &str) -> Result<(), Error> {
+        let max_s = max_seconds()?;
         // a NaN estimate (from non-finite model values) is refused too
-        let within = self.seconds <= MAX_SECONDS && self.memory_bytes <= MAX_MEMORY_BYTES;
+        let within = self.seconds <= max_s && self.memory_bytes <= MAX_MEMORY_BYTES;
         if within {
             return Ok(());
         }
@@ -81,7 +115,7 @@ impl Estimate {
             "command line",
             key,
             format!(
-                "the job is too large: {} on {} unknowns, estimated {:.1e} s and {:.2} GB, past the limits of {MAX_SECONDS} s and {:.0} GB: {way_out}",
+                "the job is too large: {} on {} unknowns, estimated {:.1e} s and {:.2} GB, past the limits of {max_s} s and {:.0} GB: {way_out}",
                 self.what,
                 self.unknowns,
                 self.seconds,
@@ -173,7 +207,11 @@ pub fn harmonic(model: &Model, choice: &MeshChoice, frequencies: usize) -> Estim
     let (nf, k) = (n as f64, frequencies as f64);
     Estimate {
         unknowns: n,
-        what: format!("{} frequencies", fmt_count(k)),
+        what: if frequencies == 1 {
+            "1 frequency".into()
+        } else {
+            format!("{} frequencies", fmt_count(k))
+        },
         memory_bytes: BYTES_PER_UNKNOWN * nf * rayon::current_num_threads() as f64
             + 16.0 * k * (model.attachments.len() as f64 + 4.0),
         seconds: SECONDS_PER_FREQUENCY_UNKNOWN * k * nf,

@@ -210,11 +210,24 @@ impl Layup {
             pitch.push(r);
             angle.push(a);
         }
-        Ok(Layup {
+        let layup = Layup {
             layers,
             pitch_radius_m: pitch,
             lay_angle_rad: angle,
-        })
+        };
+        // moduli and sizes each finite can still overflow in the sums (E = 1e308 on six
+        // wires): the model would carry infinite rigidities into every solve and report
+        let derived = [
+            layup.mass_per_length_kg_m(),
+            layup.axial_rigidity_n(),
+            layup.flexural_rigidity_max_nm2(),
+        ];
+        if derived.iter().any(|v| !v.is_finite()) {
+            return Err(
+                "the layers' mass or rigidities overflow double precision: check the moduli, densities and diameters".into(),
+            );
+        }
+        Ok(layup)
     }
 
     fn each(&self) -> impl Iterator<Item = (&Layer, f64, f64)> {

@@ -615,6 +615,13 @@ fn read_conductor(t: &mut Fields<'_>) -> Result<Conductor, InputError> {
         }
         None => solid(2, 4.0).or(layup.as_ref().map(|l| l.axial_rigidity_n())),
     };
+    // E·π·D⁴/64 of finite E and D can still overflow (E = 1e308)
+    if !ei.is_finite() || ea.is_some_and(|ea| !ea.is_finite()) {
+        return Err(t.error(
+            "youngs_modulus",
+            "the rigidities E·π·D⁴/64 and E·π·D²/4 overflow double precision: check youngs_modulus and diameter",
+        ));
+    }
     if tension <= 0.0 && ei <= 0.0 {
         return Err(t.error(
             "tension",

@@ -89,6 +89,9 @@ pub struct StaticSettings {
     pub max_iterations: usize,
     /// Times a failed load step may be halved (default 12).
     pub max_step_cuts: usize,
+    /// Newton iterations allowed over all load steps (default 2000): bounds the work of a
+    /// solve whose steps keep failing and being halved.
+    pub max_total_iterations: usize,
 }
 
 impl Default for StaticSettings {
@@ -97,6 +100,7 @@ impl Default for StaticSettings {
             tolerance: 1e-10,
             max_iterations: 30,
             max_step_cuts: 12,
+            max_total_iterations: 2000,
         }
     }
 }
@@ -476,6 +480,13 @@ pub fn solve(
             Ok(()) => {
                 done = target;
                 steps += 1;
+            }
+            Err(why) if iterations >= settings.max_total_iterations => {
+                return Err(SolveError::no_convergence(format!(
+                    "static equilibrium under gravity did not converge within {} Newton iterations in all: \
+                     stopped at {done:.4} of the weight after {steps} load steps; last failure: {why}",
+                    settings.max_total_iterations
+                )));
             }
             Err(why) => {
                 nodal = saved_nodal;

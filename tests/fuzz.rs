@@ -23,6 +23,9 @@ use std::time::{Duration, Instant};
 /// Longest a case may run (s): the shipped inputs take at most 0.3 s each; a mutation that
 /// runs longer has escaped the up-front estimate of its work.
 const BOUND: Duration = Duration::from_secs(30);
+/// The engine's time limit for each case (`SPANFE_MAX_SECONDS`, s): a sixth of [`BOUND`], so
+/// a job the estimate accepts and the bound stops is an estimate five times too low.
+const ESTIMATE_LIMIT_S: &str = "5";
 /// Cases of the CI run.
 const CI_CASES: usize = 2000;
 /// Cases of the `--ignored` run.
@@ -594,6 +597,7 @@ fn run(root: &Path, case: &Case) -> Result<Duration, String> {
     let start = Instant::now();
     let mut child = Command::new(env!("CARGO_BIN_EXE_spanfe"))
         .args(&case.argv)
+        .env("SPANFE_MAX_SECONDS", ESTIMATE_LIMIT_S)
         .current_dir(root)
         .stdin(Stdio::null())
         .stdout(std::fs::File::create(&out_path).unwrap())

@@ -319,6 +319,17 @@ pub(crate) fn cmd_fit(argv: &[String]) -> Result<(), Error> {
     }
     let model = Model::from_file(&path)?;
     let measured = Measured::from_file(Path::new(measured_path), &model)?;
+    // each Levenberg–Marquardt iteration solves the model once per free parameter and once
+    // more; the mesh of the highest measured mode bounds every one of those solves
+    let top = measured.modes.iter().map(|m| m.n).max().unwrap_or(1);
+    let solves = options.max_iterations * (options.parameters.len() + 1);
+    let request = crate::modal::Request::Lowest(top);
+    crate::budget::modes(&model, request, crate::modal::Method::Auto)?
+        .repeated(solves as f64, "model solves")
+        .check(
+            "--measured",
+            "fit to fewer or lower modes, or set a coarser [mesh] tolerance",
+        )?;
     let result = fit::fit(&model, &measured, &options)?;
     if let Some(out) = args.get("write") {
         let label = path.display().to_string();

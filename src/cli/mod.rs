@@ -374,12 +374,33 @@ fn cmd_validate(argv: &[String]) -> Result<(), Error> {
                 .any(|n| d.file_name().is_some_and(|f| f == n.as_str()))
         });
     }
-    let mut rows = Vec::new();
+    // every case is loaded and its size checked before the first runs
     let mut cases = Vec::new();
     for dir in &dirs {
         let case = validation::load_case(dir)?;
-        rows.extend(validation::run_case(&case)?);
+        // one modal job or one study column
+        let estimate = match &case.study {
+            Some(sc) => {
+                let e = study::study_estimate(&sc.study)?;
+                e.repeated(sc.study.len() as f64, "configurations")
+            }
+            None => {
+                let top = *case.modes.iter().max().unwrap_or(&1);
+                crate::budget::modes(&case.model, Request::Lowest(top), Method::Auto)?
+            }
+        };
+        estimate.check(
+            "CASE",
+            &format!(
+                "case `{}` asks for too much: fewer modes or a smaller study",
+                case.name
+            ),
+        )?;
         cases.push(case);
+    }
+    let mut rows = Vec::new();
+    for case in &cases {
+        rows.extend(validation::run_case(case)?);
     }
     if let Some(dir) = args.get("report") {
         let dir = Path::new(dir);

@@ -116,7 +116,7 @@ fn emit_text(output: Option<&str>, text: &str) -> Result<(), Error> {
 /// `spanfe study STUDY.toml ...` and `spanfe study merge FILE...`.
 /// The [`crate::budget`] estimate of one configuration of `study` (its first): the modal
 /// solve and, with an output frequency, the harmonic solve.
-fn study_estimate(study: &Study) -> Result<crate::budget::Estimate, Error> {
+pub(crate) fn study_estimate(study: &Study) -> Result<crate::budget::Estimate, Error> {
     let model = study.configure(0);
     let count = study.modes_to_solve(&model);
     let mut e = crate::budget::modes(

@@ -88,6 +88,8 @@ fn robot_index(args: &Args, model: &Model) -> Result<usize, Error> {
 /// Grid of the tabulated response a study reads from (m); tests hold its interpolation
 /// error below 1e-3 relative.
 const CURVE_STEP_M: f64 = 0.005;
+/// Harmonic solves one stop of a strategy may take, for the [`crate::budget`] estimate.
+const SOLVES_PER_STOP: usize = 10;
 
 /// Default stop limit of one run in a study (a shuttling hill-climb never ends by itself).
 const STUDY_MAX_STEPS: usize = 60;
@@ -185,13 +187,14 @@ pub(crate) fn cmd_track(argv: &[String]) -> Result<(), Error> {
             })?,
     };
     let rig = Rig::new(&model, robot, f, &drive)?;
-    // each strategy stops at most max_steps times; a plot tabulates the whole curve
+    // each of up to three strategies stops at most max_steps times, each stop a few solves
+    // (measured: about ten on the robot bench); a plot tabulates the whole curve
     let curve_points = if args.get("plot").is_some() {
         model.conductor.length_m / CURVE_STEP_M
     } else {
         0.0
     };
-    let solves = (3 * max_steps) as f64 + curve_points;
+    let solves = (3 * max_steps * SOLVES_PER_STOP) as f64 + curve_points;
     track_estimate(&rig.model_at(rig.bounds_m.0), f, solves)?
         .check("--max-steps", "use fewer --max-steps")?;
     let start = match args.get("start") {
