@@ -597,7 +597,12 @@ impl<'a> Harmonic<'a> {
         let omega = 2.0 * PI * f_hz;
         let w2 = omega * omega;
         let mut band = BandMatrix::zeros(self.sys.len(), self.bandwidth);
+        // the largest entry of the dynamic matrix bounds the energies of the response
+        let mut scale = 0.0f64;
         for e in &self.entries {
+            scale = scale.max(
+                e.k.abs() + w2 * e.m.abs() + e.d0.abs() + omega * e.d1.abs() + w2 * e.d2.abs(),
+            );
             band.set(
                 e.i,
                 e.j,
@@ -642,6 +647,21 @@ impl<'a> Harmonic<'a> {
             return Err(SolveError::new(format!(
                 "the harmonic solve at {f_hz} Hz overflowed (a non-finite amplitude at unknown {row}): \
                  the model's values span more than double precision can hold"
+            )));
+        }
+        // a finite amplitude can still overflow what is made of it: accelerations ω²|u|,
+        // powers ω|F||u|, energies |u|²‖K − ω²M‖ (forces of 1e300 N)
+        let peak = u.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let push = self.load.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let derived = [
+            peak * w2.max(1.0),
+            peak * push * omega.max(1.0),
+            peak * peak * scale * self.sys.len() as f64,
+        ];
+        if derived.iter().any(|d| d.is_nan() || *d >= 1e300) {
+            return Err(SolveError::new(format!(
+                "the harmonic response at {f_hz} Hz overflows double precision (amplitude {peak:.1e} m \
+                 under forces of {push:.1e} N): the model's values span more than it can hold"
             )));
         }
         Ok(())
@@ -822,6 +842,29 @@ mod tests {
         left = "pinned"
         right = "pinned"
     "#;
+
+    #[test]
+    fn a_response_whose_powers_overflow_is_a_failed_solve_and_one_just_below_scales_exactly() {
+        // amplitudes of about 1e-5 m per newton: 1e300 N leaves |u| finite (1e295 m) but
+        // its power ω|F||u| and energy |u|²‖K‖ overflow; 1e100 N is linear scaling of 1 N
+        let at = |amplitude: f64| {
+            let m = model(&format!(
+                "{BENCH}\n[damping]\nmodal_ratio = 0.001\n[[forces]]\nposition = 3.66\n\
+                 amplitude = {amplitude:e}\nfrequency = 32.0\n"
+            ));
+            let sys = discretise(&m, mesh_for(&m, 32.0).mesh).unwrap();
+            Harmonic::new(&m, &sys).unwrap().solve(32.0)
+        };
+        let e = at(1e300).unwrap_err().to_string();
+        assert!(e.contains("overflows double precision"), "{e}");
+        let (one, big) = (at(1.0).unwrap(), at(1e100).unwrap());
+        let peak = one.iter().fold(0.0f64, |p, a| p.max(a.abs()));
+        assert!(peak > 1e-9 && peak < 1e-2, "{peak}");
+        for (a, b) in one.iter().zip(&big) {
+            let d = C64::new(b.re - 1e100 * a.re, b.im - 1e100 * a.im).abs();
+            assert!(d <= 1e-9 * 1e100 * peak, "{d:e}");
+        }
+    }
 
     fn bench_ei() -> f64 {
         71e9 * PI * 0.0144f64.powi(4) / 64.0

@@ -39,6 +39,27 @@ fn required_frequency(args: &Args, name: &str) -> Result<f64, Error> {
         .ok_or_else(|| usage_error(&format!("--{name}"), "missing (a frequency in Hz)"))
 }
 
+/// [`harmonic::discretise`] for a job of `frequencies` solves, refused here when it is past
+/// the [`crate::budget`] limits, before the system is built.
+fn discretise(
+    model: &Model,
+    f_max_hz: f64,
+    frequencies: usize,
+) -> Result<(MeshChoice, System), Error> {
+    let choice = harmonic::mesh_for(model, f_max_hz);
+    choice.require_resolved(model)?;
+    let key = if frequencies > 1 {
+        "--step"
+    } else {
+        "--frequency"
+    };
+    crate::budget::harmonic(model, &choice, frequencies).check(
+        key,
+        "use a larger step or a lower frequency, or set a coarser [mesh] tolerance",
+    )?;
+    harmonic::discretise(model, f_max_hz)
+}
+
 fn damping_json(d: &ConductorDamping) -> Value {
     json!({
         "description": d.describe(),
@@ -126,7 +147,7 @@ pub(super) fn cmd_harmonic(argv: &[String]) -> Result<(), Error> {
             f0
         }
     };
-    let (choice, sys) = harmonic::discretise(&model, f)?;
+    let (choice, sys) = discretise(&model, f, 1)?;
     let h = Harmonic::new(&model, &sys)?;
     let r = h.response(f, stations)?;
     if let Some(p) = args.get("plot") {
@@ -441,7 +462,7 @@ pub(super) fn cmd_sweep(argv: &[String]) -> Result<(), Error> {
         }
     }
     let f_max = *freqs.last().expect("a grid has a point");
-    let (choice, sys) = harmonic::discretise(&model, f_max)?;
+    let (choice, sys) = discretise(&model, f_max, freqs.len())?;
     let h = Harmonic::new(&model, &sys)?;
     let s = h.sweep(&freqs, &probes)?;
     if let Some(p) = args.get("plot") {

@@ -229,6 +229,24 @@ fn resumed_rows(
     Ok(done)
 }
 
+/// The [`crate::budget`] estimate of one configuration of `study` (its first): the modal
+/// solve and, with an output frequency, the harmonic solve.
+pub(crate) fn study_estimate(study: &Study) -> Result<crate::budget::Estimate, Error> {
+    let model = study.configure(0);
+    let count = study.modes_to_solve(&model);
+    let mut e = crate::budget::modes(
+        &model,
+        crate::modal::Request::Lowest(count),
+        crate::modal::Method::Auto,
+    )?;
+    if let Some(f) = study.output.frequency_hz {
+        let choice = crate::harmonic::mesh_for(&model, f);
+        choice.require_resolved(&model)?;
+        e.seconds += crate::budget::harmonic(&model, &choice, 1).seconds;
+    }
+    Ok(e)
+}
+
 /// `spanfe study STUDY.toml ...`, `spanfe study merge FILE...`, and with `--slurm DIR` the
 /// job-array scripts of a study.
 pub(crate) fn cmd_study(argv: &[String]) -> Result<(), Error> {
@@ -330,6 +348,13 @@ pub(crate) fn cmd_study(argv: &[String]) -> Result<(), Error> {
     };
     let threads = args.positive_integer("threads")?;
     let study = Study::from_file(&path)?;
+    let mine_count = study.len().div_ceil(shard.1);
+    study_estimate(&study)?
+        .repeated(mine_count as f64, "configurations")
+        .check(
+            "STUDY",
+            "use fewer axis values or shard the study (--shard K/N)",
+        )?;
     let job = Job {
         study: &study,
         shard,

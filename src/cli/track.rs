@@ -88,6 +88,8 @@ fn robot_index(args: &Args, model: &Model) -> Result<usize, Error> {
 /// Grid of the tabulated response a study reads from (m); tests hold its interpolation
 /// error below 1e-3 relative.
 const CURVE_STEP_M: f64 = 0.005;
+/// Harmonic solves one stop of a strategy may take, for the [`crate::budget`] estimate.
+const SOLVES_PER_STOP: usize = 10;
 
 /// Default stop limit of one run in a study (a shuttling hill-climb never ends by itself).
 const STUDY_MAX_STEPS: usize = 60;
@@ -185,6 +187,16 @@ pub(crate) fn cmd_track(argv: &[String]) -> Result<(), Error> {
             })?,
     };
     let rig = Rig::new(&model, robot, f, &drive)?;
+    // each of up to three strategies stops at most max_steps times, each stop a few solves
+    // (measured: about ten on the robot bench); a plot tabulates the whole curve
+    let curve_points = if args.get("plot").is_some() {
+        model.conductor.length_m / CURVE_STEP_M
+    } else {
+        0.0
+    };
+    let solves = (3 * max_steps * SOLVES_PER_STOP) as f64 + curve_points;
+    track_estimate(&rig.model_at(rig.bounds_m.0), f, solves)?
+        .check("--max-steps", "use fewer --max-steps")?;
     let start = match args.get("start") {
         Some(_) => number(
             &args,
@@ -307,6 +319,13 @@ fn track_chart(
     Ok(Chart::new(title, "robot position x [m]").panel(panel))
 }
 
+/// The [`crate::budget`] estimate of `solves` harmonic solves of the rig's model at `f_hz`.
+fn track_estimate(model: &Model, f_hz: f64, solves: f64) -> Result<crate::budget::Estimate, Error> {
+    let choice = crate::harmonic::mesh_for(model, f_hz);
+    choice.require_resolved(model)?;
+    Ok(crate::budget::harmonic(model, &choice, 1).repeated(solves, "robot positions"))
+}
+
 #[allow(clippy::too_many_arguments)]
 fn study(
     args: &Args,
@@ -332,6 +351,13 @@ fn study(
     // the wind locks onto the bare line's modes: excite at those frequencies
     let mut bare = model.clone();
     bare.attachments.clear();
+    let request = crate::modal::Request::Lowest(m1 as usize);
+    let way_out = "use fewer --modes";
+    crate::budget::modes(&bare, request, crate::modal::Method::Auto)?.check("--modes", way_out)?;
+    // every mode tabulates the robot's response along the span once
+    let solves = (m1 - m0 + 1.0) * (model.conductor.length_m / CURVE_STEP_M);
+    let f_top = crate::modal_table::design_frequency(&bare, request);
+    track_estimate(model, f_top, solves)?.check("--modes", way_out)?;
     let table = crate::modal_table::analyse(
         &bare,
         crate::modal::Request::Lowest(m1 as usize),
