@@ -39,6 +39,7 @@ pub(super) fn cmd_static(argv: &[String]) -> Result<(), Error> {
     let model = Model::from_file(&path)?;
     statics::requirements(&model)?;
     let choice = statics::static_mesh(&model);
+    choice.require_resolved(&model)?;
     let state = crate::fe::static_state(&model, choice.mesh.clone())?;
     let profile: Vec<StaticPoint> = (0..stations)
         .map(|i| state.at_horizontal(model.conductor.length_m * i as f64 / (stations - 1) as f64))

@@ -517,6 +517,14 @@ pub fn solve(
             &mut history,
             &mut iterations,
         ) {
+            Ok(()) if iterations >= settings.max_total_iterations && target < 1.0 => {
+                return Err(SolveError::no_convergence(format!(
+                    "static equilibrium under gravity did not converge within {} Newton iterations in all: \
+                     stopped at {target:.4} of the weight after {} load steps",
+                    settings.max_total_iterations,
+                    steps + 1
+                )));
+            }
             Ok(()) => {
                 done = target;
                 steps += 1;
