@@ -103,3 +103,4 @@ pub mod study;
 pub mod tracking;
 pub mod transient;
 pub mod validation;
+pub mod warnings;

@@ -299,7 +299,23 @@ impl Model {
             .into_iter()
             .enumerate()
         {
-            attachments.push(read_attachment(&mut t, i, conductor.length_m)?);
+            let a = read_attachment(&mut t, i, conductor.length_m)?;
+            // reports, tracking and `--robot NAME` pick a device by name: two alike are
+            // ambiguous
+            if let Some(j) = attachments
+                .iter()
+                .position(|b: &Attachment| b.name == a.name)
+            {
+                return Err(t.error(
+                    "name",
+                    &format!(
+                        "\"{}\" is also the name of attachments[{}]: every attachment needs its own name",
+                        a.name,
+                        j + 1
+                    ),
+                ));
+            }
+            attachments.push(a);
         }
         let damping = match top.table(
             "damping",

@@ -134,26 +134,50 @@ impl Panel {
     }
 }
 
-/// A chart: title, shared x axis, panels stacked top to bottom.
+/// A chart: title, shared x axis, panels stacked top to bottom, one legend to the right
+/// of the plotting areas.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Chart {
-    /// Title at the top.
+    /// Title at the top (wrapped onto several lines when too long for the width).
     pub title: String,
     /// x-axis label with units.
     pub x_label: String,
-    /// Width (px).
+    /// Width (px) of the chart without its legend; a legend widens the image.
     pub width: f64,
     /// Height of each panel's plotting area (px).
     pub panel_height: f64,
     /// Panels, top first.
     pub panels: Vec<Panel>,
+    /// The x interval shown (data units); `None` shows all data and markers. Data outside
+    /// it are cut at the plot edge.
+    pub x_range: Option<(f64, f64)>,
 }
 
 const LEFT: f64 = 80.0;
 const RIGHT: f64 = 24.0;
-const TOP: f64 = 44.0;
 const GAP: f64 = 36.0;
 const BOTTOM: f64 = 52.0;
+/// Estimated advance of one character of the shipped sans-serif font, as a fraction of
+/// the font size (DejaVu Sans averages about 0.55 em on mixed text; bold is wider).
+const EM_REGULAR: f64 = 0.6;
+const EM_BOLD: f64 = 0.66;
+const LEGEND_FONT: f64 = 12.0;
+
+/// One legend line: label, colour, drawn as a line, marker shape.
+type LegendEntry = (String, String, bool, Option<Shape>);
+
+/// Where everything goes: computed once, used by every drawing step.
+struct Layout {
+    title_lines: Vec<String>,
+    title_size: f64,
+    top: f64,
+    width: f64,
+    height: f64,
+    legend: Vec<LegendEntry>,
+    legend_width: f64,
+    /// Colour of each panel's series, in order.
+    colours: Vec<Vec<String>>,
+}
 
 impl Chart {
     /// An empty chart 800 px wide, 300 px per panel.
@@ -164,6 +188,7 @@ impl Chart {
             width: 800.0,
             panel_height: 300.0,
             panels: Vec::new(),
+            x_range: None,
         }
     }
 
@@ -173,27 +198,138 @@ impl Chart {
         self
     }
 
-    /// Total height (px).
+    /// Shows only `lo ≤ x ≤ hi` (builder style).
+    pub fn with_x_range(mut self, lo: f64, hi: f64) -> Chart {
+        self.x_range = Some((lo, hi));
+        self
+    }
+
+    /// Total height (px), title and legend included.
     pub fn height(&self) -> f64 {
+        self.layout().height
+    }
+
+    /// Total width (px), legend included.
+    pub fn total_width(&self) -> f64 {
+        self.layout().width
+    }
+
+    /// The plotting area of panel `k` as (left, top, right, bottom) in px: what lies
+    /// inside it is data, grid and marker lines.
+    pub fn plot_area(&self, k: usize) -> (f64, f64, f64, f64) {
+        let top = self.layout().top + k as f64 * (self.panel_height + GAP);
+        (LEFT, top, self.width - RIGHT, top + self.panel_height)
+    }
+
+    fn layout(&self) -> Layout {
+        // colours: a label keeps its colour in every panel; unlabelled series take the next
+        let mut by_label: Vec<(String, String)> = Vec::new();
+        let mut next = 0usize;
+        let mut colours = Vec::new();
+        let mut legend: Vec<LegendEntry> = Vec::new();
+        for p in &self.panels {
+            let mut cs = Vec::new();
+            for s in &p.series {
+                let known = by_label
+                    .iter()
+                    .find(|(l, _)| !s.label.is_empty() && *l == s.label)
+                    .map(|(_, c)| c.clone());
+                let c = match (&s.color, known) {
+                    (Some(c), _) => c.clone(),
+                    (None, Some(c)) => c,
+                    (None, None) => {
+                        let c = PALETTE[next % PALETTE.len()].to_string();
+                        next += 1;
+                        c
+                    }
+                };
+                if !s.label.is_empty() && !by_label.iter().any(|(l, _)| *l == s.label) {
+                    by_label.push((s.label.clone(), c.clone()));
+                }
+                let (line, shape) = match s.style {
+                    Style::Line => (true, None),
+                    Style::Points(sh) => (false, Some(sh)),
+                    Style::LinePoints(sh) => (true, Some(sh)),
+                };
+                let entry = (s.label.clone(), c.clone(), line, shape);
+                if !s.label.is_empty() && !legend.contains(&entry) {
+                    legend.push(entry);
+                }
+                cs.push(c);
+            }
+            colours.push(cs);
+        }
+        let longest = legend
+            .iter()
+            .map(|l| l.0.chars().count())
+            .max()
+            .unwrap_or(0);
+        let legend_width = if legend.is_empty() {
+            0.0
+        } else {
+            44.0 + EM_REGULAR * LEGEND_FONT * longest as f64
+        };
+        let width = self.width
+            + if legend.is_empty() {
+                0.0
+            } else {
+                legend_width + 8.0
+            };
+        // the title: 16 px on one line if it fits, else 14 px wrapped at spaces
+        let room = width - 20.0;
+        let chars = self.title.chars().count() as f64;
+        let (title_size, title_lines) = if chars * EM_BOLD * 16.0 <= room {
+            (16.0, vec![self.title.clone()])
+        } else {
+            let per_line = (room / (EM_BOLD * 14.0)).floor().max(10.0) as usize;
+            (14.0, wrap(&self.title, per_line))
+        };
+        let top = 14.0 + 1.3 * title_size * title_lines.len() as f64 + 8.0;
         let n = self.panels.len().max(1) as f64;
-        TOP + n * self.panel_height + (n - 1.0) * GAP + BOTTOM
+        let panels_h = top + n * self.panel_height + (n - 1.0) * GAP + BOTTOM;
+        let legend_h = top + 8.0 + 18.0 * legend.len() as f64 + BOTTOM;
+        Layout {
+            title_lines,
+            title_size,
+            top,
+            width,
+            height: panels_h.max(legend_h),
+            legend,
+            legend_width,
+            colours,
+        }
     }
 
-    /// The x range of all data and markers, as nice ticks.
-    fn x_ticks(&self) -> Vec<f64> {
-        let xs = self.panels.iter().flat_map(|p| {
-            p.series
-                .iter()
-                .flat_map(|s| s.points.iter().map(|q| q.0))
-                .chain(p.markers.iter().map(|m| m.x))
-        });
-        let (lo, hi) = range(xs);
-        nice_ticks(lo, hi, 8)
+    /// The shown x interval (axis ends) and its ticks.
+    fn x_axis(&self) -> ((f64, f64), Vec<f64>) {
+        let xs = || {
+            self.panels.iter().flat_map(|p| {
+                p.series
+                    .iter()
+                    .flat_map(|s| s.points.iter().map(|q| q.0))
+                    .chain(p.markers.iter().map(|m| m.x))
+            })
+        };
+        let integer = xs().filter(|x| x.is_finite()).all(|x| x.fract() == 0.0);
+        if let Some((a, b)) = self.x_range.filter(|(a, b)| a.is_finite() && b > a) {
+            let t = axis_ticks(a, b, 8, integer);
+            let inside: Vec<f64> = t
+                .into_iter()
+                .filter(|v| *v >= a - 1e-9 * (b - a) && *v <= b + 1e-9 * (b - a))
+                .collect();
+            return ((a, b), inside);
+        }
+        let (lo, hi) = range(xs());
+        let t = axis_ticks(lo, hi, 8, integer);
+        ((t[0], t[t.len() - 1]), t)
     }
 
-    /// The complete standalone SVG document.
+    /// The complete standalone SVG document. It uses no clipping paths, masks, filters or
+    /// transforms other than `translate(..) rotate(..)`, so that every common renderer
+    /// draws it alike: data are cut to the plotting area here, in code.
     pub fn to_svg(&self) -> String {
-        let (w, h) = (self.width, self.height());
+        let lay = self.layout();
+        let (w, h) = (lay.width, lay.height);
         let mut o = String::new();
         o.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
         writeln!(
@@ -204,23 +340,34 @@ impl Chart {
         .unwrap();
         writeln!(o, "<title>{}</title>", escape(&self.title)).unwrap();
         writeln!(o, "<rect width=\"{w}\" height=\"{h}\" fill=\"white\"/>").unwrap();
-        writeln!(
-            o,
-            "<text x=\"{:.1}\" y=\"26\" text-anchor=\"middle\" font-size=\"16\" font-weight=\"bold\">{}</text>",
-            w / 2.0,
-            escape(&self.title)
-        )
-        .unwrap();
-        let xt = self.x_ticks();
-        let (x0, x1) = (xt[0], xt[xt.len() - 1]);
-        let (pl, pr) = (LEFT, w - RIGHT);
+        for (i, line) in lay.title_lines.iter().enumerate() {
+            writeln!(
+                o,
+                "<text class=\"title\" x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\" font-size=\"{}\" font-weight=\"bold\">{}</text>",
+                w / 2.0,
+                14.0 + lay.title_size * (1.0 + 1.3 * i as f64),
+                lay.title_size,
+                escape(line)
+            )
+            .unwrap();
+        }
+        let ((x0, x1), xt) = self.x_axis();
+        let (pl, pr) = (LEFT, self.width - RIGHT);
         let sx = |x: f64| pl + (x - x0) / (x1 - x0) * (pr - pl);
-        let mut colour = 0usize;
         for (k, p) in self.panels.iter().enumerate() {
-            let top = TOP + k as f64 * (self.panel_height + GAP);
+            let top = lay.top + k as f64 * (self.panel_height + GAP);
             let bot = top + self.panel_height;
             let last = k + 1 == self.panels.len();
-            self.draw_panel(&mut o, p, k, (top, bot), &xt, &sx, last, &mut colour);
+            let axis = XAxis {
+                lo: x0,
+                hi: x1,
+                ticks: &xt,
+                px: &sx,
+            };
+            self.draw_panel(&mut o, p, k, (top, bot), &axis, last, &lay.colours[k]);
+        }
+        if !lay.legend.is_empty() {
+            draw_legend(&mut o, &lay.legend, self.width, lay.top, lay.legend_width);
         }
         writeln!(
             o,
@@ -241,46 +388,51 @@ impl Chart {
         p: &Panel,
         k: usize,
         (top, bot): (f64, f64),
-        xt: &[f64],
-        sx: &dyn Fn(f64) -> f64,
+        x: &XAxis<'_>,
         last: bool,
-        colour: &mut usize,
+        colours: &[String],
     ) {
         let (pl, pr) = (LEFT, self.width - RIGHT);
+        let sx = x.px;
         // y transform: data → axis units (log10 on a log axis) → px
         let ok = |y: f64| y.is_finite() && (!p.log_y || y > 0.0);
         let ax = |y: f64| if p.log_y { y.log10() } else { y };
-        let ys = p
-            .series
-            .iter()
-            .flat_map(|s| s.points.iter().map(|q| q.1))
-            .filter(|y| ok(*y));
+        let shown = |xv: f64| xv >= x.lo && xv <= x.hi;
+        // the y range is that of the data shown (in the x range), so a zoom rescales y
+        let ys = || {
+            p.series
+                .iter()
+                .flat_map(|s| s.points.iter())
+                .filter(|q| shown(q.0))
+                .map(|q| q.1)
+                .filter(|y| ok(*y))
+        };
         let (yt, labels): (Vec<f64>, Vec<String>) = if p.log_y {
-            let (lo, hi) = range(ys);
+            let (lo, hi) = range(ys());
             let t = log_ticks(lo, hi);
             let plain = t.iter().all(|v| (-3..=4).contains(&decade(*v)));
             let l = t.iter().map(|v| format_log(*v, plain)).collect();
             (t.iter().map(|v| v.log10()).collect(), l)
         } else {
-            let (lo, hi) = range(ys);
-            let t = nice_ticks(lo, hi, 6);
+            let integer = ys().all(|y| y.fract() == 0.0);
+            let (lo, hi) = range(ys());
+            let t = axis_ticks(lo, hi, 6, integer);
             let step = t[1] - t[0];
             let l = t.iter().map(|v| format_tick(*v, step)).collect();
             (t, l)
         };
         let (y0, y1) = (yt[0], yt[yt.len() - 1]);
         let sy = |a: f64| bot - (a - y0) / (y1 - y0) * (bot - top);
+        let area = Rect {
+            left: pl,
+            top,
+            right: pr,
+            bottom: bot,
+        };
         writeln!(o, "<g class=\"panel\" id=\"panel{k}\">").unwrap();
-        writeln!(
-            o,
-            "<clipPath id=\"clip{k}\"><rect x=\"{pl:.1}\" y=\"{top:.1}\" width=\"{:.1}\" height=\"{:.1}\"/></clipPath>",
-            pr - pl,
-            bot - top
-        )
-        .unwrap();
         // grid and ticks
         o.push_str("<g class=\"grid\" stroke=\"#e0e0e0\" stroke-width=\"1\">\n");
-        for &t in xt {
+        for &t in x.ticks {
             writeln!(
                 o,
                 "<line x1=\"{x:.2}\" y1=\"{top:.2}\" x2=\"{x:.2}\" y2=\"{bot:.2}\"/>",
@@ -299,7 +451,7 @@ impl Chart {
         o.push_str("</g>\n");
         writeln!(
             o,
-            "<rect x=\"{pl:.1}\" y=\"{top:.1}\" width=\"{:.1}\" height=\"{:.1}\" fill=\"none\" stroke=\"black\"/>",
+            "<rect class=\"frame\" x=\"{pl:.1}\" y=\"{top:.1}\" width=\"{:.1}\" height=\"{:.1}\" fill=\"none\" stroke=\"black\"/>",
             pr - pl,
             bot - top
         )
@@ -317,9 +469,13 @@ impl Chart {
         }
         o.push_str("</g>\n");
         if last {
-            let step = xt[1] - xt[0];
+            let step = if x.ticks.len() > 1 {
+                x.ticks[1] - x.ticks[0]
+            } else {
+                x.hi - x.lo
+            };
             o.push_str("<g class=\"x-ticks\" text-anchor=\"middle\">\n");
-            for &t in xt {
+            for &t in x.ticks {
                 writeln!(
                     o,
                     "<text x=\"{:.1}\" y=\"{:.1}\">{}</text>",
@@ -331,15 +487,15 @@ impl Chart {
             }
             o.push_str("</g>\n");
         }
-        let (cy, cx) = ((top + bot) / 2.0, 18.0);
         writeln!(
             o,
-            "<text class=\"y-label\" x=\"{cx}\" y=\"{cy:.1}\" text-anchor=\"middle\" transform=\"rotate(-90 {cx} {cy:.1})\">{}</text>",
+            "<text class=\"y-label\" x=\"0\" y=\"0\" text-anchor=\"middle\" transform=\"translate(18 {:.1}) rotate(-90)\">{}</text>",
+            (top + bot) / 2.0,
             escape(&p.y_label)
         )
         .unwrap();
-        // marker lines
-        for m in p.markers.iter().filter(|m| m.x.is_finite()) {
+        // marker lines, those in the x range
+        for m in p.markers.iter().filter(|m| m.x.is_finite() && shown(m.x)) {
             let x = sx(m.x);
             writeln!(
                 o,
@@ -347,24 +503,19 @@ impl Chart {
             )
             .unwrap();
             if !m.label.is_empty() {
-                let (lx, ly) = (x - 3.0, top + 6.0);
                 writeln!(
                     o,
-                    "<text class=\"marker-label\" x=\"{lx:.2}\" y=\"{ly:.2}\" text-anchor=\"end\" font-size=\"10\" fill=\"#555\" transform=\"rotate(-90 {lx:.2} {ly:.2})\">{}</text>",
+                    "<text class=\"marker-label\" x=\"0\" y=\"0\" text-anchor=\"end\" font-size=\"10\" fill=\"#555\" transform=\"translate({:.2} {:.2}) rotate(-90)\">{}</text>",
+                    x - 3.0,
+                    top + 6.0,
                     escape(&m.label)
                 )
                 .unwrap();
             }
         }
-        // series
-        let mut legend = Vec::new();
-        writeln!(o, "<g clip-path=\"url(#clip{k})\">").unwrap();
-        for s in &p.series {
-            let c = s.color.clone().unwrap_or_else(|| {
-                let c = PALETTE[*colour % PALETTE.len()].to_string();
-                *colour += 1;
-                c
-            });
+        // series, cut to the plotting area
+        o.push_str("<g class=\"data\">\n");
+        for (s, c) in p.series.iter().zip(colours) {
             let px: Vec<Option<(f64, f64)>> = s
                 .points
                 .iter()
@@ -376,98 +527,255 @@ impl Chart {
                 Style::LinePoints(sh) => (true, Some(sh)),
             };
             if line {
-                for run in px.split(|q| q.is_none()).filter(|r| r.len() > 1) {
-                    let pts: Vec<String> = run
-                        .iter()
-                        .flatten()
-                        .map(|(x, y)| format!("{x:.2},{y:.2}"))
-                        .collect();
+                for run in area.clip_polyline(&px) {
+                    let pts: Vec<String> =
+                        run.iter().map(|(x, y)| format!("{x:.2},{y:.2}")).collect();
                     writeln!(
                         o,
                         "<polyline class=\"series\" fill=\"none\" stroke=\"{}\" stroke-width=\"1.5\" points=\"{}\"/>",
-                        escape(&c),
+                        escape(c),
                         pts.join(" ")
                     )
                     .unwrap();
                 }
             }
             if let Some(sh) = shape {
-                for (x, y) in px.iter().flatten() {
-                    shape_svg(o, "point", sh, *x, *y, &c);
+                for (x, y) in px.iter().flatten().filter(|q| area.contains(**q)) {
+                    shape_svg(o, "point", sh, *x, *y, c);
                     o.push('\n');
                 }
-            }
-            if !s.label.is_empty() {
-                legend.push((s.label.as_str(), c, line, shape));
             }
         }
         o.push_str("</g>\n");
-        if !legend.is_empty() {
-            let longest = legend
-                .iter()
-                .map(|l| l.0.chars().count())
-                .max()
-                .unwrap_or(0);
-            let bw = 40.0 + 6.5 * longest as f64;
-            let bh = 8.0 + 16.0 * legend.len() as f64;
-            let (bx, by) = (pr - bw - 8.0, top + 8.0);
-            o.push_str("<g class=\"legend\">\n");
-            writeln!(
-                o,
-                "<rect x=\"{bx:.1}\" y=\"{by:.1}\" width=\"{bw:.1}\" height=\"{bh:.1}\" fill=\"white\" fill-opacity=\"0.85\" stroke=\"#999\"/>"
-            )
-            .unwrap();
-            for (i, (label, c, line, shape)) in legend.iter().enumerate() {
-                let y = by + 14.0 + 16.0 * i as f64;
-                if *line {
-                    writeln!(
-                        o,
-                        "<line x1=\"{:.1}\" y1=\"{:.1}\" x2=\"{:.1}\" y2=\"{:.1}\" stroke=\"{}\" stroke-width=\"1.5\"/>",
-                        bx + 6.0,
-                        y - 4.0,
-                        bx + 28.0,
-                        y - 4.0,
-                        escape(c)
-                    )
-                    .unwrap();
-                }
-                if let Some(sh) = shape {
-                    shape_svg(o, "legend-point", *sh, bx + 17.0, y - 4.0, c);
-                    o.push('\n');
-                }
-                writeln!(
-                    o,
-                    "<text x=\"{:.1}\" y=\"{y:.1}\">{}</text>",
-                    bx + 34.0,
-                    escape(label)
-                )
-                .unwrap();
-            }
-            o.push_str("</g>\n");
-        }
         o.push_str("</g>\n");
     }
 
-    /// Writes the SVG to `path` atomically; a failure is an input error (exit code 2)
-    /// naming the path.
+    /// Writes the plot to `path` atomically: an SVG document, or a PNG rendered from it
+    /// when the name ends in `.png`. A failure is an input error (exit code 2) naming the
+    /// path.
     pub fn write(&self, path: &Path) -> Result<(), Error> {
-        crate::report::write_atomic(path, self.to_svg().as_bytes()).map_err(|e| {
-            Error::Input(InputError::new(
-                path.display().to_string(),
-                "",
-                format!("cannot write the plot: {e}"),
-            ))
-        })
+        write_plot(path, &self.to_svg())
     }
 }
 
-/// Checks a `--plot` target before the computation: it must end in `.svg` and its
-/// directory must exist. The error (exit code 2) names the option.
+/// The shared x axis as a panel draws it: shown interval, ticks and data → px map.
+struct XAxis<'a> {
+    lo: f64,
+    hi: f64,
+    ticks: &'a [f64],
+    px: &'a dyn Fn(f64) -> f64,
+}
+
+/// The legend: a framed list to the right of the plotting areas, beside the top panel.
+fn draw_legend(o: &mut String, legend: &[LegendEntry], chart_width: f64, top: f64, bw: f64) {
+    let bh = 8.0 + 18.0 * legend.len() as f64;
+    let (bx, by) = (chart_width - RIGHT + 16.0, top);
+    o.push_str("<g class=\"legend\">\n");
+    writeln!(
+        o,
+        "<rect x=\"{bx:.1}\" y=\"{by:.1}\" width=\"{bw:.1}\" height=\"{bh:.1}\" fill=\"white\" stroke=\"#999\"/>"
+    )
+    .unwrap();
+    for (i, (label, c, line, shape)) in legend.iter().enumerate() {
+        let y = by + 17.0 + 18.0 * i as f64;
+        if *line {
+            writeln!(
+                o,
+                "<line x1=\"{:.1}\" y1=\"{:.1}\" x2=\"{:.1}\" y2=\"{:.1}\" stroke=\"{}\" stroke-width=\"2\"/>",
+                bx + 6.0,
+                y - 4.0,
+                bx + 30.0,
+                y - 4.0,
+                escape(c)
+            )
+            .unwrap();
+        }
+        if let Some(sh) = shape {
+            shape_svg(o, "legend-point", *sh, bx + 18.0, y - 4.0, c);
+            o.push('\n');
+        }
+        writeln!(
+            o,
+            "<text x=\"{:.1}\" y=\"{y:.1}\">{}</text>",
+            bx + 38.0,
+            escape(label)
+        )
+        .unwrap();
+    }
+    o.push_str("</g>\n");
+}
+
+/// Splits `text` at spaces into lines of at most `per_line` characters (a longer word
+/// stands alone on its line).
+fn wrap(text: &str, per_line: usize) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    let mut cur = String::new();
+    for word in text.split_whitespace() {
+        if !cur.is_empty() && cur.chars().count() + 1 + word.chars().count() > per_line {
+            lines.push(std::mem::take(&mut cur));
+        }
+        if !cur.is_empty() {
+            cur.push(' ');
+        }
+        cur.push_str(word);
+    }
+    if !cur.is_empty() || lines.is_empty() {
+        lines.push(cur);
+    }
+    lines
+}
+
+/// An axis-aligned rectangle in px (y grows downwards).
+#[derive(Debug, Clone, Copy)]
+struct Rect {
+    left: f64,
+    top: f64,
+    right: f64,
+    bottom: f64,
+}
+
+impl Rect {
+    /// Inside or on the edge (a quarter pixel of slack for rounding).
+    fn contains(&self, (x, y): (f64, f64)) -> bool {
+        let e = 0.25;
+        x >= self.left - e && x <= self.right + e && y >= self.top - e && y <= self.bottom + e
+    }
+
+    /// The part of the segment p→q inside the rectangle (Liang–Barsky), if any.
+    fn clip_segment(&self, p: (f64, f64), q: (f64, f64)) -> Option<((f64, f64), (f64, f64))> {
+        let (dx, dy) = (q.0 - p.0, q.1 - p.1);
+        let (mut t0, mut t1) = (0.0f64, 1.0f64);
+        for (den, num) in [
+            (-dx, p.0 - self.left),
+            (dx, self.right - p.0),
+            (-dy, p.1 - self.top),
+            (dy, self.bottom - p.1),
+        ] {
+            if den == 0.0 {
+                if num < 0.0 {
+                    return None;
+                }
+            } else {
+                let t = num / den;
+                if den < 0.0 {
+                    t0 = t0.max(t);
+                } else {
+                    t1 = t1.min(t);
+                }
+            }
+        }
+        (t0 <= t1).then(|| {
+            let at = |t: f64| (p.0 + t * dx, p.1 + t * dy);
+            (
+                if t0 > 0.0 { at(t0) } else { p },
+                if t1 < 1.0 { at(t1) } else { q },
+            )
+        })
+    }
+
+    /// The visible runs of a polyline whose gaps (`None`) break it: each run is cut where
+    /// it leaves the rectangle and starts again where it comes back.
+    fn clip_polyline(&self, pts: &[Option<(f64, f64)>]) -> Vec<Vec<(f64, f64)>> {
+        let mut runs: Vec<Vec<(f64, f64)>> = Vec::new();
+        let mut cur: Vec<(f64, f64)> = Vec::new();
+        let mut flush = |cur: &mut Vec<(f64, f64)>| {
+            if cur.len() > 1 {
+                runs.push(std::mem::take(cur));
+            }
+            cur.clear();
+        };
+        for w in pts.windows(2) {
+            match (w[0], w[1]) {
+                (Some(p), Some(q)) => match self.clip_segment(p, q) {
+                    Some((a, b)) => {
+                        if cur.last() != Some(&a) {
+                            flush(&mut cur);
+                            cur.push(a);
+                        }
+                        cur.push(b);
+                    }
+                    None => flush(&mut cur),
+                },
+                _ => flush(&mut cur),
+            }
+        }
+        flush(&mut cur);
+        runs
+    }
+}
+
+/// Ticks for a linear axis: [`nice_ticks`], with a step of at least 1 on an axis whose
+/// values are all whole numbers (mode numbers, counts).
+fn axis_ticks(lo: f64, hi: f64, target: usize, integer: bool) -> Vec<f64> {
+    let t = nice_ticks(lo, hi, target);
+    if !integer || t.len() < 2 || t[1] - t[0] >= 1.0 {
+        return t;
+    }
+    let (mut a, mut b) = (lo.floor(), hi.ceil());
+    if b <= a {
+        (a, b) = (a - 1.0, b + 1.0);
+    }
+    (a as i64..=b as i64).map(|i| i as f64).collect()
+}
+
+/// The shipped font (DejaVu Sans, cut to the characters plots use; licence beside it),
+/// so PNG output looks the same on machines without system fonts.
+const FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans-subset.ttf");
+
+/// Renders an SVG document to PNG bytes with the shipped font as every family.
+pub fn render_png(svg: &str) -> Result<Vec<u8>, String> {
+    use resvg::{tiny_skia, usvg};
+    let mut opt = usvg::Options {
+        font_family: "DejaVu Sans".into(),
+        ..usvg::Options::default()
+    };
+    let db = opt.fontdb_mut();
+    db.load_font_data(FONT.to_vec());
+    db.set_sans_serif_family("DejaVu Sans");
+    db.set_serif_family("DejaVu Sans");
+    db.set_monospace_family("DejaVu Sans");
+    let tree = usvg::Tree::from_str(svg, &opt).map_err(|e| format!("cannot read the SVG: {e}"))?;
+    let size = tree.size().to_int_size();
+    let mut pixmap = tiny_skia::Pixmap::new(size.width(), size.height())
+        .ok_or_else(|| format!("cannot make a {}×{} image", size.width(), size.height()))?;
+    resvg::render(&tree, tiny_skia::Transform::default(), &mut pixmap.as_mut());
+    pixmap
+        .encode_png()
+        .map_err(|e| format!("cannot encode the PNG: {e}"))
+}
+
+/// Writes a plot to `path` atomically: the SVG as is, or rendered to PNG when the name
+/// ends in `.png` (case-insensitive). A failure is an input error (exit code 2) naming
+/// the path.
+pub fn write_plot(path: &Path, svg: &str) -> Result<(), Error> {
+    let fail = |why: String| {
+        Error::Input(InputError::new(
+            path.display().to_string(),
+            "",
+            format!("cannot write the plot: {why}"),
+        ))
+    };
+    let png = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    let bytes = if png {
+        render_png(svg).map_err(fail)?
+    } else {
+        svg.as_bytes().to_vec()
+    };
+    crate::report::write_atomic(path, &bytes).map_err(|e| fail(e.to_string()))
+}
+
+/// Checks a `--plot` target before the computation: it must end in `.svg` or `.png` and
+/// its directory must exist. The error (exit code 2) names the option.
 pub fn check_target(path: &str) -> Result<(), Error> {
     let bad = |reason: String| Error::Input(InputError::new("command line", "--plot", reason));
     let p = Path::new(path);
-    if !path.to_ascii_lowercase().ends_with(".svg") || p.file_name().is_none() {
-        return Err(bad(format!("expected a FILE.svg (got '{path}')")));
+    let lower = path.to_ascii_lowercase();
+    if !(lower.ends_with(".svg") || lower.ends_with(".png")) || p.file_name().is_none() {
+        return Err(bad(format!(
+            "expected a FILE.svg or FILE.png (got '{path}')"
+        )));
     }
     let dir = p
         .parent()
@@ -858,6 +1166,7 @@ pub fn heatmap_svg(
         left,
         escape(title)
     ));
+    s.push_str("<g class=\"data\">\n");
     for (j, row) in z.iter().enumerate().take(ys.len()) {
         for (i, v) in row.iter().enumerate().take(xs.len()) {
             if !v.is_finite() {
@@ -873,7 +1182,8 @@ pub fn heatmap_svg(
             ));
         }
     }
-    s.push_str(&format!("<rect x=\"{left}\" y=\"{top}\" width=\"{pw}\" height=\"{ph}\" fill=\"none\" stroke=\"black\"/>\n"));
+    s.push_str("</g>\n");
+    s.push_str(&format!("<rect class=\"frame\" x=\"{left}\" y=\"{top}\" width=\"{pw}\" height=\"{ph}\" fill=\"none\" stroke=\"black\"/>\n"));
     for t in nice_ticks(x0, x1, 6)
         .into_iter()
         .filter(|t| *t >= x0 && *t <= x1)
@@ -904,7 +1214,7 @@ pub fn heatmap_svg(
         h - 18.0,
         escape(x_label)
     ));
-    s.push_str(&format!("<text x=\"18\" y=\"{}\" text-anchor=\"middle\" transform=\"rotate(-90 18 {})\">{}</text>\n", top + ph / 2.0, top + ph / 2.0, escape(y_label)));
+    s.push_str(&format!("<text x=\"0\" y=\"0\" text-anchor=\"middle\" transform=\"translate(18 {}) rotate(-90)\">{}</text>\n", top + ph / 2.0, escape(y_label)));
     // colour bar
     let (bx, bw) = (left + pw + 30.0, 18.0);
     for k in 0..50 {
@@ -928,7 +1238,7 @@ pub fn heatmap_svg(
         top + ph,
         escape(&format!("{lo:.4e}"))
     ));
-    s.push_str(&format!("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" transform=\"rotate(-90 {} {})\">{}</text>\n", bx + bw + 60.0, top + ph / 2.0, bx + bw + 60.0, top + ph / 2.0, escape(value_label)));
+    s.push_str(&format!("<text x=\"0\" y=\"0\" text-anchor=\"middle\" transform=\"translate({} {}) rotate(-90)\">{}</text>\n", bx + bw + 60.0, top + ph / 2.0, escape(value_label)));
     s.push_str("</svg>\n");
     s
 }
@@ -1062,7 +1372,8 @@ mod tests {
     #[test]
     fn bad_targets_are_refused() {
         assert!(check_target("no/such/dir/x.svg").is_err());
-        assert!(check_target("x.png").is_err());
+        assert!(check_target("x.png").is_ok());
+        assert!(check_target("x.pdf").is_err());
         assert!(check_target("x.svg").is_ok());
     }
 }

@@ -43,9 +43,15 @@
 //! index: each requested mode n of the bare span is matched to the configuration's mode of
 //! largest MAC (modal assurance criterion) of the conductor displacement, both sampled at
 //! [`MAC_SAMPLES`] evenly spaced interior points (the meshes of two configurations differ,
-//! so their nodal vectors cannot be compared directly). A match is flagged `order_change`
-//! when its rank in the sorted spectrum is not n (a crossing) and `low_mac` when its MAC is
-//! below [`MAC_THRESHOLD`] (a veering: the mode has mixed with another). Because every
+//! so their nodal vectors cannot be compared directly). An absorber adds a mode of its own
+//! (its mass swinging on its spring, [`absorber_energy_share`] above
+//! [`ABSORBER_SHARE`]) and moves every conductor mode above it one place up the sorted
+//! spectrum; that is no crossing. So a match is flagged `order_change` when its rank among
+//! the *conductor* modes (those not dominated by an absorber) differs from the bare mode's
+//! (a true crossing), `absorber_mode` when the best match is itself an absorber's own mode
+//! (the conductor mode has handed most of its energy to the absorber), and `low_mac` when
+//! its MAC is below [`MAC_THRESHOLD`] (a veering: the mode has mixed with another). The
+//! `rank{n}` column keeps the rank in the whole sorted spectrum. Because every
 //! configuration is matched against the same reference, each row depends only on its own
 //! configuration, so shards, resumed runs and thread counts all give the same rows.
 //!
@@ -120,6 +126,10 @@ pub const MAC_SAMPLES: usize = 101;
 
 /// MAC below which a match is flagged `low_mac`.
 pub const MAC_THRESHOLD: f64 = 0.9;
+
+/// Share of a mode's kinetic energy in absorber masses above which the mode counts as an
+/// absorber's own mode: more than half of it is the absorber mass swinging.
+pub const ABSORBER_SHARE: f64 = 0.5;
 
 /// Stations along the span at which the harmonic response's largest RMS is read.
 pub const RESPONSE_STATIONS: usize = 401;
@@ -859,6 +869,43 @@ pub fn mac(a: &[f64], b: &[f64]) -> f64 {
     (ab * ab / (aa * bb)).clamp(0.0, 1.0)
 }
 
+/// Share of the kinetic energy of mode `u` carried by the absorber masses,
+/// Σ m_a y_a² / uᵀMu, in [0, 1] (0 without absorbers). Kinetic, not strain, energy: at a
+/// natural frequency both are equal in total, and the mass terms are local to the absorber
+/// unknowns.
+pub fn absorber_energy_share(sys: &System, model: &Model, u: &[f64]) -> f64 {
+    let total = sys.m.bilinear(u, u);
+    if total <= 0.0 {
+        return 0.0;
+    }
+    let own: f64 = model
+        .attachments
+        .iter()
+        .zip(&sys.dofs.absorber)
+        .filter_map(|(a, d)| Some(a.absorber.as_ref()?.mass_kg * u[(*d)?].powi(2)))
+        .sum();
+    (own / total).clamp(0.0, 1.0)
+}
+
+/// The rank (1-based) of each mode of `table` among the conductor modes, those whose
+/// [`absorber_energy_share`] is at most [`ABSORBER_SHARE`]; `None` for an absorber's own
+/// mode.
+pub fn conductor_ranks(model: &Model, table: &ModalTable) -> Vec<Option<usize>> {
+    let mut next = 0;
+    table
+        .vectors
+        .iter()
+        .map(|u| {
+            if absorber_energy_share(&table.system, model, u) > ABSORBER_SHARE {
+                None
+            } else {
+                next += 1;
+                Some(next)
+            }
+        })
+        .collect()
+}
+
 /// The reference of one bare span.
 #[derive(Debug, Clone)]
 pub struct Reference {
@@ -1007,6 +1054,8 @@ pub fn run_one(study: &Study, refs: &References, index: usize) -> Result<Row, Er
             .map(|(j, s)| (j, mac(reference_shape, s)))
             .fold((0, -1.0), |best, c| if c.1 > best.1 { c } else { best })
     };
+    let ranks = conductor_ranks(&model, &table);
+    let bare_ranks = conductor_ranks(&study.bare(index), &reference.table);
     let mut cells = vec![Cell::Int(index), Cell::Int(study.len())];
     cells.extend(study.values(index).into_iter().map(Cell::Num));
     for &n in &study.output.modes {
@@ -1014,8 +1063,12 @@ pub fn run_one(study: &Study, refs: &References, index: usize) -> Result<Row, Er
         let f = table.rows[j].frequency_hz;
         let f0 = reference.table.rows[n - 1].frequency_hz;
         let mut flags = Vec::new();
-        if j + 1 != n {
-            flags.push("order_change");
+        match (ranks[j], bare_ranks[n - 1]) {
+            (None, _) => flags.push("absorber_mode"),
+            (Some(r), Some(r0)) if r != r0 => flags.push("order_change"),
+            // a bare mode that is itself another absorber's: compare whole-spectrum ranks
+            (Some(_), None) if j + 1 != n => flags.push("order_change"),
+            _ => {}
         }
         if m < MAC_THRESHOLD {
             flags.push("low_mac");

@@ -229,7 +229,7 @@ fn bad_plot_targets_are_one_line_errors_with_exit_2() {
             "--plot",
             m,
         ],
-        vec!["modes", "models/bench-final.toml", "--plot", "modes.png"],
+        vec!["modes", "models/bench-final.toml", "--plot", "modes.pdf"],
         vec![
             "track",
             "models/bench-final-robot.toml",

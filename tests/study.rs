@@ -376,3 +376,67 @@ fn a_section_bounds_the_rms_maximum_of_device_and_bare_span() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The robot's absorber (≈ 9.5 Hz on its spring) adds a mode of its own between bare
+/// modes 2 and 3 and moves every conductor mode above it one place up the spectrum. Over a
+/// grid of robot masses and positions, that shift must not be flagged as a crossing; the
+/// rank column shows the shift is there (the old flag would have fired on it).
+#[test]
+fn the_absorbers_own_mode_is_not_a_crossing() {
+    let dir = scratch("absorber-rank");
+    let text = format!(
+        "model = \"{}\"\ndevice = \"robot\"\n\
+         [[axis]]\nkey = \"mass\"\nvalues = [0.2, 0.404, 0.8]\n\
+         [[axis]]\nkey = \"position\"\nvalues = [0.6, 1.3725, 2.2, 3.0]\n\
+         [output]\nmodes = [1, 2, 3, 4, 5, 6]\nmode = 4\n",
+        repo("models/bench-final-robot.toml")
+    );
+    let p = dir.join("robot.toml");
+    std::fs::write(&p, text).unwrap();
+    let study = Study::from_file(&p).unwrap();
+    let all: Vec<usize> = (0..study.len()).collect();
+    let refs = study::references(&study, &all).unwrap();
+    let rows = study::run(&study, &refs, &all).unwrap();
+    let cols = study.columns();
+    let at = |name: &str| cols.iter().position(|c| c == name).unwrap();
+    let mut shifted = 0;
+    for row in &rows {
+        let line = row.csv();
+        let cells: Vec<&str> = line.trim_end().split(',').collect();
+        for n in 1..=6 {
+            let flag = cells[at(&format!("flag{n}"))];
+            assert!(
+                !flag.contains("order_change"),
+                "row {}: mode {n} flagged {flag}: {line}",
+                row.index
+            );
+            let rank: usize = cells[at(&format!("rank{n}"))].parse().unwrap();
+            if rank == n + 1 {
+                shifted += 1;
+            }
+        }
+    }
+    // modes 3..6 sit above the absorber's mode in every row
+    assert!(shifted >= 4 * rows.len(), "{shifted} shifted ranks");
+    // the absorber's own mode is identified by its energy share
+    let m = study.configure(0);
+    let table = spanfe::modal_table::analyse(
+        &m,
+        spanfe::modal::Request::Lowest(7),
+        &spanfe::modal::Settings::default(),
+    )
+    .unwrap();
+    let ranks = study::conductor_ranks(&m, &table);
+    assert_eq!(ranks.iter().filter(|r| r.is_none()).count(), 1, "{ranks:?}");
+    let own = ranks.iter().position(|r| r.is_none()).unwrap();
+    let share = study::absorber_energy_share(&table.system, &m, &table.vectors[own]);
+    assert!(share > 0.9, "absorber share {share}");
+    // its frequency lies near the absorber's own √(k/m)/2π
+    let fa = m.attachments[0]
+        .absorber
+        .as_ref()
+        .unwrap()
+        .natural_frequency_hz();
+    let f = table.rows[own].frequency_hz;
+    assert!((f / fa - 1.0).abs() < 0.2, "{f} Hz vs {fa} Hz");
+}

@@ -318,6 +318,7 @@ pub(crate) fn cmd_fit(argv: &[String]) -> Result<(), Error> {
         options.parameters = parse_parameters(s)?;
     }
     let model = Model::from_file(&path)?;
+    crate::warnings::report(&model);
     let measured = Measured::from_file(Path::new(measured_path), &model)?;
     let result = fit::fit(&model, &measured, &options)?;
     if let Some(out) = args.get("write") {

@@ -121,6 +121,7 @@ pub(super) fn cmd_harmonic(argv: &[String]) -> Result<(), Error> {
         ));
     }
     let model = Model::from_file(&path)?;
+    crate::warnings::report(&model);
     harmonic::require_forces(&model)?;
     let f = match given {
         Some(f) => f,
@@ -415,6 +416,7 @@ pub(super) fn cmd_sweep(argv: &[String]) -> Result<(), Error> {
     let freqs = harmonic::frequency_grid(from, to, step)
         .map_err(|reason| usage_error(if to <= from { "--to" } else { "--step" }, reason))?;
     let model = Model::from_file(&path)?;
+    crate::warnings::report(&model);
     harmonic::require_forces(&model)?;
     let length = model.conductor.length_m;
     let mut probes = Vec::new();

@@ -19,9 +19,10 @@ const USAGE: &str = "usage: spanfe <command> MODEL [options]
 
 commands:
   modes MODEL [--count N | --band F_LO:F_HI] [--solver auto|dense|lanczos]
-              [--export-matrices DIR] [--plot FILE.svg]
+              [--export-matrices DIR] [--plot FILE.svg|FILE.png [--modes N,N,...] [--x-range A:B]]
       natural frequencies, nodes, antinodes and loop lengths (default: the lowest 12 modes);
-      --plot draws the first six mode shapes with nodes, antinodes and devices marked
+      --plot draws the first six mode shapes (or those --modes names) with nodes, antinodes
+      and devices marked, over the whole span or A ≤ x ≤ B m
 
   harmonic MODEL --frequency F [--stations K] [--plot FILE.svg]
       steady-state response to the model's [[forces]] at F Hz (their own frequency replaced):
@@ -65,7 +66,9 @@ commands:
 
 options for every command:
   --format table|csv|json   output format (default table)
-  --output FILE             write the result to FILE (whole or not at all) instead of stdout";
+  --output FILE             write the result to FILE (whole or not at all) instead of stdout
+a --plot FILE ending in .png is rendered to a PNG image (with the font the build ships),
+any other --plot FILE.svg is written as SVG";
 
 /// Parsed `--key value` options and positional arguments of one command.
 pub(crate) struct Args {
@@ -236,6 +239,8 @@ fn cmd_modes(argv: &[String]) -> Result<(), Error> {
             "solver",
             "export-matrices",
             "plot",
+            "modes",
+            "x-range",
         ],
     )?;
     let path = args.model_path()?;
@@ -243,6 +248,7 @@ fn cmd_modes(argv: &[String]) -> Result<(), Error> {
     if let Some(p) = args.get("plot") {
         crate::plot::check_target(p)?;
     }
+    let view = ModesView::parse(&args)?;
     let count = args.positive_integer("count")?;
     let request = match (count, args.get("band")) {
         (Some(_), Some(_)) => {
@@ -250,7 +256,8 @@ fn cmd_modes(argv: &[String]) -> Result<(), Error> {
         }
         (Some(n), None) => Request::Lowest(n),
         (None, Some(b)) => parse_band(b)?,
-        (None, None) => Request::Lowest(12),
+        // enough modes for every one the plot names
+        (None, None) => Request::Lowest(view.highest().max(12)),
     };
     let mut settings = Settings::default();
     if let Some(s) = args.get("solver") {
@@ -267,12 +274,13 @@ fn cmd_modes(argv: &[String]) -> Result<(), Error> {
         };
     }
     let model = Model::from_file(&path)?;
+    crate::warnings::report(&model);
     let table = modal_table::analyse(&model, request, &settings)?;
     if let Some(dir) = args.get("export-matrices") {
         export_matrices(Path::new(dir), &table.system)?;
     }
     if let Some(p) = args.get("plot") {
-        modes_chart(&model, &table).write(Path::new(p))?;
+        modes_chart(&model, &table, &view)?.write(Path::new(p))?;
     }
     let text = match format {
         Format::Json => {
@@ -287,14 +295,115 @@ fn cmd_modes(argv: &[String]) -> Result<(), Error> {
     emit(&args, text)
 }
 
-/// Mode shapes of the first (up to) six modes, each scaled so its largest excursion is +1,
-/// with nodes, antinodes and device positions marked.
-fn modes_chart(model: &Model, table: &modal_table::ModalTable) -> crate::plot::Chart {
+/// What `modes --plot` shows: which modes (by number n) and which stretch of the span.
+struct ModesView {
+    /// Mode numbers asked for with `--modes`; `None`: the first six computed.
+    modes: Option<Vec<usize>>,
+    /// `--x-range A:B` in m.
+    x_range: Option<(f64, f64)>,
+}
+
+impl ModesView {
+    fn parse(args: &Args) -> Result<ModesView, Error> {
+        let plot = args.get("plot").is_some();
+        for key in ["modes", "x-range"] {
+            if args.get(key).is_some() && !plot {
+                return Err(usage_error(
+                    &format!("--{key}"),
+                    "chooses what --plot draws: give --plot FILE too",
+                ));
+            }
+        }
+        let modes = match args.get("modes") {
+            None => None,
+            Some(s) => {
+                let bad = || {
+                    usage_error(
+                        "--modes",
+                        format!("expected mode numbers N,N,... each ≥ 1 (got '{s}')"),
+                    )
+                };
+                let mut v = Vec::new();
+                for part in s.split(',') {
+                    let n: usize = part.trim().parse().map_err(|_| bad())?;
+                    if n == 0 {
+                        return Err(bad());
+                    }
+                    if !v.contains(&n) {
+                        v.push(n);
+                    }
+                }
+                Some(v)
+            }
+        };
+        let x_range = match args.get("x-range") {
+            None => None,
+            Some(s) => {
+                let bad = || {
+                    usage_error(
+                        "--x-range",
+                        format!("expected A:B in m with A < B (got '{s}')"),
+                    )
+                };
+                let (a, b) = s.split_once(':').ok_or_else(bad)?;
+                let a: f64 = a.trim().parse().map_err(|_| bad())?;
+                let b: f64 = b.trim().parse().map_err(|_| bad())?;
+                if !(a.is_finite() && b.is_finite() && a < b) {
+                    return Err(bad());
+                }
+                Some((a, b))
+            }
+        };
+        Ok(ModesView { modes, x_range })
+    }
+
+    /// The highest mode number asked for (0 for none).
+    fn highest(&self) -> usize {
+        self.modes
+            .as_ref()
+            .and_then(|m| m.iter().max().copied())
+            .unwrap_or(0)
+    }
+}
+
+/// Mode shapes of the first (up to) six modes or of those asked for, each scaled so its
+/// largest excursion is +1, with nodes, antinodes and device positions marked. A mode
+/// asked for but not computed is an input error naming `--modes`.
+fn modes_chart(
+    model: &Model,
+    table: &modal_table::ModalTable,
+    view: &ModesView,
+) -> Result<crate::plot::Chart, Error> {
     use crate::plot::{Chart, Panel, Series, Shape};
+    let chosen: Vec<usize> = match &view.modes {
+        None => (0..table.rows.len().min(6)).collect(),
+        Some(ns) => {
+            let mut idx = Vec::new();
+            for &n in ns {
+                let i = table.rows.iter().position(|r| r.n == n).ok_or_else(|| {
+                    let have = match (table.rows.first(), table.rows.last()) {
+                        (Some(a), Some(b)) => format!("modes {}–{}", a.n, b.n),
+                        _ => "no modes".to_string(),
+                    };
+                    usage_error(
+                        "--modes",
+                        format!("mode {n} was not computed (this run has {have}): widen --count or --band"),
+                    )
+                })?;
+                idx.push(i);
+            }
+            idx
+        }
+    };
     let mut panel = Panel::new("normalised displacement w / max|w| [–]");
     let (mut nodes, mut antinodes) = (Vec::new(), Vec::new());
-    for (row, u) in table.rows.iter().zip(&table.vectors).take(6) {
-        let pts = crate::shape::sample(&table.system, u, 401);
+    for (row, u) in chosen.iter().map(|&i| (&table.rows[i], &table.vectors[i])) {
+        // 401 samples over the part shown, so a zoom keeps the curve smooth
+        let shown = view.x_range.map_or(1.0, |(a, b)| {
+            ((b.min(model.conductor.length_m) - a.max(0.0)) / model.conductor.length_m)
+                .clamp(0.02, 1.0)
+        });
+        let pts = crate::shape::sample(&table.system, u, (401.0 / shown).round() as usize);
         let f = crate::shape::features(&table.system, u);
         // the exact antinode extrema, not the samples, set the scale: peaks are ±1
         let peak = f
@@ -325,7 +434,11 @@ fn modes_chart(model: &Model, table: &modal_table::ModalTable) -> crate::plot::C
         panel.marker(a.position_m, &a.name);
     }
     let title = format!("{}: mode shapes", model.name);
-    Chart::new(title, "position along the span x [m]").panel(panel)
+    let chart = Chart::new(title, "position along the span x [m]").panel(panel);
+    Ok(match view.x_range {
+        Some((a, b)) => chart.with_x_range(a, b),
+        None => chart,
+    })
 }
 
 fn export_matrices(dir: &Path, sys: &crate::fe::System) -> Result<(), Error> {

@@ -37,6 +37,7 @@ pub(super) fn cmd_static(argv: &[String]) -> Result<(), Error> {
         ));
     }
     let model = Model::from_file(&path)?;
+    crate::warnings::report(&model);
     statics::requirements(&model)?;
     let choice = statics::static_mesh(&model);
     let state = crate::fe::static_state(&model, choice.mesh.clone())?;

@@ -159,6 +159,7 @@ pub(crate) fn cmd_study(argv: &[String]) -> Result<(), Error> {
         ));
     }
     let study = Study::from_file(&path)?;
+    crate::warnings::report(&study.model);
     let header = study.columns().join(",");
     let mine: Vec<usize> = (0..study.len()).filter(|i| i % n == k - 1).collect();
     let mut done: BTreeMap<usize, String> = BTreeMap::new();
@@ -224,8 +225,7 @@ pub(crate) fn cmd_study(argv: &[String]) -> Result<(), Error> {
             ));
         }
         let svg = plot_study(&study, &header, &done, args.get("plot-column"))?;
-        crate::report::write_atomic(std::path::Path::new(p), svg.as_bytes())
-            .map_err(|e| io_error(p, "write the plot", e))?;
+        crate::plot::write_plot(std::path::Path::new(p), &svg)?;
     }
     match format {
         Format::Json => {

@@ -123,6 +123,7 @@ pub(crate) fn cmd_track(argv: &[String]) -> Result<(), Error> {
         }
     }
     let model = Model::from_file(&path)?;
+    crate::warnings::report(&model);
     let robot = robot_index(&args, &model)?;
     let step = number(&args, "step", 0.0875, |v| v > 0.0, "a step > 0 in m")?;
     let margin = number(&args, "margin", 0.2, |v| v >= 0.0, "a margin ≥ 0 in m/s²")?;
@@ -289,7 +290,10 @@ fn track_chart(
         .series
         .push(Series::line("response G_RMS(x)", curve.points().collect()).with_color("#888888"));
     let shapes = [Shape::Circle, Shape::Square, Shape::Diamond];
-    for (i, (name, pts)) in paths.iter().enumerate() {
+    // the hill climb's path is drawn last, on top: it is the one a robot runs
+    let mut order: Vec<usize> = (0..paths.len()).collect();
+    order.sort_by_key(|&i| paths[i].0 == "hill");
+    for (i, (name, pts)) in order.iter().map(|&i| (i, &paths[i])) {
         panel.series.push(
             Series::line(format!("{name} path ({} stops)", pts.len()), pts.clone())
                 .with_style(Style::LinePoints(shapes[i % shapes.len()])),

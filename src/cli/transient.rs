@@ -174,6 +174,7 @@ pub(super) fn cmd_transient(argv: &[String]) -> Result<(), Error> {
     settings.zeta_fit_hz = fit_option(&args)?;
     settings.robot_update = robot_update;
     let model = Model::from_file(&path)?;
+    crate::warnings::report(&model);
     if probes.is_empty() {
         for f in &model.forces {
             if !probes.contains(&f.position_m) {
