@@ -541,7 +541,7 @@ impl Chart {
             }
             if let Some(sh) = shape {
                 for (x, y) in px.iter().flatten().filter(|q| area.contains(**q)) {
-                    shape_svg(o, "point", sh, *x, *y, c);
+                    shape_svg(o, sh, *x, *y, c);
                     o.push('\n');
                 }
             }
@@ -591,7 +591,7 @@ fn draw_legend(o: &mut String, legend: &[LegendEntry], chart_width: f64, top: f6
             .unwrap();
         }
         if let Some(sh) = shape {
-            shape_svg(o, "legend-point", *sh, bx + 18.0, y - 4.0, c);
+            shape_svg(o, *sh, bx + 18.0, y - 4.0, c);
             o.push('\n');
         }
         writeln!(
@@ -790,22 +790,24 @@ pub fn check_target(path: &str) -> Result<(), Error> {
     Ok(())
 }
 
-fn shape_svg(o: &mut String, class: &str, sh: Shape, x: f64, y: f64, c: &str) {
+/// One point marker. It carries no `class` attribute: ImageMagick's own SVG reader turns
+/// each into a nested drawing context and gives up after a few hundred of them.
+fn shape_svg(o: &mut String, sh: Shape, x: f64, y: f64, c: &str) {
     let c = escape(c);
     match sh {
         Shape::Circle => write!(
             o,
-            "<circle class=\"{class}\" cx=\"{x:.2}\" cy=\"{y:.2}\" r=\"3.5\" fill=\"{c}\"/>"
+            "<circle cx=\"{x:.2}\" cy=\"{y:.2}\" r=\"3.5\" fill=\"{c}\"/>"
         ),
         Shape::Square => write!(
             o,
-            "<rect class=\"{class}\" x=\"{:.2}\" y=\"{:.2}\" width=\"7\" height=\"7\" fill=\"{c}\"/>",
+            "<rect x=\"{:.2}\" y=\"{:.2}\" width=\"7\" height=\"7\" fill=\"{c}\"/>",
             x - 3.5,
             y - 3.5
         ),
         Shape::Diamond => write!(
             o,
-            "<polygon class=\"{class}\" points=\"{x:.2},{:.2} {:.2},{y:.2} {x:.2},{:.2} {:.2},{y:.2}\" fill=\"white\" stroke=\"{c}\" stroke-width=\"1.5\"/>",
+            "<polygon points=\"{x:.2},{:.2} {:.2},{y:.2} {x:.2},{:.2} {:.2},{y:.2}\" fill=\"white\" stroke=\"{c}\" stroke-width=\"1.5\"/>",
             y - 4.5,
             x + 4.5,
             y + 4.5,

@@ -44,8 +44,8 @@
 //! largest MAC (modal assurance criterion) of the conductor displacement, both sampled at
 //! [`MAC_SAMPLES`] evenly spaced interior points (the meshes of two configurations differ,
 //! so their nodal vectors cannot be compared directly). An absorber adds a mode of its own
-//! (its mass swinging on its spring, [`absorber_energy_share`] above
-//! [`ABSORBER_SHARE`]) and moves every conductor mode above it one place up the sorted
+//! (its mass swinging on its spring: the mode with the largest share of kinetic energy in
+//! that absorber's mass, [`absorber_modes`]) and moves every conductor mode above it one place up the sorted
 //! spectrum; that is no crossing. So a match is flagged `order_change` when its rank among
 //! the *conductor* modes (those not dominated by an absorber) differs from the bare mode's
 //! (a true crossing), `absorber_mode` when the best match is itself an absorber's own mode
@@ -126,10 +126,6 @@ pub const MAC_SAMPLES: usize = 101;
 
 /// MAC below which a match is flagged `low_mac`.
 pub const MAC_THRESHOLD: f64 = 0.9;
-
-/// Share of a mode's kinetic energy in absorber masses above which the mode counts as an
-/// absorber's own mode: more than half of it is the absorber mass swinging.
-pub const ABSORBER_SHARE: f64 = 0.5;
 
 /// Stations along the span at which the harmonic response's largest RMS is read.
 pub const RESPONSE_STATIONS: usize = 401;
@@ -874,29 +870,55 @@ pub fn mac(a: &[f64], b: &[f64]) -> f64 {
 /// natural frequency both are equal in total, and the mass terms are local to the absorber
 /// unknowns.
 pub fn absorber_energy_share(sys: &System, model: &Model, u: &[f64]) -> f64 {
-    let total = sys.m.bilinear(u, u);
-    if total <= 0.0 {
-        return 0.0;
-    }
-    let own: f64 = model
-        .attachments
-        .iter()
-        .zip(&sys.dofs.absorber)
-        .filter_map(|(a, d)| Some(a.absorber.as_ref()?.mass_kg * u[(*d)?].powi(2)))
-        .sum();
-    (own / total).clamp(0.0, 1.0)
+    (0..model.attachments.len())
+        .filter_map(|a| one_absorber_share(sys, model, u, a))
+        .sum::<f64>()
+        .clamp(0.0, 1.0)
 }
 
-/// The rank (1-based) of each mode of `table` among the conductor modes, those whose
-/// [`absorber_energy_share`] is at most [`ABSORBER_SHARE`]; `None` for an absorber's own
-/// mode.
+/// Share of the kinetic energy of mode `u` in the mass of attachment `a`'s absorber.
+fn one_absorber_share(sys: &System, model: &Model, u: &[f64], a: usize) -> Option<f64> {
+    let mass = model.attachments[a].absorber.as_ref()?.mass_kg;
+    let y = u[sys.dofs.absorber[a]?];
+    let total = sys.m.bilinear(u, u);
+    (total > 0.0).then(|| (mass * y * y / total).clamp(0.0, 1.0))
+}
+
+/// The absorbers' own modes among the modes of `table` (row indices): each absorber adds
+/// one mode to the spectrum, its mass swinging on its spring. For every absorber whose
+/// fixed-base frequency √(k/m)/2π lies within the computed modes, it is the mode with the
+/// largest share of kinetic energy in that absorber's mass; near tuning, where the
+/// absorber shares its motion with a conductor mode, this still picks one of the pair.
+pub fn absorber_modes(model: &Model, table: &ModalTable) -> Vec<usize> {
+    let top = table.rows.last().map_or(0.0, |r| r.frequency_hz);
+    let mut own = Vec::new();
+    for (a, att) in model.attachments.iter().enumerate() {
+        let Some(ab) = &att.absorber else { continue };
+        if ab.natural_frequency_hz() > top {
+            continue;
+        }
+        let best = table
+            .vectors
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| !own.contains(j))
+            .filter_map(|(j, u)| Some((j, one_absorber_share(&table.system, model, u, a)?)))
+            .max_by(|p, q| p.1.total_cmp(&q.1));
+        if let Some((j, _)) = best {
+            own.push(j);
+        }
+    }
+    own
+}
+
+/// The rank (1-based) of each mode of `table` among the conductor modes, the modes left
+/// when the absorbers' own ([`absorber_modes`]) are taken out; `None` for those.
 pub fn conductor_ranks(model: &Model, table: &ModalTable) -> Vec<Option<usize>> {
+    let own = absorber_modes(model, table);
     let mut next = 0;
-    table
-        .vectors
-        .iter()
-        .map(|u| {
-            if absorber_energy_share(&table.system, model, u) > ABSORBER_SHARE {
+    (0..table.rows.len())
+        .map(|j| {
+            if own.contains(&j) {
                 None
             } else {
                 next += 1;

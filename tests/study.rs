@@ -429,8 +429,16 @@ fn the_absorbers_own_mode_is_not_a_crossing() {
     let ranks = study::conductor_ranks(&m, &table);
     assert_eq!(ranks.iter().filter(|r| r.is_none()).count(), 1, "{ranks:?}");
     let own = ranks.iter().position(|r| r.is_none()).unwrap();
-    let share = study::absorber_energy_share(&table.system, &m, &table.vectors[own]);
-    assert!(share > 0.9, "absorber share {share}");
+    let shares: Vec<f64> = table
+        .vectors
+        .iter()
+        .map(|u| study::absorber_energy_share(&table.system, &m, u))
+        .collect();
+    // the absorber's mode carries most of its energy in the absorber, the others little
+    assert!(shares[own] > 0.5, "{shares:?}");
+    for (j, s) in shares.iter().enumerate().filter(|(j, _)| *j != own) {
+        assert!(*s < shares[own] / 2.0, "mode {}: {s} ({shares:?})", j + 1);
+    }
     // its frequency lies near the absorber's own √(k/m)/2π
     let fa = m.attachments[0]
         .absorber
