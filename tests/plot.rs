@@ -514,9 +514,10 @@ fn png_output_holds_the_data_pixels_and_the_text() {
     let axes = format!("{}{}", &svg[..start], &svg[end..]);
     let bare = resvg::tiny_skia::Pixmap::decode_png(&render_png(&axes).unwrap()).unwrap();
     let without = count(&bare, blue, (l, t, r, b));
-    // mode 1's half sine over 692 px, 1.5 px wide: well over 600 pixels
+    // mode 1's half sine is ~700 px long and 1.5 px wide; antialiased edges and the other
+    // modes crossing it leave about two thirds of a pixel per column in its pure colour
     assert!(
-        with > 600 && without == 0,
+        with > 300 && without == 0,
         "{with} with, {without} without the data"
     );
     // the title's text is drawn with the shipped font: dark pixels above the plot area
