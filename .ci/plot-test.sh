@@ -111,11 +111,11 @@ for svg in "$OUT"/report/*.svg; do
 done
 
 # PNG output, rendered in-process: a PNG of the SVG's size
-$BIN modes $robot --count 6 --plot "$OUT/modes.png" >/dev/null
+$BIN modes $robot --count 8 --plot "$OUT/modes.png" >/dev/null
 size=$("$IM" identify -format '%m %wx%h' "$OUT/modes.png" 2>/dev/null ||
     identify -format '%m %wx%h' "$OUT/modes.png")
 want=$(sed -nE '0,/<svg /s/.*<svg [^>]*width="([0-9.]+)" height="([0-9.]+)".*/PNG \1x\2/p' "$OUT/modes.svg")
-if [ "$size" = "${want//.0/}" ] || [ "$size" = "$want" ]; then
+if [ "$size" = "$want" ]; then
     echo "ok   modes.png: $size"
     passed=$((passed + 1))
 else

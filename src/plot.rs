@@ -269,12 +269,13 @@ impl Chart {
         } else {
             44.0 + EM_REGULAR * LEGEND_FONT * longest as f64
         };
-        let width = self.width
-            + if legend.is_empty() {
-                0.0
-            } else {
-                legend_width + 8.0
-            };
+        // whole pixels, so a PNG has exactly the SVG's size
+        let extra = if legend.is_empty() {
+            0.0
+        } else {
+            legend_width + 8.0
+        };
+        let width = (self.width + extra).ceil();
         // the title: 16 px on one line if it fits, else 14 px wrapped at spaces
         let room = width - 20.0;
         let chars = self.title.chars().count() as f64;
@@ -293,7 +294,7 @@ impl Chart {
             title_size,
             top,
             width,
-            height: panels_h.max(legend_h),
+            height: panels_h.max(legend_h).ceil(),
             legend,
             legend_width,
             colours,
