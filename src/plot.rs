@@ -1274,10 +1274,14 @@ mod tests {
 
     #[test]
     fn svg_is_well_formed_and_escaped() {
-        let svg = sample_chart().to_svg();
+        let chart = sample_chart();
+        let svg = chart.to_svg();
         check_well_formed(&svg).unwrap();
-        assert!(svg.contains("width=\"800\""));
-        assert!(svg.contains("viewBox=\"0 0 800 "));
+        // 800 px of panels plus the legend beside them
+        let w = chart.total_width();
+        assert!(w > 800.0 && w == w.round(), "{w}");
+        assert!(svg.contains(&format!("width=\"{w}\"")));
+        assert!(svg.contains(&format!("viewBox=\"0 0 {w} ")));
         assert!(svg.contains("font-family=\"sans-serif\""));
         assert!(svg.contains("probe &lt;1&gt; &amp; &quot;2&quot;"));
         assert!(svg.contains("robot&apos;s spot"));
@@ -1370,6 +1374,97 @@ mod tests {
         assert_eq!(peak(&d), peak(&pts));
         assert!(d.windows(2).all(|w| w[0].0 < w[1].0), "time order");
         assert_eq!(decimate(&pts[..10], 2000), pts[..10].to_vec());
+    }
+
+    #[test]
+    fn segments_are_cut_exactly_at_the_plot_edges() {
+        let r = Rect {
+            left: 10.0,
+            top: 0.0,
+            right: 20.0,
+            bottom: 10.0,
+        };
+        // y = x/2 from (0, 0) to (40, 20) enters at x = 10 (y 5) and leaves at y = 10 (x 20)
+        let (a, b) = r.clip_segment((0.0, 0.0), (40.0, 20.0)).unwrap();
+        assert!(
+            (a.0 - 10.0).abs() < 1e-12 && (a.1 - 5.0).abs() < 1e-12,
+            "{a:?}"
+        );
+        assert!(
+            (b.0 - 20.0).abs() < 1e-12 && (b.1 - 10.0).abs() < 1e-12,
+            "{b:?}"
+        );
+        assert!(r.clip_segment((0.0, 20.0), (40.0, 20.0)).is_none());
+        assert_eq!(
+            r.clip_segment((12.0, 1.0), (18.0, 9.0)),
+            Some(((12.0, 1.0), (18.0, 9.0)))
+        );
+        // out and back in: two runs, each ending on the edge it crosses
+        let pts = [(12.0, 5.0), (15.0, 15.0), (18.0, 5.0), (19.0, 6.0)].map(Some);
+        let runs = r.clip_polyline(&pts);
+        assert_eq!(runs.len(), 2, "{runs:?}");
+        assert!((runs[0][1].1 - 10.0).abs() < 1e-12 && (runs[0][1].0 - 13.5).abs() < 1e-12);
+        assert!((runs[1][0].0 - 16.5).abs() < 1e-12 && (runs[1][0].1 - 10.0).abs() < 1e-12);
+        assert_eq!(runs[1].len(), 3);
+        // a gap breaks the line
+        let runs = r.clip_polyline(&[
+            Some((11.0, 1.0)),
+            None,
+            Some((12.0, 2.0)),
+            Some((13.0, 3.0)),
+        ]);
+        assert_eq!(runs, vec![vec![(12.0, 2.0), (13.0, 3.0)]]);
+    }
+
+    #[test]
+    fn whole_number_axes_get_whole_number_ticks() {
+        let t = axis_ticks(1.0, 4.0, 8, true);
+        assert_eq!(t, vec![1.0, 2.0, 3.0, 4.0]);
+        assert!(nice_ticks(1.0, 4.0, 8).contains(&1.5));
+        assert_eq!(axis_ticks(3.0, 3.0, 8, true), vec![2.0, 3.0, 4.0]);
+        assert_eq!(axis_ticks(0.0, 40.0, 8, true), nice_ticks(0.0, 40.0, 8));
+        let mut p = Panel::new("f [Hz]");
+        p.series
+            .push(Series::line("f", vec![(1.0, 3.4), (2.0, 6.8), (3.0, 10.2)]));
+        let svg = Chart::new("t", "mode n").panel(p).to_svg();
+        let labels: Vec<&str> = svg
+            .split("<g class=\"x-ticks\"")
+            .nth(1)
+            .unwrap()
+            .split("</g>")
+            .next()
+            .unwrap()
+            .split("\">")
+            .skip(1)
+            .map(|t| &t[..t.find('<').unwrap()])
+            .filter(|t| !t.trim().is_empty())
+            .collect();
+        assert_eq!(labels, vec!["1", "2", "3"]);
+    }
+
+    #[test]
+    fn long_titles_wrap_within_the_width() {
+        assert_eq!(wrap("a bb ccc", 4), vec!["a bb", "ccc"]);
+        assert_eq!(
+            wrap("averyveryverylongword x", 5),
+            vec!["averyveryverylongword", "x"]
+        );
+        let title = "Final bench with the robot of Table 3.1: shortening of the loop at the antinode of the fourth mode under a 383 g mass";
+        let c = Chart::new(title, "x [m]").panel(Panel::new("y"));
+        let svg = c.to_svg();
+        let lines: Vec<&str> = svg
+            .split("<text class=\"title\"")
+            .skip(1)
+            .map(|t| &t[t.find('>').unwrap() + 1..t.find("</text>").unwrap()])
+            .collect();
+        assert!(lines.len() >= 2, "{lines:?}");
+        assert_eq!(lines.join(" "), title);
+        let w = c.total_width();
+        for l in &lines {
+            assert!(l.chars().count() as f64 * EM_BOLD * 14.0 <= w - 20.0, "{l}");
+        }
+        // the plot area moves down to make room
+        assert!(c.plot_area(0).1 > Chart::new("t", "x").panel(Panel::new("y")).plot_area(0).1);
     }
 
     #[test]

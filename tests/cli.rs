@@ -172,7 +172,9 @@ fn a_mesh_the_engine_cannot_afford_is_a_failed_solve_not_a_coarse_answer() {
         let (code, _, err) = spanfe(&args);
         assert_eq!(code, 1, "{args:?}: {err}");
         assert!(err.contains("more than 200000 elements"), "{err}");
-        assert_eq!(err.trim_end().lines().count(), 1);
+        // one error line (the model's 1200 m span may add unit-slip warnings before it)
+        let errors = err.lines().filter(|l| !l.contains(": warning: ")).count();
+        assert_eq!(errors, 1, "{err}");
     }
     // loosening the tolerance makes it affordable
     let loose = temp_model("loose.toml", &format!("{long}[mesh]\ntolerance = 1e-2\n"));

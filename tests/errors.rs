@@ -66,7 +66,12 @@ fn an_undamped_resonance_is_a_breakdown_with_its_row_up_to_the_command_line() {
     let _ = std::fs::remove_dir_all(&dir);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{stderr}");
-    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    // one error line; the 1 N string also warns that its tension looks like a unit slip
+    let errors = stderr
+        .lines()
+        .filter(|l| !l.contains(": warning: "))
+        .count();
+    assert_eq!(errors, 1, "{stderr}");
     assert!(stderr.contains(&err.reason), "{stderr}");
 }
 

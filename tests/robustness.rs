@@ -52,7 +52,9 @@ fn check_every_mutation(model: &str, args: &[&str]) -> usize {
             assert!([0, 1, 2].contains(&code), "{what}: exit {code}\n{err}");
             assert!(!err.contains("panicked"), "{what}: {err}");
             if code != 0 {
-                assert_eq!(err.trim_end().lines().count(), 1, "{what}: {err}");
+                // one error line, after any unit-slip warnings the hostile value raises
+                let errors = err.lines().filter(|l| !l.contains(": warning: ")).count();
+                assert_eq!(errors, 1, "{what}: {err}");
             }
             runs += 1;
         }

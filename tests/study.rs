@@ -214,7 +214,9 @@ fn bad_axes_are_exit_2_errors_naming_file_and_key() {
 
 /// An absorber at midspan, a node of mode 2, tuned from below mode 2 to above it: the
 /// absorber mode crosses mode 2 without coupling to it. Sorted by frequency, "mode 2"
-/// jumps between the two; tracked by MAC it stays the bare span's 7.2450 Hz mode.
+/// jumps between the two; tracked by MAC it stays the bare span's 7.2450 Hz mode, and since
+/// what moves past it is the absorber's own mode, not another conductor mode, no row flags
+/// a crossing.
 #[test]
 fn mac_tracking_follows_a_mode_through_a_crossing() {
     let dir = scratch("crossing");
@@ -250,7 +252,7 @@ fn mac_tracking_follows_a_mode_through_a_crossing() {
         let study::Cell::Text(flag) = &r.cells[flag2] else {
             panic!()
         };
-        assert_eq!(flag == "ok", k == 2, "flag {flag} at rank {k}");
+        assert_eq!(flag, "ok", "flag {flag} at rank {k}");
         ranks.push(k);
     }
     // below the crossing the absorber mode sits under mode 2, above it over it
