@@ -47,8 +47,10 @@
 //! (its mass swinging on its spring: the mode with the largest share of kinetic energy in
 //! that absorber's mass, [`absorber_modes`]) and moves every conductor mode above it one place up the sorted
 //! spectrum; that is no crossing. So a match is flagged `order_change` when its rank among
-//! the *conductor* modes (those not dominated by an absorber) differs from the bare mode's
-//! (a true crossing), `absorber_mode` when the best match is itself an absorber's own mode
+//! the *conductor* modes (the absorbers' own taken out; near tuning, where an absorber
+//! shares its motion between two modes, either may be its own) cannot be the bare mode's
+//! while its MAC is at least [`MAC_THRESHOLD`] (a true crossing: same shape, another
+//! place), `absorber_mode` when the best match is itself an absorber's own mode
 //! (the conductor mode has handed most of its energy to the absorber), and `low_mac` when
 //! its MAC is below [`MAC_THRESHOLD`] (a veering: the mode has mixed with another). The
 //! `rank{n}` column keeps the rank in the whole sorted spectrum. Because every
@@ -884,31 +886,65 @@ fn one_absorber_share(sys: &System, model: &Model, u: &[f64], a: usize) -> Optio
     (total > 0.0).then(|| (mass * y * y / total).clamp(0.0, 1.0))
 }
 
-/// The absorbers' own modes among the modes of `table` (row indices): each absorber adds
-/// one mode to the spectrum, its mass swinging on its spring. For every absorber whose
-/// fixed-base frequency √(k/m)/2π lies within the computed modes, it is the mode with the
-/// largest share of kinetic energy in that absorber's mass; near tuning, where the
-/// absorber shares its motion with a conductor mode, this still picks one of the pair.
-pub fn absorber_modes(model: &Model, table: &ModalTable) -> Vec<usize> {
+/// For each absorber whose fixed-base frequency √(k/m)/2π lies within the computed modes,
+/// the modes of `table` (row indices, largest share first) that may be its own: each
+/// absorber adds one mode to the spectrum, its mass swinging on its spring, and near
+/// tuning it shares that motion with a conductor mode. The candidates are the modes with at
+/// least half the largest share of kinetic energy in that absorber's mass.
+pub fn absorber_candidates(model: &Model, table: &ModalTable) -> Vec<Vec<usize>> {
     let top = table.rows.last().map_or(0.0, |r| r.frequency_hz);
-    let mut own = Vec::new();
+    let mut out = Vec::new();
     for (a, att) in model.attachments.iter().enumerate() {
         let Some(ab) = &att.absorber else { continue };
         if ab.natural_frequency_hz() > top {
             continue;
         }
-        let best = table
+        let mut shares: Vec<(usize, f64)> = table
             .vectors
             .iter()
             .enumerate()
-            .filter(|(j, _)| !own.contains(j))
             .filter_map(|(j, u)| Some((j, one_absorber_share(&table.system, model, u, a)?)))
-            .max_by(|p, q| p.1.total_cmp(&q.1));
-        if let Some((j, _)) = best {
+            .collect();
+        shares.sort_by(|p, q| q.1.total_cmp(&p.1));
+        let best = shares.first().map_or(0.0, |p| p.1);
+        out.push(
+            shares
+                .into_iter()
+                .filter(|p| best > 0.0 && p.1 >= 0.5 * best)
+                .map(|p| p.0)
+                .collect(),
+        );
+    }
+    out
+}
+
+/// The absorbers' own modes among the modes of `table` (row indices): for each absorber
+/// of [`absorber_candidates`], the mode with the largest share of kinetic energy in its
+/// mass (a mode already taken by another absorber passes to the next candidate).
+pub fn absorber_modes(model: &Model, table: &ModalTable) -> Vec<usize> {
+    let mut own = Vec::new();
+    for c in absorber_candidates(model, table) {
+        if let Some(&j) = c.iter().find(|j| !own.contains(*j)) {
             own.push(j);
         }
     }
     own
+}
+
+/// The ranks (1-based) mode `j` of `table` may have among the conductor modes, lowest
+/// first: its rank in the sorted spectrum less the absorbers' own modes below it, counted
+/// with every choice of [`absorber_candidates`] (those whose candidates all lie below `j`
+/// surely are; those with any candidate below `j` may be).
+fn conductor_rank_range(candidates: &[Vec<usize>], j: usize) -> (usize, usize) {
+    let surely = candidates
+        .iter()
+        .filter(|c| !c.is_empty() && c.iter().all(|&k| k < j))
+        .count();
+    let maybe = candidates
+        .iter()
+        .filter(|c| c.iter().any(|&k| k < j))
+        .count();
+    (j + 1 - maybe, j + 1 - surely)
 }
 
 /// The rank (1-based) of each mode of `table` among the conductor modes, the modes left
@@ -1076,7 +1112,8 @@ pub fn run_one(study: &Study, refs: &References, index: usize) -> Result<Row, Er
             .map(|(j, s)| (j, mac(reference_shape, s)))
             .fold((0, -1.0), |best, c| if c.1 > best.1 { c } else { best })
     };
-    let ranks = conductor_ranks(&model, &table);
+    let own = absorber_modes(&model, &table);
+    let candidates = absorber_candidates(&model, &table);
     let bare_ranks = conductor_ranks(&study.bare(index), &reference.table);
     let mut cells = vec![Cell::Int(index), Cell::Int(study.len())];
     cells.extend(study.values(index).into_iter().map(Cell::Num));
@@ -1085,11 +1122,15 @@ pub fn run_one(study: &Study, refs: &References, index: usize) -> Result<Row, Er
         let f = table.rows[j].frequency_hz;
         let f0 = reference.table.rows[n - 1].frequency_hz;
         let mut flags = Vec::new();
-        match (ranks[j], bare_ranks[n - 1]) {
-            (None, _) => flags.push("absorber_mode"),
-            (Some(r), Some(r0)) if r != r0 => flags.push("order_change"),
+        let (lo, hi) = conductor_rank_range(&candidates, j);
+        // a crossing keeps the shape (high MAC) and changes rank; a low-MAC match has mixed
+        // with its neighbours, and its rank says nothing more than `low_mac` does
+        let kept = m >= MAC_THRESHOLD;
+        match bare_ranks[n - 1] {
+            _ if own.contains(&j) => flags.push("absorber_mode"),
+            Some(r0) if kept && !(lo..=hi).contains(&r0) => flags.push("order_change"),
             // a bare mode that is itself another absorber's: compare whole-spectrum ranks
-            (Some(_), None) if j + 1 != n => flags.push("order_change"),
+            None if kept && j + 1 != n => flags.push("order_change"),
             _ => {}
         }
         if m < MAC_THRESHOLD {
