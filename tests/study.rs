@@ -382,14 +382,16 @@ fn a_section_bounds_the_rms_maximum_of_device_and_bare_span() {
 /// The robot's absorber (≈ 9.5 Hz on its spring) adds a mode of its own between bare
 /// modes 2 and 3 and moves every conductor mode above it one place up the spectrum. Over a
 /// grid of robot masses and positions, that shift must not be flagged as a crossing; the
-/// rank column shows the shift is there (the old flag would have fired on it).
+/// rank column shows the shift is there (the old flag would have fired on it). A 1.1 kg
+/// robot at 0.87 m distorts mode 2 so much that its best match has MAC 0.65: a veering,
+/// flagged `low_mac` only.
 #[test]
 fn the_absorbers_own_mode_is_not_a_crossing() {
     let dir = scratch("absorber-rank");
     let text = format!(
         "model = \"{}\"\ndevice = \"robot\"\n\
-         [[axis]]\nkey = \"mass\"\nvalues = [0.2, 0.404, 0.8]\n\
-         [[axis]]\nkey = \"position\"\nvalues = [0.6, 1.3725, 2.2, 3.0]\n\
+         [[axis]]\nkey = \"mass\"\nvalues = [0.2, 0.404, 0.8, 1.1]\n\
+         [[axis]]\nkey = \"position\"\nvalues = [0.6, 0.87, 1.3725, 2.2, 3.0]\n\
          [output]\nmodes = [1, 2, 3, 4, 5, 6]\nmode = 4\n",
         repo("models/bench-final-robot.toml")
     );
@@ -420,6 +422,11 @@ fn the_absorbers_own_mode_is_not_a_crossing() {
     }
     // modes 3..6 sit above the absorber's mode in every row
     assert!(shifted >= 4 * rows.len(), "{shifted} shifted ranks");
+    // 1.1 kg at 0.87 m (mass 4 of 4, position 2 of 5): mode 2 veers, and says so
+    let heavy = rows[3 * 5 + 1].csv();
+    let cells: Vec<&str> = heavy.trim_end().split(',').collect();
+    assert_eq!(cells[at("mass_kg")], "1.1");
+    assert_eq!(cells[at("flag2")], "low_mac", "{heavy}");
     // the absorber's own mode is identified by its energy share
     let m = study.configure(0);
     let table = spanfe::modal_table::analyse(
