@@ -318,7 +318,23 @@ impl Model {
             if t.get("stockbridge").is_some() {
                 stockbridges.push(read_stockbridge(&mut t, i, conductor.length_m)?);
             } else {
-                attachments.push(read_attachment(&mut t, i, conductor.length_m)?);
+                let a = read_attachment(&mut t, i, conductor.length_m)?;
+                // reports, tracking and `--robot NAME` pick a device by name: two alike are
+                // ambiguous
+                if let Some(j) = attachments
+                    .iter()
+                    .position(|b: &Attachment| b.name == a.name)
+                {
+                    return Err(t.error(
+                        "name",
+                        &format!(
+                            "\"{}\" is also the name of attachments[{}]: every attachment needs its own name",
+                            a.name,
+                            j + 1
+                        ),
+                    ));
+                }
+                attachments.push(a);
             }
         }
         let damping = match top.table(

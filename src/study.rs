@@ -43,9 +43,17 @@
 //! index: each requested mode n of the bare span is matched to the configuration's mode of
 //! largest MAC (modal assurance criterion) of the conductor displacement, both sampled at
 //! [`MAC_SAMPLES`] evenly spaced interior points (the meshes of two configurations differ,
-//! so their nodal vectors cannot be compared directly). A match is flagged `order_change`
-//! when its rank in the sorted spectrum is not n (a crossing) and `low_mac` when its MAC is
-//! below [`MAC_THRESHOLD`] (a veering: the mode has mixed with another). Because every
+//! so their nodal vectors cannot be compared directly). An absorber adds a mode of its own
+//! (its mass swinging on its spring: the mode with the largest share of kinetic energy in
+//! that absorber's mass, [`absorber_modes`]) and moves every conductor mode above it one place up the sorted
+//! spectrum; that is no crossing. So a match is flagged `order_change` when its rank among
+//! the *conductor* modes (the absorbers' own taken out; near tuning, where an absorber
+//! shares its motion between two modes, either may be its own) cannot be the bare mode's
+//! while its MAC is at least [`MAC_THRESHOLD`] (a true crossing: same shape, another
+//! place), `absorber_mode` when the best match is itself an absorber's own mode
+//! (the conductor mode has handed most of its energy to the absorber), and `low_mac` when
+//! its MAC is below [`MAC_THRESHOLD`] (a veering: the mode has mixed with another). The
+//! `rank{n}` column keeps the rank in the whole sorted spectrum. Because every
 //! configuration is matched against the same reference, each row depends only on its own
 //! configuration, so shards, resumed runs and thread counts all give the same rows.
 //!
@@ -980,6 +988,103 @@ pub fn mac(a: &[f64], b: &[f64]) -> f64 {
     (ab * ab / (aa * bb)).clamp(0.0, 1.0)
 }
 
+/// Share of the kinetic energy of mode `u` carried by the absorber masses,
+/// Σ m_a y_a² / uᵀMu, in [0, 1] (0 without absorbers). Kinetic, not strain, energy: at a
+/// natural frequency both are equal in total, and the mass terms are local to the absorber
+/// unknowns.
+pub fn absorber_energy_share(sys: &System, model: &Model, u: &[f64]) -> f64 {
+    (0..model.attachments.len())
+        .filter_map(|a| one_absorber_share(sys, model, u, a))
+        .sum::<f64>()
+        .clamp(0.0, 1.0)
+}
+
+/// Share of the kinetic energy of mode `u` in the mass of attachment `a`'s absorber.
+fn one_absorber_share(sys: &System, model: &Model, u: &[f64], a: usize) -> Option<f64> {
+    let mass = model.attachments[a].absorber.as_ref()?.mass_kg;
+    let y = u[sys.dofs.absorber[a]?];
+    let total = sys.m.bilinear(u, u);
+    (total > 0.0).then(|| (mass * y * y / total).clamp(0.0, 1.0))
+}
+
+/// For each absorber whose fixed-base frequency √(k/m)/2π lies within the computed modes,
+/// the modes of `table` (row indices, largest share first) that may be its own: each
+/// absorber adds one mode to the spectrum, its mass swinging on its spring, and near
+/// tuning it shares that motion with a conductor mode. The candidates are the modes with at
+/// least half the largest share of kinetic energy in that absorber's mass.
+pub fn absorber_candidates(model: &Model, table: &ModalTable) -> Vec<Vec<usize>> {
+    let top = table.rows.last().map_or(0.0, |r| r.frequency_hz);
+    let mut out = Vec::new();
+    for (a, att) in model.attachments.iter().enumerate() {
+        let Some(ab) = &att.absorber else { continue };
+        if ab.natural_frequency_hz() > top {
+            continue;
+        }
+        let mut shares: Vec<(usize, f64)> = table
+            .vectors
+            .iter()
+            .enumerate()
+            .filter_map(|(j, u)| Some((j, one_absorber_share(&table.system, model, u, a)?)))
+            .collect();
+        shares.sort_by(|p, q| q.1.total_cmp(&p.1));
+        let best = shares.first().map_or(0.0, |p| p.1);
+        out.push(
+            shares
+                .into_iter()
+                .filter(|p| best > 0.0 && p.1 >= 0.5 * best)
+                .map(|p| p.0)
+                .collect(),
+        );
+    }
+    out
+}
+
+/// The absorbers' own modes among the modes of `table` (row indices): for each absorber
+/// of [`absorber_candidates`], the mode with the largest share of kinetic energy in its
+/// mass (a mode already taken by another absorber passes to the next candidate).
+pub fn absorber_modes(model: &Model, table: &ModalTable) -> Vec<usize> {
+    let mut own = Vec::new();
+    for c in absorber_candidates(model, table) {
+        if let Some(&j) = c.iter().find(|j| !own.contains(*j)) {
+            own.push(j);
+        }
+    }
+    own
+}
+
+/// The ranks (1-based) mode `j` of `table` may have among the conductor modes, lowest
+/// first: its rank in the sorted spectrum less the absorbers' own modes below it, counted
+/// with every choice of [`absorber_candidates`] (those whose candidates all lie below `j`
+/// surely are; those with any candidate below `j` may be).
+fn conductor_rank_range(candidates: &[Vec<usize>], j: usize) -> (usize, usize) {
+    let surely = candidates
+        .iter()
+        .filter(|c| !c.is_empty() && c.iter().all(|&k| k < j))
+        .count();
+    let maybe = candidates
+        .iter()
+        .filter(|c| c.iter().any(|&k| k < j))
+        .count();
+    (j + 1 - maybe, j + 1 - surely)
+}
+
+/// The rank (1-based) of each mode of `table` among the conductor modes, the modes left
+/// when the absorbers' own ([`absorber_modes`]) are taken out; `None` for those.
+pub fn conductor_ranks(model: &Model, table: &ModalTable) -> Vec<Option<usize>> {
+    let own = absorber_modes(model, table);
+    let mut next = 0;
+    (0..table.rows.len())
+        .map(|j| {
+            if own.contains(&j) {
+                None
+            } else {
+                next += 1;
+                Some(next)
+            }
+        })
+        .collect()
+}
+
 /// The reference of one bare span.
 #[derive(Debug, Clone)]
 pub struct Reference {
@@ -1128,6 +1233,9 @@ pub fn run_one(study: &Study, refs: &References, index: usize) -> Result<Row, Er
             .map(|(j, s)| (j, mac(reference_shape, s)))
             .fold((0, -1.0), |best, c| if c.1 > best.1 { c } else { best })
     };
+    let own = absorber_modes(&model, &table);
+    let candidates = absorber_candidates(&model, &table);
+    let bare_ranks = conductor_ranks(&study.bare(index), &reference.table);
     let mut cells = vec![Cell::Int(index), Cell::Int(study.len())];
     cells.extend(study.values(index).into_iter().map(Cell::Num));
     for &n in &study.output.modes {
@@ -1135,8 +1243,16 @@ pub fn run_one(study: &Study, refs: &References, index: usize) -> Result<Row, Er
         let f = table.rows[j].frequency_hz;
         let f0 = reference.table.rows[n - 1].frequency_hz;
         let mut flags = Vec::new();
-        if j + 1 != n {
-            flags.push("order_change");
+        let (lo, hi) = conductor_rank_range(&candidates, j);
+        // a crossing keeps the shape (high MAC) and changes rank; a low-MAC match has mixed
+        // with its neighbours, and its rank says nothing more than `low_mac` does
+        let kept = m >= MAC_THRESHOLD;
+        match bare_ranks[n - 1] {
+            _ if own.contains(&j) => flags.push("absorber_mode"),
+            Some(r0) if kept && !(lo..=hi).contains(&r0) => flags.push("order_change"),
+            // a bare mode that is itself another absorber's: compare whole-spectrum ranks
+            None if kept && j + 1 != n => flags.push("order_change"),
+            _ => {}
         }
         if m < MAC_THRESHOLD {
             flags.push("low_mac");

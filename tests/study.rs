@@ -222,7 +222,9 @@ fn bad_axes_are_exit_2_errors_naming_file_and_key() {
 
 /// An absorber at midspan, a node of mode 2, tuned from below mode 2 to above it: the
 /// absorber mode crosses mode 2 without coupling to it. Sorted by frequency, "mode 2"
-/// jumps between the two; tracked by MAC it stays the bare span's 7.2450 Hz mode.
+/// jumps between the two; tracked by MAC it stays the bare span's 7.2450 Hz mode, and since
+/// what moves past it is the absorber's own mode, not another conductor mode, no row flags
+/// a crossing.
 #[test]
 fn mac_tracking_follows_a_mode_through_a_crossing() {
     let dir = scratch("crossing");
@@ -258,7 +260,7 @@ fn mac_tracking_follows_a_mode_through_a_crossing() {
         let study::Cell::Text(flag) = &r.cells[flag2] else {
             panic!()
         };
-        assert_eq!(flag == "ok", k == 2, "flag {flag} at rank {k}");
+        assert_eq!(flag, "ok", "flag {flag} at rank {k}");
         ranks.push(k);
     }
     // below the crossing the absorber mode sits under mode 2, above it over it
@@ -756,4 +758,83 @@ fn slurm_scripts_run_the_shards_and_their_merge() {
         "needs --slurm",
     );
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The robot's absorber (≈ 9.5 Hz on its spring) adds a mode of its own between bare
+/// modes 2 and 3 and moves every conductor mode above it one place up the spectrum. Over a
+/// grid of robot masses and positions, that shift must not be flagged as a crossing; the
+/// rank column shows the shift is there (the old flag would have fired on it). A 1.1 kg
+/// robot at 0.87 m distorts mode 2 so much that its best match has MAC 0.65: a veering,
+/// flagged `low_mac` only.
+#[test]
+fn the_absorbers_own_mode_is_not_a_crossing() {
+    let dir = scratch("absorber-rank");
+    let text = format!(
+        "model = \"{}\"\ndevice = \"robot\"\n\
+         [[axis]]\nkey = \"mass\"\nvalues = [0.2, 0.404, 0.8, 1.1]\n\
+         [[axis]]\nkey = \"position\"\nvalues = [0.6, 0.87, 1.3725, 2.2, 3.0]\n\
+         [output]\nmodes = [1, 2, 3, 4, 5, 6]\nmode = 4\n",
+        repo("models/bench-final-robot.toml")
+    );
+    let p = dir.join("robot.toml");
+    std::fs::write(&p, text).unwrap();
+    let study = Study::from_file(&p).unwrap();
+    let all: Vec<usize> = (0..study.len()).collect();
+    let refs = study::references(&study, &all).unwrap();
+    let rows = study::run(&study, &refs, &all).unwrap();
+    let cols = study.columns();
+    let at = |name: &str| cols.iter().position(|c| c == name).unwrap();
+    let mut shifted = 0;
+    for row in &rows {
+        let line = row.csv();
+        let cells: Vec<&str> = line.trim_end().split(',').collect();
+        for n in 1..=6 {
+            let flag = cells[at(&format!("flag{n}"))];
+            assert!(
+                !flag.contains("order_change"),
+                "row {}: mode {n} flagged {flag}: {line}",
+                row.index
+            );
+            let rank: usize = cells[at(&format!("rank{n}"))].parse().unwrap();
+            if rank == n + 1 {
+                shifted += 1;
+            }
+        }
+    }
+    // modes 3..6 sit above the absorber's mode in every row
+    assert!(shifted >= 4 * rows.len(), "{shifted} shifted ranks");
+    // 1.1 kg at 0.87 m (mass 4 of 4, position 2 of 5): mode 2 veers, and says so
+    let heavy = rows[3 * 5 + 1].csv();
+    let cells: Vec<&str> = heavy.trim_end().split(',').collect();
+    assert_eq!(cells[at("mass_kg")], "1.1");
+    assert_eq!(cells[at("flag2")], "low_mac", "{heavy}");
+    // the absorber's own mode is identified by its energy share
+    let m = study.configure(0);
+    let table = spanfe::modal_table::analyse(
+        &m,
+        spanfe::modal::Request::Lowest(7),
+        &spanfe::modal::Settings::default(),
+    )
+    .unwrap();
+    let ranks = study::conductor_ranks(&m, &table);
+    assert_eq!(ranks.iter().filter(|r| r.is_none()).count(), 1, "{ranks:?}");
+    let own = ranks.iter().position(|r| r.is_none()).unwrap();
+    let shares: Vec<f64> = table
+        .vectors
+        .iter()
+        .map(|u| study::absorber_energy_share(&table.system, &m, u))
+        .collect();
+    // the absorber's mode carries most of its energy in the absorber, the others little
+    assert!(shares[own] > 0.5, "{shares:?}");
+    for (j, s) in shares.iter().enumerate().filter(|(j, _)| *j != own) {
+        assert!(*s < shares[own] / 2.0, "mode {}: {s} ({shares:?})", j + 1);
+    }
+    // its frequency lies near the absorber's own √(k/m)/2π
+    let fa = m.attachments[0]
+        .absorber
+        .as_ref()
+        .unwrap()
+        .natural_frequency_hz();
+    let f = table.rows[own].frequency_hz;
+    assert!((f / fa - 1.0).abs() < 0.2, "{f} Hz vs {fa} Hz");
 }

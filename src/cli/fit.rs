@@ -318,6 +318,7 @@ pub(crate) fn cmd_fit(argv: &[String]) -> Result<(), Error> {
         options.parameters = parse_parameters(s)?;
     }
     let model = Model::from_file(&path)?;
+    crate::warnings::report(&model);
     let measured = Measured::from_file(Path::new(measured_path), &model)?;
     // each Levenberg–Marquardt iteration solves the model once per free parameter and once
     // more; the mesh of the highest measured mode bounds every one of those solves

@@ -348,6 +348,7 @@ pub(crate) fn cmd_study(argv: &[String]) -> Result<(), Error> {
     };
     let threads = args.positive_integer("threads")?;
     let study = Study::from_file(&path)?;
+    crate::warnings::report(&study.model);
     let mine_count = study.len().div_ceil(shard.1);
     study_estimate(&study)?
         .repeated(mine_count as f64, "configurations")
@@ -454,8 +455,7 @@ impl Job<'_> {
                 ));
             }
             let svg = plot_study(study, &header, &done, self.plot_column)?;
-            crate::report::write_atomic(std::path::Path::new(p), svg.as_bytes())
-                .map_err(|e| io_error(p, "write the plot", e))?;
+            crate::plot::write_plot(std::path::Path::new(p), &svg)?;
         }
         match self.format {
             Format::Json => {
