@@ -72,12 +72,15 @@ pub fn unit_slips(model: &Model) -> Vec<Warning> {
         c.tension_n,
         c.flexural_rigidity_nm2,
     );
+    // the given values as written: plain, or in exponent form when very large or small
+    let (l_, m_, t_) = (given(l), given(m), given(t));
     if let Some(d) = c.diameter_m {
+        let d_ = given(d);
         if d > MAX_DIAMETER_M {
             warn(
                 "diameter",
                 format!(
-                    "{d} m is thicker than any conductor (> {MAX_DIAMETER_M} m): millimetres meant? ({d} mm = {} m)",
+                    "{d_} m is thicker than any conductor (> {MAX_DIAMETER_M} m): millimetres meant? ({d_} mm = {} m)",
                     d * 1e-3
                 ),
             );
@@ -89,7 +92,7 @@ pub fn unit_slips(model: &Model) -> Vec<Warning> {
             warn(
                 "mass_per_length",
                 format!(
-                    "{m} kg/m over a {d} m circle is {} kg/m³, outside the {lo}–{hi} kg/m³ of conductor metals: check the units of mass_per_length and diameter",
+                    "{m_} kg/m over a {d_} m circle is {} kg/m³, outside the {lo}–{hi} kg/m³ of conductor metals: check the units of mass_per_length and diameter",
                     sig(density)
                 ),
             );
@@ -99,7 +102,7 @@ pub fn unit_slips(model: &Model) -> Vec<Warning> {
             warn(
                 "tension",
                 format!(
-                    "{t} N on a {d} m circle is a stress of {} MPa, above the {} MPa any conductor breaks at",
+                    "{t_} N on a {d_} m circle is a stress of {} MPa, above the {} MPa any conductor breaks at",
                     sig(stress * 1e-6),
                     MAX_STRESS_PA * 1e-6
                 ),
@@ -111,7 +114,7 @@ pub fn unit_slips(model: &Model) -> Vec<Warning> {
         warn(
             "tension",
             format!(
-                "{t} N is less than the weight of {MIN_TENSION_WEIGHT_LENGTH_M} m of this conductor ({} N): kilonewtons meant? ({t} kN = {} N)",
+                "{t_} N is less than the weight of {MIN_TENSION_WEIGHT_LENGTH_M} m of this conductor ({} N): kilonewtons meant? ({t_} kN = {} N)",
                 sig(MIN_TENSION_WEIGHT_LENGTH_M * weight),
                 t * 1e3
             ),
@@ -122,7 +125,7 @@ pub fn unit_slips(model: &Model) -> Vec<Warning> {
             warn(
                 "tension",
                 format!(
-                    "{t} N would sag this span by {} % of its length (m g L / 8T), more than the {} % of a strung line: kilonewtons meant?",
+                    "{t_} N would sag this span by {} % of its length (m g L / 8T), more than the {} % of a strung line: kilonewtons meant?",
                     sig(100.0 * sag_ratio),
                     100.0 * MAX_SAG_RATIO
                 ),
@@ -133,7 +136,7 @@ pub fn unit_slips(model: &Model) -> Vec<Warning> {
         warn(
             "tension",
             format!(
-                "{t} N is the weight of {} km of this conductor, more than the {} km any conductor holds before it breaks",
+                "{t_} N is the weight of {} km of this conductor, more than the {} km any conductor holds before it breaks",
                 sig(t / weight * 1e-3),
                 MAX_BREAKING_LENGTH_M * 1e-3
             ),
@@ -145,17 +148,18 @@ pub fn unit_slips(model: &Model) -> Vec<Warning> {
             warn(
                 "youngs_modulus",
                 format!(
-                    "{e} Pa is outside the {lo:e}–{hi:e} Pa of conductor materials: pascals, not gigapascals (70 GPa = 7e10 Pa)?"
+                    "{} Pa is outside the {lo:e}–{hi:e} Pa of conductor materials: pascals, not gigapascals (70 GPa = 7e10 Pa)?",
+                    given(e)
                 ),
             );
         }
     }
     let layer = (ei / t).sqrt();
-    if layer > l {
+    if t > 0.0 && layer > l {
         warn(
             "flexural_rigidity",
             format!(
-                "EI = {} N m² gives a bending length √(EI/T) = {} m, longer than the {l} m span: the conductor would act as a beam, not a cable (check diameter, modulus and EI)",
+                "EI = {} N m² gives a bending length √(EI/T) = {} m, longer than the {l_} m span: the conductor would act as a beam, not a cable (check diameter, modulus and EI)",
                 sig(ei),
                 sig(layer)
             ),
@@ -168,6 +172,15 @@ pub fn unit_slips(model: &Model) -> Vec<Warning> {
 pub fn report(model: &Model) {
     for w in unit_slips(model) {
         eprintln!("{w}");
+    }
+}
+
+/// A value as the user gave it: plain decimal in 10⁻³ … 10⁷, exponent form outside.
+fn given(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-3..1e7).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
     }
 }
 

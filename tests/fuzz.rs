@@ -643,7 +643,11 @@ fn run(root: &Path, case: &Case) -> Result<Duration, String> {
     }
     let failure_lines = err
         .lines()
-        .filter(|l| !l.starts_with("spanfe: warning:") && !l.starts_with("study:"))
+        .filter(|l| {
+            !l.starts_with("spanfe: warning:")
+                && !l.contains(": warning: ")
+                && !l.starts_with("study:")
+        })
         .count();
     if code != 0 && failure_lines != 1 {
         return Err(format!(
