@@ -327,17 +327,26 @@ pub fn shortest_element(h_local: f64, t: f64, ei: f64) -> f64 {
     if !(target.is_finite() && target > 0.0) {
         return h_local / MAX_STIFFNESS_RATIO;
     }
-    // scale is decreasing in h: bisect in log h between h_local/ratio and h_local
-    let (mut lo, mut hi) = ((h_local / MAX_STIFFNESS_RATIO).ln(), h_local.ln());
+    // scale is decreasing in h: the shortest h at which it is within the target
+    bisect_log(h_local / MAX_STIFFNESS_RATIO, h_local, |h| {
+        scale(h) <= target
+    })
+    .1
+}
+
+/// Bisects in log h on [lo, hi] (m) for the point where `ok` turns from false (at lo) to true
+/// (at hi): returns the final (false side, true side) pair, 60 halvings of the log interval.
+fn bisect_log(lo: f64, hi: f64, ok: impl Fn(f64) -> bool) -> (f64, f64) {
+    let (mut lo, mut hi) = (lo.ln(), hi.ln());
     for _ in 0..60 {
         let mid = 0.5 * (lo + hi);
-        if scale(mid.exp()) > target {
-            lo = mid;
-        } else {
+        if ok(mid.exp()) {
             hi = mid;
+        } else {
+            lo = mid;
         }
     }
-    hi.exp()
+    (lo.exp(), hi.exp())
 }
 
 /// The required nodes of a mesh of `model` with the size field `field`: the supports and
@@ -676,25 +685,15 @@ fn layer_element_length(model: &Model, layers: &[Layer], h: f64, tol: f64, f_hz:
     if err(h) <= budget {
         return h;
     }
-    // never so short that round-off would cost more than the layer's error: elements of
-    // ℓ_b/100 already resolve a layer to (1/100)⁴/720 of its energy share
-    // nor so short that its stiffness scale exceeds the bulk element's by more than
-    // [`MAX_STIFFNESS_RATIO`] (see [`shortest_element`])
+    // never shorter than ℓ_b/100, which already resolves a layer to (1/100)⁴/720 of its
+    // energy share, nor so short that its stiffness scale exceeds the bulk element's by more
+    // than [`MAX_STIFFNESS_RATIO`] (see [`shortest_element`])
     let floor = (0.01 * lb).max(shortest_element(h, c.tension_n, c.flexural_rigidity_nm2));
     if err(floor) > budget {
         return floor.min(h);
     }
-    // err grows with h_b: bisect in log h_b
-    let (mut lo, mut hi) = (floor.ln(), h.ln());
-    for _ in 0..80 {
-        let mid = 0.5 * (lo + hi);
-        if err(mid.exp()) > budget {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
-    }
-    lo.exp()
+    // err grows with h_b: the longest h_b within the budget
+    bisect_log(floor, h, |hb| err(hb) > budget).0
 }
 
 /// The mesh of `model` with `elements` elements' bulk length, graded into the boundary layers

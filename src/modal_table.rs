@@ -127,12 +127,59 @@ pub fn design_frequency(model: &Model, request: Request) -> f64 {
     }
 }
 
+/// Round-off the inertia count of K − σM carries, relative to λ, near the eigenvalue `lambda`
+/// (rad²/s²) on elements of length `h` (m): ε (12 EI/h³ + 1.2 T/h)/(λ m h), the element's
+/// stiffness against its mass at λ (ε the round-off unit). Measured on the Drake span, a value
+/// bracket of 10 times this is the tightest that holds.
+pub fn count_resolution(model: &Model, lambda: f64, h: f64) -> f64 {
+    let c = &model.conductor;
+    let stiffness = 12.0 * c.flexural_rigidity_nm2 / h.powi(3) + 1.2 * c.tension_n / h;
+    f64::EPSILON * stiffness / (lambda * c.mass_per_length_kg_m * h)
+}
+
+/// A fixed mesh of `elements` whose count cannot bracket the lowest requested mode within the
+/// widest of [`modal::VALUE_BRACKETS`] is refused before any work, with the finest mesh that
+/// can (a Hermite stiffness grows as h⁻³, so very fine meshes lose the low modes to round-off).
+fn certifiable(model: &Model, request: Request, elements: usize) -> Result<(), SolveError> {
+    let c = &model.conductor;
+    let f1 = analytic::pinned_beam_frequency_hz(
+        1,
+        c.length_m,
+        c.tension_n,
+        c.flexural_rigidity_nm2,
+        c.mass_per_length_kg_m,
+    );
+    let f_lo = match request {
+        Request::Band { lo_hz, .. } if lo_hz > f1 => lo_hz,
+        _ => f1,
+    };
+    let lambda = modal::lambda_of_hz(f_lo);
+    let widest = *modal::VALUE_BRACKETS.last().expect("brackets");
+    let need = |n: usize| 10.0 * count_resolution(model, lambda, c.length_m / n as f64);
+    if need(elements) <= widest {
+        return Ok(());
+    }
+    let mut most = elements;
+    while most > 1 && need(most) > 0.5 * widest {
+        most = (most as f64 * 0.8) as usize;
+    }
+    Err(SolveError::new(format!(
+        "[mesh] elements = {elements} is too fine for the modes from {f_lo:.4} Hz to be certified: \
+         round-off in the inertia count would be about {:.1e} of λ there (the values are checked to \
+         at most {widest:.0e}); use at most about {most} elements, or the automatic mesh",
+        need(elements) / 10.0
+    )))
+}
+
 /// Runs the modal job for `model`.
 pub fn analyse(
     model: &Model,
     request: Request,
     settings: &Settings,
 ) -> Result<ModalTable, SolveError> {
+    if let Some(n) = model.mesh.elements {
+        certifiable(model, request, n)?;
+    }
     let mut design = design_frequency(model, request);
     // the tolerance the mesh is chosen for: the model's, tightened when the computed modes'
     // own estimates (which see how hard each device pushes) exceed it

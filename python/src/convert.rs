@@ -47,6 +47,8 @@ pub fn py_err(e: impl Into<Error>) -> PyErr {
             let _ = err.value(py).setattr("reason", &s.reason);
             err
         }
+        // an output that could not be written (the CLI's exit 1): Python's own I/O error
+        Error::Output(_) => pyo3::exceptions::PyOSError::new_err(e.to_string()),
     })
 }
 

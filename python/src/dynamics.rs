@@ -171,7 +171,7 @@ pub fn run_static(py: Python<'_>, model: &Model, stations: i64) -> PyResult<Stat
         max_sag_position_m: max.x_m,
         sag_to_span: max.sag_m / l,
         horizontal_tension_n: state.horizontal_tension_n,
-        max_tension_n: state.element_tension_n.iter().copied().fold(0.0, f64::max),
+        max_tension_n: state.max_tension().tension_n,
         weight_n: state.total_weight_n,
         unstretched_length_m: state.unstretched_length_m(),
         arc_length_m: state.arc_length_m(),

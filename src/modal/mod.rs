@@ -268,7 +268,9 @@ pub fn solve(sys: &System, request: Request, settings: &Settings) -> Result<Spec
 /// stiffness grows as h⁻³), so 10⁻⁷ is the tightest worth trying; a count also moves its
 /// shift by parts in 10⁷ off a near-singular pivot ([`factor_shifted`]), and a bracket that
 /// such a move crosses is retried wider.
-pub const VALUE_BRACKETS: [f64; 3] = [1e-7, 1e-6, 1e-5];
+/// On long spans with fine meshes the lowest modes (λ tiny beside ‖K‖ ∝ EI/h³) resolve only
+/// to 10⁻⁴ or 10⁻³: the bracket printed says so, and catches every value wrong by more.
+pub const VALUE_BRACKETS: [f64; 5] = [1e-7, 1e-6, 1e-5, 1e-4, 1e-3];
 
 /// Brackets every value of `modes` (ascending, with their ranks) by inertia counts and returns
 /// the tightest relative half-width of [`VALUE_BRACKETS`] at which all of them hold: exactly
