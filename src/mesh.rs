@@ -400,14 +400,8 @@ impl MeshChoice {
         if !self.capped {
             return Ok(());
         }
-        let c = &model.conductor;
         let f = self.design_frequency_hz;
-        let k = analytic::wavenumber(
-            f,
-            c.tension_n,
-            c.flexural_rigidity_nm2,
-            c.mass_per_length_kg_m,
-        );
+        let k = wavenumber(model, f);
         Err(crate::error::SolveError::of(
             crate::error::SolveErrorKind::Unresolved,
             format!(
@@ -433,13 +427,7 @@ impl MeshChoice {
         f_hz: f64,
         device_forces: &[(f64, f64)],
     ) -> (f64, f64) {
-        let c = &model.conductor;
-        let k = analytic::wavenumber(
-            f_hz,
-            c.tension_n,
-            c.flexural_rigidity_nm2,
-            c.mass_per_length_kg_m,
-        );
+        let k = wavenumber(model, f_hz);
         let bulk = bulk_error(model, k, self.mesh.max_element_length());
         let clamps: Vec<Layer> = self
             .layers
@@ -463,13 +451,7 @@ impl MeshChoice {
     /// computed: the bulk term at the longest element plus every boundary layer's term on the
     /// actual elements (a device's with the a-priori weight of the module docs).
     pub fn estimated_error_at(&self, model: &Model, f_hz: f64) -> f64 {
-        let c = &model.conductor;
-        let k = analytic::wavenumber(
-            f_hz,
-            c.tension_n,
-            c.flexural_rigidity_nm2,
-            c.mass_per_length_kg_m,
-        );
+        let k = wavenumber(model, f_hz);
         let bulk = bulk_error(model, k, self.mesh.max_element_length());
         ESTIMATE_SAFETY * (bulk + layer_error_on_mesh(model, &self.mesh, &self.layers, f_hz))
     }
@@ -488,6 +470,23 @@ pub fn breakpoints(model: &Model) -> Vec<f64> {
         .collect()
 }
 
+/// The conductor's wavenumber at `f_hz` (rad/m), [`analytic::wavenumber`] of its T, EI, m.
+fn wavenumber(model: &Model, f_hz: f64) -> f64 {
+    let c = &model.conductor;
+    analytic::wavenumber(
+        f_hz,
+        c.tension_n,
+        c.flexural_rigidity_nm2,
+        c.mass_per_length_kg_m,
+    )
+}
+
+/// T/(T + EI k²): the share of a mode's strain energy that a thin layer's reference takes.
+fn thin_share(model: &Model, k: f64) -> f64 {
+    let c = &model.conductor;
+    c.tension_n / (c.tension_n + c.flexural_rigidity_nm2 * k * k)
+}
+
 /// ℓ_b = √(EI/T) when the conductor has a bending boundary layer (EI > 0 and T > 0).
 fn layer_width(model: &Model) -> Option<f64> {
     let c = &model.conductor;
@@ -498,12 +497,7 @@ fn layer_width(model: &Model) -> Option<f64> {
 /// Weight of a device's layer relative to a clamp's at `f_hz`: (m_d ω²/(2 T k))².
 fn device_weight(model: &Model, mass_kg: f64, f_hz: f64) -> f64 {
     let c = &model.conductor;
-    let k = analytic::wavenumber(
-        f_hz,
-        c.tension_n,
-        c.flexural_rigidity_nm2,
-        c.mass_per_length_kg_m,
-    );
+    let k = wavenumber(model, f_hz);
     let omega2 = (2.0 * std::f64::consts::PI * f_hz).powi(2);
     let w = mass_kg * omega2 / (2.0 * c.tension_n * k);
     // a layer cannot hold more than the whole strain energy: weight · ℓ_b/L ≤ 1
@@ -560,13 +554,8 @@ pub fn layer_error_on_mesh(model: &Model, mesh: &Mesh, layers: &[Layer], f_hz: f
     };
     let c = &model.conductor;
     let length = c.length_m;
-    let k = analytic::wavenumber(
-        f_hz,
-        c.tension_n,
-        c.flexural_rigidity_nm2,
-        c.mass_per_length_kg_m,
-    );
-    let thin = c.tension_n / (c.tension_n + c.flexural_rigidity_nm2 * k * k);
+    let k = wavenumber(model, f_hz);
+    let thin = thin_share(model, k);
     let mut total = 0.0;
     for l in layers {
         let weight = match l.device_mass_kg {
@@ -662,13 +651,8 @@ fn layer_element_length(model: &Model, layers: &[Layer], h: f64, tol: f64, f_hz:
         return h;
     };
     let c = &model.conductor;
-    let k = analytic::wavenumber(
-        f_hz,
-        c.tension_n,
-        c.flexural_rigidity_nm2,
-        c.mass_per_length_kg_m,
-    );
-    let thin = c.tension_n / (c.tension_n + c.flexural_rigidity_nm2 * k * k);
+    let k = wavenumber(model, f_hz);
+    let thin = thin_share(model, k);
     let sides: f64 = layers
         .iter()
         .map(|l| match l.device_mass_kg {
@@ -741,12 +725,7 @@ pub fn choose(model: &Model, f_max_hz: f64) -> MeshChoice {
     let elements = match model.mesh.elements {
         Some(n) => n,
         None => {
-            let k = analytic::wavenumber(
-                f_design,
-                c.tension_n,
-                c.flexural_rigidity_nm2,
-                c.mass_per_length_kg_m,
-            );
+            let k = wavenumber(model, f_design);
             let budget = (1.0 - LAYER_SHARE) * model.mesh.tolerance / ESTIMATE_SAFETY;
             // ε grows monotonically with h: bisect on the element count
             let err = |n: usize| bulk_error(model, k, length / n as f64);
