@@ -76,18 +76,7 @@ pub(crate) fn cmd_slurm(
 ) -> Result<(), Error> {
     let study = Study::from_file(study_path)?;
     let cpus = args.positive_integer("cpus-per-task")?.unwrap_or(1);
-    let checkpoint_s = match args.get("checkpoint") {
-        None => CHECKPOINT_S,
-        Some(s) => match s.parse::<f64>() {
-            Ok(x) if x.is_finite() && x >= 0.0 => x,
-            _ => {
-                return Err(usage_error(
-                    "--checkpoint",
-                    format!("expected seconds ≥ 0 (got '{s}')"),
-                ))
-            }
-        },
-    };
+    let checkpoint_s = super::study::checkpoint_seconds(args, CHECKPOINT_S)?;
     let time = match args.get("time") {
         None => None,
         Some(t)

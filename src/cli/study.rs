@@ -249,6 +249,22 @@ pub(crate) fn study_estimate(study: &Study) -> Result<crate::budget::Estimate, E
 
 /// `spanfe study STUDY.toml ...`, `spanfe study merge FILE...`, and with `--slurm DIR` the
 /// job-array scripts of a study.
+/// `--checkpoint S`: seconds between saves of a study's finished rows (`default` without it).
+pub(crate) fn checkpoint_seconds(args: &Args, default: f64) -> Result<f64, Error> {
+    Ok(match args.get("checkpoint") {
+        None => default,
+        Some(s) => match s.parse::<f64>() {
+            Ok(x) if x.is_finite() && x >= 0.0 => x,
+            _ => {
+                return Err(usage_error(
+                    "--checkpoint",
+                    format!("expected seconds ≥ 0 (got '{s}')"),
+                ))
+            }
+        },
+    })
+}
+
 pub(crate) fn cmd_study(argv: &[String]) -> Result<(), Error> {
     if argv.get(1).map(String::as_str) == Some("merge") {
         return cmd_merge(&argv[1..]);
@@ -334,18 +350,7 @@ pub(crate) fn cmd_study(argv: &[String]) -> Result<(), Error> {
             "needs --output FILE in CSV format (the file whose finished rows are kept)",
         ));
     }
-    let checkpoint = match args.get("checkpoint") {
-        None => CHECKPOINT_S,
-        Some(s) => match s.parse::<f64>() {
-            Ok(x) if x.is_finite() && x >= 0.0 => x,
-            _ => {
-                return Err(usage_error(
-                    "--checkpoint",
-                    format!("expected seconds ≥ 0 (got '{s}')"),
-                ))
-            }
-        },
-    };
+    let checkpoint = checkpoint_seconds(&args, CHECKPOINT_S)?;
     let threads = args.positive_integer("threads")?;
     let study = Study::from_file(&path)?;
     crate::warnings::report(&study.model);
