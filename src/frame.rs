@@ -108,10 +108,11 @@ pub type Vector6 = [f64; 6];
 /// A 6×6 element matrix in the local order (u₁, w₁, θ₁, u₂, w₂, θ₂).
 pub type Matrix6 = [[f64; 6]; 6];
 /// The element's unknowns with the bubble: (u₁, w₁, θ₁, u₂, w₂, θ₂, α).
-type Vector7 = [f64; 7];
-type Matrix7 = [[f64; 7]; 7];
+pub type Vector7 = [f64; 7];
+/// A 7×7 element matrix in the local order (u₁, w₁, θ₁, u₂, w₂, θ₂, α).
+pub type Matrix7 = [[f64; 7]; 7];
 /// Position of the bubble amplitude α in a [`Vector7`].
-const BUBBLE: usize = 6;
+pub const BUBBLE: usize = 6;
 
 /// Local positions of the transverse unknowns (w₁, θ₁, w₂, θ₂) in the element vector, in
 /// the order of [`element::shape`].
@@ -523,6 +524,9 @@ pub struct Linearisation {
     pub flexural_rigidity_nm2: f64,
     /// The static condensation of the bubble: dα = G·dq (G in m per unit of each unknown).
     pub condensation: Vector6,
+    /// The tangent stiffness with the bubble as an unknown (N/m …), in the local order of
+    /// [`Vector7`]: what the dynamic system assembles (see the module docs).
+    pub tangent: Matrix7,
     points: [PointData; 4],
 }
 
@@ -584,6 +588,7 @@ impl Linearisation {
             axial_stiffness_n: ea / sec.stretch_ratio(),
             flexural_rigidity_nm2: sec.flexural_rigidity_nm2 / sec.stretch_ratio(),
             condensation,
+            tangent: *k,
             points,
         }
     }
@@ -634,10 +639,45 @@ impl Linearisation {
         bxx - bxe * bxe / bee
     }
 
+    /// The static state's turning rate (1/m, the curvature of the deformed axis per unit of
+    /// its arc length) at the element's Gauss point nearest its left (`left`) or right end.
+    pub fn end_turning_rate(&self, left: bool) -> f64 {
+        if left {
+            self.points[0].chi
+        } else {
+            self.points[3].chi
+        }
+    }
+
+    /// dzᵀ K_T dz of the tangent with the bubble as an unknown, z = (dq, dα) (dα in m), in
+    /// the cancellation-free form of [`Linearisation::energy`].
+    pub fn energy_with_bubble(&self, dq: &Vector6, dalpha: f64) -> f64 {
+        let x = perturbation(self.h, dq, dalpha);
+        self.bilinear(&x, &x)
+    }
+
     /// The element's mass (kg, kg m, kg m²) for mass `mu` (kg/m) per reference length:
     /// the consistent mass of Hermite w and quadratic u, the bubble condensed with
     /// [`Linearisation::condensation`] (see the module docs).
     pub fn mass(&self, mu: f64) -> Matrix6 {
+        let m = self.mass_with_bubble(mu);
+        let g = &self.condensation;
+        let mut out = [[0.0; 6]; 6];
+        for i in 0..6 {
+            for j in 0..6 {
+                out[i][j] = m[i][j]
+                    + m[i][BUBBLE] * g[j]
+                    + g[i] * m[BUBBLE][j]
+                    + g[i] * g[j] * m[BUBBLE][BUBBLE];
+            }
+        }
+        out
+    }
+
+    /// The element's consistent mass (kg, kg m, kg m²) for mass `mu` (kg/m) per reference
+    /// length with the bubble as an unknown, in the local order of [`Vector7`]: Hermite w,
+    /// quadratic u = (1 − ξ)u₁ + ξu₂ + 4ξ(1 − ξ)α.
+    pub fn mass_with_bubble(&self, mu: f64) -> Matrix7 {
         let h = self.h;
         let mut m = [[0.0; 7]; 7];
         let mw = element::mass(h, mu);
@@ -659,18 +699,7 @@ impl Linearisation {
                 m[p][r] = c * mu_u[i][j];
             }
         }
-        let g = &self.condensation;
-
-        let mut out = [[0.0; 6]; 6];
-        for i in 0..6 {
-            for j in 0..6 {
-                out[i][j] = m[i][j]
-                    + m[i][BUBBLE] * g[j]
-                    + g[i] * m[BUBBLE][j]
-                    + g[i] * g[j] * m[BUBBLE][BUBBLE];
-            }
-        }
-        out
+        m
     }
 }
 

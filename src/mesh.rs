@@ -415,10 +415,11 @@ impl MeshChoice {
     }
 
     /// Estimated relative error of a computed mode at `f_hz` (Hz) whose devices push on the
-    /// conductor with the forces `device_forces` (N, at their positions, for the mode's
-    /// M-normalised vector): the bulk and clamp terms of [`MeshChoice::estimated_error_at`],
-    /// each device's term read off the mode ([`device_layer_error`]), times
-    /// [`ESTIMATE_SAFETY`].
+    /// conductor with the forces `device_forces` (N, at their positions) and whose clamped
+    /// ends show `clamps` (read off the mode's M-normalised vector): the bulk term of
+    /// [`MeshChoice::estimated_error_at`], each clamp's term the larger of the a-priori one
+    /// and the one read off the mode ([`ClampLayer::error`]), each device's term read off the
+    /// mode ([`device_layer_error`]), times [`ESTIMATE_SAFETY`].
     ///
     /// Returns (the estimate, its part from devices off the nodes).
     pub fn estimated_error_of_mode(
@@ -426,21 +427,28 @@ impl MeshChoice {
         model: &Model,
         f_hz: f64,
         device_forces: &[(f64, f64)],
+        clamps: &[ClampLayer],
     ) -> (f64, f64) {
         let k = wavenumber(model, f_hz);
         let bulk = bulk_error(model, k, self.mesh.max_element_length());
-        let clamps: Vec<Layer> = self
+        let lambda = (2.0 * std::f64::consts::PI * f_hz).powi(2);
+        let clamp_layers: f64 = self
             .layers
             .iter()
             .filter(|l| l.device_mass_kg.is_none())
-            .copied()
-            .collect();
-        let lambda = (2.0 * std::f64::consts::PI * f_hz).powi(2);
+            .map(|l| {
+                let prior = layer_error_on_mesh(model, &self.mesh, std::slice::from_ref(l), f_hz);
+                let read = clamps
+                    .iter()
+                    .find(|c| c.x_m == l.x_m)
+                    .map_or(0.0, |c| c.error(model, &self.mesh, lambda));
+                prior.max(read)
+            })
+            .sum();
         let (layers, off_node) = device_forces
             .iter()
             .map(|&(x, f)| device_layer_error(model, &self.mesh, x, f, lambda))
             .fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
-        let clamp_layers = layer_error_on_mesh(model, &self.mesh, &clamps, f_hz);
         (
             ESTIMATE_SAFETY * (bulk + clamp_layers + layers + off_node),
             ESTIMATE_SAFETY * off_node,
@@ -492,6 +500,76 @@ fn layer_width(model: &Model) -> Option<f64> {
     let c = &model.conductor;
     (c.flexural_rigidity_nm2 > 0.0 && c.tension_n > 0.0)
         .then(|| (c.flexural_rigidity_nm2 / c.tension_n).sqrt())
+}
+
+/// A clamped end's bending layer as a computed mode shows it. Near a clamp the mode's
+/// curvature is a layer v = (A d + B) e^{−d/ℓ_b} at distance d, ℓ_b = √(EI/T): B is the
+/// curvature at the clamp (a transverse wave whose slope the clamp stops has v = B e^{−d/ℓ_b});
+/// on a sagged span the mode's dynamic axial force ΔN also bends the layer through the
+/// static curvature y''₀ e^{−d/ℓ_b} it acts on: EI v'' − T v = ΔN y'', whose resonant part is
+/// A d e^{−d/ℓ_b} with A = −ΔN y''₀ ℓ_b/(2EI). That part carries 13 times the interpolation
+/// error per unit of energy of the plain exponential, and in a longitudinal mode it is most
+/// of the layer.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClampLayer {
+    /// Position of the clamp (m).
+    pub x_m: f64,
+    /// The mode's curvature w'' at the clamp (1/m per unit of the M-normalised vector).
+    pub curvature: f64,
+    /// The mode's dynamic axial force at the clamp (N per unit of the vector); 0 taut.
+    pub axial_force_n: f64,
+    /// The static state's curvature at the clamp (1/m); 0 taut.
+    pub static_curvature: f64,
+}
+
+impl ClampLayer {
+    /// The layer's relative frequency error on `mesh` for a mode of eigenvalue `lambda`
+    /// (rad²/s², the vector M-normalised so that its strain energy is λ/2): the cubic's
+    /// interpolation error of the layer's bending energy, ½ C_B EI Σ_e h_e⁴ ∫_e (v'')² / λ,
+    /// the module's bending constant C_B on each element's own length, over the elements
+    /// within 20 ℓ_b of the clamp. With A = 0 it is the a-priori clamp term with the mode's
+    /// own weight.
+    pub fn error(&self, model: &Model, mesh: &Mesh, lambda: f64) -> f64 {
+        let Some(lb) = layer_width(model) else {
+            return 0.0;
+        };
+        if !(lambda > 0.0) {
+            return 0.0;
+        }
+        let ei = model.conductor.flexural_rigidity_nm2;
+        let a = -self.axial_force_n * self.static_curvature * lb / (2.0 * ei);
+        let b = self.curvature;
+        // v'' = ((A d + B)/ℓ² − 2A/ℓ) e^{−d/ℓ}
+        let v2 = |d: f64| ((a * d + b) / (lb * lb) - 2.0 * a / lb) * (-d / lb).exp();
+        let reach = 20.0 * lb;
+        let mut sum = 0.0;
+        for e in 0..mesh.elements() {
+            let (x1, x2) = (mesh.x[e], mesh.x[e + 1]);
+            let (d1, d2) = {
+                let (p, q) = ((x1 - self.x_m).abs(), (x2 - self.x_m).abs());
+                (p.min(q), p.max(q))
+            };
+            if d1 > reach {
+                continue;
+            }
+            let h = x2 - x1;
+            let integral: f64 = crate::frame::gauss4()
+                .iter()
+                .map(|&(xi, wg)| {
+                    let v = v2(d1 + xi * (d2 - d1));
+                    wg * v * v
+                })
+                .sum::<f64>()
+                * (d2 - d1);
+            sum += h.powi(4) * integral;
+        }
+        let err = 0.5 * ERROR_CONSTANT_BENDING * ei * sum / lambda;
+        if err.is_finite() {
+            err
+        } else {
+            0.0
+        }
+    }
 }
 
 /// Weight of a device's layer relative to a clamp's at `f_hz`: (m_d ω²/(2 T k))².
@@ -559,7 +637,7 @@ pub fn layer_error_on_mesh(model: &Model, mesh: &Mesh, layers: &[Layer], f_hz: f
     let mut total = 0.0;
     for l in layers {
         let weight = match l.device_mass_kg {
-            None => 1.0,
+            None => l.weight,
             Some(md) => device_weight(model, md, f_hz),
         };
         total += weight * layer_sum(mesh, l.x_m, lb);

@@ -278,6 +278,50 @@ fn device_forces(model: &Model, sys: &System, mode: &modal::Mode) -> Vec<(f64, f
         .collect()
 }
 
+/// What the mode `phi` shows of each clamped end's bending layer (see
+/// [`mesh::ClampLayer`]): the curvature of the end element's cubic there and, on a sagged
+/// span, the dynamic axial force there with the static curvature it acts on.
+fn clamp_layers(model: &Model, sys: &System, phi: &[f64]) -> Vec<mesh::ClampLayer> {
+    let last = sys.mesh.elements() - 1;
+    let mut out = Vec::new();
+    for (clamped, e, left) in [
+        (model.left == Support::Clamped, 0, true),
+        (model.right == Support::Clamped, last, false),
+    ] {
+        if !clamped {
+            continue;
+        }
+        let h = sys.mesh.element_length(e);
+        let [w1, t1, w2, t2] = sys.element_values(phi, e);
+        let chord = 6.0 * (w2 - w1) / h;
+        let curvature = if left {
+            (chord - 4.0 * t1 - 2.0 * t2) / h
+        } else {
+            (-chord + 2.0 * t1 + 4.0 * t2) / h
+        };
+        // the dynamic axial force EA u' at the level clamp (the slope is zero there), u
+        // the element's quadratic field, and the static curvature at the clamp
+        let (axial_force_n, static_curvature) = match (&sys.prestress, sys.dofs.u.is_empty()) {
+            (Some(p), false) => {
+                let at = |d: Option<usize>| d.map_or(0.0, |d| phi[d]);
+                let (u1, u2) = (at(sys.dofs.u[e]), at(sys.dofs.u[e + 1]));
+                let alpha = at(sys.dofs.bubble.get(e).copied().flatten());
+                let du = (u2 - u1) / h + if left { 4.0 } else { -4.0 } * alpha / h;
+                let lin = &p.elements[e];
+                (lin.axial_stiffness_n * du, lin.end_turning_rate(left))
+            }
+            _ => (0.0, 0.0),
+        };
+        out.push(mesh::ClampLayer {
+            x_m: if left { 0.0 } else { model.conductor.length_m },
+            curvature,
+            axial_force_n,
+            static_curvature,
+        });
+    }
+    out
+}
+
 fn row(model: &Model, sys: &System, choice: &MeshChoice, mode: &modal::Mode) -> ModeRow {
     let f = shape::features(sys, &mode.vector);
     let wmax = f.max_abs.max(f64::MIN_POSITIVE);
@@ -297,6 +341,7 @@ fn row(model: &Model, sys: &System, choice: &MeshChoice, mode: &modal::Mode) -> 
         model,
         mode.frequency_hz(),
         &device_forces(model, sys, mode),
+        &clamp_layers(model, sys, &mode.vector),
     );
     // the taut formulas do not describe a sagged span's in-plane spectrum
     let (string_hz, beam_hz) = match model.gravity {

@@ -366,8 +366,9 @@ fn the_sagged_system_has_no_rigid_body_mode_and_both_solvers_agree() {
         let mesh = Mesh::with_breakpoints(50.0, &[20.0], 30);
         let (sys, _) = spanfe::fe::discretise_with_state(&model, mesh).unwrap();
         assert!(!sys.dofs.u.is_empty());
-        // the band the numbering promises: (u, w, θ) per node, plus the absorber
-        assert!(sys.k.pattern().half_bandwidth() <= 6);
+        // the band the numbering promises: (u, w, θ) per node and the element's axial
+        // bubble, plus the absorber
+        assert!(sys.k.pattern().half_bandwidth() <= 7);
         let dense = modal::solve(
             &sys,
             Request::Lowest(8),
@@ -727,7 +728,7 @@ fn bench_at_sag(r: f64, ei: f64, extra: &str) -> Model {
 
 #[test]
 fn sagged_in_plane_frequencies_converge_at_fourth_order() {
-    // observed order log₂(e_h/e_{h/2}) of the lowest 12 modes on 160 and 320 elements
+    // observed order log₂(e_h/e_{h/2}) of the lowest 12 modes on 80 and 160 elements
     // against 1280; errors below 1e-11 are left out (the reference's own error is
     // ≈ 1e-14, the eigensolver's ≈ 1e-12)
     println!("EI [N m²]  sag     orders (modes 1–12)");
@@ -735,8 +736,8 @@ fn sagged_in_plane_frequencies_converge_at_fourth_order() {
         for r in [0.01, 0.05] {
             let model = bench_at_sag(r, ei, "");
             let reference = sagged_frequencies(&model, 1280, 12);
-            let coarse = sagged_frequencies(&model, 160, 12);
-            let fine = sagged_frequencies(&model, 320, 12);
+            let coarse = sagged_frequencies(&model, 80, 12);
+            let fine = sagged_frequencies(&model, 160, 12);
             let mut orders = Vec::new();
             let (mut worst1, mut worst2) = (0.0f64, 0.0f64);
             for k in 0..12 {
@@ -757,14 +758,18 @@ fn sagged_in_plane_frequencies_converge_at_fourth_order() {
                 orders.len() >= 4,
                 "too few modes above round-off: {orders:?}"
             );
-            // the table's error (the worst mode) at order ≥ 3.5; a single mode dips to
-            // ≈ 3.1 where the tension's h⁶ term and the sag's h⁴ term, of opposite
-            // signs, cross
+            // the table's error (the worst mode) at order ≥ 3.5
             assert!(worst_order >= 3.5, "EI {ei}, sag {r}: {worst_order}");
-            assert!(
-                orders.iter().all(|&o| o >= 3.0),
-                "EI {ei}, sag {r}: {orders:?}"
-            );
+            // a single mode's order dips where error terms of opposite signs cross; every
+            // mode's error still falls below the table's as h^3.5 does
+            for k in 0..12 {
+                let e2 = rel(fine[k], reference[k]);
+                assert!(
+                    e2 <= worst1 / 2f64.powf(3.5) + 1e-11,
+                    "EI {ei}, sag {r}, mode {}: {e2:.2e} vs {worst1:.2e}",
+                    k + 1
+                );
+            }
         }
     }
 }

@@ -122,10 +122,12 @@ pub fn add_devices(
             }
         }
         if axial && att.mass_kg + md > 0.0 {
-            let d = [dofs.u[pc.element], dofs.u[pc.element + 1]];
-            let n = [1.0 - pc.xi, pc.xi];
+            // u at the clamp: the element's quadratic axial field, bubble included
+            let bubble = dofs.bubble.get(pc.element).copied().flatten();
+            let d = [dofs.u[pc.element], dofs.u[pc.element + 1], bubble];
+            let n = [1.0 - pc.xi, pc.xi, 4.0 * pc.xi * (1.0 - pc.xi)];
             let s = att.mass_kg + md;
-            for a in 0..2 {
+            for a in 0..3 {
                 for b in 0..=a {
                     if let (Some(i), Some(j)) = (d[a], d[b]) {
                         m.add_sym(i, j, s * n[a] * n[b]);
@@ -196,15 +198,23 @@ mod tests {
             if !sys.dofs.u.is_empty() {
                 let (a, b) = (sys.dofs.u[pc.element], sys.dofs.u[pc.element + 1]);
                 let at = |d: Option<usize>| d.map_or(0.0, |d| v[d]);
-                let u = (1.0 - pc.xi) * at(a) + pc.xi * at(b);
+                let alpha = at(sys.dofs.bubble[pc.element]);
+                let u = (1.0 - pc.xi) * at(a) + pc.xi * at(b) + 4.0 * pc.xi * (1.0 - pc.xi) * alpha;
                 kinetic += (0.404 + 0.281) * u * u;
             }
             let dm = sys.m.bilinear(&v, &v) - sys.m_conductor.bilinear(&v, &v);
             assert!(rel(dm, kinetic) < 1e-12, "{extra}: {dm} vs {kinetic}");
             // (K − K_c) and C: the spring and dashpot on the stroke y − w(x)
             let stroke = y - w;
+            // a difference of two forms of size vᵀKv keeps their round-off, ε vᵀKv (the
+            // sagged span's axial stiffness makes them 10⁷ times the spring's energy)
             let dk = sys.k.bilinear(&v, &v) - sys.k_conductor.bilinear(&v, &v);
-            assert!(rel(dk, 1000.0 * stroke * stroke) < 1e-9, "{extra}: {dk}");
+            let spring = 1000.0 * stroke * stroke;
+            let round_off = 64.0 * f64::EPSILON * sys.k.bilinear(&v, &v) / spring;
+            assert!(
+                rel(dk, spring) < 1e-12 + round_off,
+                "{extra}: {dk} vs {spring}"
+            );
             let c = sys.c_devices.bilinear(&v, &v);
             assert!(rel(c, 0.1 * stroke * stroke) < 1e-12, "{extra}: {c}");
         }

@@ -150,15 +150,13 @@ fn sagged(model: &Model, mesh: Mesh, state: &StaticState) -> System {
         let h = mesh.element_length(e);
         let (a, b) = (state.nodes[e], state.nodes[e + 1]);
         let q = [a[0], a[1], a[2], b[0], b[1], b[2]];
-        let d = dofs.frame_dofs(e);
-        let kt = frame::evaluate(h, &q, &sec, true)
-            .tangent
-            .expect("tangent requested");
-        scatter::add_block(&mut f.k, &d, &kt);
-        // the consistent mass with the axial bubble condensed as the tangent condenses it:
-        // the straight bar's mass would cost the stretching modes their h⁴ convergence
+        let d = dofs.frame_dofs_with_bubble(e);
+        // the tangent and the consistent mass with the axial bubble as an unknown (see
+        // `dofs::number`): quadratic u in both, so neither longitudinal waves nor the
+        // stretching of transverse modes lose the h⁴ convergence
         let lin = frame::Linearisation::new(h, &q, &sec);
-        scatter::add_block(&mut f.m, &d, &lin.mass(mu));
+        scatter::add_block(&mut f.k, &d, &lin.tangent);
+        scatter::add_block(&mut f.m, &d, &lin.mass_with_bubble(mu));
         elements.push(lin);
     }
     let prestress = Arc::new(Prestress {

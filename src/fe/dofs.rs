@@ -34,6 +34,10 @@ pub struct DofMap {
     /// Global index of the axial displacement u at each node (`None` where held); empty
     /// for the taut span, which has no axial unknowns.
     pub u: Vec<Option<usize>>,
+    /// Global index of each element's axial bubble amplitude α (m) on the sagged dynamic
+    /// numbering (see [`number`]); empty for the taut span and the static problem, where
+    /// the bubble is condensed.
+    pub bubble: Vec<Option<usize>>,
 }
 
 impl DofMap {
@@ -66,6 +70,27 @@ impl DofMap {
         ]
     }
 
+    /// The global DOFs of element `e`'s (u₁, w₁, θ₁, u₂, w₂, θ₂, α) on the sagged dynamic
+    /// numbering, the local order of [`crate::frame::Vector7`].
+    ///
+    /// # Panics
+    /// On a numbering without bubbles.
+    pub fn frame_dofs_with_bubble(&self, e: usize) -> [Option<usize>; 7] {
+        let d = self.frame_dofs(e);
+        [d[0], d[1], d[2], d[3], d[4], d[5], self.bubble[e]]
+    }
+
+    /// The element's DOFs of the element blocks the system assembles: (w₁, θ₁, w₂, θ₂)
+    /// taut, (u₁, w₁, θ₁, u₂, w₂, θ₂, α) on the sagged dynamic numbering,
+    /// (u₁, w₁, θ₁, u₂, w₂, θ₂) on the static one.
+    pub fn block_dofs(&self, e: usize) -> Vec<Option<usize>> {
+        match self.fields() {
+            Fields::Taut => self.element_dofs(e).to_vec(),
+            Fields::Sagged if self.bubble.is_empty() => self.frame_dofs(e).to_vec(),
+            Fields::Sagged => self.frame_dofs_with_bubble(e).to_vec(),
+        }
+    }
+
     /// Number of conductor unknowns (excluding absorbers).
     pub fn conductor_len(&self) -> usize {
         self.len - self.absorber.iter().flatten().count()
@@ -73,7 +98,10 @@ impl DofMap {
 }
 
 /// The numbering of `model` on `mesh` with `fields` at every node and an unknown for every
-/// absorber: the numbering of the dynamic system.
+/// absorber: the numbering of the dynamic system. On the sagged span every element's axial
+/// bubble α is an unknown too, numbered after its first node (and that node's absorbers):
+/// condensed statically, it would leave longitudinal waves the linear bar's frequency error
+/// (kh)²/24; as an unknown, u is quadratic in the mass as in the stiffness, (kh)⁴/1440.
 pub fn number(model: &Model, mesh: &Mesh, fields: Fields) -> DofMap {
     build(model, mesh, fields, true, false)
 }
@@ -109,6 +137,9 @@ fn build(
     let mut w = vec![None; nodes];
     let mut theta = vec![None; nodes];
     let mut absorber = vec![None; model.attachments.len()];
+    // the dynamic sagged numbering carries the bubbles (see `number`)
+    let bubbles = sagged && absorbers;
+    let mut bubble = vec![None; if bubbles { nodes - 1 } else { 0 }];
     for i in 0..nodes {
         let end = if i == 0 {
             Some(model.left)
@@ -133,6 +164,9 @@ fn build(
                 }
             }
         }
+        if bubbles && i < last {
+            bubble[i] = Some(take());
+        }
     }
     DofMap {
         len: next,
@@ -140,6 +174,7 @@ fn build(
         theta,
         absorber,
         u,
+        bubble,
     }
 }
 
@@ -173,15 +208,17 @@ mod tests {
         assert_eq!(d.absorber, vec![Some(3), None]);
         assert_eq!(d.fields(), Fields::Taut);
         assert_eq!(d.conductor_len(), 7);
-        // sagged: θ₀ | u₁ w₁ θ₁ y | u₂ w₂ θ₂ | u₃ w₃ θ₃ |
+        // sagged: θ₀ α₀ | u₁ w₁ θ₁ y α₁ | u₂ w₂ θ₂ α₂ | u₃ w₃ θ₃ α₃ |
         let s = number(&m, &mesh, Fields::Sagged);
-        assert_eq!(s.len, 11);
-        assert_eq!(s.u, vec![None, Some(1), Some(5), Some(8), None]);
-        assert_eq!(s.absorber, vec![Some(4), None]);
+        assert_eq!(s.len, 15);
+        assert_eq!(s.u, vec![None, Some(2), Some(7), Some(11), None]);
+        assert_eq!(s.absorber, vec![Some(5), None]);
+        assert_eq!(s.bubble, vec![Some(1), Some(6), Some(10), Some(14)]);
         assert_eq!(
             s.frame_dofs(0),
-            [None, None, Some(0), Some(1), Some(2), Some(3)]
+            [None, None, Some(0), Some(2), Some(3), Some(4)]
         );
+        assert_eq!(s.frame_dofs_with_bubble(3)[6], Some(14));
         // static: no absorber, u free at the right support
         let st = number_static(&m, &mesh);
         assert_eq!(st.len, 11);

@@ -1,13 +1,13 @@
 //! The one sparse pattern and the one symmetric scatter of element and device blocks.
 //!
-//! The pattern holds every element's block (4×4 on (w, θ) taut, 6×6 on (u, w, θ) sagged)
+//! The pattern holds every element's block (4×4 on (w, θ) taut, 7×7 on (u, w, θ) and the axial bubble sagged, 6×6 on the static problem's (u, w, θ))
 //! and every absorber with its host element's transverse unknowns, so that K, M and every
 //! damping matrix share it. Blocks are scattered element by element, in mesh order, then the
 //! devices in model order: each entry's sum is formed in that order, the same for every
 //! command.
 
 use super::coupling::PointCoupling;
-use super::dofs::{DofMap, Fields};
+use super::dofs::DofMap;
 use crate::mesh::Mesh;
 use crate::sparse::{Pattern, SymCsc};
 use std::sync::Arc;
@@ -24,10 +24,7 @@ pub fn pattern(dofs: &DofMap, mesh: &Mesh, attachments: &[PointCoupling]) -> Arc
         }
     };
     for e in 0..mesh.elements() {
-        match dofs.fields() {
-            Fields::Taut => block(&dofs.element_dofs(e)),
-            Fields::Sagged => block(&dofs.frame_dofs(e)),
-        }
+        block(&dofs.block_dofs(e));
     }
     for (a, pc) in attachments.iter().enumerate() {
         if let Some(y) = dofs.absorber[a] {

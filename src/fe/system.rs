@@ -89,7 +89,10 @@ impl System {
         let mut e = 0.0;
         for (el, lin) in p.elements.iter().enumerate() {
             let dq = self.dofs.frame_dofs(el).map(|d| d.map_or(0.0, |d| v[d]));
-            e += lin.energy(&dq);
+            e += match self.dofs.bubble.get(el).copied().flatten() {
+                Some(b) => lin.energy_with_bubble(&dq, v[b]),
+                None => lin.energy(&dq),
+            };
         }
         e
     }
@@ -171,7 +174,7 @@ impl System {
             return None;
         }
         let mut pu = vec![0.0; phi.len()];
-        for d in self.dofs.u.iter().flatten() {
+        for d in self.dofs.u.iter().chain(&self.dofs.bubble).flatten() {
             pu[*d] = phi[*d];
         }
         // both quadratic forms in one pass over M
