@@ -533,7 +533,7 @@ impl ClampLayer {
         let Some(lb) = layer_width(model) else {
             return 0.0;
         };
-        if !(lambda > 0.0) {
+        if lambda.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
             return 0.0;
         }
         let ei = model.conductor.flexural_rigidity_nm2;
