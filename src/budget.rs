@@ -139,7 +139,7 @@ fn fmt_count(x: f64) -> String {
 /// `[gravity]`, one per absorber (supports ignored: an estimate, on the high side).
 pub fn unknowns(model: &Model, choice: &MeshChoice) -> usize {
     let per_node = if model.gravity.is_some() { 3 } else { 2 };
-    per_node * (choice.mesh.elements() + 1) + model.absorber_count()
+    per_node * (choice.mesh.elements() + 1) + model.device_unknown_count()
 }
 
 /// How many modes of the bare span lie below `f_hz` (Hz), from the pinned beam formula
@@ -154,7 +154,7 @@ pub fn modes_below(model: &Model, f_hz: f64) -> f64 {
         c.mass_per_length_kg_m,
     );
     if f_hz.is_nan() || f_hz <= 0.0 {
-        return model.absorber_count() as f64;
+        return model.device_unknown_count() as f64;
     }
     let w2m = (2.0 * std::f64::consts::PI * f_hz).powi(2) * m;
     // the root of EI k⁴ + T k² − mω² = 0 in a form without cancellation
@@ -162,7 +162,7 @@ pub fn modes_below(model: &Model, f_hz: f64) -> f64 {
     let n = k2.sqrt() * l / std::f64::consts::PI;
     let n = if n.is_finite() { n.floor() } else { f64::MAX };
     let n = if model.gravity.is_some() { 2.0 * n } else { n };
-    n + model.absorber_count() as f64
+    n + model.device_unknown_count() as f64
 }
 
 /// The estimate of a modal job (`modes`, and each configuration of a study): the mesh the job

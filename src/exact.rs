@@ -1172,7 +1172,7 @@ pub fn natural_frequencies_hz(model: &Model, count: usize) -> Vec<f64> {
     }
     let layout = Layout::new(model, &[]);
     let c = &model.conductor;
-    let n = count + model.absorber_count() + 1;
+    let n = count + model.device_unknown_count() + 1;
     let mut hi = 2.0
         * PI
         * analytic::pinned_beam_frequency_hz(

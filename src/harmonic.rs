@@ -60,11 +60,11 @@
 //! the second sum being the conductor's own damping; the tests check this balance.
 //!
 //! **Stockbridge dampers** (`[[attachments]]` with `stockbridge`) enter exactly in the
-//! frequency domain: their clamp's 2×2 dynamic stiffness S(ω) (force and moment against
-//! displacement and slope, [`crate::aeolian::impedance::Stockbridge::dynamic_stiffness`],
-//! hysteretic messengers included) is added at the clamp point through the element's shape
-//! functions and their slopes, [N N']·S·[N N']ᵀ. Each dissipates ½ ω Im(qᴴ S q), q = (w, w')
-//! at its clamp, which joins the balance above.
+//! frequency domain: their arms' tips are unknowns of the system ([`crate::fe::coupling`]),
+//! and each messenger's hysteretic loss is iη K_a on its bending stiffness (EI_m(1 + iη)),
+//! so eliminating the tips would give the clamp's 2×2 dynamic stiffness
+//! [`crate::aeolian::impedance::Stockbridge::dynamic_stiffness`] exactly. They dissipate
+//! ½ ω uᴴ (Σ η_a K_a) u, which joins the balance above.
 //!
 //! ## Example: a damped absorber filters the conductor's motion as a base-excited oscillator
 //!
@@ -102,7 +102,6 @@
 
 use crate::analytic;
 use crate::banded::{BandLdl, BandMatrix, Scalar, C64};
-use crate::element;
 use crate::error::{InputError, SolveError};
 use crate::fe::{PointCoupling, System};
 use crate::mesh::{self, MeshChoice};
@@ -303,12 +302,13 @@ fn dynamic_entries(sys: &System, d: &ConductorDamping, kb: Option<&SymCsc>) -> V
             }
             let (kc, mc) = (v(&sys.k_conductor, k), v(&sys.m_conductor, k));
             let kb = kb.map_or(0.0, |kb| v(kb, k));
+            let messenger = sys.messenger_loss.as_ref().map_or(0.0, |l| v(&l.hysteretic, k));
             out.push(Entry {
                 i,
                 j,
                 k: v(&sys.k, k),
                 m: v(&sys.m, k),
-                d0: d.modal_ratio * kc + d.loss_factor * kb,
+                d0: d.modal_ratio * kc + d.loss_factor * kb + messenger,
                 d1: v(&sys.c_devices, k) + d.rayleigh_beta_s * kc + d.rayleigh_alpha_per_s * mc,
                 d2: d.modal_ratio * mc,
             });
@@ -334,7 +334,8 @@ fn hermitian_form(a: &SymCsc, u: &[C64]) -> f64 {
 }
 
 /// One stored entry (i ≥ j) of the dynamic matrix, written as a polynomial in ω:
-/// A(ω) = K − ω²M + i(D₀ + ωD₁ + ω²D₂) with D₀ = ζK_c + ηK_b, D₁ = C_devices + βK_c + αM_c,
+/// A(ω) = K − ω²M + i(D₀ + ωD₁ + ω²D₂) with D₀ = ζK_c + ηK_b + Σ η_a K_a (the
+/// Stockbridge messengers), D₁ = C_devices + βK_c + αM_c,
 /// D₂ = ζM_c.
 #[derive(Debug, Clone, Copy)]
 struct Entry {
@@ -366,30 +367,6 @@ pub struct Harmonic<'a> {
     absorbers: Vec<Option<AbsorberLink>>,
     loads: Vec<PointLoad>,
     load: Vec<C64>,
-    /// Stockbridge dampers: (the element's DOFs, N(x), N'(x) at the clamp, the damper).
-    stockbridges: Vec<StockbridgeLink>,
-}
-
-#[derive(Debug, Clone)]
-struct StockbridgeLink {
-    dofs: [Option<usize>; 4],
-    n: [f64; 4],
-    dn: [f64; 4],
-    damper: crate::aeolian::impedance::Stockbridge,
-}
-
-impl StockbridgeLink {
-    /// (w, w') at the clamp for `u`.
-    fn motion(&self, u: &[C64]) -> [C64; 2] {
-        let mut q = [C64::zero(); 2];
-        for (k, d) in self.dofs.iter().enumerate() {
-            if let Some(d) = d {
-                q[0] += u[*d].scale(self.n[k]);
-                q[1] += u[*d].scale(self.dn[k]);
-            }
-        }
-        q
-    }
 }
 
 /// The response of every attachment.
@@ -544,20 +521,6 @@ impl<'a> Harmonic<'a> {
             absorbers,
             loads: Vec::new(),
             load: Vec::new(),
-            stockbridges: model
-                .stockbridges
-                .iter()
-                .map(|s| {
-                    let (e, xi) = sys.mesh.locate(s.position_m);
-                    let h = sys.mesh.element_length(e);
-                    StockbridgeLink {
-                        dofs: sys.dofs.element_dofs(e),
-                        n: element::shape(xi, h),
-                        dn: element::shape_dx(xi, h),
-                        damper: s.damper,
-                    }
-                })
-                .collect(),
         };
         h.set_loads(loads);
         Ok(h)
@@ -608,26 +571,6 @@ impl<'a> Harmonic<'a> {
                 e.j,
                 C64::new(e.k - w2 * e.m, e.d0 + omega * e.d1 + w2 * e.d2),
             );
-        }
-        for sb in &self.stockbridges {
-            let s = sb.damper.dynamic_stiffness(omega);
-            // G = [N N'] S [N N']ᵀ, lower triangle; S is symmetric
-            for a in 0..4 {
-                for b in 0..4 {
-                    if let (Some(i), Some(j)) = (sb.dofs[a], sb.dofs[b]) {
-                        if i >= j {
-                            let (na, nb) = ([sb.n[a], sb.dn[a]], [sb.n[b], sb.dn[b]]);
-                            let mut g = C64::zero();
-                            for p in 0..2 {
-                                for q in 0..2 {
-                                    g += s[p][q].scale(na[p] * nb[q]);
-                                }
-                            }
-                            band.add(i, j, g);
-                        }
-                    }
-                }
-            }
         }
         let ldl = BandLdl::factor(band).map_err(|b| {
             SolveError::breakdown(b, format!(
@@ -707,23 +650,13 @@ impl<'a> Harmonic<'a> {
     }
 
     /// Mean power dissipated by the Stockbridge dampers for `u` at `f_hz` (W):
-    /// Σ ½ ω Im(qᴴ S(ω) q), q = (w, w') at each clamp.
+    /// ½ ω uᴴ (Σ η_a K_a) u over the messengers' hysteretic loss.
     pub fn stockbridge_power_w(&self, u: &[C64], f_hz: f64) -> f64 {
         let omega = 2.0 * PI * f_hz;
-        self.stockbridges
-            .iter()
-            .map(|sb| {
-                let q = sb.motion(u);
-                let s = sb.damper.dynamic_stiffness(omega);
-                let mut form = C64::zero();
-                for p in 0..2 {
-                    for r in 0..2 {
-                        form += q[p].conj() * s[p][r] * q[r];
-                    }
-                }
-                0.5 * omega * form.im
-            })
-            .sum()
+        self.sys
+            .messenger_loss
+            .as_ref()
+            .map_or(0.0, |l| 0.5 * omega * hermitian_form(&l.hysteretic, u))
     }
 
     /// Complex amplitude of attachment `i`'s absorber mass in `u` (m), if it has one.

@@ -457,7 +457,8 @@ impl MeshChoice {
     }
 }
 
-/// Positions the mesh puts nodes at: every attachment and force (when aligning).
+/// Positions the mesh puts nodes at: every attachment, Stockbridge damper and force (when
+/// aligning).
 pub fn breakpoints(model: &Model) -> Vec<f64> {
     if !model.mesh.align_to_devices {
         return Vec::new();
@@ -466,6 +467,7 @@ pub fn breakpoints(model: &Model) -> Vec<f64> {
         .attachments
         .iter()
         .map(|a| a.position_m)
+        .chain(model.stockbridges.iter().map(|s| s.position_m))
         .chain(model.forces.iter().map(|f| f.position_m))
         .collect()
 }
@@ -532,11 +534,27 @@ pub fn layers(model: &Model, f_hz: f64) -> Vec<Layer> {
         });
     }
     if model.mesh.align_to_devices {
-        for a in &model.attachments {
-            let md = a.mass_kg + a.absorber.as_ref().map_or(0.0, |b| b.mass_kg);
-            if md > 0.0 && a.position_m > 0.0 && a.position_m < length {
+        // a Stockbridge damper's whole mass, a priori: near its arms' resonances it pushes
+        // harder, which the estimate read off each computed mode counts
+        let devices = model
+            .attachments
+            .iter()
+            .map(|a| {
+                (
+                    a.position_m,
+                    a.mass_kg + a.absorber.as_ref().map_or(0.0, |b| b.mass_kg),
+                )
+            })
+            .chain(
+                model
+                    .stockbridges
+                    .iter()
+                    .map(|s| (s.position_m, s.damper.mass_kg())),
+            );
+        for (x, md) in devices {
+            if md > 0.0 && x > 0.0 && x < length {
                 out.push(Layer {
-                    x_m: a.position_m,
+                    x_m: x,
                     weight: device_weight(model, md, f_hz),
                     device_mass_kg: Some(md),
                 });

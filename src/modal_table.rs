@@ -25,7 +25,8 @@ pub struct DeviceAmplitude {
     pub position_m: f64,
     /// Conductor displacement at the device over the largest along the span (signed).
     pub relative_amplitude: f64,
-    /// Absorber mass displacement over the largest conductor displacement, when present.
+    /// Absorber mass displacement over the largest conductor displacement, when present;
+    /// for a Stockbridge damper, that of the arm tip that moves most.
     pub absorber_relative_amplitude: Option<f64>,
 }
 
@@ -100,7 +101,7 @@ impl ModalTable {
 /// A frequency (Hz) at or above mode `count` of the model, for designing the mesh.
 fn design_frequency_for_lowest(model: &Model, count: usize) -> f64 {
     let c = &model.conductor;
-    let n = count + model.absorber_count() + 1;
+    let n = count + model.device_unknown_count() + 1;
     let pinned = analytic::pinned_beam_frequency_hz(
         n,
         c.length_m,
@@ -260,9 +261,28 @@ pub fn formula_frequencies(model: &Model, n: usize) -> (Option<f64>, Option<f64>
 }
 
 /// The force each attachment exerts on the conductor in `mode` (position m, amplitude N):
-/// its in-span mass's inertia m ω² w and its absorber spring's k (y − w).
+/// its in-span mass's inertia m ω² w and its absorber spring's k (y − w); then each
+/// Stockbridge damper's, its clamp mass's inertia and the shear of its messengers at the
+/// clamp, the base-w row of (K_a − ω² M_a) q per arm (the moment they apply bends the
+/// conductor less and is not counted).
 fn device_forces(model: &Model, sys: &System, mode: &modal::Mode) -> Vec<(f64, f64)> {
-    model
+    let dampers = model
+        .stockbridges
+        .iter()
+        .zip(&sys.stockbridges)
+        .zip(&sys.dofs.stockbridge)
+        .map(|((sb, cc), tips)| {
+            let mut f = sb.damper.clamp_mass_kg * mode.lambda * cc.point.displacement(&mode.vector);
+            for (side, arm) in sb.damper.arms.iter().enumerate() {
+                let q = cc.arm_motion(tips, side, &mode.vector);
+                let am = arm.matrices();
+                for b in 0..4 {
+                    f -= (am.stiffness[0][b] - mode.lambda * am.mass[0][b]) * q[b];
+                }
+            }
+            (sb.position_m, f.abs())
+        });
+    let mut out: Vec<(f64, f64)> = model
         .attachments
         .iter()
         .zip(&sys.attachments)
@@ -275,7 +295,9 @@ fn device_forces(model: &Model, sys: &System, mode: &modal::Mode) -> Vec<(f64, f
             };
             (a.position_m, (a.mass_kg * mode.lambda * w + spring).abs())
         })
-        .collect()
+        .collect();
+    out.extend(dampers);
+    out
 }
 
 fn row(model: &Model, sys: &System, choice: &MeshChoice, mode: &modal::Mode) -> ModeRow {
@@ -292,6 +314,24 @@ fn row(model: &Model, sys: &System, choice: &MeshChoice, mode: &modal::Mode) -> 
             relative_amplitude: pc.displacement(&mode.vector) / wmax,
             absorber_relative_amplitude: sys.dofs.absorber[i].map(|d| mode.vector[d] / wmax),
         })
+        .chain(
+            model
+                .stockbridges
+                .iter()
+                .zip(&sys.stockbridges)
+                .zip(&sys.dofs.stockbridge)
+                .map(|((sb, cc), tips)| DeviceAmplitude {
+                    name: sb.name.clone(),
+                    position_m: sb.position_m,
+                    relative_amplitude: cc.point.displacement(&mode.vector) / wmax,
+                    // the counterweight that moves most (tip translation)
+                    absorber_relative_amplitude: [tips[0], tips[2]]
+                        .iter()
+                        .flatten()
+                        .map(|d| mode.vector[*d] / wmax)
+                        .max_by(|a, b| a.abs().total_cmp(&b.abs())),
+                }),
+        )
         .collect();
     let (estimated_error, placement_error) = choice.estimated_error_of_mode(
         model,

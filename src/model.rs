@@ -236,9 +236,8 @@ pub struct Model {
     /// Harmonic point forces.
     pub forces: Vec<Force>,
     /// Stockbridge dampers (`[[attachments]]` with `stockbridge = { … }`), in file order.
-    /// They enter the Aeolian energy balance and `spanfe damper` through their impedance
-    /// and the harmonic dynamic matrix through their dynamic stiffness; they are not
-    /// unknowns of the modal or transient systems.
+    /// Their arm tips are unknowns of every system ([`crate::fe::coupling`]); the Aeolian
+    /// energy balance and `spanfe damper` use their impedance.
     pub stockbridges: Vec<crate::aeolian::StockbridgeDevice>,
     /// The `[aeolian]` table, when given.
     pub aeolian: Option<crate::aeolian::Settings>,
@@ -411,6 +410,18 @@ impl Model {
             .iter()
             .filter(|a| a.absorber.is_some())
             .count()
+    }
+
+    /// Number of device unknowns: one per absorber, and per Stockbridge damper its arm
+    /// tips' (w, and θ where the tip has rotary inertia): each adds a mode to the spectrum.
+    pub fn device_unknown_count(&self) -> usize {
+        self.absorber_count()
+            + self
+                .stockbridges
+                .iter()
+                .flat_map(|s| s.damper.arms)
+                .map(|a| if a.matrices().rotation { 2 } else { 1 })
+                .sum::<usize>()
     }
 
     /// True for a span with no devices.

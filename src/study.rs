@@ -966,7 +966,7 @@ impl Study {
             .chain([self.output.mode])
             .max()
             .unwrap_or(1);
-        top + model.absorber_count() + 1
+        top + model.device_unknown_count() + 1
     }
 }
 

@@ -76,12 +76,121 @@ fn solve2(a: [[C64; 2]; 2], b: [C64; 2]) -> [C64; 2] {
 }
 
 impl Arm {
+    /// The arm's real matrices on its local unknowns (base w, base θ, tip w, tip θ), the
+    /// one arm model every analysis uses: the messenger's bending stiffness and its mass
+    /// (messenger consistent mass plus the counterweight).
+    ///
+    /// The counterweight's c.g. is at w_tip − e θ_tip, so its kinetic energy is
+    /// ½m(ẇ − eθ̇)² + ½Jθ̇². A tip with no rotary inertia at all (massless messenger, J = 0,
+    /// e = 0) has a massless rotation: it is condensed statically (exact for a massless
+    /// unknown), its row and column left zero and [`ArmMatrices::rotation`] false.
+    pub fn matrices(&self) -> ArmMatrices {
+        let l = self.length_m;
+        let mut k = crate::element::bending_stiffness(l, self.messenger_ei_nm2);
+        let mut m = crate::element::mass(l, self.messenger_mass_kg_m);
+        let (mc, e, j) = (self.mass_kg, self.cg_offset_m, self.rotary_inertia_kg_m2);
+        m[2][2] += mc;
+        m[2][3] -= mc * e;
+        m[3][2] -= mc * e;
+        m[3][3] += mc * e * e + j;
+        let rotation = m[3][3] - m[2][3] * m[3][2] / m[2][2] > 0.0;
+        if !rotation {
+            let kk = k;
+            for a in 0..4 {
+                for b in 0..4 {
+                    k[a][b] = if a == 3 || b == 3 {
+                        0.0
+                    } else {
+                        kk[a][b] - kk[a][3] * kk[3][b] / kk[3][3]
+                    };
+                }
+            }
+        }
+        ArmMatrices {
+            stiffness: k,
+            mass: m,
+            rotation,
+        }
+    }
+
+    /// The arm's own modes on a fixed clamp: (λ = ω² in rad²/s², tip shape (w, θ)
+    /// normalised to φᵀ M_tt φ = 1), ascending; one mode when the tip rotation is massless.
+    pub fn clamped_modes(&self) -> Vec<(f64, [f64; 2])> {
+        let a = self.matrices();
+        let (k, m) = (a.stiffness, a.mass);
+        if !a.rotation {
+            return vec![(k[2][2] / m[2][2], [1.0 / m[2][2].sqrt(), 0.0])];
+        }
+        let kt = [[k[2][2], k[2][3]], [k[3][2], k[3][3]]];
+        let mt = [[m[2][2], m[2][3]], [m[3][2], m[3][3]]];
+        // det(K − λM) = 0: a λ² + b λ + c = 0, roots without cancellation
+        let qa = mt[0][0] * mt[1][1] - mt[0][1] * mt[1][0];
+        let qb = -(kt[0][0] * mt[1][1] + kt[1][1] * mt[0][0]
+            - kt[0][1] * mt[1][0]
+            - kt[1][0] * mt[0][1]);
+        let qc = kt[0][0] * kt[1][1] - kt[0][1] * kt[1][0];
+        let disc = (qb * qb - 4.0 * qa * qc).max(0.0).sqrt();
+        let q = -0.5 * (qb - disc);
+        let mut lams = [qc / q, q / qa];
+        lams.sort_by(f64::total_cmp);
+        lams.iter()
+            .map(|&lam| {
+                let r = [
+                    [kt[0][0] - lam * mt[0][0], kt[0][1] - lam * mt[0][1]],
+                    [kt[1][0] - lam * mt[1][0], kt[1][1] - lam * mt[1][1]],
+                ];
+                // the null vector of the singular 2×2, from its larger row
+                let phi = if r[0][0].hypot(r[0][1]) >= r[1][0].hypot(r[1][1]) {
+                    [r[0][1], -r[0][0]]
+                } else {
+                    [r[1][1], -r[1][0]]
+                };
+                let norm = (phi[0] * (mt[0][0] * phi[0] + mt[0][1] * phi[1])
+                    + phi[1] * (mt[1][0] * phi[0] + mt[1][1] * phi[1]))
+                    .sqrt();
+                (lam, [phi[0] / norm, phi[1] / norm])
+            })
+            .collect()
+    }
+
+    /// The equivalent viscous damping of the messenger's hysteretic loss on the arm's
+    /// local unknowns (N s/m …), for the time domain:
+    ///
+    /// ```text
+    /// C = Σ_i (η / ω_i³) (K φ̃_i)(K φ̃_i)ᵀ,    φ̃_i = (0, 0, φ_i)
+    /// ```
+    ///
+    /// over the arm's own modes on a fixed clamp (ω_i, φ_i M-normalised). In mode i it is
+    /// the modal dashpot η ω_i, so iωC equals the hysteretic iηK exactly at each of the
+    /// arm's own resonances (c = η k/ω there), where the damper works; away from them the
+    /// viscous force grows with ω while the hysteretic one does not. C has the null space
+    /// of K: the arm's rigid motion with the clamp is not damped.
+    pub fn equivalent_damping(&self) -> [[f64; 4]; 4] {
+        let k = self.matrices().stiffness;
+        let mut c = [[0.0; 4]; 4];
+        for (lam, phi) in self.clamped_modes() {
+            let omega = lam.sqrt();
+            let kp: Vec<f64> = (0..4)
+                .map(|a| k[a][2] * phi[0] + k[a][3] * phi[1])
+                .collect();
+            let d = self.loss_factor / (omega * omega * omega);
+            for a in 0..4 {
+                for b in 0..4 {
+                    c[a][b] += d * kp[a] * kp[b];
+                }
+            }
+        }
+        c
+    }
+
     /// Element matrices (local order base w, base θ, tip w, tip θ) of the messenger with
     /// EI(1 + iη) minus ω² times the mass (messenger consistent mass and counterweight).
     fn dynamic_matrix(&self, omega: f64) -> [[C64; 4]; 4] {
-        let l = self.length_m;
-        let kb = crate::element::bending_stiffness(l, self.messenger_ei_nm2);
-        let mm = crate::element::mass(l, self.messenger_mass_kg_m);
+        let ArmMatrices {
+            stiffness: kb,
+            mass: mm,
+            rotation,
+        } = self.matrices();
         let w2 = omega * omega;
         let mut a = [[C64::default(); 4]; 4];
         for i in 0..4 {
@@ -89,12 +198,10 @@ impl Arm {
                 a[i][j] = c(kb[i][j] - w2 * mm[i][j], self.loss_factor * kb[i][j]);
             }
         }
-        // counterweight: c.g. at w_tip − e θ_tip; ½m(ẇ − eθ̇)² + ½Jθ̇²
-        let (m, e, j) = (self.mass_kg, self.cg_offset_m, self.rotary_inertia_kg_m2);
-        a[2][2] -= c(w2 * m, 0.0);
-        a[2][3] -= c(-w2 * m * e, 0.0);
-        a[3][2] -= c(-w2 * m * e, 0.0);
-        a[3][3] -= c(w2 * (m * e * e + j), 0.0);
+        if !rotation {
+            // the condensed rotation: a unit placeholder pivot, uncoupled
+            a[3][3] = c(1.0, 0.0);
+        }
         a
     }
 
@@ -114,33 +221,41 @@ impl Arm {
         s
     }
 
-    /// Undamped natural frequencies (Hz) of the arm on a fixed clamp, ascending.
+    /// Undamped natural frequencies (Hz) of the arm on a fixed clamp, ascending; the
+    /// second is infinite for a tip without rotary inertia.
     pub fn resonances_hz(&self) -> [f64; 2] {
-        let l = self.length_m;
-        let k = crate::element::bending_stiffness(l, self.messenger_ei_nm2);
-        let mm = crate::element::mass(l, self.messenger_mass_kg_m);
-        let (m, e, j) = (self.mass_kg, self.cg_offset_m, self.rotary_inertia_kg_m2);
-        let kt = [[k[2][2], k[2][3]], [k[3][2], k[3][3]]];
-        let mt = [
-            [mm[2][2] + m, mm[2][3] - m * e],
-            [mm[3][2] - m * e, mm[3][3] + m * e * e + j],
-        ];
-        // det(K − λM) = 0: a λ² + b λ + c = 0
-        let a = mt[0][0] * mt[1][1] - mt[0][1] * mt[1][0];
-        let b = -(kt[0][0] * mt[1][1] + kt[1][1] * mt[0][0]
-            - kt[0][1] * mt[1][0]
-            - kt[1][0] * mt[0][1]);
-        let cc = kt[0][0] * kt[1][1] - kt[0][1] * kt[1][0];
-        let disc = (b * b - 4.0 * a * cc).max(0.0).sqrt();
-        let q = -0.5 * (b - disc);
-        let (l1, l2) = (cc / q, q / a);
         let f = |lam: f64| lam.max(0.0).sqrt() / (2.0 * std::f64::consts::PI);
-        let (lo, hi) = if l1 < l2 { (l1, l2) } else { (l2, l1) };
-        [f(lo), f(hi)]
+        let modes = self.clamped_modes();
+        [
+            f(modes[0].0),
+            modes.get(1).map_or(f64::INFINITY, |m| f(m.0)),
+        ]
     }
 }
 
+/// The real matrices of one arm on its local unknowns (base w, base θ, tip w, tip θ).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArmMatrices {
+    /// Messenger bending stiffness (N/m …).
+    pub stiffness: [[f64; 4]; 4],
+    /// Messenger consistent mass plus the counterweight (kg …).
+    pub mass: [[f64; 4]; 4],
+    /// False when the tip's rotation carries no inertia and was condensed out (its row and
+    /// column are zero).
+    pub rotation: bool,
+}
+
 impl Stockbridge {
+    /// Total mass (kg): clamp, messengers and counterweights.
+    pub fn mass_kg(&self) -> f64 {
+        self.clamp_mass_kg
+            + self
+                .arms
+                .iter()
+                .map(|a| a.mass_kg + a.messenger_mass_kg_m * a.length_m)
+                .sum::<f64>()
+    }
+
     /// The clamp's 2×2 dynamic stiffness S(ω): [F, M] = S [w, θ] at the conductor (N/m,
     /// N, N m/rad), θ the conductor's slope, x to the right.
     pub fn dynamic_stiffness(&self, omega: f64) -> [[C64; 2]; 2] {

@@ -230,17 +230,6 @@ fn parse_band(s: &str) -> Result<Request, Error> {
     })
 }
 
-/// Says on stderr that the model's Stockbridge dampers are left out of `command`'s system
-/// (they are not yet unknowns of the modal and transient systems).
-pub(crate) fn note_stockbridges(model: &Model, command: &str) {
-    if !model.stockbridges.is_empty() {
-        eprintln!(
-            "spanfe: note: `{command}` leaves out the {} Stockbridge damper(s) (not yet unknowns of this system; `harmonic`, `sweep` and `aeolian` include them)",
-            model.stockbridges.len()
-        );
-    }
-}
-
 /// Writes the rendered output to `--output` or stdout.
 pub(crate) fn emit(args: &Args, text: String) -> Result<(), Error> {
     match args.get("output") {
@@ -309,7 +298,6 @@ fn cmd_modes(argv: &[String]) -> Result<(), Error> {
     }
     let model = Model::from_file(&path)?;
     crate::warnings::report(&model);
-    note_stockbridges(&model, "modes");
     let key = if count.is_some() { "--count" } else { "--band" };
     crate::budget::modes(&model, request, settings.method)?.check(
         key,

@@ -175,7 +175,6 @@ pub(super) fn cmd_transient(argv: &[String]) -> Result<(), Error> {
     settings.robot_update = robot_update;
     let model = Model::from_file(&path)?;
     crate::warnings::report(&model);
-    super::note_stockbridges(&model, "transient");
     if probes.is_empty() {
         for f in &model.forces {
             if !probes.contains(&f.position_m) {

@@ -14,6 +14,17 @@
 //! On the sagged span the whole device rides with its clamp along the conductor, so its
 //! mass moves in u too, through the element's linear axial interpolation; vertically the
 //! absorber's mass moves on its spring.
+//!
+//! A **Stockbridge damper** at x ([`ClampCoupling`]) adds its clamp mass as an in-span mass
+//! and, per arm, the arm's own matrices ([`crate::aeolian::impedance::Arm::matrices`]: the
+//! messenger as one cantilever beam, the counterweight on its tip) on the arm's local
+//! unknowns q = (w_b, θ_b, w_t, θ_t). The base moves with the conductor: w_b = N(x)·u_e and
+//! θ_b = ±N'(x)·u_e (+ for the arm towards +x; the arm towards −x measures its rotation
+//! along −x), the tip's (w_t, θ_t) are the damper's own unknowns ([`DofMap::stockbridge`]).
+//! So q = T u and the arm adds Tᵀ K_a T to K and Tᵀ M_a T to M; its loss goes to the
+//! separate matrices the harmonic (hysteretic, Σ η Tᵀ K_a T) and transient (equivalent
+//! viscous, [`crate::aeolian::impedance::Arm::equivalent_damping`]) analyses read. On the
+//! sagged span the whole damper also moves axially with its clamp, as above.
 
 use super::dofs::{DofMap, Fields};
 use crate::banded::Scalar;
@@ -81,6 +92,159 @@ impl PointCoupling {
             })
         })
     }
+}
+
+/// A Stockbridge damper's clamp: the conductor's displacement and slope there, each
+/// through the host element's shape functions.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClampCoupling {
+    /// The clamp point (displacement weights N(x)).
+    pub point: PointCoupling,
+    /// Slope weights N'(x) (1/m) on the same DOFs.
+    pub slope_weights: [f64; 4],
+}
+
+impl ClampCoupling {
+    /// The clamp at `x` (m) of the conductor meshed by `mesh` and numbered by `dofs`.
+    pub fn at(mesh: &Mesh, dofs: &DofMap, x: f64) -> ClampCoupling {
+        let point = PointCoupling::at(mesh, dofs, x);
+        let slope_weights = element::shape_dx(point.xi, mesh.element_length(point.element));
+        ClampCoupling {
+            point,
+            slope_weights,
+        }
+    }
+
+    /// The conductor's slope w'(x) at the clamp for the DOF vector `u`.
+    pub fn slope<S: Scalar>(&self, u: &[S]) -> S {
+        let mut t = S::zero();
+        for (d, n) in self.point.dofs.iter().zip(self.slope_weights) {
+            if let Some(d) = d {
+                t += u[*d] * S::from_real(n);
+            }
+        }
+        t
+    }
+
+    /// Arm `side`'s local unknowns (w_b, θ_b, w_t, θ_t) (0: towards −x, 1: towards +x) as
+    /// combinations (global DOF, coefficient) of the global unknowns; `tips` are the
+    /// damper's tip DOFs ([`DofMap::stockbridge`]).
+    pub fn arm_map(&self, tips: &[Option<usize>; 4], side: usize) -> [Vec<(usize, f64)>; 4] {
+        let dir = if side == 0 { -1.0 } else { 1.0 };
+        let pc = &self.point;
+        let on = |w: [f64; 4]| -> Vec<(usize, f64)> {
+            pc.dofs
+                .iter()
+                .zip(w)
+                .filter_map(|(d, c)| d.map(|d| (d, c)))
+                .collect()
+        };
+        let tip = |d: Option<usize>| d.map(|d| vec![(d, 1.0)]).unwrap_or_default();
+        [
+            on(pc.weights),
+            on(self.slope_weights.map(|c| dir * c)),
+            tip(tips[2 * side]),
+            tip(tips[2 * side + 1]),
+        ]
+    }
+
+    /// Arm `side`'s local unknowns (w_b, θ_b, w_t, θ_t) for the DOF vector `u`.
+    pub fn arm_motion(&self, tips: &[Option<usize>; 4], side: usize, u: &[f64]) -> [f64; 4] {
+        self.arm_map(tips, side)
+            .map(|terms| terms.iter().map(|(d, c)| c * u[*d]).sum())
+    }
+}
+
+/// Adds Tᵀ B T to `mat` for the arm block `blk` on the local unknowns mapped by `map`
+/// ([`ClampCoupling::arm_map`]), lower triangle (global i ≥ j) added symmetrically.
+pub fn add_arm_block(mat: &mut SymCsc, map: &[Vec<(usize, f64)>; 4], blk: &[[f64; 4]; 4]) {
+    let mut g: Vec<((usize, usize), f64)> = Vec::new();
+    for a in 0..4 {
+        for b in 0..4 {
+            if blk[a][b] == 0.0 {
+                continue;
+            }
+            for (i, ci) in &map[a] {
+                for (j, cj) in &map[b] {
+                    if i >= j {
+                        g.push(((*i, *j), ci * cj * blk[a][b]));
+                    }
+                }
+            }
+        }
+    }
+    for ((i, j), v) in g {
+        mat.add_sym(i, j, v);
+    }
+}
+
+/// The clamp couplings of every Stockbridge damper of `model`, in model order.
+pub fn clamp_couplings(model: &Model, mesh: &Mesh, dofs: &DofMap) -> Vec<ClampCoupling> {
+    model
+        .stockbridges
+        .iter()
+        .map(|s| ClampCoupling::at(mesh, dofs, s.position_m))
+        .collect()
+}
+
+/// The matrices of the Stockbridge dampers' messenger loss, on the system's pattern.
+#[derive(Debug, Clone)]
+pub struct MessengerLoss {
+    /// Σ η Tᵀ K_a T over the arms: iη K_a is the hysteretic loss (N/m …).
+    pub hysteretic: SymCsc,
+    /// Σ Tᵀ C_a T: the equivalent viscous damping of the time domain (N s/m …).
+    pub viscous: SymCsc,
+}
+
+/// Adds every Stockbridge damper's blocks (clamp mass, arms; see the module docs) to `k`
+/// and `m`, and returns their loss matrices (`None` without dampers).
+pub fn add_stockbridges(
+    model: &Model,
+    dofs: &DofMap,
+    clamps: &[ClampCoupling],
+    k: &mut SymCsc,
+    m: &mut SymCsc,
+) -> Option<MessengerLoss> {
+    if model.stockbridges.is_empty() {
+        return None;
+    }
+    let axial = dofs.fields() == Fields::Sagged;
+    let mut hysteretic = SymCsc::zeros(k.pattern().clone());
+    let mut viscous = SymCsc::zeros(k.pattern().clone());
+    for ((sb, cc), tips) in model.stockbridges.iter().zip(clamps).zip(&dofs.stockbridge) {
+        let d = &sb.damper;
+        if d.clamp_mass_kg > 0.0 {
+            for (i, j, v) in cc.point.outer(d.clamp_mass_kg) {
+                m.add_sym(i, j, v);
+            }
+        }
+        for (side, arm) in d.arms.iter().enumerate() {
+            let map = cc.arm_map(tips, side);
+            let am = arm.matrices();
+            add_arm_block(k, &map, &am.stiffness);
+            add_arm_block(m, &map, &am.mass);
+            let loss = am.stiffness.map(|r| r.map(|v| arm.loss_factor * v));
+            add_arm_block(&mut hysteretic, &map, &loss);
+            add_arm_block(&mut viscous, &map, &arm.equivalent_damping());
+        }
+        if axial {
+            let pc = &cc.point;
+            let du = [dofs.u[pc.element], dofs.u[pc.element + 1]];
+            let n = [1.0 - pc.xi, pc.xi];
+            let s = d.mass_kg();
+            for a in 0..2 {
+                for b in 0..=a {
+                    if let (Some(i), Some(j)) = (du[a], du[b]) {
+                        m.add_sym(i, j, s * n[a] * n[b]);
+                    }
+                }
+            }
+        }
+    }
+    Some(MessengerLoss {
+        hysteretic,
+        viscous,
+    })
 }
 
 /// The couplings of every attachment and every force of `model`, in model order.

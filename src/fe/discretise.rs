@@ -9,9 +9,11 @@
 //! symmetric in-plane modes: Irvine's effect), M the conductor's mass in u and w, the
 //! devices' masses (in-span masses move in u and w; a suspended absorber's mass moves with
 //! its clamp in u and on its spring in the vertical), and the absorber springs and dashpots
-//! as on the taut span.
+//! as on the taut span. Stockbridge dampers' arms join both kinds of span the same way
+//! ([`coupling::add_stockbridges`]); on the sagged span their weight hangs from the clamp in
+//! the static solve.
 
-use super::coupling::{self, PointCoupling};
+use super::coupling::{self, ClampCoupling, PointCoupling};
 use super::dofs::{self, DofMap, Fields};
 use super::scatter;
 use super::system::{Prestress, System};
@@ -64,6 +66,7 @@ pub fn static_state(model: &Model, mesh: Mesh) -> Result<StaticState, SolveError
 /// forces: the part every system shares.
 struct Frame {
     attachments: Vec<PointCoupling>,
+    clamps: Vec<ClampCoupling>,
     forces: Vec<PointCoupling>,
     k: SymCsc,
     m: SymCsc,
@@ -73,9 +76,11 @@ struct Frame {
 impl Frame {
     fn new(model: &Model, mesh: &Mesh, dofs: &DofMap) -> Frame {
         let (attachments, forces) = coupling::couplings(model, mesh, dofs);
-        let pattern = scatter::pattern(dofs, mesh, &attachments);
+        let clamps = coupling::clamp_couplings(model, mesh, dofs);
+        let pattern = scatter::pattern(dofs, mesh, &attachments, &clamps);
         Frame {
             attachments,
+            clamps,
             forces,
             k: SymCsc::zeros(pattern.clone()),
             m: SymCsc::zeros(pattern.clone()),
@@ -102,6 +107,8 @@ impl Frame {
             &mut self.m,
             &mut self.c,
         );
+        let messenger_loss =
+            coupling::add_stockbridges(model, &dofs, &self.clamps, &mut self.k, &mut self.m);
         System {
             mesh,
             dofs,
@@ -117,7 +124,10 @@ impl Frame {
                 .iter()
                 .map(|a| a.absorber.as_ref().map(|b| b.stiffness_n_m))
                 .collect(),
+            stockbridge_arms: model.stockbridges.iter().map(|s| s.damper.arms).collect(),
             attachments: self.attachments,
+            stockbridges: self.clamps,
+            messenger_loss,
             forces: self.forces,
             prestress,
         }

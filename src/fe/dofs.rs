@@ -3,9 +3,11 @@
 //! Unknowns run node by node from the left support: the node's fields ((w, θ) on the taut
 //! span, (u, w, θ) on the sagged one) minus the ones its support holds (u and w at any
 //! support, θ too at a clamp), then the vertical displacement y of every absorber whose
-//! host element starts at that node, in model order. Keeping each absorber next to its host
-//! element keeps the matrices banded: the half-bandwidth is 3 (taut) or 5 (sagged), one
-//! more with an absorber.
+//! host element starts at that node, in model order, then the arm tips of every Stockbridge
+//! damper hosted there (per damper: the left arm's tip w and θ, then the right arm's; a tip
+//! whose rotation carries no inertia has no θ unknown). Keeping each device next to its host
+//! element keeps the matrices banded: the half-bandwidth is 3 (taut) or 5 (sagged), a few
+//! more with devices.
 
 use crate::mesh::Mesh;
 use crate::model::{Model, Support};
@@ -34,6 +36,10 @@ pub struct DofMap {
     /// Global index of the axial displacement u at each node (`None` where held); empty
     /// for the taut span, which has no axial unknowns.
     pub u: Vec<Option<usize>>,
+    /// Global indices of each Stockbridge damper's arm tips, in model order: (left tip w,
+    /// left tip θ, right tip w, right tip θ), θ `None` for a tip without rotary inertia;
+    /// all `None` in the static numbering (a damper hangs from its clamp as a weight).
+    pub stockbridge: Vec<[Option<usize>; 4]>,
 }
 
 impl DofMap {
@@ -66,9 +72,11 @@ impl DofMap {
         ]
     }
 
-    /// Number of conductor unknowns (excluding absorbers).
+    /// Number of conductor unknowns (excluding absorbers and Stockbridge arms).
     pub fn conductor_len(&self) -> usize {
-        self.len - self.absorber.iter().flatten().count()
+        self.len
+            - self.absorber.iter().flatten().count()
+            - self.stockbridge.iter().flatten().flatten().count()
     }
 }
 
@@ -99,6 +107,11 @@ fn build(
         .iter()
         .map(|a| mesh.locate(a.position_m).0)
         .collect();
+    let sb_host: Vec<usize> = model
+        .stockbridges
+        .iter()
+        .map(|s| mesh.locate(s.position_m).0)
+        .collect();
     let sagged = fields == Fields::Sagged;
     let mut next = 0usize;
     let mut take = || {
@@ -109,6 +122,7 @@ fn build(
     let mut w = vec![None; nodes];
     let mut theta = vec![None; nodes];
     let mut absorber = vec![None; model.attachments.len()];
+    let mut stockbridge = vec![[None; 4]; model.stockbridges.len()];
     for i in 0..nodes {
         let end = if i == 0 {
             Some(model.left)
@@ -132,6 +146,16 @@ fn build(
                     absorber[a] = Some(take());
                 }
             }
+            for (k, sb) in model.stockbridges.iter().enumerate() {
+                if sb_host[k] == i {
+                    for (side, arm) in sb.damper.arms.iter().enumerate() {
+                        stockbridge[k][2 * side] = Some(take());
+                        if arm.matrices().rotation {
+                            stockbridge[k][2 * side + 1] = Some(take());
+                        }
+                    }
+                }
+            }
         }
     }
     DofMap {
@@ -140,6 +164,7 @@ fn build(
         theta,
         absorber,
         u,
+        stockbridge,
     }
 }
 

@@ -1,20 +1,27 @@
 //! The one sparse pattern and the one symmetric scatter of element and device blocks.
 //!
-//! The pattern holds every element's block (4×4 on (w, θ) taut, 6×6 on (u, w, θ) sagged)
-//! and every absorber with its host element's transverse unknowns, so that K, M and every
+//! The pattern holds every element's block (4×4 on (w, θ) taut, 6×6 on (u, w, θ) sagged),
+//! every absorber with its host element's transverse unknowns and every Stockbridge
+//! damper's arm tips with theirs, so that K, M and every
 //! damping matrix share it. Blocks are scattered element by element, in mesh order, then the
 //! devices in model order: each entry's sum is formed in that order, the same for every
 //! command.
 
-use super::coupling::PointCoupling;
+use super::coupling::{ClampCoupling, PointCoupling};
 use super::dofs::{DofMap, Fields};
 use crate::mesh::Mesh;
 use crate::sparse::{Pattern, SymCsc};
 use std::sync::Arc;
 
 /// The pattern of the system numbered by `dofs` on `mesh`, with the absorbers of
-/// `attachments` (couplings in model order; empty for the static problem).
-pub fn pattern(dofs: &DofMap, mesh: &Mesh, attachments: &[PointCoupling]) -> Arc<Pattern> {
+/// `attachments` (couplings in model order; empty for the static problem) and the arm tips
+/// of the Stockbridge dampers at `clamps` (model order), each coupled to its clamp's element.
+pub fn pattern(
+    dofs: &DofMap,
+    mesh: &Mesh,
+    attachments: &[PointCoupling],
+    clamps: &[ClampCoupling],
+) -> Arc<Pattern> {
     let mut pairs = Vec::new();
     let mut block = |d: &[Option<usize>]| {
         for a in d.iter().flatten() {
@@ -34,6 +41,14 @@ pub fn pattern(dofs: &DofMap, mesh: &Mesh, attachments: &[PointCoupling]) -> Arc
             pairs.push((y, y));
             for d in pc.dofs.iter().flatten() {
                 pairs.push((y, *d));
+            }
+        }
+    }
+    for (cc, tips) in clamps.iter().zip(&dofs.stockbridge) {
+        let all: Vec<usize> = cc.point.dofs.iter().chain(tips).flatten().copied().collect();
+        for a in &all {
+            for b in &all {
+                pairs.push((*a, *b));
             }
         }
     }

@@ -154,7 +154,8 @@ pub struct DeviceLoad {
     pub element: usize,
     /// Local coordinate in the host element.
     pub xi: f64,
-    /// Weight carried at the clamp (N): in-span mass and absorber mass times g.
+    /// Weight carried at the clamp (N): in-span mass and absorber mass (or a Stockbridge
+    /// damper's whole mass) times g.
     pub weight_n: f64,
 }
 
@@ -466,9 +467,18 @@ pub fn solve(
                 weight_n: (a.mass_kg + md) * g,
             }
         })
+        .chain(model.stockbridges.iter().map(|s| {
+            // a damper hangs from its clamp: its whole weight acts there
+            let (element, xi) = mesh.locate(s.position_m);
+            DeviceLoad {
+                element,
+                xi,
+                weight_n: s.damper.mass_kg() * g,
+            }
+        }))
         .collect();
     let dofs = dofs::number_static(model, &mesh);
-    let pattern = scatter::pattern(&dofs, &mesh, &[]);
+    let pattern = scatter::pattern(&dofs, &mesh, &[], &[]);
     let problem = Problem {
         mesh: &mesh,
         dofs,

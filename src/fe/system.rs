@@ -1,7 +1,7 @@
 //! The discretised span: mesh, numbering, couplings and the global matrices K, M and C,
 //! all on one sparse pattern.
 
-use super::coupling::PointCoupling;
+use super::coupling::{ClampCoupling, MessengerLoss, PointCoupling};
 use super::dofs::DofMap;
 use super::scatter;
 use crate::element;
@@ -37,8 +37,16 @@ pub struct System {
     pub tension_n: f64,
     /// Spring stiffness of each attachment's absorber (N/m), in model order.
     pub absorber_stiffness: Vec<Option<f64>>,
+    /// The two arms of each Stockbridge damper, in model order (towards −x, towards +x).
+    pub stockbridge_arms: Vec<[crate::aeolian::impedance::Arm; 2]>,
     /// Coupling of each attachment to the conductor, in model order.
     pub attachments: Vec<PointCoupling>,
+    /// Coupling of each Stockbridge damper's clamp to the conductor, in model order (its
+    /// clamp mass and arms are in K and M; the tips are [`DofMap::stockbridge`]).
+    pub stockbridges: Vec<ClampCoupling>,
+    /// The Stockbridge dampers' messenger loss (hysteretic and equivalent viscous), `None`
+    /// without dampers; neither is in [`System::c_devices`].
+    pub messenger_loss: Option<MessengerLoss>,
     /// Coupling of each force to the conductor, in model order.
     pub forces: Vec<PointCoupling>,
     /// The static state a sagged system is linearised about (`None` for the taut span);
@@ -80,6 +88,28 @@ impl System {
             if let (Some(y), Some(k)) = (y, k) {
                 let stretch = u[*y] - pc.displacement(u);
                 e += k * stretch * stretch;
+            }
+        }
+        e + self.stockbridge_energy(u)
+    }
+
+    /// The Stockbridge arms' part of uᵀKu: Σ qᵀ K_a q over the arms' local unknowns q.
+    pub fn stockbridge_energy(&self, u: &[f64]) -> f64 {
+        let mut e = 0.0;
+        for ((cc, tips), arms) in self
+            .stockbridges
+            .iter()
+            .zip(&self.dofs.stockbridge)
+            .zip(&self.stockbridge_arms)
+        {
+            for (side, arm) in arms.iter().enumerate() {
+                let q = cc.arm_motion(tips, side, u);
+                let k = arm.matrices().stiffness;
+                for a in 0..4 {
+                    for b in 0..4 {
+                        e += q[a] * k[a][b] * q[b];
+                    }
+                }
             }
         }
         e

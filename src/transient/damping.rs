@@ -1,5 +1,13 @@
 //! The conductor's damping as the time integration applies it: the modal ratio as Rayleigh
 //! damping fitted at two frequencies, the loss factor as its viscous equivalent.
+//!
+//! A Stockbridge damper's messengers lose energy hysteretically (EI_m(1 + iη)), which has
+//! no exact time-domain form. The time integration uses each arm's equivalent viscous
+//! damping [`crate::aeolian::impedance::Arm::equivalent_damping`]: a modal dashpot η ω_i in
+//! each of the arm's own modes on a fixed clamp, so that c = η k/ω holds exactly at each of
+//! the arm's own resonances ω_i, where a damper dissipates most; below a resonance it damps
+//! less than the hysteretic model, above it more (by ω/ω_i). The arm's rigid motion with
+//! the clamp is undamped, as with the hysteretic model.
 
 use crate::error::InputError;
 use crate::harmonic::ConductorDamping;
@@ -21,6 +29,9 @@ pub struct TimeDamping {
     pub loss_frequency_hz: Option<f64>,
     /// Coefficient η/ω_e on the bending stiffness K_b (s).
     pub loss_coefficient_s: f64,
+    /// Per Stockbridge damper, in model order: its name and the arms' own resonances (Hz)
+    /// at which its equivalent viscous damping equals the hysteretic loss (module docs).
+    pub stockbridges: Vec<(String, Vec<f64>)>,
 }
 
 impl TimeDamping {
@@ -89,7 +100,40 @@ impl TimeDamping {
             beta_s: beta,
             loss_frequency_hz,
             loss_coefficient_s,
+            stockbridges: model
+                .stockbridges
+                .iter()
+                .map(|s| {
+                    let f: Vec<f64> = s
+                        .damper
+                        .arms
+                        .iter()
+                        .flat_map(|a| a.clamped_modes())
+                        .map(|(lam, _)| lam.sqrt() / (2.0 * PI))
+                        .collect();
+                    (s.name.clone(), f)
+                })
+                .collect(),
         })
+    }
+
+    /// One line on the Stockbridge dampers' equivalent viscous damping, if any.
+    fn describe_stockbridges(&self) -> String {
+        if self.stockbridges.is_empty() {
+            return String::new();
+        }
+        let each: Vec<String> = self
+            .stockbridges
+            .iter()
+            .map(|(n, f)| {
+                let f: Vec<String> = f.iter().map(|f| format!("{f:.4}")).collect();
+                format!("{n} at {} Hz", f.join(", "))
+            })
+            .collect();
+        format!(
+            "; Stockbridge messengers' loss factor η as equivalent viscous damping, η·ω_i in each arm mode (c = η k/ω exact at the arms' own resonances: {})",
+            each.join("; ")
+        )
     }
 
     /// Viscous ratio of a bare-conductor mode at `f_hz` (Hz) from the Rayleigh terms,
@@ -108,7 +152,11 @@ impl TimeDamping {
     pub fn describe(&self) -> String {
         let d = &self.conductor;
         if !d.given || d.is_zero() {
-            return "the conductor is undamped (no [damping] or all zero); only absorber dashpots dissipate".into();
+            return format!(
+                "the conductor is undamped (no [damping] or all zero); only absorber dashpots{} dissipate{}",
+                if self.stockbridges.is_empty() { "" } else { " and Stockbridge messengers" },
+                self.describe_stockbridges()
+            );
         }
         let mut parts = Vec::new();
         if let Some((f1, f2)) = self.fit_hz {
@@ -135,7 +183,7 @@ impl TimeDamping {
             ));
         }
         format!(
-            "{}: C_c = {:.6e}·M_c + {:.6e}·K_c{}; plus absorber dashpots",
+            "{}: C_c = {:.6e}·M_c + {:.6e}·K_c{}; plus absorber dashpots{}",
             parts.join("; "),
             self.alpha_per_s,
             self.beta_s,
@@ -143,7 +191,8 @@ impl TimeDamping {
                 format!(" + {:.6e}·K_b", self.loss_coefficient_s)
             } else {
                 String::new()
-            }
+            },
+            self.describe_stockbridges()
         )
     }
 }

@@ -132,6 +132,10 @@ impl Transient {
         if damping.loss_coefficient_s > 0.0 {
             c_total = c_total.combine(1.0, &sys.bending_stiffness(), damping.loss_coefficient_s);
         }
+        if let Some(loss) = &sys.messenger_loss {
+            // the messengers' hysteretic loss as its equivalent viscous damping (damping.rs)
+            c_total = c_total.combine(1.0, &loss.viscous, 1.0);
+        }
         let pattern = sys.k.pattern().clone();
         let k_eff = BandMatrix::from_terms(
             &pattern,
