@@ -62,6 +62,21 @@
 //!
 //! on w. For eigenvalues c is ignored (the engine's modes are those of K and M too).
 //!
+//! A **Stockbridge damper** (clamp mass m_c, two arms) acts on its node's (w, θ). Each arm
+//! is the damper's model ([`crate::aeolian::impedance`]): a messenger cantilever of length l
+//! and rigidity EI_m(1 + iη) (its static stiffness, exact for a massless messenger; its
+//! consistent mass when it has one), a counterweight (m, J, c.g. offset e towards the clamp)
+//! on its tip; its matrices are written out here again, independently of the engine's.
+//! With A = K_a − ω² M_a on (base w, base θ, tip w, tip θ), condensing the tip leaves
+//!
+//! ```text
+//! S_arm = A_bb − A_bt A_tt⁻¹ A_tb,      θ_base = ±θ (+ for the arm towards +x)
+//! ```
+//!
+//! and the damper adds −m_c ω² on w plus both arms' S_arm, signs applied, at its node.
+//! J₀ gains, per arm, the number of negative eigenvalues of the 2 × 2 A_tt (the clamped
+//! arm's own frequencies below ω, by Sylvester as for the absorber).
+//!
 //! ## Devices a hair apart
 //!
 //! Between two devices δ apart the segment's entries are ~EI/δ³ (and T/δ), while what the
@@ -757,6 +772,7 @@ struct Layout {
     x: Vec<f64>,
     mass: Vec<f64>,
     absorbers: Vec<Vec<Suspended>>,
+    dampers: Vec<Vec<crate::aeolian::impedance::Stockbridge>>,
     w: Vec<Option<usize>>,
     theta: Vec<Option<usize>>,
     unknowns: usize,
@@ -780,6 +796,7 @@ impl Layout {
         let length = c.length_m;
         let mut points: Vec<f64> = vec![0.0, length];
         points.extend(model.attachments.iter().map(|a| a.position_m));
+        points.extend(model.stockbridges.iter().map(|s| s.position_m));
         points.extend(extra.iter().copied());
         points.sort_by(f64::total_cmp);
         let tol = MERGE_TOLERANCE * length;
@@ -808,6 +825,10 @@ impl Layout {
                 });
             }
         }
+        let mut dampers = vec![Vec::new(); nodes];
+        for s in &model.stockbridges {
+            dampers[nearest(&x, s.position_m)].push(s.damper);
+        }
         let bending = c.flexural_rigidity_nm2 > 0.0;
         let mut next = 0;
         let mut w = vec![None; nodes];
@@ -833,6 +854,7 @@ impl Layout {
             x,
             mass,
             absorbers,
+            dampers,
             w,
             theta,
             unknowns: next,
@@ -935,12 +957,12 @@ impl Layout {
     }
 
     /// Calls `add(i, j, v)` for every entry of the global D (both triangles) in the
-    /// coordinates `co`, given the segments and each node's point stiffness on w.
+    /// coordinates `co`, given the segments and each node's point stiffness on (w, θ).
     fn assemble<S: Num>(
         &self,
         segs: &[Seg<S>],
         co: &Coordinates<S>,
-        point: &[S],
+        point: &[[[S; 2]; 2]],
         mut add: impl FnMut(usize, usize, S),
     ) {
         let zero = S::of(0.0);
@@ -1002,8 +1024,16 @@ impl Layout {
         for (map, p) in co.maps.iter().zip(point) {
             for (i, ci) in map {
                 for (j, cj) in map {
-                    if ci[0] != zero && cj[0] != zero {
-                        add(*i, *j, *p * ci[0] * cj[0]);
+                    let mut v = zero;
+                    for a in 0..2 {
+                        for b in 0..2 {
+                            if ci[a] != zero && cj[b] != zero && p[a][b] != zero {
+                                v = v + ci[a] * p[a][b] * cj[b];
+                            }
+                        }
+                    }
+                    if v != zero {
+                        add(*i, *j, v);
                     }
                 }
             }
@@ -1019,17 +1049,27 @@ impl Layout {
         let segs = self.segments(&waves);
         let w2 = omega * omega;
         let mut j0: usize = segs.iter().map(Seg::clamped_count).sum();
-        let point: Vec<f64> = self
+        let point: Vec<[[f64; 2]; 2]> = self
             .mass
             .iter()
             .zip(&self.absorbers)
-            .map(|(m, abs)| {
-                let mut p = -m * w2;
+            .zip(&self.dampers)
+            .map(|((m, abs), dampers)| {
+                let mut p = [[-m * w2, 0.0], [0.0, 0.0]];
                 for a in abs {
                     if a.mass * w2 > a.stiffness {
                         j0 += 1;
                     }
-                    p += -a.stiffness * a.mass * w2 / (a.stiffness - a.mass * w2);
+                    p[0][0] += -a.stiffness * a.mass * w2 / (a.stiffness - a.mass * w2);
+                }
+                for d in dampers {
+                    let (s, below) = damper_stiffness(d, omega, false);
+                    j0 += below;
+                    for a in 0..2 {
+                        for b in 0..2 {
+                            p[a][b] += s[a][b].re;
+                        }
+                    }
                 }
                 p
             })
@@ -1090,6 +1130,84 @@ impl Layout {
 }
 
 /// Index of the node of the ascending `x` closest to `p`.
+/// A Stockbridge damper's dynamic stiffness on its clamp's (w, θ) at ω (rad/s), the arms'
+/// messengers with EI(1 + iη) when `loss` (else undamped), and the number of the clamped
+/// arms' own frequencies below ω (module docs, *Devices*). The arm matrices are written out
+/// here, not taken from the engine.
+fn damper_stiffness(
+    d: &crate::aeolian::impedance::Stockbridge,
+    omega: f64,
+    loss: bool,
+) -> ([[C64; 2]; 2], usize) {
+    let w2 = omega * omega;
+    let zero = C64::new(0.0, 0.0);
+    let mut s = [[C64::new(-w2 * d.clamp_mass_kg, 0.0), zero], [zero, zero]];
+    let mut below = 0;
+    for (arm, dir) in d.arms.iter().zip([-1.0, 1.0]) {
+        let l = arm.length_m;
+        let ei = C64::new(
+            arm.messenger_ei_nm2,
+            if loss {
+                arm.messenger_ei_nm2 * arm.loss_factor
+            } else {
+                0.0
+            },
+        );
+        // cantilever stiffness EI/l³ and consistent mass m l/420 on (w_b, θ_b, w_t, θ_t)
+        let ks = [
+            [12.0, 6.0 * l, -12.0, 6.0 * l],
+            [6.0 * l, 4.0 * l * l, -6.0 * l, 2.0 * l * l],
+            [-12.0, -6.0 * l, 12.0, -6.0 * l],
+            [6.0 * l, 2.0 * l * l, -6.0 * l, 4.0 * l * l],
+        ];
+        let ms = [
+            [156.0, 22.0 * l, 54.0, -13.0 * l],
+            [22.0 * l, 4.0 * l * l, 13.0 * l, -3.0 * l * l],
+            [54.0, 13.0 * l, 156.0, -22.0 * l],
+            [-13.0 * l, -3.0 * l * l, -22.0 * l, 4.0 * l * l],
+        ];
+        let (kf, mf) = (1.0 / (l * l * l), arm.messenger_mass_kg_m * l / 420.0);
+        let mut a = [[zero; 4]; 4];
+        for i in 0..4 {
+            for j in 0..4 {
+                a[i][j] = ei * C64::new(ks[i][j] * kf, 0.0) - C64::new(w2 * mf * ms[i][j], 0.0);
+            }
+        }
+        // the counterweight's c.g. at w_t − e θ_t
+        let (m, e, j) = (arm.mass_kg, arm.cg_offset_m, arm.rotary_inertia_kg_m2);
+        a[2][2] -= C64::new(w2 * m, 0.0);
+        a[2][3] += C64::new(w2 * m * e, 0.0);
+        a[3][2] += C64::new(w2 * m * e, 0.0);
+        a[3][3] -= C64::new(w2 * (m * e * e + j), 0.0);
+        // negative eigenvalues of the real tip block (undamped)
+        let (p, q, r) = (a[2][2].re, a[2][3].re, a[3][3].re);
+        let det = p * r - q * q;
+        below += if det < 0.0 {
+            1
+        } else if p + r < 0.0 {
+            2
+        } else {
+            0
+        };
+        // S = A_bb − A_bt A_tt⁻¹ A_tb
+        let dt = a[2][2] * a[3][3] - a[2][3] * a[3][2];
+        let inv = [[a[3][3] / dt, -a[2][3] / dt], [-a[3][2] / dt, a[2][2] / dt]];
+        let sign = [1.0, dir];
+        for i in 0..2 {
+            for k in 0..2 {
+                let mut v = a[i][k];
+                for p in 0..2 {
+                    for q in 0..2 {
+                        v -= a[i][2 + p] * inv[p][q] * a[2 + q][k];
+                    }
+                }
+                s[i][k] += v * C64::new(sign[i] * sign[k], 0.0);
+            }
+        }
+    }
+    (s, below)
+}
+
 fn nearest(x: &[f64], p: f64) -> usize {
     let i = x.partition_point(|&xi| xi < p);
     match i {
@@ -1294,15 +1412,25 @@ fn solve_harmonic(
     x_points_m: &[f64],
 ) -> Result<Vec<C64>, SolveError> {
     let w2 = omega * omega;
-    let point: Vec<C64> = layout
+    let zero = C64::new(0.0, 0.0);
+    let point: Vec<[[C64; 2]; 2]> = layout
         .mass
         .iter()
         .zip(&layout.absorbers)
-        .map(|(m, abs)| {
-            let mut p = C64::new(-m * w2, 0.0);
+        .zip(&layout.dampers)
+        .map(|((m, abs), dampers)| {
+            let mut p = [[C64::new(-m * w2, 0.0), zero], [zero, zero]];
             for a in abs {
                 let ks = C64::new(a.stiffness, omega * a.damping);
-                p -= ks * C64::new(a.mass * w2, 0.0) / (ks - C64::new(a.mass * w2, 0.0));
+                p[0][0] -= ks * C64::new(a.mass * w2, 0.0) / (ks - C64::new(a.mass * w2, 0.0));
+            }
+            for d in dampers {
+                let (s, _) = damper_stiffness(d, omega, true);
+                for a in 0..2 {
+                    for b in 0..2 {
+                        p[a][b] += s[a][b];
+                    }
+                }
             }
             p
         })
@@ -1321,7 +1449,6 @@ fn solve_harmonic(
         rhs[*k] += c[0] * C64::new(amplitude_n, 0.0);
     }
     let v = dense_solve(d, rhs, n)?;
-    let zero = C64::new(0.0, 0.0);
     let nodal = |map: &[(usize, [C64; 2])]| {
         map.iter().fold([zero, zero], |acc, (k, c)| {
             [acc[0] + c[0] * v[*k], acc[1] + c[1] * v[*k]]

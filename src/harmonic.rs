@@ -302,7 +302,10 @@ fn dynamic_entries(sys: &System, d: &ConductorDamping, kb: Option<&SymCsc>) -> V
             }
             let (kc, mc) = (v(&sys.k_conductor, k), v(&sys.m_conductor, k));
             let kb = kb.map_or(0.0, |kb| v(kb, k));
-            let messenger = sys.messenger_loss.as_ref().map_or(0.0, |l| v(&l.hysteretic, k));
+            let messenger = sys
+                .messenger_loss
+                .as_ref()
+                .map_or(0.0, |l| v(&l.hysteretic, k));
             out.push(Entry {
                 i,
                 j,

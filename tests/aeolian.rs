@@ -650,7 +650,8 @@ fn a_stockbridge_in_the_harmonic_solve_balances_the_input_power() {
     let h = Harmonic::new(&m, &sys).unwrap();
     let mut bare = m.clone();
     bare.stockbridges.clear();
-    let hb = Harmonic::new(&bare, &sys).unwrap();
+    let sys_bare = spanfe::fe::discretise(&bare, sys.mesh.clone()).unwrap();
+    let hb = Harmonic::new(&bare, &sys_bare).unwrap();
     for f in [11.26, 18.3, 25.0, 38.1] {
         let r = h.response(f, 11).unwrap();
         assert!(r.stockbridge_power_w > 0.0);

@@ -45,7 +45,14 @@ pub fn pattern(
         }
     }
     for (cc, tips) in clamps.iter().zip(&dofs.stockbridge) {
-        let all: Vec<usize> = cc.point.dofs.iter().chain(tips).flatten().copied().collect();
+        let all: Vec<usize> = cc
+            .point
+            .dofs
+            .iter()
+            .chain(tips)
+            .flatten()
+            .copied()
+            .collect();
         for a in &all {
             for b in &all {
                 pairs.push((*a, *b));
