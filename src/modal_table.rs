@@ -263,24 +263,31 @@ pub fn formula_frequencies(model: &Model, n: usize) -> (Option<f64>, Option<f64>
 /// The force each attachment exerts on the conductor in `mode` (position m, amplitude N):
 /// its in-span mass's inertia m ω² w and its absorber spring's k (y − w); then each
 /// Stockbridge damper's, its clamp mass's inertia and the shear of its messengers at the
-/// clamp, the base-w row of (K_a − ω² M_a) q per arm (the moment they apply bends the
-/// conductor less and is not counted).
+/// clamp, the base-w row of (K_a − ω² M_a) q per arm, and the moment C of the base-θ rows as
+/// the couple of forces C/ℓ_b one boundary-layer width ℓ_b = √(EI/T) apart that bends the
+/// conductor the same way.
 fn device_forces(model: &Model, sys: &System, mode: &modal::Mode) -> Vec<(f64, f64)> {
+    let c = &model.conductor;
+    let layer = (c.flexural_rigidity_nm2 / c.tension_n).sqrt();
     let dampers = model
         .stockbridges
         .iter()
         .zip(&sys.stockbridges)
         .zip(&sys.dofs.stockbridge)
-        .map(|((sb, cc), tips)| {
+        .flat_map(|((sb, cc), tips)| {
             let mut f = sb.damper.clamp_mass_kg * mode.lambda * cc.point.displacement(&mode.vector);
+            let mut moment = 0.0;
             for (side, arm) in sb.damper.arms.iter().enumerate() {
                 let q = cc.arm_motion(tips, side, &mode.vector);
                 let am = arm.matrices();
+                let dir = if side == 0 { -1.0 } else { 1.0 };
                 for b in 0..4 {
                     f -= (am.stiffness[0][b] - mode.lambda * am.mass[0][b]) * q[b];
+                    moment -= dir * (am.stiffness[1][b] - mode.lambda * am.mass[1][b]) * q[b];
                 }
             }
-            (sb.position_m, f.abs())
+            let couple = if layer > 0.0 { moment / layer } else { 0.0 };
+            [(sb.position_m, f.abs()), (sb.position_m, couple.abs())]
         });
     let mut out: Vec<(f64, f64)> = model
         .attachments

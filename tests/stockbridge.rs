@@ -111,7 +111,7 @@ fn the_damper_on_a_fixed_clamp_has_its_arms_own_frequencies_the_poles_of_its_imp
 #[test]
 fn a_span_with_dampers_has_the_exact_solvers_modes_count_and_frequencies() {
     // 40 m of Drake, one Z5 damper 1 m from each clamp; the band holds all four arm
-    // resonances (18–175 Hz)
+    // resonances (11.3–66.2 Hz)
     let text = drake(
         40.0,
         &format!(
