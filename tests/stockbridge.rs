@@ -4,6 +4,8 @@
 //! superposition against the direct harmonic solve, and the time response's steady state
 //! against a frequency-domain solve with the same equivalent viscous damping.
 
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 
 use common::model;

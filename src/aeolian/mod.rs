@@ -11,10 +11,11 @@
 //! for each device configuration.
 //!
 //! Stockbridge dampers enter the balance through their exact frequency-domain impedance at
-//! the mode's amplitude under them; they are not (yet) unknowns of the finite-element
-//! system, so the mode shape is that of the span without them (their mass loading is left
-//! out, as in the classical EBM). The absorber and the robot are in the system, so their
-//! effect on the mode shape is included.
+//! the mode's amplitude under them. Their arms are unknowns of the finite-element system
+//! (`modes`, `harmonic`, `transient`), but the balance takes the mode shapes of the span
+//! without them, so that their own arm resonances are not taken for locked-in conductor
+//! modes (their mass loading is left out of the shape, as in the classical EBM). The
+//! absorber and the robot are in the system, so their effect on the mode shape is included.
 
 pub mod balance;
 pub mod chart;
