@@ -86,18 +86,18 @@
 //!
 //! ## Mass
 //!
-//! Mass per reference length μ (kg/m). The consistent mass of the element's own fields
-//! (Hermite w, quadratic u with the bubble) is condensed with the static relation α = G q
-//! of the tangent (Guyan reduction: the bubble's axial natural frequency, ≈ √(10 EA/μ)/h,
-//! is orders of magnitude above the transverse band, and the reduction is a Ritz
-//! projection, so its error is second order in the bubble's dynamic part). The axial
-//! motion that keeps the sagged conductor's length (u' ≈ −y'w', a share ≈ (8d/L)²/3 of a
-//! transverse mode's kinetic energy) is so carried with its consistent mass, to O(h⁴).
-//! The price is paid by the longitudinal waves, whose bubble the static condensation
-//! leaves at rest: they see the consistent bar mass, with frequency error (kh)²/24 for an
-//! axial wavenumber k = ω√(μ/EA) (a lumped–consistent average, −(kh)⁴/480 on waves, would
-//! put an O((h/L)²(8d/L)²) error on every stretching transverse mode instead).
-//! [`mass`] is the straight-chord case; [`Linearisation::mass`] the general one.
+//! Mass per reference length μ (kg/m): the consistent mass of the element's own fields,
+//! Hermite w and quadratic u with the bubble ([`Linearisation::mass_with_bubble`]). The
+//! dynamic system keeps the bubble as an unknown of each element (see
+//! [`crate::fe::dofs::number`]) with the uncondensed tangent [`Linearisation::tangent`]:
+//! condensed statically (Guyan, [`Linearisation::mass`]), the bubble stays at rest in
+//! longitudinal waves, which then see the linear bar's consistent mass and a frequency error
+//! (kh)²/24 for the axial wavenumber k = ω√(μ/EA): 4·10⁻⁷ on the lowest longitudinal mode of
+//! a 300 m Drake span on 1000 elements, against 3·10⁻¹¹ with the bubble as an unknown. A
+//! lumped–consistent average of the bar mass, the classical cure on straight bars, puts an
+//! O((h/L)²(8d/L)²) error on every stretching transverse mode instead (measured: 1.6·10⁻⁷ on
+//! the same span's 7.68 Hz in-plane mode).
+//! [`mass`] is the straight-chord case.
 //!
 //! Local order of the element's unknowns: (u₁, w₁, θ₁, u₂, w₂, θ₂).
 
