@@ -69,6 +69,13 @@ pub const SECONDS_PER_MODE_UNKNOWN: f64 = 1.5e-6;
 /// Bytes per (mode × unknown) of a modal solve: the vectors, the Lanczos bases and the
 /// table's copies (measured 17).
 pub const BYTES_PER_MODE_UNKNOWN: f64 = 24.0;
+/// Bytes per unknown one thread holds while it solves a Lanczos slice without keeping the
+/// vectors: the basis and its M-products (up to 3 × modes per slice + 40 + restarts' room
+/// columns of each), the locked vectors and the Ritz vectors (measured TBD).
+pub const BYTES_PER_SLICE_UNKNOWN: f64 = 2400.0;
+/// Bytes per node, antinode or loop length of a table that does not keep its vectors: the
+/// row's numbers and the JSON text written for them (measured TBD).
+pub const BYTES_PER_TABLE_ENTRY: f64 = 60.0;
 /// Seconds per (frequency × unknown) of a harmonic solve, complex factorisation included
 /// (measured 5.4e-7).
 pub const SECONDS_PER_FREQUENCY_UNKNOWN: f64 = 1e-6;
@@ -165,10 +172,24 @@ pub fn modes_below(model: &Model, f_hz: f64) -> f64 {
     n + model.absorber_count() as f64
 }
 
-/// The estimate of a modal job (`modes`, and each configuration of a study): the mesh the job
-/// would choose first, and the modes asked for or counted in the band. The dense solver is
-/// refused past [`dense::MAX_UNKNOWNS`] here, before the mesh is built.
+/// The estimate of a modal job (`modes`, and each configuration of a study) that keeps every
+/// eigenvector ([`modes_with`] with `keep_vectors`).
 pub fn modes(model: &Model, request: Request, method: Method) -> Result<Estimate, Error> {
+    modes_with(model, request, method, true)
+}
+
+/// The estimate of a modal job: the mesh the job would choose first, and the modes asked for
+/// or counted in the band. With `keep_vectors` the memory grows as modes × unknowns; without
+/// ([`crate::modal::Settings::keep_vectors`] off) each thread holds one slice's Lanczos basis
+/// and the table holds only the rows, whose nodes, antinodes and loops grow as the square of
+/// the highest mode number. The dense solver is refused past [`dense::MAX_UNKNOWNS`] here,
+/// before the mesh is built.
+pub fn modes_with(
+    model: &Model,
+    request: Request,
+    method: Method,
+    keep_vectors: bool,
+) -> Result<Estimate, Error> {
     let design = crate::modal_table::design_frequency(model, request);
     let choice = mesh::choose(model, design);
     choice.require_resolved(model)?;
@@ -184,19 +205,30 @@ pub fn modes(model: &Model, request: Request, method: Method) -> Result<Estimate
             ),
         )));
     }
-    let count = match request {
-        Request::Lowest(k) => k as f64,
+    // the modes counted, and the highest mode number below the lowest and the highest
+    let (count, ranks) = match request {
+        Request::Lowest(k) => (k as f64, (0.0, k as f64)),
         Request::Band { lo_hz, hi_hz } => {
-            (modes_below(model, hi_hz) - modes_below(model, lo_hz)).max(0.0) + 1.0
+            let (a, b) = (modes_below(model, lo_hz), modes_below(model, hi_hz));
+            ((b - a).max(0.0) + 1.0, (a, b + 1.0))
         }
     };
     // a modal solve never holds more modes than unknowns
-    let count = count.min(n as f64);
     let nf = n as f64;
+    let count = count.min(nf);
+    let held = if keep_vectors {
+        BYTES_PER_MODE_UNKNOWN * count * nf
+    } else {
+        // mode r has about r nodes, r antinodes and r loops: Σ 3r over the modes
+        let (a, b) = (ranks.0.min(nf), ranks.1.min(nf));
+        let entries = 1.5 * (b * b - a * a).max(0.0);
+        BYTES_PER_SLICE_UNKNOWN * nf * rayon::current_num_threads() as f64
+            + BYTES_PER_TABLE_ENTRY * entries
+    };
     Ok(Estimate {
         unknowns: n,
         what: format!("{} modes", fmt_count(count)),
-        memory_bytes: BYTES_PER_MODE_UNKNOWN * count * nf + BYTES_PER_UNKNOWN * nf,
+        memory_bytes: held + BYTES_PER_UNKNOWN * nf,
         seconds: SECONDS_PER_MODE_UNKNOWN * count.max(1.0) * nf,
     })
 }

@@ -713,14 +713,35 @@ pub fn fixed(model: &Model, elements: usize) -> Mesh {
 /// A mesh of `model` with `elements` elements' bulk length, graded into the boundary layers
 /// of clamps and devices for the model's tolerance at `f_hz` (Hz), as [`choose`] builds it.
 pub fn graded(model: &Model, elements: usize, f_hz: f64) -> Mesh {
-    build(model, elements, model.mesh.tolerance, f_hz.max(1e-9), true).0
+    build(
+        model,
+        elements,
+        model.mesh.tolerance,
+        f_hz.max(frequency_floor_hz(model)),
+        true,
+    )
+    .0
+}
+
+/// The lowest design frequency (Hz) a mesh is chosen for: 10⁻⁹ of the bare span's
+/// fundamental, so that a job asking for 0 Hz still sees a wavelength, in any units.
+pub fn frequency_floor_hz(model: &Model) -> f64 {
+    let c = &model.conductor;
+    let f1 = crate::analytic::pinned_beam_frequency_hz(
+        1,
+        c.length_m,
+        c.tension_n,
+        c.flexural_rigidity_nm2,
+        c.mass_per_length_kg_m,
+    );
+    (1e-9 * f1).max(f64::MIN_POSITIVE)
 }
 
 /// Chooses the mesh for a job whose highest frequency of interest is `f_max_hz`.
 pub fn choose(model: &Model, f_max_hz: f64) -> MeshChoice {
     let c = &model.conductor;
     let length = c.length_m;
-    let f_design = f_max_hz.max(1e-9);
+    let f_design = f_max_hz.max(frequency_floor_hz(model));
     let mut capped = false;
     let elements = match model.mesh.elements {
         Some(n) => n,

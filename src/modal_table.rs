@@ -14,7 +14,6 @@ use crate::mesh::{self, MeshChoice};
 use crate::modal::{self, Certificate, Method, Request, Settings};
 use crate::model::{Model, Support};
 use crate::shape;
-use rayon::prelude::*;
 
 /// A device's share of one mode.
 #[derive(Debug, Clone, PartialEq)]
@@ -83,7 +82,9 @@ pub struct ModalTable {
     pub rows: Vec<ModeRow>,
     /// The discretised system (for shapes, plots and exports).
     pub system: System,
-    /// The modes' vectors, in row order.
+    /// The modes' vectors, in row order; empty when the job ran with
+    /// [`Settings::keep_vectors`] off (the rows were read slice by slice and the vectors
+    /// dropped).
     pub vectors: Vec<Vec<f64>>,
 }
 
@@ -194,18 +195,19 @@ pub fn analyse(
         }
         choice.require_resolved(model)?;
         let system = fe::discretise(model, choice.mesh.clone())?;
-        let spectrum = modal::solve(&system, request, settings)?;
+        // each slice reads its modes' rows while it still holds their vectors
+        let (spectrum, rows) = modal::solve_with(&system, request, settings, |m| {
+            row(model, &system, &choice, m)
+        })?;
         let f_top = spectrum.modes.last().map_or(0.0, |m| m.frequency_hz());
         if !choice.fixed_by_model && f_top > design * 1.0001 {
             design = f_top * 1.05;
             continue;
         }
-        let rows: Vec<ModeRow> = spectrum
-            .modes
-            .par_iter()
-            .map(|m| row(model, &system, &choice, m))
-            .collect();
-        let vectors = spectrum.modes.into_iter().map(|m| m.vector).collect();
+        let vectors = match settings.keep_vectors {
+            true => spectrum.modes.into_iter().map(|m| m.vector).collect(),
+            false => Vec::new(),
+        };
         let table = ModalTable {
             dofs: system.len(),
             mesh: choice,

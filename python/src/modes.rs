@@ -234,6 +234,8 @@ pub fn run(
     };
     let settings = Settings {
         method,
+        // the vectors are only read for `shapes`: without it none outlives its slice
+        keep_vectors: shapes,
         ..Settings::default()
     };
     if shapes && !(2..=1_000_000).contains(&stations) {

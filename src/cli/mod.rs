@@ -293,7 +293,12 @@ fn cmd_modes(argv: &[String]) -> Result<(), Error> {
         // enough modes for every one the plot names
         (None, None) => Request::Lowest(view.highest().max(12)),
     };
-    let mut settings = Settings::default();
+    let mut settings = Settings {
+        // only the plot draws shapes: without it the table is read slice by slice and no
+        // eigenvector is kept, so memory does not grow with the number of modes
+        keep_vectors: args.get("plot").is_some(),
+        ..Settings::default()
+    };
     if let Some(s) = args.get("solver") {
         settings.method = match s {
             "auto" => Method::Auto,
@@ -311,7 +316,7 @@ fn cmd_modes(argv: &[String]) -> Result<(), Error> {
     crate::warnings::report(&model);
     note_stockbridges(&model, "modes");
     let key = if count.is_some() { "--count" } else { "--band" };
-    crate::budget::modes(&model, request, settings.method)?.check(
+    crate::budget::modes_with(&model, request, settings.method, settings.keep_vectors)?.check(
         key,
         "ask for fewer modes or a narrower band, or set a coarser [mesh] tolerance",
     )?;

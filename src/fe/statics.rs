@@ -340,6 +340,10 @@ struct Problem<'a> {
     devices: Vec<DeviceLoad>,
     /// The free u of the right end, pulled by H.
     right_u: usize,
+    /// Weight of each residual row in its norms: 1 on the force rows (u, w), 1/h̄ on the
+    /// moment rows (θ), h̄ the mean element length, so that a norm is a force in any units
+    /// (a plain norm would weigh moments against forces by the unit of length).
+    row_weight: Vec<f64>,
 }
 
 /// Residual, its derivatives and scales at one state. The constraint is the right end's
@@ -437,12 +441,21 @@ impl Problem<'_> {
     }
 }
 
-fn norm_inf(v: &[f64]) -> f64 {
-    v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
-}
+impl Problem<'_> {
+    /// ‖r‖∞ of a residual with its moment rows weighted ([`Problem::row_weight`]) (N).
+    fn norm_inf(&self, r: &[f64]) -> f64 {
+        r.iter()
+            .zip(&self.row_weight)
+            .fold(0.0f64, |m, (x, w)| m.max((x * w).abs()))
+    }
 
-fn norm2_sq(v: &[f64]) -> f64 {
-    v.iter().map(|x| x * x).sum()
+    /// ‖r‖₂² of a residual with its moment rows weighted (N²).
+    fn norm2_sq(&self, r: &[f64]) -> f64 {
+        r.iter()
+            .zip(&self.row_weight)
+            .map(|(x, w)| (x * w).powi(2))
+            .sum()
+    }
 }
 
 /// Solves the static equilibrium of `model` (which must pass [`requirements`]) on `mesh`.
@@ -480,10 +493,17 @@ pub fn solve(
         h_target,
         devices,
         right_u: 0,
+        row_weight: Vec::new(),
     };
     let nodes = mesh.x.len();
+    let mut row_weight = vec![1.0; problem.dofs.len];
+    let arm = mesh.length() / mesh.elements() as f64;
+    for d in problem.dofs.theta.iter().flatten() {
+        row_weight[*d] = 1.0 / arm;
+    }
     let problem = Problem {
         right_u: problem.dofs.u[nodes - 1].expect("the static numbering frees the right u"),
+        row_weight,
         ..problem
     };
     // the straight chord at tension H: ρ = 1/(1 + H/EA)
@@ -678,7 +698,6 @@ fn predict(
         }
         (a, slope)
     };
-    let length = p.mesh.length();
     let mut sigma = 1.0;
     for _ in 0..30 {
         let (mut gap, mut dgap) = (0.0, 0.0);
@@ -690,7 +709,8 @@ fn predict(
         }
         let step = gap / dgap;
         sigma -= step;
-        if step.abs() <= 1e-15 * length {
+        // σ is a ratio of lengths: stop at round-off of 1
+        if step.abs() <= 1e-15 {
             break;
         }
     }
@@ -734,12 +754,12 @@ fn newton(
     let u_scale = length * p.h_target / p.ea;
     let scaled = |ev: &Evaluation| {
         (
-            norm_inf(&ev.residual) / load_scale,
+            p.norm_inf(&ev.residual) / load_scale,
             ev.constraint.abs() / u_scale,
         )
     };
     let merit = |ev: &Evaluation| {
-        norm2_sq(&ev.residual) / load_scale.powi(2) + (ev.constraint / u_scale).powi(2)
+        p.norm2_sq(&ev.residual) / load_scale.powi(2) + (ev.constraint / u_scale).powi(2)
     };
     let mut previous: Option<f64> = None;
     for it in 0..=settings.max_iterations {
@@ -748,9 +768,9 @@ fn newton(
         let floor = round_off_floor(p, nodal, ev.max_axial_force);
         // converged: below the tolerance, or at the round-off floor where Newton has
         // stopped making (quadratic) progress
-        let strict = norm_inf(&ev.residual) <= settings.tolerance * load_scale
+        let strict = p.norm_inf(&ev.residual) <= settings.tolerance * load_scale
             && ev.constraint.abs() <= settings.tolerance * u_scale;
-        let at_floor = norm_inf(&ev.residual) <= floor
+        let at_floor = p.norm_inf(&ev.residual) <= floor
             && ev.constraint.abs()
                 <= (settings.tolerance * u_scale).max(64.0 * f64::EPSILON * length);
         let stagnant = previous.is_some_and(|p| rr.max(rg) > 0.1 * p);

@@ -175,6 +175,19 @@ pub fn slice(
     let fuzz = EDGE_FUZZ * b.abs().max(a.abs());
     let in_window = |lambda: f64| lambda >= a - fuzz && lambda < b + fuzz;
     let edge_distance = |lambda: f64| (lambda - a).abs().min((lambda - b).abs());
+    // start vectors weighted by 1/√Mᵢᵢ: the same physical vector whatever the units of each
+    // unknown (m, rad, or a mass's own displacement), so that a change of units changes the
+    // iteration by rounding alone
+    let weight: Vec<f64> = (0..n)
+        .map(|i| {
+            let d = m.get(i, i);
+            if d > 0.0 {
+                1.0 / d.sqrt()
+            } else {
+                1.0
+            }
+        })
+        .collect();
     for _run in 0..=settings.restarts {
         let remaining = expected - found.len();
         let room = n - locked.len();
@@ -184,7 +197,9 @@ pub fn slice(
         let max_steps = room.min(3 * remaining + 40 + 2 * locked.len());
         let mut basis = Basis::with_capacity(n, max_steps + 1);
         // start vector: random, M-orthogonal to the locked vectors, M-normalised
-        r.iter_mut().for_each(|v| *v = rng.next());
+        r.iter_mut()
+            .zip(&weight)
+            .for_each(|(v, w)| *v = rng.next() * w);
         locked.orthogonalise(&mut r, &mut h);
         m.mul_vec(&r, &mut mr);
         let nrm = dot(&r, &mr).sqrt();

@@ -73,6 +73,11 @@ pub struct Settings {
     pub modes_per_slice: usize,
     /// Lanczos convergence and restarts.
     pub lanczos: lanczos::LanczosSettings,
+    /// Keep every mode's eigenvector to the end (default `true`). With `false` each slice
+    /// reduces its modes ([`solve_with`]) and drops the vectors, so memory stays
+    /// O(unknowns × modes per slice × threads) however many modes the band holds, and
+    /// [`Mode::vector`] comes back empty.
+    pub keep_vectors: bool,
 }
 
 impl Default for Settings {
@@ -82,6 +87,7 @@ impl Default for Settings {
             dense_limit: 120,
             modes_per_slice: 10,
             lanczos: lanczos::LanczosSettings::default(),
+            keep_vectors: true,
         }
     }
 }
@@ -93,7 +99,8 @@ pub struct Mode {
     pub n: usize,
     /// λ = ω² (rad²/s²).
     pub lambda: f64,
-    /// Eigenvector over the system's unknowns, φᵀMφ = 1, first loop positive.
+    /// Eigenvector over the system's unknowns, φᵀMφ = 1, first loop positive; empty when
+    /// the solve ran with [`Settings::keep_vectors`] off.
     pub vector: Vec<f64>,
     /// Normwise backward error ‖Kφ − λMφ‖∞ / ((‖K‖∞ + |λ|‖M‖∞)‖φ‖∞): round-off level
     /// for a converged pair.
@@ -206,6 +213,23 @@ pub fn count_below(sys: &System, sigma: f64) -> Result<(usize, f64), SolveError>
 
 /// Solves for the requested modes.
 pub fn solve(sys: &System, request: Request, settings: &Settings) -> Result<Spectrum, SolveError> {
+    solve_with(sys, request, settings, |_| ()).map(|(spectrum, _)| spectrum)
+}
+
+/// Solves for the requested modes and reduces each finished mode (sign fixed, Rayleigh
+/// quotient and backward error computed) with `reduce` inside the slice that found it,
+/// so that with [`Settings::keep_vectors`] off no eigenvector outlives its slice. Returns
+/// the spectrum and one reduction per mode, in the same order.
+pub fn solve_with<R, F>(
+    sys: &System,
+    request: Request,
+    settings: &Settings,
+    reduce: F,
+) -> Result<(Spectrum, Vec<R>), SolveError>
+where
+    R: Send,
+    F: Fn(&Mode) -> R + Sync,
+{
     let n = sys.len();
     let method = match settings.method {
         Method::Auto if n <= settings.dense_limit => Method::Dense,
@@ -226,40 +250,48 @@ pub fn solve(sys: &System, request: Request, settings: &Settings) -> Result<Spec
         below_hi,
     };
     // K and M in band form once: the Lanczos steps and the residuals multiply by them
-    let bands = (
-        BandMatrix::from_terms(sys.k.pattern(), &[(&sys.k, 1.0)]),
-        BandMatrix::from_terms(sys.m.pattern(), &[(&sys.m, 1.0)]),
-    );
-    let (mut modes, slices) = match method {
-        Method::Dense => (dense_modes(sys, &certificate)?, 0),
-        _ => sliced_modes(sys, &bands.1, &certificate, settings)?,
+    let finisher = Finisher {
+        sys,
+        k: BandMatrix::from_terms(sys.k.pattern(), &[(&sys.k, 1.0)]),
+        m: BandMatrix::from_terms(sys.m.pattern(), &[(&sys.m, 1.0)]),
+        norms: (sys.k.norm_inf(), sys.m.norm_inf()),
+        keep_vectors: settings.keep_vectors,
+        reduce: &reduce,
     };
-    if modes.len() != certificate.expected() {
+    let (results, slices) = match method {
+        Method::Dense => {
+            let modes = dense_modes(sys, &certificate)?;
+            (modes.into_par_iter().map(|m| finisher.run(m)).collect(), 0)
+        }
+        _ => sliced_modes(sys, &finisher, &certificate, settings)?,
+    };
+    let mut results: Vec<(Mode, R)> = results;
+    if results.len() != certificate.expected() {
         return Err(SolveError::count_mismatch(
             certificate.expected(),
-            modes.len(),
+            results.len(),
             format!(
                 "{} returned {} modes where the inertia count says {}",
                 method.as_str(),
-                modes.len(),
+                results.len(),
                 certificate.expected()
             ),
         ));
     }
     if let Request::Lowest(count) = request {
-        modes.truncate(count);
+        results.truncate(count);
     }
-    let norms = (sys.k.norm_inf(), sys.m.norm_inf());
-    modes
-        .par_iter_mut()
-        .for_each(|mode| finish_mode(sys, &bands, norms, mode));
+    let (modes, reduced): (Vec<Mode>, Vec<R>) = results.into_iter().unzip();
     certificate.value_bracket = Some(bracket_values(sys, &modes)?);
-    Ok(Spectrum {
-        modes,
-        method,
-        slices,
-        certificate,
-    })
+    Ok((
+        Spectrum {
+            modes,
+            method,
+            slices,
+            certificate,
+        },
+        reduced,
+    ))
 }
 
 /// Relative half-widths (in λ = ω²) tried for the value brackets of [`bracket_values`],
@@ -460,12 +492,12 @@ struct Slice {
     below_b: usize,
 }
 
-fn sliced_modes(
+fn sliced_modes<R: Send, F: Fn(&Mode) -> R + Sync>(
     sys: &System,
-    mass: &BandMatrix<f64>,
+    finisher: &Finisher<'_, F>,
     cert: &Certificate,
     settings: &Settings,
-) -> Result<(Vec<Mode>, usize), SolveError> {
+) -> Result<(Vec<(Mode, R)>, usize), SolveError> {
     let total = cert.expected();
     if total == 0 {
         return Ok((Vec::new(), 0));
@@ -520,10 +552,15 @@ fn sliced_modes(
             slices.push(s);
         }
     }
-    let results: Vec<Vec<Mode>> = slices
+    // each slice finishes and reduces its own modes, so (with keep_vectors off) its
+    // vectors are dropped before the next slice on the thread starts
+    let results: Vec<Vec<(Mode, R)>> = slices
         .par_iter()
         .enumerate()
-        .map(|(i, s)| solve_slice(sys, mass, s, settings, i as u64))
+        .map(|(i, s)| {
+            solve_slice(sys, &finisher.m, s, settings, i as u64)
+                .map(|modes| modes.into_iter().map(|m| finisher.run(m)).collect())
+        })
         .collect::<Result<_, _>>()?;
     Ok((results.into_iter().flatten().collect(), slices.len()))
 }
@@ -555,13 +592,39 @@ fn solve_slice(
         .collect())
 }
 
+/// What turns a raw eigenpair into a finished mode and its reduction: K and M in band
+/// form, their norms (‖K‖∞, ‖M‖∞) and the caller's `reduce`.
+struct Finisher<'a, F> {
+    sys: &'a System,
+    k: BandMatrix<f64>,
+    m: BandMatrix<f64>,
+    norms: (f64, f64),
+    keep_vectors: bool,
+    reduce: &'a F,
+}
+
+impl<F> Finisher<'_, F> {
+    /// Finishes `mode` ([`finish_mode`]), reduces it, and drops its vector unless kept.
+    fn run<R>(&self, mut mode: Mode) -> (Mode, R)
+    where
+        F: Fn(&Mode) -> R,
+    {
+        finish_mode(self.sys, (&self.k, &self.m), self.norms, &mut mode);
+        let reduced = (self.reduce)(&mode);
+        if !self.keep_vectors {
+            mode.vector = Vec::new();
+        }
+        (mode, reduced)
+    }
+}
+
 /// Applies the sign convention (first loop from the left positive), replaces λ by the
 /// Rayleigh quotient in cancellation-free form ([`System::stiffness_energy`] over φᵀMφ),
 /// which is accurate to round-off even where K's entries dwarf the mode's energy, and
 /// computes the backward error; `bands` = (K, M) in band form, `norms` = (‖K‖∞, ‖M‖∞).
 fn finish_mode(
     sys: &System,
-    (k, m): &(BandMatrix<f64>, BandMatrix<f64>),
+    (k, m): (&BandMatrix<f64>, &BandMatrix<f64>),
     norms: (f64, f64),
     mode: &mut Mode,
 ) {
