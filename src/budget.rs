@@ -70,12 +70,14 @@ pub const SECONDS_PER_MODE_UNKNOWN: f64 = 1.5e-6;
 /// table's copies (measured 17).
 pub const BYTES_PER_MODE_UNKNOWN: f64 = 24.0;
 /// Bytes per unknown one thread holds while it solves a Lanczos slice without keeping the
-/// vectors: the basis and its M-products (up to 3 × modes per slice + 40 + restarts' room
-/// columns of each), the locked vectors and the Ritz vectors (measured TBD).
-pub const BYTES_PER_SLICE_UNKNOWN: f64 = 2400.0;
+/// vectors: the basis and its M-products (about 3 columns of each per mode of the slice, and
+/// 40 more), the locked and the Ritz vectors. Measured about 1 000 from the peak memory of
+/// Condor (1.522 kg/m, 25 kN, EI 1 500 N m², clamped) in 3–150 Hz on 600 m and 1 200 m (51 020
+/// and 102 040 unknowns, 212 and 366 MB on 2 threads).
+pub const BYTES_PER_SLICE_UNKNOWN: f64 = 1500.0;
 /// Bytes per node, antinode or loop length of a table that does not keep its vectors: the
-/// row's numbers and the JSON text written for them (measured TBD).
-pub const BYTES_PER_TABLE_ENTRY: f64 = 60.0;
+/// row's number (8) and, for a table or CSV, its text (about 11).
+pub const BYTES_PER_TABLE_ENTRY: f64 = 32.0;
 /// Seconds per (frequency × unknown) of a harmonic solve, complex factorisation included
 /// (measured 5.4e-7).
 pub const SECONDS_PER_FREQUENCY_UNKNOWN: f64 = 1e-6;

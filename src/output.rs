@@ -253,6 +253,16 @@ impl Drop for Pending<'_> {
 /// temporary file and a rename for a regular or new file (keeping an existing file's
 /// permissions), directly into a FIFO or device, to the target of a symbolic link.
 pub fn write_whole(path: &Path, contents: &[u8]) -> io::Result<()> {
+    write_whole_with(path, |w| w.write_all(contents))
+}
+
+/// [`write_whole`] with the contents produced by `write` into a buffered writer, so a large
+/// document goes to the temporary file as it is formatted instead of being held in memory
+/// first; if `write` fails, nothing reaches `path`.
+pub fn write_whole_with(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> io::Result<()>,
+) -> io::Result<()> {
     let _one = WRITING.lock().unwrap_or_else(|e| e.into_inner());
     let target = resolve(path)?;
     let existing = std::fs::metadata(&target).ok();
@@ -261,9 +271,10 @@ pub fn write_whole(path: &Path, contents: &[u8]) -> io::Result<()> {
             return Err(io::Error::other("is a directory"));
         }
         if !m.is_file() {
-            let mut f = std::fs::OpenOptions::new().write(true).open(&target)?;
-            f.write_all(contents)?;
-            return f.flush();
+            let f = std::fs::OpenOptions::new().write(true).open(&target)?;
+            let mut w = io::BufWriter::new(f);
+            write(&mut w)?;
+            return w.flush();
         }
     }
     remove_stale(&target);
@@ -277,14 +288,16 @@ pub fn write_whole(path: &Path, contents: &[u8]) -> io::Result<()> {
     };
     // a file of ours left by an earlier process with the same id (ids are reused)
     let _ = std::fs::remove_file(&tmp);
-    let mut f = std::fs::OpenOptions::new()
+    let f = std::fs::OpenOptions::new()
         .write(true)
         .create_new(true)
         .open(&tmp)?;
     if let Some(m) = &existing {
         f.set_permissions(m.permissions())?;
     }
-    f.write_all(contents)?;
+    let mut w = io::BufWriter::new(f);
+    write(&mut w)?;
+    let f = w.into_inner().map_err(|e| e.into_error())?;
     f.sync_all()?;
     drop(f);
     fault_pause();
@@ -308,8 +321,13 @@ fn fault_pause() {
 /// Writes `contents` to standard output and flushes it. A closed pipe (`| head`) is not an
 /// error; any other failure (a full disk, a file-size limit) is.
 pub fn write_stdout(contents: &[u8]) -> io::Result<()> {
-    let mut out = io::stdout().lock();
-    match out.write_all(contents).and_then(|_| out.flush()) {
+    write_stdout_with(|w| w.write_all(contents))
+}
+
+/// [`write_stdout`] with the contents produced by `write` into a buffered standard output.
+pub fn write_stdout_with(write: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> io::Result<()> {
+    let mut out = io::BufWriter::new(io::stdout().lock());
+    match write(&mut out).and_then(|_| out.flush()) {
         Err(e) if e.kind() == io::ErrorKind::BrokenPipe => Ok(()),
         r => r,
     }

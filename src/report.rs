@@ -4,7 +4,7 @@
 //! rounds for reading.
 
 use crate::modal::Request;
-use crate::modal_table::ModalTable;
+use crate::modal_table::{ModalTable, ModeRow};
 use crate::model::Model;
 use serde_json::{json, Map, Value};
 use std::fmt::Write as _;
@@ -53,46 +53,86 @@ fn opt(v: Option<f64>) -> Value {
 
 /// The modal table as JSON (the contract's `modes` document).
 pub fn modes_json(model: &Model, t: &ModalTable) -> Value {
-    let modes: Vec<Value> = t
-        .rows
-        .iter()
-        .map(|r| {
-            let mut m = Map::new();
-            m.insert("n".into(), json!(r.n));
-            m.insert("frequency_hz".into(), json!(r.frequency_hz));
-            m.insert(
-                "omega_rad_s".into(),
-                json!(2.0 * std::f64::consts::PI * r.frequency_hz),
-            );
-            m.insert("string_hz".into(), opt(r.string_hz));
-            m.insert("beam_hz".into(), opt(r.beam_hz));
-            m.insert("nodes_m".into(), json!(r.nodes_m));
-            m.insert("antinodes_m".into(), json!(r.antinodes_m));
-            m.insert("loop_lengths_m".into(), json!(r.loop_lengths_m));
-            m.insert("modal_mass_kg".into(), json!(r.modal_mass_kg));
-            m.insert("estimated_relative_error".into(), json!(r.estimated_error));
-            m.insert("residual".into(), json!(r.residual));
-            if let Some(a) = r.axial_energy_fraction {
-                m.insert("axial_energy_fraction".into(), json!(a));
+    let mut doc = modes_json_head(model, t);
+    doc["modes"] = Value::Array(t.rows.iter().map(mode_json).collect());
+    doc
+}
+
+/// Writes [`modes_json`] pretty-printed, with a final newline, row by row: the same bytes as
+/// `serde_json::to_string_pretty` of it, without holding the document (for a long span's
+/// thousands of modes, hundreds of MB) in memory.
+pub fn write_modes_json(
+    w: &mut dyn std::io::Write,
+    model: &Model,
+    t: &ModalTable,
+) -> std::io::Result<()> {
+    use serde::ser::{SerializeMap, Serializer};
+    struct Rows<'a>(&'a [ModeRow]);
+    impl serde::Serialize for Rows<'_> {
+        fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+            s.collect_seq(self.0.iter().map(mode_json))
+        }
+    }
+    struct Doc<'a>(&'a Map<String, Value>, Rows<'a>);
+    impl serde::Serialize for Doc<'_> {
+        fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+            let mut map = s.serialize_map(Some(self.0.len()))?;
+            for (k, v) in self.0 {
+                if k == "modes" {
+                    map.serialize_entry(k, &self.1)?;
+                } else {
+                    map.serialize_entry(k, v)?;
+                }
             }
-            let devices: Vec<Value> = r
-                .devices
-                .iter()
-                .map(|d| {
-                    let mut o = Map::new();
-                    o.insert("name".into(), json!(d.name));
-                    o.insert("position_m".into(), json!(d.position_m));
-                    o.insert("relative_amplitude".into(), json!(d.relative_amplitude));
-                    if let Some(a) = d.absorber_relative_amplitude {
-                        o.insert("absorber_relative_amplitude".into(), json!(a));
-                    }
-                    Value::Object(o)
-                })
-                .collect();
-            m.insert("attachments".into(), Value::Array(devices));
-            Value::Object(m)
+            map.end()
+        }
+    }
+    let head = modes_json_head(model, t);
+    let head = head.as_object().expect("the document is an object");
+    serde_json::to_writer_pretty(&mut *w, &Doc(head, Rows(&t.rows)))?;
+    w.write_all(b"\n")
+}
+
+/// One row of the `modes` document.
+pub fn mode_json(r: &ModeRow) -> Value {
+    let mut m = Map::new();
+    m.insert("n".into(), json!(r.n));
+    m.insert("frequency_hz".into(), json!(r.frequency_hz));
+    m.insert(
+        "omega_rad_s".into(),
+        json!(2.0 * std::f64::consts::PI * r.frequency_hz),
+    );
+    m.insert("string_hz".into(), opt(r.string_hz));
+    m.insert("beam_hz".into(), opt(r.beam_hz));
+    m.insert("nodes_m".into(), json!(r.nodes_m));
+    m.insert("antinodes_m".into(), json!(r.antinodes_m));
+    m.insert("loop_lengths_m".into(), json!(r.loop_lengths_m));
+    m.insert("modal_mass_kg".into(), json!(r.modal_mass_kg));
+    m.insert("estimated_relative_error".into(), json!(r.estimated_error));
+    m.insert("residual".into(), json!(r.residual));
+    if let Some(a) = r.axial_energy_fraction {
+        m.insert("axial_energy_fraction".into(), json!(a));
+    }
+    let devices: Vec<Value> = r
+        .devices
+        .iter()
+        .map(|d| {
+            let mut o = Map::new();
+            o.insert("name".into(), json!(d.name));
+            o.insert("position_m".into(), json!(d.position_m));
+            o.insert("relative_amplitude".into(), json!(d.relative_amplitude));
+            if let Some(a) = d.absorber_relative_amplitude {
+                o.insert("absorber_relative_amplitude".into(), json!(a));
+            }
+            Value::Object(o)
         })
         .collect();
+    m.insert("attachments".into(), Value::Array(devices));
+    Value::Object(m)
+}
+
+/// The `modes` document with `"modes": null` in the place of the rows.
+fn modes_json_head(model: &Model, t: &ModalTable) -> Value {
     let c = &t.certificate;
     let band = match t.request {
         Request::Band { lo_hz, hi_hz } => json!([lo_hz, hi_hz]),
@@ -121,7 +161,7 @@ pub fn modes_json(model: &Model, t: &ModalTable) -> Value {
             "expected": c.expected(),
             "returned": t.rows.len(),
         },
-        "modes": modes,
+        "modes": Value::Null,
     })
 }
 

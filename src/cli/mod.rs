@@ -255,6 +255,25 @@ pub(crate) fn emit(args: &Args, text: String) -> Result<(), Error> {
     }
 }
 
+/// [`emit`] with the text produced by `write` as it is formatted (still whole or not at all
+/// in a file).
+pub(crate) fn emit_with(
+    args: &Args,
+    write: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>,
+) -> Result<(), Error> {
+    match args.get("output") {
+        Some(path) => crate::output::write_whole_with(Path::new(path), write).map_err(|e| {
+            Error::Input(InputError::new(
+                path,
+                "",
+                format!("cannot write the output: {e}"),
+            ))
+        }),
+        None => crate::output::write_stdout_with(write)
+            .map_err(|e| Error::Output(format!("cannot write to standard output: {e}"))),
+    }
+}
+
 /// Writes `bytes` to standard output; a failure other than a closed pipe is an error
 /// (exit 1), never a silent loss.
 pub(crate) fn to_stdout(bytes: &[u8]) -> Result<(), Error> {
@@ -328,11 +347,9 @@ fn cmd_modes(argv: &[String]) -> Result<(), Error> {
         modes_chart(&model, &table, &view)?.write(Path::new(p))?;
     }
     let text = match format {
+        // a long span's JSON runs to hundreds of MB: formatted straight into the output
         Format::Json => {
-            let mut s = serde_json::to_string_pretty(&report::modes_json(&model, &table))
-                .expect("JSON of plain data");
-            s.push('\n');
-            s
+            return emit_with(&args, |w| report::write_modes_json(w, &model, &table));
         }
         Format::Csv => report::modes_csv(&model, &table),
         Format::Table => report::modes_table(&model, &table),
