@@ -1361,7 +1361,8 @@ fn dense_solve(mut a: Vec<C64>, mut b: Vec<C64>, n: usize) -> Result<Vec<C64>, S
             .max_by(|&i, &j| a[i * n + k].abs().total_cmp(&a[j * n + k].abs()))
             .unwrap_or(k);
         let piv = a[p * n + k];
-        if !(piv.abs() > 1e-300 && piv.abs() > scale[k] * 1e-15 && Num::finite(piv)) {
+        // relative to the column only: an absolute floor would depend on the units
+        if !(piv.abs() > 0.0 && piv.abs() > scale[k] * 1e-15 && Num::finite(piv)) {
             return Err(SolveError::new(
                 "harmonic response: the dynamic stiffness is singular (the frequency is a natural frequency of the undamped model)",
             ));

@@ -1069,7 +1069,8 @@ impl StaticState {
             let c = cubic(a[1], a[2], b[1], b[2], h);
             let mut cand = vec![0.0, 1.0];
             let (qa, qb, qc) = (3.0 * c[3], 2.0 * c[2], c[1]);
-            if qa.abs() > 1e-300 {
+            // a quadratic whose leading term is round-off beside the others is the line
+            if qa.abs() > 1e-14 * (qb.abs() + qc.abs()) {
                 let disc = qb * qb - 4.0 * qa * qc;
                 if disc >= 0.0 {
                     cand.push((-qb + disc.sqrt()) / (2.0 * qa));
