@@ -12,6 +12,15 @@
 //! centre ([`lanczos`]), in parallel with rayon. Small slices keep the cost of full
 //! reorthogonalisation, which grows with the square of the basis size, low.
 //!
+//! *Streaming.* [`solve_with`] hands every finished mode to the caller's reduction inside the
+//! slice that found it; with [`Settings::keep_vectors`] off the vector is dropped there, so a
+//! band of thousands of modes holds one slice's Lanczos basis per thread, not every
+//! eigenvector (the value brackets need only the eigenvalues).
+//!
+//! *Units.* Every tolerance of the solve is relative (to λ, to a row of the factor, to the
+//! Ritz value) and the Lanczos start vectors are weighted by 1/√Mᵢᵢ, so a change of the
+//! units of mass, length or time changes the answer by rounding alone.
+//!
 //! *Dense path.* Systems of at most [`Settings::dense_limit`] unknowns are solved whole by
 //! a dense symmetric eigensolver ([`dense`]), which is also the cross-check of the sparse
 //! path in the tests.
