@@ -41,7 +41,13 @@ fn dropping_the_vectors_changes_no_row() {
                 hi_hz: 40.0,
             },
         ),
-        (shipped("bench-final-gravity.toml"), Request::Lowest(10)),
+        (
+            shipped("bench-final-gravity.toml"),
+            Request::Band {
+                lo_hz: 3.0,
+                hi_hz: 150.0,
+            },
+        ),
     ];
     for (model, request) in &cases {
         let kept = analyse(model, *request, true);
