@@ -791,6 +791,7 @@ impl<'a> Harmonic<'a> {
         let probes: Vec<PointCoupling> =
             probes_m.iter().map(|&x| self.sys.coupling_at(x)).collect();
         let n = self.sys.len();
+        let bar = crate::progress::start("sweep", "frequencies", frequencies_hz.len());
         let points = frequencies_hz
             .par_iter()
             .with_min_len(4)
@@ -798,6 +799,7 @@ impl<'a> Harmonic<'a> {
                 || vec![C64::zero(); n],
                 |u, &f| -> Result<SweepPoint, SolveError> {
                     self.solve_into(f, u)?;
+                    bar.inc(1);
                     let m = self.sys.attachments.len();
                     Ok(SweepPoint {
                         frequency_hz: f,

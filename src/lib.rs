@@ -104,6 +104,7 @@ pub mod modal_table;
 pub mod model;
 pub mod output;
 pub mod plot;
+pub mod progress;
 pub mod report;
 pub mod shape;
 pub mod slurm;

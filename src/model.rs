@@ -90,6 +90,33 @@ impl MeshSettings {
     pub const MAX_ELEMENTS: usize = 200_000;
 }
 
+impl MeshSettings {
+    /// A fixed element count as the `[mesh]` key `elements` (or `--elements`) accepts it:
+    /// 1 to [`MeshSettings::MAX_ELEMENTS`]; otherwise the reason it is refused.
+    pub fn check_elements(n: i64) -> Result<usize, String> {
+        if (1..=Self::MAX_ELEMENTS as i64).contains(&n) {
+            Ok(n as usize)
+        } else {
+            Err(format!(
+                "must be between 1 and {} (got {n}): beyond that round-off outgrows the gain",
+                Self::MAX_ELEMENTS
+            ))
+        }
+    }
+
+    /// A target relative frequency error as the `[mesh]` key `tolerance` (or `--tolerance`)
+    /// accepts it: in (0, 0.1); otherwise the reason it is refused.
+    pub fn check_tolerance(tol: f64) -> Result<f64, String> {
+        if tol > 0.0 && tol < 0.1 {
+            Ok(tol)
+        } else {
+            Err(format!(
+                "must be in (0, 0.1): a relative frequency error (got {tol})"
+            ))
+        }
+    }
+}
+
 impl Default for MeshSettings {
     fn default() -> Self {
         Self {
@@ -700,27 +727,12 @@ fn read_support(t: &mut Fields<'_>, key: &str) -> Result<Support, InputError> {
 
 fn read_mesh(t: &mut Fields<'_>) -> Result<MeshSettings, InputError> {
     let elements = match t.integer("elements")? {
-        Some(n) if (1..=MeshSettings::MAX_ELEMENTS as i64).contains(&n) => Some(n as usize),
-        Some(n) => {
-            return Err(t.error(
-                "elements",
-                &format!(
-                    "must be between 1 and {} (got {n}): beyond that round-off outgrows the gain",
-                    MeshSettings::MAX_ELEMENTS
-                ),
-            ))
-        }
+        Some(n) => Some(MeshSettings::check_elements(n).map_err(|why| t.error("elements", &why))?),
         None => None,
     };
     let tolerance = match t.f64("tolerance")? {
         Some(tol) => {
-            t.check(
-                tol > 0.0 && tol < 0.1,
-                "tolerance",
-                tol,
-                "must be in (0, 0.1): a relative frequency error",
-            )?;
-            tol
+            MeshSettings::check_tolerance(tol).map_err(|why| t.error("tolerance", &why))?
         }
         None => MeshSettings::DEFAULT_TOLERANCE,
     };

@@ -1323,10 +1323,24 @@ pub fn run_one(study: &Study, refs: &References, index: usize) -> Result<Row, Er
 
 /// Runs the configurations `indices` in parallel (rayon); rows in the order of `indices`.
 pub fn run(study: &Study, refs: &References, indices: &[usize]) -> Result<Vec<Row>, Error> {
+    run_counted(study, refs, indices, &crate::progress::Bar::inert())
+}
+
+/// [`run`], counting each configuration done on `bar`.
+pub fn run_counted(
+    study: &Study,
+    refs: &References,
+    indices: &[usize],
+    bar: &crate::progress::Bar,
+) -> Result<Vec<Row>, Error> {
     use rayon::prelude::*;
     indices
         .par_iter()
-        .map(|&i| run_one(study, refs, i))
+        .map(|&i| {
+            let row = run_one(study, refs, i);
+            bar.inc(1);
+            row
+        })
         .collect()
 }
 

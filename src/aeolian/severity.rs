@@ -396,6 +396,11 @@ pub fn analyse(model: &Model) -> Result<Severity, Error> {
     }
     let bare_model = with_attachments(model, &[]);
     let mut bare_modes: Option<Vec<ModeInfo>> = None;
+    let bar = crate::progress::start(
+        "aeolian",
+        "wind speeds",
+        s.configurations.len() * speeds.len(),
+    );
     for kind in &s.configurations {
         let (description, rows) = match kind {
             ConfigurationKind::Bare | ConfigurationKind::Dampers => {
@@ -410,7 +415,9 @@ pub fn analyse(model: &Model) -> Result<Severity, Error> {
                         let mode = nearest(modes, s.strouhal * v / d);
                         let mut m = mode_view(mode, dampers);
                         m.n = mode.n;
-                        row(model, &bare_model, s, &m, v, None)
+                        let done = row(model, &bare_model, s, &m, v, None);
+                        bar.inc(1);
+                        done
                     })
                     .collect::<Result<Vec<_>, _>>()?;
                 let what = if dampers {
@@ -433,7 +440,9 @@ pub fn analyse(model: &Model) -> Result<Severity, Error> {
                     .map(|&v| {
                         let mode = nearest(&modes, s.strouhal * v / d);
                         let x = s.robot.map(|r| model.attachments[r].position_m);
-                        row(model, &fe, s, mode, v, x)
+                        let done = row(model, &fe, s, mode, v, x);
+                        bar.inc(1);
+                        done
                     })
                     .collect::<Result<Vec<_>, _>>()?;
                 (
@@ -471,7 +480,9 @@ pub fn analyse(model: &Model) -> Result<Severity, Error> {
                             fs + 2.0 * spacing,
                             xb,
                         )?;
-                        row(model, &moved, s, nearest(&near, fs), v, Some(target))
+                        let done = row(model, &moved, s, nearest(&near, fs), v, Some(target));
+                        bar.inc(1);
+                        done
                     })
                     .collect::<Result<Vec<_>, _>>()?;
                 (

@@ -57,14 +57,13 @@ spanfe damper MODEL --name NAME [--from F0 --to F1 --step DF]   (default 1 to 10
   about the c.g.) [0], cg_offset (m from the messenger tip towards the clamp) [0] }.";
 
 /// `spanfe aeolian MODEL`.
-pub(super) fn cmd_aeolian(argv: &[String]) -> Result<(), Error> {
-    let args = Args::parse(argv, &["format", "output", "plot"])?;
+pub(super) fn cmd_aeolian(args: &Args) -> Result<(), Error> {
     let path = args.model_path()?;
     let format = args.format()?;
     if let Some(p) = args.get("plot") {
         crate::plot::check_target(p)?;
     }
-    let model = Model::from_file(&path)?;
+    let model = args.load_model(&path)?;
     let result = severity::analyse(&model)?;
     if let Some(p) = args.get("plot") {
         let doc = chart(&model, &result);
@@ -86,7 +85,7 @@ pub(super) fn cmd_aeolian(argv: &[String]) -> Result<(), Error> {
         Format::Csv => to_csv(&result),
         Format::Table => to_table(&model, &result),
     };
-    emit(&args, text)
+    emit(args, text)
 }
 
 fn row_json(r: &Row) -> Value {
@@ -285,8 +284,7 @@ fn chart(model: &Model, s: &Severity) -> String {
 }
 
 /// `spanfe damper MODEL --name NAME [--from F0 --to F1 --step DF]`.
-pub(super) fn cmd_damper(argv: &[String]) -> Result<(), Error> {
-    let args = Args::parse(argv, &["name", "from", "to", "step", "format", "output"])?;
+pub(super) fn cmd_damper(args: &Args) -> Result<(), Error> {
     let path = args.model_path()?;
     let format = args.format()?;
     let number = |key: &str, default: f64| -> Result<f64, Error> {
@@ -392,5 +390,5 @@ pub(super) fn cmd_damper(argv: &[String]) -> Result<(), Error> {
             o
         }
     };
-    emit(&args, text)
+    emit(args, text)
 }

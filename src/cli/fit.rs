@@ -306,8 +306,7 @@ fn csv(model: &Model, f: &Fit) -> String {
     s
 }
 
-pub(crate) fn cmd_fit(argv: &[String]) -> Result<(), Error> {
-    let args = Args::parse(argv, &["measured", "fit", "write", "format", "output"])?;
+pub(crate) fn cmd_fit(args: &Args) -> Result<(), Error> {
     let path = args.model_path()?;
     let format = args.format()?;
     let measured_path = args
@@ -317,7 +316,7 @@ pub(crate) fn cmd_fit(argv: &[String]) -> Result<(), Error> {
     if let Some(s) = args.get("fit") {
         options.parameters = parse_parameters(s)?;
     }
-    let model = Model::from_file(&path)?;
+    let model = args.load_model(&path)?;
     crate::warnings::report(&model);
     let measured = Measured::from_file(Path::new(measured_path), &model)?;
     // each Levenberg–Marquardt iteration solves the model once per free parameter and once
@@ -370,5 +369,5 @@ pub(crate) fn cmd_fit(argv: &[String]) -> Result<(), Error> {
             s
         }
     };
-    emit(&args, text)
+    emit(args, text)
 }

@@ -113,14 +113,13 @@ fn csv_name(s: &str) -> String {
 }
 
 /// `spanfe harmonic MODEL --frequency F [--stations K]`.
-pub(super) fn cmd_harmonic(argv: &[String]) -> Result<(), Error> {
-    let args = Args::parse(argv, &["frequency", "stations", "format", "output", "plot"])?;
+pub(super) fn cmd_harmonic(args: &Args) -> Result<(), Error> {
     let path = args.model_path()?;
     let format = args.format()?;
     if let Some(p) = args.get("plot") {
         crate::plot::check_target(p)?;
     }
-    let given = frequency_option(&args, "frequency")?;
+    let given = frequency_option(args, "frequency")?;
     let stations = args
         .positive_integer("stations")?
         .unwrap_or(harmonic::DEFAULT_STATIONS);
@@ -132,7 +131,7 @@ pub(super) fn cmd_harmonic(argv: &[String]) -> Result<(), Error> {
             ),
         ));
     }
-    let model = Model::from_file(&path)?;
+    let model = args.load_model(&path)?;
     crate::warnings::report(&model);
     harmonic::require_forces(&model)?;
     let f = match given {
@@ -159,7 +158,7 @@ pub(super) fn cmd_harmonic(argv: &[String]) -> Result<(), Error> {
         Format::Csv => harmonic_csv(&r),
         Format::Table => harmonic_table(&model, &choice, &sys, &h, &r),
     };
-    emit(&args, text)
+    emit(args, text)
 }
 
 /// RMS displacement along the span, devices and forces marked.
@@ -422,23 +421,18 @@ fn harmonic_table(
 }
 
 /// `spanfe sweep MODEL --from F0 --to F1 --step DF [--probe X]...`.
-pub(super) fn cmd_sweep(argv: &[String]) -> Result<(), Error> {
-    let args = Args::parse_repeatable(
-        argv,
-        &["from", "to", "step", "probe", "format", "output", "plot"],
-        &["probe"],
-    )?;
+pub(super) fn cmd_sweep(args: &Args) -> Result<(), Error> {
     let path = args.model_path()?;
     let format = args.format()?;
     if let Some(p) = args.get("plot") {
         crate::plot::check_target(p)?;
     }
-    let from = required_frequency(&args, "from")?;
-    let to = required_frequency(&args, "to")?;
-    let step = required_frequency(&args, "step")?;
+    let from = required_frequency(args, "from")?;
+    let to = required_frequency(args, "to")?;
+    let step = required_frequency(args, "step")?;
     let freqs = harmonic::frequency_grid(from, to, step)
         .map_err(|reason| usage_error(if to <= from { "--to" } else { "--step" }, reason))?;
-    let model = Model::from_file(&path)?;
+    let model = args.load_model(&path)?;
     crate::warnings::report(&model);
     harmonic::require_forces(&model)?;
     let length = model.conductor.length_m;
@@ -475,7 +469,7 @@ pub(super) fn cmd_sweep(argv: &[String]) -> Result<(), Error> {
         Format::Csv => sweep_csv(&model, &s),
         Format::Table => sweep_table(&model, &choice, &sys, &h, &s),
     };
-    emit(&args, text)
+    emit(args, text)
 }
 
 fn sweep_json(

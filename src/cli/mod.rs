@@ -1,158 +1,90 @@
-//! The command line: parse arguments, read files, run a job, format, write, and map every
-//! error to its exit code (2 bad input, 1 failed computation).
+//! The command line: parse arguments ([`spec`], with clap), read files, run a job, format,
+//! write, and map every error to its exit code (2 bad input, 1 failed computation).
+//!
+//! Every error, clap's own included, is one line `spanfe: file: key: reason`; help and
+//! version go to stdout like any other output (a write error there is exit 1).
 
 use crate::error::{Error, InputError};
 use crate::modal::{Method, Request, Settings};
 use crate::modal_table;
-use crate::model::Model;
+use crate::model::{MeshSettings, Model};
 use crate::report::{self, Format};
+use clap::parser::ValueSource;
+use clap::{ArgAction, ArgMatches, CommandFactory};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 mod aeolian;
 mod fit;
 mod harmonic;
 mod slurm;
+pub mod spec;
 mod statics;
 mod study;
 mod track;
 mod transient;
 
-const USAGE: &str = "usage: spanfe <command> MODEL [options]
-
-commands:
-  modes MODEL [--count N | --band F_LO:F_HI] [--solver auto|dense|lanczos]
-              [--export-matrices DIR] [--plot FILE.svg|FILE.png [--modes N,N,...] [--x-range A:B]]
-      natural frequencies, nodes, antinodes and loop lengths (default: the lowest 12 modes);
-      --plot draws the first six mode shapes (or those --modes names) with nodes, antinodes
-      and devices marked, over the whole span or A ≤ x ≤ B m
-
-  harmonic MODEL --frequency F [--stations K] [--plot FILE.svg]
-      steady-state response to the model's [[forces]] at F Hz (their own frequency replaced):
-      amplitude and phase at K stations (default 101), at every attachment, absorber power;
-      --plot draws the RMS displacement along the span
-  sweep MODEL --from F0 --to F1 --step DF [--probe X]... [--plot FILE.svg]
-      frequency response at each probe position X in m (default: each force position),
-      every attachment and absorber, F0, F0 + DF, ... <= F1 Hz; --plot draws |w| (log) and
-      phase at each probe
-
-  static MODEL [--stations K]
-      the conductor's sag under gravity (needs [gravity]): sag profile at K stations (default
-      101), midspan and largest sag, sag, slope and tension at every device, tension along the
-      span, support reactions; with [gravity], `modes` gives the in-plane modes about this state
-
-  fit MODEL --measured FILE [--fit tension,flexural_rigidity[,axial_rigidity]] [--write FILE]
-      effective tension and EI (and EA, with [gravity]) from measured frequencies
-      (TOML [[mode]] n, frequency): bounded least squares on the FE model, 1σ from the
-      residuals; --write saves the updated model (comments kept)
-
-  track MODEL [--strategy hill|scan|parabolic|all] [--start X] [--frequency F] [--robot NAME]
-        [--step S] [--margin M] [--region A:B] [--noise SIGMA] [--seed N] [--max-steps N]
-        [--plot FILE.svg]
-      the robot's simulated antinode search; with --study RUNS [--modes A:B], many random runs;
-      --plot draws each path over the robot's response G_RMS(x) (not with --study)
-  transient MODEL --duration S [--dt DT] [--probe X]... [--scheme newmark|generalized-alpha]
-            [--rho-inf R] [--beta B --gamma G] [--rms-periods N] [--stations K] [--every K]
-            [--zeta-fit F1:F2] [--robot-update woodbury|refactor] [--plot FILE.svg]
-      time integration from rest under the model's [[forces]] (devices with `motion` move):
-      histories at each probe (default: each force position), absorber strokes, energy
-      balance, RMS profile over the last N periods (default 10); csv: the histories;
-      --plot draws w(t) at the probes and under each device, with absorber strokes
-
-  aeolian MODEL [--plot FILE.svg]
-      Aeolian severity from the model's [aeolian] table: at each wind speed the locked-in
-      mode, the energy balance on it, clamp strain and stress, and the fatigue life, per
-      device configuration (bare, Stockbridge dampers, robot, robot at the antinode);
-      `spanfe help aeolian` lists the keys
-  damper MODEL --name NAME [--from F0 --to F1 --step DF]
-      a Stockbridge damper's impedance Z(f) = F/v at its clamp, and its four resonances
-
-  study STUDY [--shard K/N] [--resume] [--threads N] [--checkpoint S] [--format csv|json]
-        [--output FILE]
-      a parameter study (TOML: model, device, [[axis]], [output]); the CSV's first line is a
-      `# spanfe-study` provenance comment (engine version, study and model SHA-256, shard);
-      --threads: worker threads (default: all cores; the rows do not depend on it);
-      --resume keeps the rows of --output that are this study's, saved every S s (default 30)
-  study merge FILE... [--output FILE]
-      joins shard CSVs; refuses shards of other studies or engines, missing or duplicated rows
-  study STUDY --slurm DIR (--shards N | --task-time T) [--max-running K] [--cpus-per-task C]
-        [--partition P] [--account A] [--time LIMIT] [--checkpoint S] [--engine PATH]
-        [--output MERGED] [--submit]
-      writes DIR/array.sh (a Slurm job array, one resumable shard per task, C threads each)
-      and DIR/merge.sh (the merge, to run after the array: --dependency=afterok); --task-time
-      chooses N from the first configuration timed on one thread; --submit runs sbatch and
-      prints the job ids; the tasks run this executable unless --engine names another
-  validate [CASE...] [--dir DIR] [--report OUT]
-      run the validation catalogue (default DIR: validation); exit 1 if an asserted case fails;
-      --report writes OUT/report.md with one SVG plot per case; --side-by-side yes pivots
-      the cases into one table (a column per case and per reference)
-
-options for every command:
-  --format table|csv|json   output format (default table)
-  --output FILE             write the result to FILE (whole or not at all) instead of stdout
-a --plot FILE ending in .png is rendered to a PNG image (with the font the build ships),
-any other --plot FILE.svg is written as SVG";
-
-/// Parsed `--key value` options and positional arguments of one command.
+/// The values of one command's arguments as the user spelled them, read from clap's
+/// matches: options by their long name, flags, and positional words in order. Each command
+/// checks and converts its own values, so its messages name the option and the reason.
 pub(crate) struct Args {
+    /// The command's name as typed (`modes`, `study merge`).
     command: String,
     positional: Vec<String>,
     options: Vec<(String, String)>,
+    flags: Vec<String>,
 }
 
 const CLI: &str = "command line";
+
+/// Whether `--quiet` was given: notes on stderr are left out.
+static QUIET: AtomicBool = AtomicBool::new(false);
 
 pub(crate) fn usage_error(key: &str, reason: impl Into<String>) -> Error {
     Error::Input(InputError::new(CLI, key, reason))
 }
 
-impl Args {
-    pub(crate) fn parse(argv: &[String], known: &[&str]) -> Result<Args, Error> {
-        Self::parse_repeatable(argv, known, &[])
+/// Writes a note (information, not a warning) to stderr unless `--quiet` was given.
+pub(crate) fn note(text: &str) {
+    if !QUIET.load(Ordering::Relaxed) {
+        eprintln!("{text}");
     }
+}
 
-    /// Like [`Args::parse`], but the options in `repeatable` may be given more than once
-    /// (read them with [`Args::get_all`]).
-    pub(crate) fn parse_repeatable(
-        argv: &[String],
-        known: &[&str],
-        repeatable: &[&str],
-    ) -> Result<Args, Error> {
-        let mut it = argv.iter();
-        let command = it.next().cloned().unwrap_or_default();
-        let mut positional = Vec::new();
-        let mut options = Vec::new();
-        while let Some(a) = it.next() {
-            if let Some(name) = a.strip_prefix("--") {
-                let (name, inline) = match name.split_once('=') {
-                    Some((n, v)) => (n.to_string(), Some(v.to_string())),
-                    None => (name.to_string(), None),
-                };
-                if !known.contains(&name.as_str()) {
-                    return Err(usage_error(
-                        &format!("--{name}"),
-                        format!("unknown option for `{command}` (try --help)"),
-                    ));
-                }
-                let value = match inline {
-                    Some(v) => v,
-                    None => it
-                        .next()
-                        .cloned()
-                        .ok_or_else(|| usage_error(&format!("--{name}"), "needs a value"))?,
-                };
-                if !repeatable.contains(&name.as_str()) && options.iter().any(|(n, _)| *n == name) {
-                    return Err(usage_error(&format!("--{name}"), "given twice"));
-                }
-                options.push((name, value));
+impl Args {
+    /// The values of `m`, the matches of `cmd` (the command named `name`).
+    fn from_matches(name: String, cmd: &clap::Command, m: &ArgMatches) -> Args {
+        let mut args = Args {
+            command: name,
+            positional: Vec::new(),
+            options: Vec::new(),
+            flags: Vec::new(),
+        };
+        for arg in cmd.get_arguments() {
+            let id = arg.get_id().as_str();
+            if matches!(arg.get_action(), ArgAction::Help | ArgAction::Version)
+                || m.value_source(id) != Some(ValueSource::CommandLine)
+            {
+                continue;
+            }
+            let long = arg.get_long().unwrap_or(id).to_string();
+            if matches!(arg.get_action(), ArgAction::SetTrue) {
+                args.flags.push(long);
+                continue;
+            }
+            let values = m
+                .get_raw(id)
+                .into_iter()
+                .flatten()
+                .map(|v| v.to_string_lossy().into_owned());
+            if arg.is_positional() {
+                args.positional.extend(values);
             } else {
-                positional.push(a.clone());
+                args.options.extend(values.map(|v| (long.clone(), v)));
             }
         }
-        Ok(Args {
-            command,
-            positional,
-            options,
-        })
+        args
     }
 
     pub(crate) fn get(&self, name: &str) -> Option<&str> {
@@ -171,6 +103,11 @@ impl Args {
             .collect()
     }
 
+    /// Whether the flag `--name` was given.
+    pub(crate) fn flag(&self, name: &str) -> bool {
+        self.flags.iter().any(|f| f == name)
+    }
+
     pub(crate) fn model_path(&self) -> Result<PathBuf, Error> {
         match self.positional.as_slice() {
             [one] => Ok(PathBuf::from(one)),
@@ -185,15 +122,66 @@ impl Args {
         }
     }
 
+    /// The model file, with `--tolerance` and `--elements` in place of its `[mesh]` ones:
+    /// `--tolerance` alone asks for the automatic mesh at that tolerance (a fixed `elements`
+    /// of the file is dropped), `--elements` alone fixes the count, both set both, as the
+    /// `[mesh]` keys do.
+    pub(crate) fn load_model(&self, path: &Path) -> Result<Model, Error> {
+        let mut model = Model::from_file(path)?;
+        self.override_mesh(&mut model.mesh)?;
+        Ok(model)
+    }
+
+    /// Applies `--tolerance` and `--elements` to `mesh` (see [`Args::load_model`]).
+    pub(crate) fn override_mesh(&self, mesh: &mut MeshSettings) -> Result<(), Error> {
+        let tolerance = match self.get("tolerance") {
+            None => None,
+            Some(s) => {
+                let t: f64 = s.trim().parse().map_err(|_| {
+                    usage_error("--tolerance", format!("expected a number (got '{s}')"))
+                })?;
+                Some(
+                    MeshSettings::check_tolerance(t)
+                        .map_err(|why| usage_error("--tolerance", why))?,
+                )
+            }
+        };
+        let elements = match self.get("elements") {
+            None => None,
+            Some(s) => {
+                let n: i64 = s.trim().parse().map_err(|_| {
+                    usage_error("--elements", format!("expected an integer (got '{s}')"))
+                })?;
+                Some(
+                    MeshSettings::check_elements(n)
+                        .map_err(|why| usage_error("--elements", why))?,
+                )
+            }
+        };
+        if let Some(t) = tolerance {
+            mesh.tolerance = t;
+            mesh.elements = None;
+        }
+        if let Some(n) = elements {
+            mesh.elements = Some(n);
+        }
+        Ok(())
+    }
+
+    /// `--format`, or else the one the `--output` file's extension names (.json, .csv,
+    /// .txt for the table), or else the table.
     pub(crate) fn format(&self) -> Result<Format, Error> {
         match self.get("format") {
-            None => Ok(Format::Table),
             Some(s) => Format::parse(s).ok_or_else(|| {
                 usage_error(
                     "--format",
                     format!("expected table, csv or json (got '{s}')"),
                 )
             }),
+            None => Ok(self
+                .get("output")
+                .and_then(format_of_extension)
+                .unwrap_or(Format::Table)),
         }
     }
 
@@ -208,6 +196,18 @@ impl Args {
                 )),
             },
         }
+    }
+}
+
+/// The format an output file's extension names: `.json`, `.csv`, and `.txt` for the table
+/// (in any letter case); `None` for any other.
+pub(crate) fn format_of_extension(path: &str) -> Option<Format> {
+    let ext = Path::new(path).extension()?.to_str()?.to_ascii_lowercase();
+    match ext.as_str() {
+        "json" => Some(Format::Json),
+        "csv" => Some(Format::Csv),
+        "txt" => Some(Format::Table),
+        _ => None,
     }
 }
 
@@ -234,10 +234,10 @@ fn parse_band(s: &str) -> Result<Request, Error> {
 /// (they are not yet unknowns of the modal and transient systems).
 pub(crate) fn note_stockbridges(model: &Model, command: &str) {
     if !model.stockbridges.is_empty() {
-        eprintln!(
+        note(&format!(
             "spanfe: note: `{command}` leaves out the {} Stockbridge damper(s) (not yet unknowns of this system; `harmonic`, `sweep` and `aeolian` include them)",
             model.stockbridges.len()
-        );
+        ));
     }
 }
 
@@ -262,27 +262,13 @@ pub(crate) fn to_stdout(bytes: &[u8]) -> Result<(), Error> {
         .map_err(|e| Error::Output(format!("cannot write to standard output: {e}")))
 }
 
-fn cmd_modes(argv: &[String]) -> Result<(), Error> {
-    let args = Args::parse(
-        argv,
-        &[
-            "count",
-            "band",
-            "format",
-            "output",
-            "solver",
-            "export-matrices",
-            "plot",
-            "modes",
-            "x-range",
-        ],
-    )?;
+fn cmd_modes(args: &Args) -> Result<(), Error> {
     let path = args.model_path()?;
     let format = args.format()?;
     if let Some(p) = args.get("plot") {
         crate::plot::check_target(p)?;
     }
-    let view = ModesView::parse(&args)?;
+    let view = ModesView::parse(args)?;
     let count = args.positive_integer("count")?;
     let request = match (count, args.get("band")) {
         (Some(_), Some(_)) => {
@@ -307,7 +293,7 @@ fn cmd_modes(argv: &[String]) -> Result<(), Error> {
             }
         };
     }
-    let model = Model::from_file(&path)?;
+    let model = args.load_model(&path)?;
     crate::warnings::report(&model);
     note_stockbridges(&model, "modes");
     let key = if count.is_some() { "--count" } else { "--band" };
@@ -332,7 +318,7 @@ fn cmd_modes(argv: &[String]) -> Result<(), Error> {
         Format::Csv => report::modes_csv(&model, &table),
         Format::Table => report::modes_table(&model, &table),
     };
-    emit(&args, text)
+    emit(args, text)
 }
 
 /// What `modes --plot` shows: which modes (by number n) and which stretch of the span.
@@ -498,9 +484,8 @@ fn export_matrices(dir: &Path, sys: &crate::fe::System) -> Result<(), Error> {
     Ok(())
 }
 
-fn cmd_validate(argv: &[String]) -> Result<(), Error> {
+fn cmd_validate(args: &Args) -> Result<(), Error> {
     use crate::validation;
-    let args = Args::parse(argv, &["dir", "format", "output", "report", "side-by-side"])?;
     let root = PathBuf::from(args.get("dir").unwrap_or("validation"));
     let format = args.format()?;
     let mut dirs = validation::catalogue(&root)?;
@@ -570,16 +555,7 @@ fn cmd_validate(argv: &[String]) -> Result<(), Error> {
         .iter()
         .filter(|r| r.verdict == validation::Verdict::Fail)
         .count();
-    let side = match args.get("side-by-side") {
-        None => false,
-        Some("yes") => true,
-        Some(v) => {
-            return Err(usage_error(
-                "--side-by-side",
-                format!("expected yes (got '{v}')"),
-            ))
-        }
-    };
+    let side = args.flag("side-by-side");
     let text = match format {
         Format::Table if side => validation::side_by_side(&cases, &rows),
         Format::Table => {
@@ -632,7 +608,7 @@ fn cmd_validate(argv: &[String]) -> Result<(), Error> {
             s
         }
     };
-    emit(&args, text)?;
+    emit(args, text)?;
     if failed > 0 {
         return Err(Error::Solve(crate::error::SolveError::new(format!(
             "{failed} asserted validation comparison(s) failed"
@@ -641,41 +617,237 @@ fn cmd_validate(argv: &[String]) -> Result<(), Error> {
     Ok(())
 }
 
+/// The argument words of `argv` as clap should read them: `--side-by-side yes` and
+/// `--side-by-side=yes`, the older spellings of the flag, become `--side-by-side`.
+fn normalise(argv: &[String]) -> Vec<String> {
+    let mut out = vec!["spanfe".to_string()];
+    let mut it = argv.iter().peekable();
+    while let Some(a) = it.next() {
+        if a == "--side-by-side=yes" {
+            out.push("--side-by-side".into());
+            continue;
+        }
+        out.push(a.clone());
+        if a == "--side-by-side" && it.peek().is_some_and(|n| *n == "yes") {
+            it.next();
+        }
+    }
+    out
+}
+
 /// Runs the command line `argv` (without the program name); returns the exit code.
 pub fn run(argv: &[String]) -> i32 {
     crate::output::install();
-    let result = match argv.first().map(String::as_str) {
-        Some("help") if argv.get(1).map(String::as_str) == Some("aeolian") => {
-            println!("{}", aeolian::HELP);
-            Ok(())
-        }
-        None | Some("--help") | Some("-h") | Some("help") => {
-            to_stdout(format!("{USAGE}\n").as_bytes())
-        }
-        Some("--version") | Some("-V") => {
-            to_stdout(format!("spanfe {}\n", env!("CARGO_PKG_VERSION")).as_bytes())
-        }
-        Some("modes") => cmd_modes(argv),
-        Some("harmonic") => harmonic::cmd_harmonic(argv),
-        Some("sweep") => harmonic::cmd_sweep(argv),
-        Some("static") => statics::cmd_static(argv),
-        Some("fit") => fit::cmd_fit(argv),
-        Some("validate") => cmd_validate(argv),
-        Some("track") => track::cmd_track(argv),
-        Some("study") => study::cmd_study(argv),
-        Some("aeolian") => aeolian::cmd_aeolian(argv),
-        Some("damper") => aeolian::cmd_damper(argv),
-        Some("transient") => transient::cmd_transient(argv),
-        Some(other) => Err(usage_error(
-            "",
-            format!("unknown command `{other}` (try --help)"),
-        )),
+    let mut cli = spec::Cli::command();
+    if argv.is_empty() {
+        eprint!("{}", cli.render_help());
+        return 2;
+    }
+    let result = match cli.try_get_matches_from_mut(normalise(argv)) {
+        Ok(m) => dispatch(&cli, &m),
+        Err(e) => match e.kind() {
+            clap::error::ErrorKind::DisplayHelp | clap::error::ErrorKind::DisplayVersion => {
+                to_stdout(e.render().to_string().as_bytes())
+            }
+            _ => Err(clap_error(&e, argv)),
+        },
     };
     match result {
         Ok(()) => 0,
         Err(e) => {
             eprintln!("spanfe: {e}");
             e.exit_code()
+        }
+    }
+}
+
+/// Runs the command `m` names, after the options every command shares: `--quiet` and
+/// `--threads`.
+fn dispatch(cli: &clap::Command, m: &ArgMatches) -> Result<(), Error> {
+    let (name, sub) = m.subcommand().expect("clap requires a command");
+    let cmd = cli.find_subcommand(name).expect("a known command");
+    // `study merge` is a command of its own inside `study`
+    let (label, cmd, sub) = match sub.subcommand() {
+        Some((inner, inner_m)) => (
+            format!("{name} {inner}"),
+            cmd.find_subcommand(inner).expect("a known command"),
+            inner_m,
+        ),
+        None => (name.to_string(), cmd, sub),
+    };
+    let args = Args::from_matches(label.clone(), cmd, sub);
+    let quiet = args.flag("quiet");
+    QUIET.store(quiet, Ordering::Relaxed);
+    crate::progress::enable(!quiet && std::io::stderr().is_terminal());
+    if let Some(t) = args.positive_integer("threads")? {
+        // once per process, before any parallel work starts the default pool
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build_global()
+            .map_err(|e| usage_error("--threads", format!("cannot start {t} threads: {e}")))?;
+    }
+    match label.as_str() {
+        "modes" => cmd_modes(&args),
+        "harmonic" => harmonic::cmd_harmonic(&args),
+        "sweep" => harmonic::cmd_sweep(&args),
+        "static" => statics::cmd_static(&args),
+        "fit" => fit::cmd_fit(&args),
+        "validate" => cmd_validate(&args),
+        "track" => track::cmd_track(&args),
+        "study" => study::cmd_study(&args),
+        "study merge" => study::cmd_merge(&args),
+        "aeolian" => aeolian::cmd_aeolian(&args),
+        "damper" => aeolian::cmd_damper(&args),
+        "transient" => transient::cmd_transient(&args),
+        "completions" => completions(&args),
+        other => unreachable!("command `{other}` declared in spec but not dispatched"),
+    }
+}
+
+/// `spanfe completions bash|zsh|fish`: the completion script on stdout.
+fn completions(args: &Args) -> Result<(), Error> {
+    use clap_complete::Shell;
+    let shell = match args.positional.first().map(String::as_str) {
+        Some("bash") => Shell::Bash,
+        Some("zsh") => Shell::Zsh,
+        Some("fish") => Shell::Fish,
+        other => unreachable!("clap accepts only the listed shells, not {other:?}"),
+    };
+    let mut buf = Vec::new();
+    clap_complete::generate(shell, &mut spec::Cli::command(), "spanfe", &mut buf);
+    to_stdout(&buf)
+}
+
+/// A clap error as the one-line `command line: KEY: reason` of every other input error.
+fn clap_error(e: &clap::Error, argv: &[String]) -> Error {
+    use clap::error::{ContextKind, ContextValue, ErrorKind};
+    let text = |kind| match e.get(kind) {
+        Some(ContextValue::String(s)) => Some(s.clone()),
+        Some(ContextValue::Strings(v)) => Some(v.join(", ")),
+        Some(ContextValue::StyledStr(s)) => Some(s.to_string()),
+        Some(ContextValue::StyledStrs(v)) => Some(
+            v.iter()
+                .map(|s| s.to_string())
+                .collect::<Vec<_>>()
+                .join(", "),
+        ),
+        Some(ContextValue::Number(n)) => Some(n.to_string()),
+        _ => None,
+    };
+    let list = |kind| match e.get(kind) {
+        Some(ContextValue::Strings(v)) => v.clone(),
+        Some(ContextValue::String(s)) => vec![s.clone()],
+        _ => Vec::new(),
+    };
+    // "--format <FORMAT>" is the option --format; "<MODEL>" the argument MODEL
+    let key_of = |s: &str| {
+        let first = s.split_whitespace().next().unwrap_or("");
+        first
+            .trim_matches(|c| c == '<' || c == '>' || c == '.')
+            .to_string()
+    };
+    // the command as typed, for "try spanfe CMD --help"
+    let command = {
+        let words: Vec<&str> = argv
+            .iter()
+            .map(String::as_str)
+            .take_while(|a| !a.starts_with('-'))
+            .take(2)
+            .collect();
+        match words.as_slice() {
+            ["study", "merge", ..] => "study merge".to_string(),
+            [first, ..] => first.to_string(),
+            [] => String::new(),
+        }
+    };
+    let hint = if command.is_empty() {
+        "try spanfe --help".to_string()
+    } else {
+        format!("try spanfe {command} --help")
+    };
+    let arg = text(ContextKind::InvalidArg).unwrap_or_default();
+    let key = key_of(&arg);
+    match e.kind() {
+        ErrorKind::InvalidSubcommand => {
+            let given = text(ContextKind::InvalidSubcommand).unwrap_or_default();
+            let suggestion = list(ContextKind::SuggestedSubcommand)
+                .first()
+                .map(|s| format!("did you mean `{s}`? "))
+                .unwrap_or_default();
+            usage_error(
+                "",
+                format!("unknown command `{given}` ({suggestion}try spanfe --help)"),
+            )
+        }
+        ErrorKind::UnknownArgument if arg.starts_with('-') => {
+            let suggestion = list(ContextKind::SuggestedArg)
+                .first()
+                .map(|s| format!("did you mean {}? ", key_of(s)))
+                .unwrap_or_default();
+            usage_error(
+                &key,
+                format!("unknown option for `{command}` ({suggestion}{hint})"),
+            )
+        }
+        ErrorKind::UnknownArgument => usage_error(
+            &arg,
+            format!("unexpected argument for `{command}` ({hint})"),
+        ),
+        ErrorKind::InvalidValue => {
+            let given = text(ContextKind::InvalidValue).unwrap_or_default();
+            let valid = list(ContextKind::ValidValue);
+            let expected = match valid.as_slice() {
+                [] => String::new(),
+                [one] => one.clone(),
+                [init @ .., last] => format!("{} or {last}", init.join(", ")),
+            };
+            if given.is_empty() {
+                let what = if expected.is_empty() {
+                    String::new()
+                } else {
+                    format!(": {expected}")
+                };
+                usage_error(&key, format!("needs a value{what}"))
+            } else {
+                let suggestion = list(ContextKind::SuggestedValue)
+                    .first()
+                    .map(|s| format!("; did you mean '{s}'?"))
+                    .unwrap_or_default();
+                usage_error(
+                    &key,
+                    format!("expected {expected} (got '{given}'){suggestion}"),
+                )
+            }
+        }
+        ErrorKind::MissingRequiredArgument => {
+            let reason = match key.as_str() {
+                "MODEL" => format!("`{command}` needs a model file"),
+                "STUDY" => "`study` needs one study file: spanfe study STUDY.toml".to_string(),
+                "FILE" => format!("`{command}` needs the shard CSV files"),
+                "SHELL" => "needs a shell: bash, zsh or fish".to_string(),
+                _ => format!("missing ({hint})"),
+            };
+            usage_error(&key, reason)
+        }
+        ErrorKind::MissingSubcommand => usage_error("", format!("needs a command ({hint})")),
+        ErrorKind::ArgumentConflict => {
+            let prior = text(ContextKind::PriorArg).unwrap_or_default();
+            if key_of(&prior) == key || prior.is_empty() {
+                usage_error(&key, "given twice")
+            } else {
+                usage_error(&key, format!("not with {}", key_of(&prior)))
+            }
+        }
+        ErrorKind::TooManyValues | ErrorKind::NoEquals => {
+            let given = text(ContextKind::InvalidValue).unwrap_or_default();
+            usage_error(&key, format!("takes no value (got '{given}')"))
+        }
+        ErrorKind::InvalidUtf8 => usage_error(&key, "not valid UTF-8"),
+        _ => {
+            // any other kind: clap's first line, without its "error: " prefix
+            let rendered = e.render().to_string();
+            let first = rendered.lines().next().unwrap_or("").trim();
+            usage_error(&key, first.trim_start_matches("error: ").to_string())
         }
     }
 }

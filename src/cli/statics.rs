@@ -21,8 +21,7 @@ const CONVENTION: &str =
      conductor (the model's `position`), which sag moves horizontally to horizontal_position_m";
 
 /// `spanfe static MODEL [--stations K]`.
-pub(super) fn cmd_static(argv: &[String]) -> Result<(), Error> {
-    let args = Args::parse(argv, &["stations", "format", "output"])?;
+pub(super) fn cmd_static(args: &Args) -> Result<(), Error> {
     let path = args.model_path()?;
     let format = args.format()?;
     let stations = args
@@ -36,7 +35,7 @@ pub(super) fn cmd_static(argv: &[String]) -> Result<(), Error> {
             ),
         ));
     }
-    let model = Model::from_file(&path)?;
+    let model = args.load_model(&path)?;
     crate::warnings::report(&model);
     statics::requirements(&model)?;
     let choice = statics::static_mesh(&model);
@@ -56,7 +55,7 @@ pub(super) fn cmd_static(argv: &[String]) -> Result<(), Error> {
         Format::Csv => static_csv(&model, &state, &profile),
         Format::Table => static_table(&model, &choice, &state, &profile),
     };
-    emit(&args, text)
+    emit(args, text)
 }
 
 /// Closed forms of the bare conductor at the model's H, for comparison.

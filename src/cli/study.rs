@@ -6,7 +6,6 @@ use crate::error::{Error, InputError};
 use crate::report::{self, Format};
 use crate::study::{self, Provenance, Study};
 use std::collections::BTreeMap;
-use std::io::IsTerminal;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
@@ -217,7 +216,7 @@ fn resumed_rows(
         }
     }
     let mine = (study.len() + n - k) / n;
-    eprintln!(
+    super::note(&format!(
         "study: resuming {out}: {} of the {mine} configurations of shard {k}/{n} done{}",
         done.len(),
         if csv.dropped_tail {
@@ -225,7 +224,7 @@ fn resumed_rows(
         } else {
             ""
         }
-    );
+    ));
     Ok(done)
 }
 
@@ -265,30 +264,9 @@ pub(crate) fn checkpoint_seconds(args: &Args, default: f64) -> Result<f64, Error
     })
 }
 
-pub(crate) fn cmd_study(argv: &[String]) -> Result<(), Error> {
-    if argv.get(1).map(String::as_str) == Some("merge") {
-        return cmd_merge(&argv[1..]);
-    }
-    // --resume and --submit are flags without a value
-    let resume = argv.iter().any(|a| a == "--resume");
-    let submit = argv.iter().any(|a| a == "--submit");
-    let rest: Vec<String> = argv
-        .iter()
-        .filter(|a| *a != "--resume" && *a != "--submit")
-        .cloned()
-        .collect();
-    let mut known = vec![
-        "shard",
-        "format",
-        "output",
-        "plot",
-        "plot-column",
-        "threads",
-        "checkpoint",
-        "slurm",
-    ];
-    known.extend_from_slice(super::slurm::OPTIONS);
-    let args = Args::parse(&rest, &known)?;
+pub(crate) fn cmd_study(args: &Args) -> Result<(), Error> {
+    let resume = args.flag("resume");
+    let submit = args.flag("submit");
     let path = args.model_path().map_err(|_| {
         usage_error(
             "STUDY",
@@ -310,7 +288,7 @@ pub(crate) fn cmd_study(argv: &[String]) -> Result<(), Error> {
                 "not with --slurm (every task of the job array resumes its shard)",
             ));
         }
-        return super::slurm::cmd_slurm(&path, dir, &args, submit);
+        return super::slurm::cmd_slurm(&path, dir, args, submit);
     }
     if submit {
         return Err(usage_error("--submit", "needs --slurm DIR"));
@@ -330,14 +308,24 @@ pub(crate) fn cmd_study(argv: &[String]) -> Result<(), Error> {
         }
     }
     let format = match args.get("format") {
-        None | Some("csv") => Format::Csv,
+        Some("csv") => Format::Csv,
         Some("json") => Format::Json,
         Some(s) => {
             return Err(usage_error(
                 "--format",
-                format!("expected csv or json for a study (got '{s}')"),
+                format!("a study writes its rows as csv or json, not as a table (got '{s}')"),
             ))
         }
+        None => match args.get("output").map(|o| (o, super::format_of_extension(o))) {
+            Some((_, Some(Format::Json))) => Format::Json,
+            Some((o, Some(Format::Table))) => {
+                return Err(usage_error(
+                    "--output",
+                    format!("a study writes its rows as csv or json, not as a table ('{o}'): name a .csv or .json file, or give --format"),
+                ))
+            }
+            _ => Format::Csv,
+        },
     };
     let shard = match args.get("shard") {
         Some(s) => parse_shard(s)?,
@@ -350,8 +338,7 @@ pub(crate) fn cmd_study(argv: &[String]) -> Result<(), Error> {
             "needs --output FILE in CSV format (the file whose finished rows are kept)",
         ));
     }
-    let checkpoint = checkpoint_seconds(&args, CHECKPOINT_S)?;
-    let threads = args.positive_integer("threads")?;
+    let checkpoint = checkpoint_seconds(args, CHECKPOINT_S)?;
     let study = Study::from_file(&path)?;
     crate::warnings::report(&study.model);
     let mine_count = study.len().div_ceil(shard.1);
@@ -371,14 +358,7 @@ pub(crate) fn cmd_study(argv: &[String]) -> Result<(), Error> {
         plot: args.get("plot"),
         plot_column: args.get("plot-column"),
     };
-    match threads {
-        None => job.run(),
-        Some(t) => rayon::ThreadPoolBuilder::new()
-            .num_threads(t)
-            .build()
-            .map_err(|e| usage_error("--threads", format!("cannot start {t} threads: {e}")))?
-            .install(|| job.run()),
-    }
+    job.run()
 }
 
 /// One run of a study (or of one shard), as the command line asked for it.
@@ -413,7 +393,6 @@ impl Job<'_> {
             .collect();
         let started = Instant::now();
         let refs = study::references(study, &mine)?;
-        let progress = std::io::stderr().is_terminal();
         let mut rows: Vec<study::Row> = Vec::new();
         let checkpoints = self.format == Format::Csv && self.output.is_some();
         // without checkpoints one parallel batch is best; with them, batches small enough
@@ -426,8 +405,10 @@ impl Job<'_> {
         .max(1);
         let mut finished = mine.len() - todo.len();
         let mut saved = Instant::now();
+        let bar = crate::progress::start("study", "configurations", mine.len());
+        bar.inc(finished);
         for chunk in todo.chunks(batch) {
-            let got = study::run(study, &refs, chunk)?;
+            let got = study::run_counted(study, &refs, chunk, &bar)?;
             if self.format == Format::Csv {
                 for r in got {
                     let mut line = r.csv();
@@ -445,13 +426,8 @@ impl Job<'_> {
                 )?;
                 saved = Instant::now();
             }
-            if progress {
-                eprint!("\rstudy: {finished}/{} configurations", mine.len());
-            }
         }
-        if progress {
-            eprintln!();
-        }
+        drop(bar);
         if let Some(p) = self.plot {
             if self.format != Format::Csv {
                 return Err(usage_error(
@@ -475,12 +451,12 @@ impl Job<'_> {
         }?;
         if let Some(out) = self.output {
             // for batch logs: what this run did
-            eprintln!(
+            super::note(&format!(
                 "study: shard {k}/{n}: {} configurations ({} computed) in {:.2} s, written to {out}",
                 mine.len(),
                 todo.len(),
                 started.elapsed().as_secs_f64()
-            );
+            ));
         }
         Ok(())
     }
@@ -606,8 +582,7 @@ fn plot_study(
 /// `spanfe study merge FILE... [--output FILE]`: joins shard CSVs into the file one run of
 /// the whole study writes, after checking they are shards of one study by one engine
 /// version, each shard once, every configuration once.
-fn cmd_merge(argv: &[String]) -> Result<(), Error> {
-    let args = Args::parse(argv, &["output"])?;
+pub(crate) fn cmd_merge(args: &Args) -> Result<(), Error> {
     if args.positional.is_empty() {
         return Err(usage_error(
             "FILE",

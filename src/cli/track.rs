@@ -95,27 +95,7 @@ const SOLVES_PER_STOP: usize = 10;
 const STUDY_MAX_STEPS: usize = 60;
 
 /// `spanfe track MODEL ...`
-pub(crate) fn cmd_track(argv: &[String]) -> Result<(), Error> {
-    let args = Args::parse(
-        argv,
-        &[
-            "strategy",
-            "start",
-            "frequency",
-            "robot",
-            "step",
-            "margin",
-            "region",
-            "noise",
-            "seed",
-            "max-steps",
-            "study",
-            "modes",
-            "format",
-            "output",
-            "plot",
-        ],
-    )?;
+pub(crate) fn cmd_track(args: &Args) -> Result<(), Error> {
     let path = args.model_path()?;
     let format = args.format()?;
     if let Some(p) = args.get("plot") {
@@ -124,11 +104,11 @@ pub(crate) fn cmd_track(argv: &[String]) -> Result<(), Error> {
             return Err(usage_error("--plot", "draws single runs: not with --study"));
         }
     }
-    let model = Model::from_file(&path)?;
+    let model = args.load_model(&path)?;
     crate::warnings::report(&model);
-    let robot = robot_index(&args, &model)?;
-    let step = number(&args, "step", 0.0875, |v| v > 0.0, "a step > 0 in m")?;
-    let margin = number(&args, "margin", 0.2, |v| v >= 0.0, "a margin ≥ 0 in m/s²")?;
+    let robot = robot_index(args, &model)?;
+    let step = number(args, "step", 0.0875, |v| v > 0.0, "a step > 0 in m")?;
+    let margin = number(args, "margin", 0.2, |v| v >= 0.0, "a margin ≥ 0 in m/s²")?;
     let seed = number(
         &args,
         "seed",
@@ -139,7 +119,7 @@ pub(crate) fn cmd_track(argv: &[String]) -> Result<(), Error> {
     let max_steps = args.positive_integer("max-steps")?.unwrap_or(400);
     let sensor = Sensor {
         noise_m_s2: number(
-            &args,
+            args,
             "noise",
             0.0,
             |v| v >= 0.0,
@@ -163,18 +143,12 @@ pub(crate) fn cmd_track(argv: &[String]) -> Result<(), Error> {
             .positive_integer("max-steps")?
             .unwrap_or(STUDY_MAX_STEPS);
         return study(
-            &args, &model, robot, &names, step, margin, &sensor, &drive, runs, seed, max_steps,
+            args, &model, robot, &names, step, margin, &sensor, &drive, runs, seed, max_steps,
             format,
         );
     }
     let f = match args.get("frequency") {
-        Some(_) => number(
-            &args,
-            "frequency",
-            0.0,
-            |v| v > 0.0,
-            "a frequency > 0 in Hz",
-        )?,
+        Some(_) => number(args, "frequency", 0.0, |v| v > 0.0, "a frequency > 0 in Hz")?,
         None => model
             .forces
             .first()
@@ -200,7 +174,7 @@ pub(crate) fn cmd_track(argv: &[String]) -> Result<(), Error> {
         .check("--max-steps", "use fewer --max-steps")?;
     let start = match args.get("start") {
         Some(_) => number(
-            &args,
+            args,
             "start",
             0.0,
             |v| v > rig.bounds_m.0 && v < rig.bounds_m.1,
@@ -217,7 +191,7 @@ pub(crate) fn cmd_track(argv: &[String]) -> Result<(), Error> {
             c.flexural_rigidity_nm2,
             c.mass_per_length_kg_m,
         );
-    let region = range(&args, "region")?.unwrap_or((
+    let region = range(args, "region")?.unwrap_or((
         (start - loop_half).max(rig.bounds_m.0),
         (start + loop_half).min(rig.bounds_m.1),
     ));
@@ -285,7 +259,7 @@ pub(crate) fn cmd_track(argv: &[String]) -> Result<(), Error> {
             .expect("JSON of plain data");
         out.push('\n');
     }
-    emit(&args, out)
+    emit(args, out)
 }
 
 /// Each strategy's stops, joined in order, over the robot's response curve G_RMS(x).
@@ -368,6 +342,7 @@ fn study(
         &crate::modal::Settings::default(),
     )?;
     let mut rows = Vec::new();
+    let bar = crate::progress::start("tracking study", "modes", m1 as usize + 1 - m0 as usize);
     for n in m0 as usize..=m1 as usize {
         let f = table.rows[n - 1].frequency_hz;
         let rig = Rig::new(model, robot, f, drive)?;
@@ -396,7 +371,9 @@ fn study(
                 loop_half,
             )?);
         }
+        bar.inc(1);
     }
+    drop(bar);
     let mut out = String::new();
     match format {
         Format::Table => {

@@ -108,37 +108,16 @@ fn fit_option(args: &Args) -> Result<Option<(f64, f64)>, Error> {
 }
 
 /// `spanfe transient MODEL --duration S [options]`.
-pub(super) fn cmd_transient(argv: &[String]) -> Result<(), Error> {
-    let args = Args::parse_repeatable(
-        argv,
-        &[
-            "duration",
-            "dt",
-            "probe",
-            "scheme",
-            "rho-inf",
-            "beta",
-            "gamma",
-            "rms-periods",
-            "stations",
-            "every",
-            "zeta-fit",
-            "robot-update",
-            "format",
-            "output",
-            "plot",
-        ],
-        &["probe"],
-    )?;
+pub(super) fn cmd_transient(args: &Args) -> Result<(), Error> {
     let path = args.model_path()?;
     let format = args.format()?;
     if let Some(p) = args.get("plot") {
         crate::plot::check_target(p)?;
     }
-    let duration = positive(&args, "duration", "a duration > 0 in s")?
+    let duration = positive(args, "duration", "a duration > 0 in s")?
         .ok_or_else(|| usage_error("--duration", "missing (the length of the run in s)"))?;
-    let dt = positive(&args, "dt", "a time step > 0 in s")?;
-    let scheme = scheme(&args)?;
+    let dt = positive(args, "dt", "a time step > 0 in s")?;
+    let scheme = scheme(args)?;
     let mut probes = Vec::new();
     for s in args.get_all("probe") {
         match s.trim().parse::<f64>() {
@@ -171,9 +150,9 @@ pub(super) fn cmd_transient(argv: &[String]) -> Result<(), Error> {
         .positive_integer("stations")?
         .unwrap_or(transient::DEFAULT_STATIONS);
     settings.every = args.positive_integer("every")?;
-    settings.zeta_fit_hz = fit_option(&args)?;
+    settings.zeta_fit_hz = fit_option(args)?;
     settings.robot_update = robot_update;
-    let model = Model::from_file(&path)?;
+    let model = args.load_model(&path)?;
     crate::warnings::report(&model);
     super::note_stockbridges(&model, "transient");
     if probes.is_empty() {
@@ -215,7 +194,7 @@ pub(super) fn cmd_transient(argv: &[String]) -> Result<(), Error> {
         Format::Csv => run_csv(&run),
         Format::Table => run_table(&model, &job, &run, &warnings),
     };
-    emit(&args, text)
+    emit(args, text)
 }
 
 fn scheme_json(job: &Transient) -> Value {

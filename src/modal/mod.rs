@@ -520,10 +520,15 @@ fn sliced_modes(
             slices.push(s);
         }
     }
+    let bar = crate::progress::start("band solve", "slices", slices.len());
     let results: Vec<Vec<Mode>> = slices
         .par_iter()
         .enumerate()
-        .map(|(i, s)| solve_slice(sys, mass, s, settings, i as u64))
+        .map(|(i, s)| {
+            let modes = solve_slice(sys, mass, s, settings, i as u64);
+            bar.inc(1);
+            modes
+        })
         .collect::<Result<_, _>>()?;
     Ok((results.into_iter().flatten().collect(), slices.len()))
 }

@@ -202,7 +202,9 @@ impl Transient {
         // each force at the start and the end of the step (N)
         let mut forces: Vec<(f64, f64)> = self.loads.iter().map(|l| (0.0, l.at(0.0))).collect();
 
+        let bar = crate::progress::start("transient", "steps", steps);
         for step in 1..=steps {
+            bar.inc(1);
             let t1 = step as f64 * dt;
             // the fixed right-hand side: M P + C Q − α_f K u
             for (((pi, qi), (&ui, &vi)), &ai) in
