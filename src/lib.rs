@@ -42,6 +42,8 @@
 //!   [`analytic`] and [`exact`] hold the closed forms and exact solutions they are checked
 //!   against; [`cli`] reads files and writes formats.
 //! - [`budget`]: the size of every job estimated before it runs, and refused past the limits.
+//! - [`progress`]: the progress bar of long jobs, drawn on stderr only when the command line
+//!   switches it on (a terminal, no `--quiet`).
 //! - [`error`]: bad input (exit code 2) or a failed solve that keeps its kind (exit code 1).
 //!
 //! With `[gravity]` the modes are the in-plane modes of the sagging span, with Irvine's

@@ -118,25 +118,25 @@ pub struct Cli {
 pub enum Command {
     /// Natural frequencies, nodes, antinodes and loop lengths (default: the lowest 12 modes)
     #[command(
-        long_about = "Natural frequencies, nodes, antinodes and loop lengths of the model's span \
-(default: the lowest 12 modes), every mode of a band certified present by Sylvester inertia \
-counts. --plot draws the first six mode shapes (or those --modes names) with nodes, antinodes \
+        long_about = "Natural frequencies, nodes, antinodes and loop lengths of the model's span\n\
+(default: the lowest 12 modes), every mode of a band certified present by Sylvester inertia\n\
+counts. --plot draws the first six mode shapes (or those --modes names) with nodes, antinodes\n\
 and devices marked, over the whole span or A ≤ x ≤ B m.",
         after_long_help = "Examples:\n  spanfe modes models/bench-final.toml\n  spanfe modes models/drake-300m.toml --band 3:150 --output modes.json\n  spanfe modes models/drake-300m.toml --modes 1,6,12 --x-range 0:60 --plot zoom.png"
     )]
     Modes(Modes),
     /// Steady-state response to the model's [[forces]] at one frequency
     #[command(
-        long_about = "Steady-state response to the model's [[forces]] at F Hz (their own \
-frequency replaced): amplitude and phase at K stations (default 101), at every attachment, \
+        long_about = "Steady-state response to the model's [[forces]] at F Hz (their own\n\
+frequency replaced): amplitude and phase at K stations (default 101), at every attachment,\n\
 absorber power. --plot draws the RMS displacement along the span.",
         after_long_help = "Example:\n  spanfe harmonic models/bench-final-robot.toml --frequency 32"
     )]
     Harmonic(Harmonic),
     /// Frequency response over F0, F0 + DF, ... ≤ F1 Hz at probes, attachments and absorbers
     #[command(
-        long_about = "Frequency response at each probe position X in m (default: each force \
-position), every attachment and absorber, at F0, F0 + DF, ... ≤ F1 Hz. --plot draws |w| (log) \
+        long_about = "Frequency response at each probe position X in m (default: each force\n\
+position), every attachment and absorber, at F0, F0 + DF, ... ≤ F1 Hz. --plot draws |w| (log)\n\
 and phase at each probe.",
         after_long_help = "Example:\n  spanfe sweep models/bench-final-robot.toml --from 10 --to 25 --step 0.01 --probe 1.83"
     )]
@@ -144,60 +144,60 @@ and phase at each probe.",
     /// The conductor's sag under gravity (needs [gravity])
     #[command(
         name = "static",
-        long_about = "The conductor's sag under gravity (needs [gravity]): sag profile at K \
-stations (default 101), midspan and largest sag, sag, slope and tension at every device, \
-tension along the span, support reactions. With [gravity], `modes` gives the in-plane modes \
+        long_about = "The conductor's sag under gravity (needs [gravity]): sag profile at K\n\
+stations (default 101), midspan and largest sag, sag, slope and tension at every device,\n\
+tension along the span, support reactions. With [gravity], `modes` gives the in-plane modes\n\
 about this state."
     )]
     Static(Static),
     /// Effective tension and EI (and EA, with [gravity]) from measured frequencies
     #[command(
-        long_about = "Effective tension and EI (and EA, with [gravity]) from measured \
-frequencies: bounded least squares on the FE model, 1σ from the residuals. --write saves the \
+        long_about = "Effective tension and EI (and EA, with [gravity]) from measured\n\
+frequencies: bounded least squares on the FE model, 1σ from the residuals. --write saves the\n\
 updated model (comments kept).",
         after_long_help = MEASURED_FILE
     )]
     Fit(Fit),
     /// The robot's simulated antinode search, or with --study many random runs
     #[command(
-        long_about = "The robot's simulated antinode search (hill-climb, scan, parabolic); with \
---study RUNS [--modes A:B], many random runs per mode. --plot draws each path over the \
+        long_about = "The robot's simulated antinode search (hill-climb, scan, parabolic); with\n\
+--study RUNS [--modes A:B], many random runs per mode. --plot draws each path over the\n\
 robot's response G_RMS(x) (not with --study).",
         after_long_help = "Example:\n  spanfe track models/bench-final-robot.toml --strategy all --start 1.0"
     )]
     Track(Track),
     /// Time integration from rest under the model's [[forces]] (devices with `motion` move)
     #[command(
-        long_about = "Time integration from rest under the model's [[forces]] (devices with \
-`motion` move): histories at each probe (default: each force position), absorber strokes, \
-energy balance, RMS profile over the last N periods (default 10); csv: the histories. \
+        long_about = "Time integration from rest under the model's [[forces]] (devices with\n\
+`motion` move): histories at each probe (default: each force position), absorber strokes,\n\
+energy balance, RMS profile over the last N periods (default 10); csv: the histories.\n\
 --plot draws w(t) at the probes and under each device, with absorber strokes.",
         after_long_help = "Example:\n  spanfe transient models/bench-final-robot.toml --duration 30 --probe 1.83"
     )]
     Transient(Transient),
     /// Aeolian severity and fatigue life from the model's [aeolian] table
     #[command(
-        long_about = "Aeolian severity from the model's [aeolian] table: at each wind speed the \
-locked-in mode, the energy balance on it, clamp strain and stress, and the fatigue life, per \
+        long_about = "Aeolian severity from the model's [aeolian] table: at each wind speed the\n\
+locked-in mode, the energy balance on it, clamp strain and stress, and the fatigue life, per\n\
 device configuration (bare, Stockbridge dampers, robot, robot at the antinode).",
         after_long_help = super::aeolian::HELP
     )]
     Aeolian(Aeolian),
     /// A Stockbridge damper's impedance Z(f) = F/v at its clamp, and its four resonances
     #[command(
-        long_about = "A Stockbridge damper's impedance Z(f) = F/v at its clamp (default 1 to \
-100 Hz by 0.5), and the four resonances of its arms (see `spanfe help aeolian` for the \
+        long_about = "A Stockbridge damper's impedance Z(f) = F/v at its clamp (default 1 to\n\
+100 Hz by 0.5), and the four resonances of its arms (see `spanfe help aeolian` for the\n\
 stockbridge table).",
         after_long_help = "Example:\n  spanfe damper models/drake-300m-aeolian.toml --name z5-left"
     )]
     Damper(Damper),
     /// A parameter study over a grid of device configurations (or `study merge`)
     #[command(
-        long_about = "A parameter study (TOML: model, device, [[axis]], [output]): one row per \
-configuration. --shard K/N computes every N-th configuration; --resume keeps the rows of \
---output that are this study's, saved every S s (default 30); with --slurm DIR, writes \
-DIR/array.sh (a Slurm job array, one resumable shard per task, C threads each) and \
-DIR/merge.sh (to run after the array: --dependency=afterok); --task-time chooses N from the \
+        long_about = "A parameter study (TOML: model, device, [[axis]], [output]): one row per\n\
+configuration. --shard K/N computes every N-th configuration; --resume keeps the rows of\n\
+--output that are this study's, saved every S s (default 30); with --slurm DIR, writes\n\
+DIR/array.sh (a Slurm job array, one resumable shard per task, C threads each) and\n\
+DIR/merge.sh (to run after the array: --dependency=afterok); --task-time chooses N from the\n\
 first configuration timed on one thread; --submit runs sbatch and prints the job ids.",
         after_long_help = STUDY_FILE,
         args_conflicts_with_subcommands = true,
@@ -206,8 +206,8 @@ first configuration timed on one thread; --submit runs sbatch and prints the job
     Study(Study),
     /// Run the validation catalogue; exit 1 if an asserted case fails
     #[command(
-        long_about = "Run the validation catalogue (default DIR: validation); exit 1 if an \
-asserted comparison fails. --report writes OUT/report.md with one SVG plot per case; \
+        long_about = "Run the validation catalogue (default DIR: validation); exit 1 if an\n\
+asserted comparison fails. --report writes OUT/report.md with one SVG plot per case;\n\
 --side-by-side pivots the cases into one table (a column per case and per reference).",
         after_long_help = CASE_DIR
     )]

@@ -110,7 +110,7 @@ pub(crate) fn cmd_track(args: &Args) -> Result<(), Error> {
     let step = number(args, "step", 0.0875, |v| v > 0.0, "a step > 0 in m")?;
     let margin = number(args, "margin", 0.2, |v| v >= 0.0, "a margin ≥ 0 in m/s²")?;
     let seed = number(
-        &args,
+        args,
         "seed",
         1.0,
         |v| v >= 0.0 && v.fract() == 0.0,
