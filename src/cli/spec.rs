@@ -230,6 +230,19 @@ pub enum FormatName {
     Json,
 }
 
+/// Output format of a study's rows: CSV or JSON. `table` is accepted by the parser only so
+/// that the study can refuse it with its own message.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StudyFormat {
+    /// Comma-separated values, with a provenance comment first
+    Csv,
+    /// JSON
+    Json,
+    /// (refused: a study has no table)
+    #[value(hide = true)]
+    Table,
+}
+
 /// Options every command takes: output control and threads.
 #[derive(ClapArgs, Debug)]
 pub struct Control {
@@ -628,7 +641,7 @@ pub struct Study {
     /// Output format: csv or json (a study has no table) [default: from the --output
     /// extension (.json, .csv), else csv]
     #[arg(long, value_name = "FORMAT")]
-    pub format: Option<FormatName>,
+    pub format: Option<StudyFormat>,
     /// Write the rows to FILE (whole or not at all) instead of stdout
     #[arg(long, value_name = "FILE", allow_hyphen_values = true)]
     pub output: Option<String>,
