@@ -2,7 +2,11 @@
 //! their help (`spanfe CMD --help`, `spanfe help CMD`), value lists, flags, and the file
 //! formats shown in the long help. Parsing here only splits and types the words; the
 //! checks clap cannot express (ranges, `A:B` syntax, options that exclude each other, files)
-//! stay with each command, which reads its values through [`super::Args`].
+//! stay with each command, which reads the values as they were typed.
+//!
+//! The doc comments of the items below are the help text the user reads, so `[mesh]` in
+//! them is a TOML table of the model file, not a link.
+#![allow(rustdoc::broken_intra_doc_links)]
 
 use clap::{Args as ClapArgs, Parser, Subcommand, ValueEnum};
 
@@ -103,9 +107,7 @@ const FORMAT_HELP: &str =
     about = "Finite-element vibration of tensioned power-line conductors and the devices that ride on them",
     long_about = None,
     after_help = "Bad input: one line `file: key: reason`, exit code 2; a failed solve: exit code 1.\n`spanfe help CMD` or `spanfe CMD --help` shows a command's options and file formats.",
-    disable_help_subcommand = false,
-    subcommand_required = true,
-    arg_required_else_help = false
+    subcommand_required = true
 )]
 pub struct Cli {
     /// The command to run.
