@@ -563,12 +563,15 @@ fn sliced_modes<R: Send, F: Fn(&Mode) -> R + Sync>(
     }
     // each slice finishes and reduces its own modes, so (with keep_vectors off) its
     // vectors are dropped before the next slice on the thread starts
+    let bar = crate::progress::start("band solve", "slices", slices.len());
     let results: Vec<Vec<(Mode, R)>> = slices
         .par_iter()
         .enumerate()
         .map(|(i, s)| {
-            solve_slice(sys, &finisher.m, s, settings, i as u64)
-                .map(|modes| modes.into_iter().map(|m| finisher.run(m)).collect())
+            let modes = solve_slice(sys, &finisher.m, s, settings, i as u64)
+                .map(|modes| modes.into_iter().map(|m| finisher.run(m)).collect());
+            bar.inc(1);
+            modes
         })
         .collect::<Result<_, _>>()?;
     Ok((results.into_iter().flatten().collect(), slices.len()))
