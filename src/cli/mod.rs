@@ -322,17 +322,10 @@ fn cmd_modes(argv: &[String]) -> Result<(), Error> {
     if let Some(p) = args.get("plot") {
         modes_chart(&model, &table, &view)?.write(Path::new(p))?;
     }
-    let text = match format {
-        Format::Json => {
-            let mut s = serde_json::to_string_pretty(&report::modes_json(&model, &table))
-                .expect("JSON of plain data");
-            s.push('\n');
-            s
-        }
-        Format::Csv => report::modes_csv(&model, &table),
-        Format::Table => report::modes_table(&model, &table),
-    };
-    emit(&args, text)
+    emit(
+        &args,
+        report::modes::ModesDoc::new(&model, &table).render(format),
+    )
 }
 
 /// What `modes --plot` shows: which modes (by number n) and which stretch of the span.
