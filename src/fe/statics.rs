@@ -122,7 +122,7 @@ impl Default for StaticSettings {
 }
 
 /// One Newton iteration, for the record.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct NewtonRecord {
     /// Gravity load factor of the step (1 = full weight).
     pub load_factor: f64,
@@ -136,7 +136,7 @@ pub struct NewtonRecord {
 
 /// Force (and moment) a support exerts on the conductor: the nodal residual
 /// f_int − f_ext at the support's unknowns of the converged state.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Reaction {
     /// Horizontal pull, outwards from the span (N).
     pub horizontal_n: f64,

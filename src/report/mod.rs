@@ -17,6 +17,7 @@ use std::path::Path;
 
 pub mod harmonic;
 pub mod modes;
+pub mod statics;
 pub use modes::{modes_csv, modes_json, modes_table};
 
 /// Output format of a command.
