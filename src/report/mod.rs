@@ -18,6 +18,7 @@ use std::path::Path;
 pub mod harmonic;
 pub mod modes;
 pub mod statics;
+pub mod transient;
 pub use modes::{modes_csv, modes_json, modes_table};
 
 /// Output format of a command.
