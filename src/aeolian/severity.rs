@@ -21,7 +21,7 @@ pub const STRAIN_LIMIT_PP_MICROSTRAIN: f64 = 150.0;
 pub const SAFE_BORDER_CYCLES: f64 = 5e8;
 
 /// One device's share at one wind speed.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct DevicePower {
     /// Label.
     pub name: String,
@@ -32,7 +32,7 @@ pub struct DevicePower {
 }
 
 /// The state at one wind speed.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Row {
     /// Wind speed V (m/s).
     pub wind_speed_m_s: f64,
@@ -64,19 +64,23 @@ pub struct Row {
     /// Poffenberger–Swart stress amplitude from the FE Y_b (MPa): the fatigue stress.
     pub poffenberger_swart_mpa: f64,
     /// Peak-to-peak strain over the 150 µε guidance.
+    #[serde(rename = "strain_pp_over_150")]
     pub strain_ratio: f64,
     /// Poffenberger–Swart stress over the endurance limit.
+    #[serde(rename = "stress_over_endurance_limit")]
     pub endurance_ratio: f64,
     /// Poffenberger–Swart stress over the safe border line at 5·10⁸ cycles.
+    #[serde(rename = "stress_over_safe_border_5e8")]
     pub safe_border_ratio: f64,
     /// False when the balance lies outside the wind curve's data.
+    #[serde(rename = "wind_curve_in_range")]
     pub wind_in_range: bool,
     /// The robot's position for this wind speed (m), in the robot configurations.
     pub robot_position_m: Option<f64>,
 }
 
 /// One configuration's severity curve and life.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Configuration {
     /// `bare`, `dampers`, `robot`, `robot-at-antinode`.
     pub name: String,
@@ -91,11 +95,13 @@ pub struct Configuration {
 }
 
 /// The finished comparison.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Severity {
     /// The wind curve used.
+    #[serde(rename = "wind_power")]
     pub wind: String,
     /// The self-damping law used.
+    #[serde(rename = "self_damping")]
     pub damping: String,
     /// Safe border line class.
     pub fatigue_class: String,

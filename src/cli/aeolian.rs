@@ -2,12 +2,9 @@
 //! `spanfe damper MODEL --name NAME`: a Stockbridge damper's impedance over a band.
 
 use super::{emit, usage_error, Args};
-use crate::aeolian::severity::{self, Configuration, Row, Severity, STRAIN_LIMIT_PP_MICROSTRAIN};
+use crate::aeolian::severity::{self, Row, Severity, STRAIN_LIMIT_PP_MICROSTRAIN};
 use crate::error::Error;
 use crate::model::Model;
-use crate::report::Format;
-use serde_json::{json, Value};
-use std::fmt::Write as _;
 
 /// The help text of `spanfe help aeolian`.
 pub(super) const HELP: &str = "spanfe aeolian MODEL [--format table|csv|json] [--output FILE] [--plot FILE.svg]
@@ -76,159 +73,10 @@ pub(super) fn cmd_aeolian(argv: &[String]) -> Result<(), Error> {
             ))
         })?;
     }
-    let text = match format {
-        Format::Json => {
-            let mut s = serde_json::to_string_pretty(&to_json(&model, &result))
-                .expect("JSON of plain data");
-            s.push('\n');
-            s
-        }
-        Format::Csv => to_csv(&result),
-        Format::Table => to_table(&model, &result),
-    };
-    emit(&args, text)
-}
-
-fn row_json(r: &Row) -> Value {
-    json!({
-        "wind_speed_m_s": r.wind_speed_m_s,
-        "strouhal_hz": r.strouhal_hz,
-        "frequency_hz": r.frequency_hz,
-        "n": r.n,
-        "y_max_m": r.y_max_m,
-        "y_max_over_d": r.y_max_over_d,
-        "wind_power_w": r.wind_power_w,
-        "self_damping_power_w": r.self_damping_power_w,
-        "device_power_w": r.device_power_w,
-        "devices": r.devices.iter().map(|d| json!({
-            "name": d.name, "position_m": d.position_m, "power_w": d.power_w,
-        })).collect::<Vec<_>>(),
-        "y_b_m": r.y_b_m,
-        "clamp_strain_microstrain": r.clamp_strain_microstrain,
-        "clamp_stress_mpa": r.clamp_stress_mpa,
-        "poffenberger_swart_mpa": r.poffenberger_swart_mpa,
-        "strain_pp_over_150": r.strain_ratio,
-        "stress_over_endurance_limit": r.endurance_ratio,
-        "stress_over_safe_border_5e8": r.safe_border_ratio,
-        "wind_curve_in_range": r.wind_in_range,
-        "robot_position_m": r.robot_position_m,
-    })
-}
-
-fn to_json(model: &Model, s: &Severity) -> Value {
-    json!({
-        "model": model.name,
-        "wind_power": s.wind,
-        "self_damping": s.damping,
-        "fatigue_class": s.fatigue_class,
-        "notes": s.notes,
-        "configurations": s.configurations.iter().map(|c| json!({
-            "name": c.name,
-            "description": c.description,
-            "damage_per_year": c.damage_per_year,
-            "life_years": c.life_years,
-            "rows": c.rows.iter().map(row_json).collect::<Vec<_>>(),
-        })).collect::<Vec<_>>(),
-    })
-}
-
-const CSV_HEADER: &str =
-    "configuration,wind_speed_m_s,strouhal_hz,frequency_hz,n,y_max_m,y_max_over_d,\
-wind_power_w,self_damping_power_w,device_power_w,y_b_m,clamp_strain_microstrain,clamp_stress_mpa,\
-poffenberger_swart_mpa,strain_pp_over_150,stress_over_endurance_limit,stress_over_safe_border_5e8,\
-wind_curve_in_range,robot_position_m\n";
-
-fn to_csv(s: &Severity) -> String {
-    let mut o = String::from(CSV_HEADER);
-    for c in &s.configurations {
-        for r in &c.rows {
-            let _ = writeln!(
-                o,
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-                c.name,
-                r.wind_speed_m_s,
-                r.strouhal_hz,
-                r.frequency_hz,
-                r.n,
-                r.y_max_m,
-                r.y_max_over_d,
-                r.wind_power_w,
-                r.self_damping_power_w,
-                r.device_power_w,
-                r.y_b_m,
-                r.clamp_strain_microstrain,
-                r.clamp_stress_mpa,
-                r.poffenberger_swart_mpa,
-                r.strain_ratio,
-                r.endurance_ratio,
-                r.safe_border_ratio,
-                r.wind_in_range,
-                r.robot_position_m.map_or(String::new(), |x| x.to_string()),
-            );
-        }
-    }
-    o
-}
-
-fn life_text(c: &Configuration) -> String {
-    match (c.life_years, c.damage_per_year) {
-        (Some(l), Some(d)) => format!("damage {d:.3e} per year, life {l:.3e} years"),
-        (None, Some(_)) => "no fatigue damage".into(),
-        _ => "no life (no site wind distribution)".into(),
-    }
-}
-
-fn to_table(model: &Model, s: &Severity) -> String {
-    let mut o = String::new();
-    let _ = writeln!(o, "{}", crate::report::model_summary(model));
-    let _ = writeln!(o, "wind power: {}", s.wind);
-    let _ = writeln!(o, "self-damping: {}", s.damping);
-    let _ = writeln!(o, "fatigue: {}-layer safe border line", s.fatigue_class);
-    for n in &s.notes {
-        let _ = writeln!(o, "note: {n}");
-    }
-    for c in &s.configurations {
-        let _ = writeln!(o, "\n[{}] {}; {}", c.name, c.description, life_text(c));
-        let _ = writeln!(
-            o,
-            "  V[m/s]   f[Hz]     n   y/D      y[mm]   P_wind[W]  P_self[W]  P_dev[W]  Yb[mm]   ε[µε]   σ[MPa]  σ_PS[MPa]  σ_PS/SBL  robot[m]"
-        );
-        for r in &c.rows {
-            let _ = writeln!(
-                o,
-                "{:7.2} {:8.3} {:5} {:6.4} {:9.3} {:10.3e} {:10.3e} {:9.3e} {:7.4} {:7.2} {:8.3} {:9.3} {:9.3}{}  {}",
-                r.wind_speed_m_s,
-                r.frequency_hz,
-                r.n,
-                r.y_max_over_d,
-                r.y_max_m * 1e3,
-                r.wind_power_w,
-                r.self_damping_power_w,
-                r.device_power_w,
-                r.y_b_m * 1e3,
-                r.clamp_strain_microstrain,
-                r.clamp_stress_mpa,
-                r.poffenberger_swart_mpa,
-                r.safe_border_ratio,
-                if r.wind_in_range { " " } else { "*" },
-                r.robot_position_m.map_or("–".to_string(), |x| format!("{x:.3}")),
-            );
-        }
-    }
-    let _ = writeln!(
-        o,
-        "\n* the balance lies outside the wind curve's data (power-law extension)"
-    );
-    let _ = writeln!(o, "\nconfiguration        life [years]");
-    for c in &s.configurations {
-        let _ = writeln!(
-            o,
-            "{:20} {}",
-            c.name,
-            c.life_years.map_or("–".to_string(), |l| format!("{l:.3e}"))
-        );
-    }
-    o
+    emit(
+        &args,
+        crate::report::aeolian::AeolianDoc::new(&model, &result).render(format),
+    )
 }
 
 fn chart(model: &Model, s: &Severity) -> String {
@@ -339,58 +187,7 @@ pub(super) fn cmd_damper(argv: &[String]) -> Result<(), Error> {
         .map(|&f| (f, d.impedance(2.0 * std::f64::consts::PI * f)))
         .collect();
     let res = d.resonances_hz();
-    let text = match format {
-        Format::Json => {
-            let v = json!({
-                "name": device.name,
-                "position_m": device.position_m,
-                "resonances_hz": res,
-                "rows": rows.iter().map(|(f, z)| json!({
-                    "frequency_hz": f, "z_abs_n_s_m": z.abs(), "z_phase_deg": z.arg().to_degrees(),
-                    "z_re_n_s_m": z.re, "z_im_n_s_m": z.im, "power_per_velocity2_w_s2_m2": 0.5 * z.re,
-                })).collect::<Vec<_>>(),
-            });
-            let mut s = serde_json::to_string_pretty(&v).expect("JSON of plain data");
-            s.push('\n');
-            s
-        }
-        Format::Csv => {
-            let mut o = String::from(
-                "frequency_hz,z_abs_n_s_m,z_phase_deg,z_re_n_s_m,z_im_n_s_m,power_per_velocity2_w_s2_m2\n",
-            );
-            for (f, z) in &rows {
-                let _ = writeln!(
-                    o,
-                    "{f},{},{},{},{},{}",
-                    z.abs(),
-                    z.arg().to_degrees(),
-                    z.re,
-                    z.im,
-                    0.5 * z.re
-                );
-            }
-            o
-        }
-        Format::Table => {
-            let mut o = format!(
-                "Stockbridge damper {} at {} m: Z = F/v at the clamp (rotation held)\nresonances of the arms on a fixed clamp: {} Hz\n\n    f[Hz]    |Z|[N s/m]  phase[°]   Re Z[N s/m]  Im Z[N s/m]  ½Re Z[W/(m/s)²]\n",
-                device.name,
-                device.position_m,
-                res.iter().map(|f| format!("{f:.3}")).collect::<Vec<_>>().join(", ")
-            );
-            for (f, z) in &rows {
-                let _ = writeln!(
-                    o,
-                    "{f:9.3} {:12.4} {:9.2} {:12.4} {:12.4} {:14.4}",
-                    z.abs(),
-                    z.arg().to_degrees(),
-                    z.re,
-                    z.im,
-                    0.5 * z.re
-                );
-            }
-            o
-        }
-    };
+    let doc = crate::report::aeolian::DamperDoc::new(&device.name, device.position_m, res, &rows);
+    let text = doc.render(format);
     emit(&args, text)
 }

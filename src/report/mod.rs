@@ -15,6 +15,7 @@ use crate::model::Model;
 use serde::Serialize;
 use std::path::Path;
 
+pub mod aeolian;
 pub mod harmonic;
 pub mod modes;
 pub mod statics;
