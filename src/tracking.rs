@@ -349,7 +349,7 @@ pub fn read(rms: f64, frequency_hz: f64, sensor: &Sensor, rng: &mut Rng) -> f64 
 }
 
 /// One stop of a run.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Stop {
     /// Position (m).
     pub position_m: f64,
@@ -753,7 +753,7 @@ pub const STRATEGIES: [&str; 3] = ["hill", "scan", "parabolic"];
 pub const PARABOLIC_RESOLUTION_M: f64 = 0.01;
 
 /// Statistics of many runs of one strategy at one excitation.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct StudyRow {
     /// Strategy name.
     pub strategy: String,

@@ -60,6 +60,7 @@ use crate::error::{Error, InputError};
 use crate::modal::{Request, Settings};
 use crate::modal_table::{self, formula_frequencies};
 use crate::model::Model;
+use crate::report::fmt_sig;
 use std::path::{Path, PathBuf};
 
 /// How a reference is judged.
@@ -688,6 +689,16 @@ pub fn run_case(case: &Case) -> Result<Vec<Comparison>, Error> {
     Ok(out)
 }
 
+/// `x` through [`fmt_sig`] with its sign always shown (`+3.2e-9`, `-0.012`, `0`).
+fn signed_sig(x: f64, digits: usize) -> String {
+    let s = fmt_sig(x, digits);
+    if x > 0.0 {
+        format!("+{s}")
+    } else {
+        s
+    }
+}
+
 /// The comparisons as an aligned table.
 pub fn table(rows: &[Comparison]) -> String {
     let width =
@@ -701,14 +712,14 @@ pub fn table(rows: &[Comparison]) -> String {
     );
     for r in rows {
         out.push_str(&format!(
-            "{:<wc$} {:<wq$} {:<wr$} {:>12.6} {:>12.6} {:>+10.2e} {:>9}  {}\n",
+            "{:<wc$} {:<wq$} {:<wr$} {:>12.6} {:>12.6} {:>10} {:>9}  {}\n",
             r.case,
             r.quantity,
             r.reference,
             r.engine,
             r.expected,
-            r.difference,
-            r.tolerance.map_or("–".to_string(), |t| format!("{t:.0e}")),
+            signed_sig(r.difference, 3),
+            r.tolerance.map_or("–".to_string(), |t| fmt_sig(t, 1)),
             r.verdict.as_str()
         ));
     }

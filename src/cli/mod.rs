@@ -587,43 +587,8 @@ fn cmd_validate(argv: &[String]) -> Result<(), Error> {
             ));
             t
         }
-        Format::Csv => {
-            let mut t = String::from(
-                "case,quantity,reference,engine,reference_value,difference,tolerance,verdict\n",
-            );
-            for r in &rows {
-                t.push_str(&format!(
-                    "{},{},{},{},{},{},{},{}\n",
-                    r.case,
-                    r.quantity,
-                    r.reference.replace(',', ";"),
-                    r.engine,
-                    r.expected,
-                    r.difference,
-                    r.tolerance.map_or(String::new(), |t| t.to_string()),
-                    r.verdict.as_str()
-                ));
-            }
-            t
-        }
-        Format::Json => {
-            let items: Vec<serde_json::Value> = rows
-                .iter()
-                .map(|r| {
-                    serde_json::json!({
-                        "case": r.case, "quantity": r.quantity, "reference": r.reference,
-                        "engine": r.engine, "reference_value": r.expected, "difference": r.difference,
-                        "tolerance": r.tolerance, "verdict": r.verdict.as_str(),
-                    })
-                })
-                .collect();
-            let mut s = serde_json::to_string_pretty(
-                &serde_json::json!({ "comparisons": items, "failed": failed }),
-            )
-            .expect("JSON of plain data");
-            s.push('\n');
-            s
-        }
+        Format::Csv => report::validate::csv(&rows),
+        Format::Json => report::validate::json(&rows, failed),
     };
     emit(&args, text)?;
     if failed > 0 {

@@ -3,10 +3,9 @@
 use super::{emit, usage_error, Args};
 use crate::error::Error;
 use crate::model::Model;
+use crate::report::track::{TrackDoc, TrackRunDoc, TrackStudyContext, TrackStudyDoc};
 use crate::report::Format;
 use crate::tracking::{self, Curve, Drive, Rig, Sensor, STRATEGIES};
-use serde_json::json;
-use std::fmt::Write as _;
 
 fn number(
     args: &Args,
@@ -221,7 +220,6 @@ pub(crate) fn cmd_track(argv: &[String]) -> Result<(), Error> {
         (start - loop_half).max(rig.bounds_m.0),
         (start + loop_half).min(rig.bounds_m.1),
     ));
-    let mut out = String::new();
     let mut docs = Vec::new();
     let mut paths = Vec::new();
     for name in names {
@@ -243,49 +241,28 @@ pub(crate) fn cmd_track(argv: &[String]) -> Result<(), Error> {
             ),
             0.01,
         )?;
-        match format {
-            Format::Table => {
-                writeln!(out, "strategy {name}: {} stops, final {:.4} m, distance {:.3} m, time {:.1} s, {}", r.path.len(), r.final_m, r.distance_m, r.time_s, if r.converged { "converged" } else { "step limit" }).unwrap();
-                writeln!(out, "  local maximum of the robot's response: {local:.4} m (error {:+.4} m)", r.final_m - local).unwrap();
-                writeln!(out, "  quietest span for the robot within half a wavelength of it: at {quiet:.4} m ({:+.4} m)", quiet - local).unwrap();
-                writeln!(out, "  {:>5} {:>10} {:>12}  decision", "stop", "x [m]", "G_RMS [m/s²]").unwrap();
-                for (i, p) in r.path.iter().enumerate() {
-                    writeln!(out, "  {:>5} {:>10.4} {:>12.4}  {}", i, p.position_m, p.g_rms_m_s2, p.decision).unwrap();
-                }
-                out.push('\n');
-            }
-            Format::Csv => {
-                if out.is_empty() {
-                    out.push_str("strategy,stop,position_m,g_rms_m_s2,decision\n");
-                }
-                for (i, p) in r.path.iter().enumerate() {
-                    writeln!(out, "{name},{i},{},{},{}", p.position_m, p.g_rms_m_s2, p.decision.replace(',', ";")).unwrap();
-                }
-            }
-            Format::Json => docs.push(json!({
-                "strategy": name,
-                "frequency_hz": f,
-                "start_m": start,
-                "final_m": r.final_m,
-                "converged": r.converged,
-                "distance_m": r.distance_m,
-                "time_s": r.time_s,
-                "local_maximum_m": local,
-                "error_to_local_maximum_m": r.final_m - local,
-                "quietest_position_m": quiet,
-                "path": r.path.iter().map(|p| json!({"position_m": p.position_m, "g_rms_m_s2": p.g_rms_m_s2, "decision": p.decision})).collect::<Vec<_>>(),
-            })),
-        }
+        docs.push(TrackRunDoc {
+            strategy: name.to_string(),
+            frequency_hz: f,
+            start_m: start,
+            final_m: r.final_m,
+            converged: r.converged,
+            distance_m: r.distance_m,
+            time_s: r.time_s,
+            local_maximum_m: local,
+            error_to_local_maximum_m: r.final_m - local,
+            quietest_position_m: quiet,
+            path: r.path,
+        });
     }
     if let Some(p) = args.get("plot") {
         track_chart(&model, &rig, start, &paths)?.write(std::path::Path::new(p))?;
     }
-    if format == Format::Json {
-        out = serde_json::to_string_pretty(&json!({ "model": model.name, "runs": docs }))
-            .expect("JSON of plain data");
-        out.push('\n');
-    }
-    emit(&args, out)
+    let doc = TrackDoc {
+        model: model.name.clone(),
+        runs: docs,
+    };
+    emit(&args, doc.render(format))
 }
 
 /// Each strategy's stops, joined in order, over the robot's response curve G_RMS(x).
@@ -397,71 +374,15 @@ fn study(
             )?);
         }
     }
-    let mut out = String::new();
-    match format {
-        Format::Table => {
-            writeln!(out, "{runs} runs per row, random starts and noise seeds (noise {} m/s²), at most {max_steps} stops; success = ending within half a step ({:.4} m) of the local maximum; stall = an antinode declared farther than that; scans cover one wavelength about the start", sensor.noise_m_s2, 0.5 * step).unwrap();
-            writeln!(
-                out,
-                "{:<10} {:>8} {:>10} {:>8} {:>8} {:>7} {:>10} {:>8} {:>10}",
-                "strategy",
-                "mode",
-                "f [Hz]",
-                "success",
-                "stalls",
-                "stops",
-                "dist [m]",
-                "time [s]",
-                "error [m]"
-            )
-            .unwrap();
-            for r in &rows {
-                writeln!(
-                    out,
-                    "{:<10} {:>8} {:>10.3} {:>7.1}% {:>7.1}% {:>7.1} {:>10.3} {:>8.1} {:>10.4}",
-                    r.strategy,
-                    r.excitation,
-                    r.frequency_hz,
-                    100.0 * r.success_rate,
-                    100.0 * r.stall_rate,
-                    r.median_stops,
-                    r.median_distance_m,
-                    r.median_time_s,
-                    r.median_error_m
-                )
-                .unwrap();
-            }
-        }
-        Format::Csv => {
-            out.push_str("strategy,excitation,frequency_hz,noise_m_s2,runs,success_rate,stall_rate,median_stops,median_distance_m,median_time_s,median_error_m\n");
-            for r in &rows {
-                writeln!(
-                    out,
-                    "{},{},{},{},{},{},{},{},{},{},{}",
-                    r.strategy,
-                    r.excitation,
-                    r.frequency_hz,
-                    r.noise_m_s2,
-                    r.runs,
-                    r.success_rate,
-                    r.stall_rate,
-                    r.median_stops,
-                    r.median_distance_m,
-                    r.median_time_s,
-                    r.median_error_m
-                )
-                .unwrap();
-            }
-        }
-        Format::Json => {
-            let v: Vec<_> = rows
-                .iter()
-                .map(|r| json!({"strategy": r.strategy, "excitation": r.excitation, "frequency_hz": r.frequency_hz, "noise_m_s2": r.noise_m_s2, "runs": r.runs, "success_rate": r.success_rate, "stall_rate": r.stall_rate, "median_stops": r.median_stops, "median_distance_m": r.median_distance_m, "median_time_s": r.median_time_s, "median_error_m": r.median_error_m}))
-                .collect();
-            out = serde_json::to_string_pretty(&json!({"model": model.name, "rows": v}))
-                .expect("JSON of plain data");
-            out.push('\n');
-        }
-    }
-    emit(args, out)
+    let doc = TrackStudyDoc {
+        model: model.name.clone(),
+        rows,
+        context: TrackStudyContext {
+            runs,
+            noise_m_s2: sensor.noise_m_s2,
+            max_steps,
+            tolerance_m: 0.5 * step,
+        },
+    };
+    emit(args, doc.render(format))
 }

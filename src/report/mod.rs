@@ -16,10 +16,13 @@ use serde::Serialize;
 use std::path::Path;
 
 pub mod aeolian;
+pub mod fit;
 pub mod harmonic;
 pub mod modes;
 pub mod statics;
+pub mod track;
 pub mod transient;
+pub mod validate;
 pub use modes::{modes_csv, modes_json, modes_table};
 
 /// Output format of a command.
