@@ -349,15 +349,18 @@ impl Cell {
             Cell::Empty => String::new(),
         }
     }
+}
 
-    fn json(&self) -> serde_json::Value {
-        use serde_json::json;
+/// In JSON: a count, a number (to 10 significant digits, see [`round`]), a list of them, a
+/// word, or null.
+impl serde::Serialize for Cell {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         match self {
-            Cell::Int(i) => json!(i),
-            Cell::Num(x) => json!(round(*x)),
-            Cell::List(v) => json!(v.iter().map(|x| round(*x)).collect::<Vec<_>>()),
-            Cell::Text(s) => json!(s),
-            Cell::Empty => serde_json::Value::Null,
+            Cell::Int(i) => s.serialize_u64(*i as u64),
+            Cell::Num(x) => s.serialize_f64(round(*x)),
+            Cell::List(v) => s.collect_seq(v.iter().map(|x| round(*x))),
+            Cell::Text(t) => s.serialize_str(t),
+            Cell::Empty => s.serialize_unit(),
         }
     }
 }
@@ -1340,30 +1343,55 @@ pub fn json(study: &Study, rows: &[Row]) -> serde_json::Value {
 /// holds `engine`, `study_sha256`, `model_sha256` and `shard` (`"K/N"`), as [`Provenance`].
 pub fn json_of_shard(study: &Study, rows: &[Row], shard: (usize, usize)) -> serde_json::Value {
     let columns = study.columns();
-    let items: Vec<serde_json::Value> = rows
+    let rows = rows
         .iter()
-        .map(|r| {
-            let mut o = serde_json::Map::new();
-            for (c, v) in columns.iter().zip(&r.cells) {
-                o.insert(c.clone(), v.json());
-            }
-            serde_json::Value::Object(o)
-        })
+        .map(|r| columns.iter().cloned().zip(&r.cells).collect())
         .collect();
     let p = study.provenance(shard.0, shard.1);
-    serde_json::json!({
-        "study": study.source,
-        "model": study.model.source,
-        "provenance": {
-            "engine": p.engine,
-            "study_sha256": p.study_sha256,
-            "model_sha256": p.model_sha256,
-            "shard": format!("{}/{}", shard.0, shard.1),
+    let doc = StudyDoc {
+        study: &study.source,
+        model: &study.model.source,
+        provenance: ProvenanceDoc {
+            engine: &p.engine,
+            study_sha256: &p.study_sha256,
+            model_sha256: &p.model_sha256,
+            shard: format!("{}/{}", shard.0, shard.1),
         },
-        "configurations": study.len(),
-        "columns": columns,
-        "rows": items,
-    })
+        configurations: study.len(),
+        columns: &columns,
+        rows,
+    };
+    serde_json::to_value(doc).expect("result documents hold plain data")
+}
+
+/// The rows of a study (or of one shard) as written in JSON.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct StudyDoc<'a> {
+    /// The study file.
+    pub study: &'a str,
+    /// The model file.
+    pub model: &'a str,
+    /// Which engine, inputs and shard produced the rows.
+    pub provenance: ProvenanceDoc<'a>,
+    /// Configurations in the whole study.
+    pub configurations: usize,
+    /// The column names, in CSV order.
+    pub columns: &'a [String],
+    /// Each row, keyed by column.
+    pub rows: Vec<std::collections::BTreeMap<String, &'a Cell>>,
+}
+
+/// The provenance of a study's rows in JSON (the CSV's `# spanfe-study` line).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct ProvenanceDoc<'a> {
+    /// Engine version.
+    pub engine: &'a str,
+    /// SHA-256 of the study file.
+    pub study_sha256: &'a str,
+    /// SHA-256 of the model file.
+    pub model_sha256: &'a str,
+    /// `K/N`.
+    pub shard: String,
 }
 
 #[cfg(test)]
