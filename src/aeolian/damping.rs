@@ -159,7 +159,8 @@ impl SelfDamping {
                 limit_curvature_per_m,
                 ..
             } => format!(
-                "Foti & Martinelli (2018), EI_max = {ei_max_nm2} N m², x₀ = {limit_curvature_per_m:.5} 1/m"
+                "Foti & Martinelli (2018), EI_max = {} N m², x₀ = {limit_curvature_per_m:.5} 1/m",
+                crate::report::fmt_sig(*ei_max_nm2, 7)
             ),
         }
     }

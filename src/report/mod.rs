@@ -173,7 +173,7 @@ mod tests {
         assert_eq!(fmt_sig(9_999_999.6, 7), "1e7");
         assert_eq!(fmt_sig(0.000099996, 4), "0.0001");
         assert_eq!(fmt_sig(-9.936e-15, 4), "-9.936e-15");
-        assert_eq!(fmt_sig(2.71828, 1), "3");
+        assert_eq!(fmt_sig(2.6, 1), "3");
     }
 
     #[test]

@@ -15,8 +15,6 @@ const CONVENTION: &str = "forces act as amplitude · sin(2π f t) from t = 0, th
      amplitude_m and phase_rad are the fundamental over the RMS window, w ≈ amplitude_m · sin(2π f t + phase_rad); \
      absorber_stroke_m = y − w (absorber mass minus the conductor under it)";
 
-/// Relative period error and numerical damping ratio of the scheme at `f_hz`.
-
 /// The time-stepping scheme and its parameters.
 #[derive(Debug, Clone, Serialize)]
 pub struct SchemeDoc {
@@ -355,6 +353,7 @@ pub fn render(
     }
 }
 
+/// Relative period error and numerical damping ratio of the scheme at `f_hz`.
 fn accuracy_at(job: &Transient, f_hz: f64) -> (Option<f64>, Option<f64>) {
     let sp = job
         .scheme()

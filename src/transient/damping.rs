@@ -134,13 +134,15 @@ impl TimeDamping {
                 d.loss_factor
             ));
         }
+        // read in tables as well as JSON: plain decimals (the JSON has the exact values)
+        let sig = |x: f64| crate::report::fmt_sig(x, 7);
         format!(
-            "{}: C_c = {:.6e}·M_c + {:.6e}·K_c{}; plus absorber dashpots",
+            "{}: C_c = {}·M_c + {}·K_c{}; plus absorber dashpots",
             parts.join("; "),
-            self.alpha_per_s,
-            self.beta_s,
+            sig(self.alpha_per_s),
+            sig(self.beta_s),
             if self.loss_coefficient_s > 0.0 {
-                format!(" + {:.6e}·K_b", self.loss_coefficient_s)
+                format!(" + {}·K_b", sig(self.loss_coefficient_s))
             } else {
                 String::new()
             }
