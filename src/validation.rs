@@ -740,7 +740,7 @@ pub fn markdown_report(cases: &[Case], rows: &[Comparison]) -> (String, Vec<(Str
         for r in &case.references {
             let how = match &r.judgement {
                 Judgement::Asserted { tolerance, reason } => {
-                    format!("asserted within {tolerance:e}: {reason}")
+                    format!("asserted within {}: {reason}", fmt_sig(*tolerance, 2))
                 }
                 Judgement::Reported => "reported".to_string(),
             };
@@ -749,12 +749,12 @@ pub fn markdown_report(cases: &[Case], rows: &[Comparison]) -> (String, Vec<(Str
         md.push_str(&format!("\n![{0}]({0}.svg)\n\n| quantity | reference | engine | reference value | difference | verdict |\n|---|---|---|---|---|---|\n", case.name));
         for r in &mine {
             md.push_str(&format!(
-                "| {} | {} | {:.6} | {:.6} | {:+.2e} | {} |\n",
+                "| {} | {} | {:.6} | {:.6} | {} | {} |\n",
                 r.quantity,
                 r.reference,
                 r.engine,
                 r.expected,
-                r.difference,
+                signed_sig(r.difference, 3),
                 r.verdict.as_str()
             ));
         }
