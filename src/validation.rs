@@ -60,6 +60,7 @@ use crate::error::{Error, InputError};
 use crate::modal::{Request, Settings};
 use crate::modal_table::{self, formula_frequencies};
 use crate::model::Model;
+use crate::report::fmt_sig;
 use std::path::{Path, PathBuf};
 
 /// How a reference is judged.
@@ -688,6 +689,16 @@ pub fn run_case(case: &Case) -> Result<Vec<Comparison>, Error> {
     Ok(out)
 }
 
+/// `x` through [`fmt_sig`] with its sign always shown (`+3.2e-9`, `-0.012`, `0`).
+fn signed_sig(x: f64, digits: usize) -> String {
+    let s = fmt_sig(x, digits);
+    if x > 0.0 {
+        format!("+{s}")
+    } else {
+        s
+    }
+}
+
 /// The comparisons as an aligned table.
 pub fn table(rows: &[Comparison]) -> String {
     let width =
@@ -701,14 +712,14 @@ pub fn table(rows: &[Comparison]) -> String {
     );
     for r in rows {
         out.push_str(&format!(
-            "{:<wc$} {:<wq$} {:<wr$} {:>12.6} {:>12.6} {:>+10.2e} {:>9}  {}\n",
+            "{:<wc$} {:<wq$} {:<wr$} {:>12.6} {:>12.6} {:>10} {:>9}  {}\n",
             r.case,
             r.quantity,
             r.reference,
             r.engine,
             r.expected,
-            r.difference,
-            r.tolerance.map_or("–".to_string(), |t| format!("{t:.0e}")),
+            signed_sig(r.difference, 3),
+            r.tolerance.map_or("–".to_string(), |t| fmt_sig(t, 1)),
             r.verdict.as_str()
         ));
     }
@@ -729,7 +740,7 @@ pub fn markdown_report(cases: &[Case], rows: &[Comparison]) -> (String, Vec<(Str
         for r in &case.references {
             let how = match &r.judgement {
                 Judgement::Asserted { tolerance, reason } => {
-                    format!("asserted within {tolerance:e}: {reason}")
+                    format!("asserted within {}: {reason}", fmt_sig(*tolerance, 2))
                 }
                 Judgement::Reported => "reported".to_string(),
             };
@@ -738,12 +749,12 @@ pub fn markdown_report(cases: &[Case], rows: &[Comparison]) -> (String, Vec<(Str
         md.push_str(&format!("\n![{0}]({0}.svg)\n\n| quantity | reference | engine | reference value | difference | verdict |\n|---|---|---|---|---|---|\n", case.name));
         for r in &mine {
             md.push_str(&format!(
-                "| {} | {} | {:.6} | {:.6} | {:+.2e} | {} |\n",
+                "| {} | {} | {:.6} | {:.6} | {} | {} |\n",
                 r.quantity,
                 r.reference,
                 r.engine,
                 r.expected,
-                r.difference,
+                signed_sig(r.difference, 3),
                 r.verdict.as_str()
             ));
         }

@@ -320,15 +320,14 @@ fn cmd_modes(args: &Args) -> Result<(), Error> {
     if let Some(p) = args.get("plot") {
         modes_chart(&model, &table, &view)?.write(Path::new(p))?;
     }
-    let text = match format {
+    match format {
         // a long span's JSON runs to hundreds of MB: formatted straight into the output
-        Format::Json => {
-            return emit_with(&args, |w| report::write_modes_json(w, &model, &table));
-        }
-        Format::Csv => report::modes_csv(&model, &table),
-        Format::Table => report::modes_table(&model, &table),
-    };
-    emit(args, text)
+        Format::Json => emit_with(args, |w| report::write_modes_json(w, &model, &table)),
+        _ => emit(
+            args,
+            report::modes::ModesDoc::new(&model, &table).render(format),
+        ),
+    }
 }
 
 /// What `modes --plot` shows: which modes (by number n) and which stretch of the span.
@@ -580,43 +579,8 @@ fn cmd_validate(args: &Args) -> Result<(), Error> {
             ));
             t
         }
-        Format::Csv => {
-            let mut t = String::from(
-                "case,quantity,reference,engine,reference_value,difference,tolerance,verdict\n",
-            );
-            for r in &rows {
-                t.push_str(&format!(
-                    "{},{},{},{},{},{},{},{}\n",
-                    r.case,
-                    r.quantity,
-                    r.reference.replace(',', ";"),
-                    r.engine,
-                    r.expected,
-                    r.difference,
-                    r.tolerance.map_or(String::new(), |t| t.to_string()),
-                    r.verdict.as_str()
-                ));
-            }
-            t
-        }
-        Format::Json => {
-            let items: Vec<serde_json::Value> = rows
-                .iter()
-                .map(|r| {
-                    serde_json::json!({
-                        "case": r.case, "quantity": r.quantity, "reference": r.reference,
-                        "engine": r.engine, "reference_value": r.expected, "difference": r.difference,
-                        "tolerance": r.tolerance, "verdict": r.verdict.as_str(),
-                    })
-                })
-                .collect();
-            let mut s = serde_json::to_string_pretty(
-                &serde_json::json!({ "comparisons": items, "failed": failed }),
-            )
-            .expect("JSON of plain data");
-            s.push('\n');
-            s
-        }
+        Format::Csv => report::validate::csv(&rows),
+        Format::Json => report::validate::json(&rows, failed),
     };
     emit(args, text)?;
     if failed > 0 {
