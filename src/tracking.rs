@@ -731,6 +731,89 @@ pub fn quietest_position(rig: &Rig, (a, b): (f64, f64), step: f64) -> Result<f64
     })
 }
 
+/// Half the conductor's wavelength at `f_hz` (m), π/k: one loop, the half-width of the
+/// default scan region (one wavelength centred on the start, so it holds an antinode) and of
+/// the stretch searched for the quietest position.
+pub fn loop_half_m(model: &Model, f_hz: f64) -> f64 {
+    let c = &model.conductor;
+    std::f64::consts::PI
+        / crate::analytic::wavenumber(
+            f_hz,
+            c.tension_n,
+            c.flexural_rigidity_nm2,
+            c.mass_per_length_kg_m,
+        )
+}
+
+/// One run of a strategy with what it is judged against: the local maximum of the robot's
+/// response nearest where it stopped and the quietest position of the span within a loop of
+/// that maximum.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JudgedRun {
+    /// The run.
+    pub run: Run,
+    /// The local maximum of the robot's RMS acceleration nearest the final position (m).
+    pub local_maximum_m: f64,
+    /// Where in one loop around the local maximum the span's RMS displacement is least (m).
+    pub quietest_position_m: f64,
+}
+
+/// What one `track` run needs besides the rig and the strategy's name.
+#[derive(Debug, Clone, Copy)]
+pub struct RunRequest<'a> {
+    /// Stride of the strategies (m).
+    pub step_m: f64,
+    /// Margin of the hill climb (m/s²).
+    pub margin_m_s2: f64,
+    /// The scan strategy's region (m).
+    pub region_m: (f64, f64),
+    /// Where the robot starts (m).
+    pub start_m: f64,
+    /// The robot's sensor.
+    pub sensor: &'a Sensor,
+    /// The robot's drive.
+    pub drive: &'a Drive,
+    /// Seed of the sensor noise.
+    pub seed: u64,
+    /// Most stops.
+    pub max_steps: usize,
+}
+
+/// Runs the strategy `name` on `rig` as `req` says and judges it ([`JudgedRun`]); `None`
+/// for an unknown strategy name.
+///
+/// # Errors
+/// A solve that fails.
+pub fn judged_run(rig: &Rig, name: &str, req: &RunRequest) -> Option<Result<JudgedRun, Error>> {
+    let mut s = strategy(name, req.step_m, req.margin_m_s2, req.region_m)?;
+    Some((|| {
+        let run = self::run(
+            rig,
+            s.as_mut(),
+            req.start_m,
+            req.sensor,
+            req.drive,
+            req.seed,
+            req.max_steps,
+        )?;
+        let local = local_maximum(rig, run.final_m, req.step_m / 4.0)?;
+        let loop_half = loop_half_m(&rig.model, rig.frequency_hz);
+        let quiet = quietest_position(
+            rig,
+            (
+                (local - loop_half).max(rig.bounds_m.0),
+                (local + loop_half).min(rig.bounds_m.1),
+            ),
+            0.01,
+        )?;
+        Ok(JudgedRun {
+            run,
+            local_maximum_m: local,
+            quietest_position_m: quiet,
+        })
+    })())
+}
+
 /// Builds a strategy by name: `hill`, `scan` (over `region`) or `parabolic`.
 pub fn strategy(
     name: &str,

@@ -327,15 +327,8 @@ pub fn run_track(py: Python<'_>, model: &Model, a: TrackArgs) -> PyResult<Vec<Tr
         )?,
         None => model.attachments[robot].position_m,
     };
-    let c = &model.conductor;
     // default scan region: one wavelength centred on the start, so it holds an antinode
-    let loop_half = std::f64::consts::PI
-        / spanfe::analytic::wavenumber(
-            f,
-            c.tension_n,
-            c.flexural_rigidity_nm2,
-            c.mass_per_length_kg_m,
-        );
+    let loop_half = tracking::loop_half_m(model, f);
     let region = match a.region {
         Some((lo, hi)) if lo.is_finite() && hi.is_finite() && lo < hi => (lo, hi),
         Some((lo, hi)) => {
@@ -351,22 +344,24 @@ pub fn run_track(py: Python<'_>, model: &Model, a: TrackArgs) -> PyResult<Vec<Tr
     };
     let mut out = Vec::new();
     for name in names {
-        let (r, local, quiet) = py
-            .detach(|| {
-                let mut s = tracking::strategy(name, step, margin, region).expect("checked above");
-                let r = tracking::run(&rig, s.as_mut(), start, &sensor, &drive, a.seed, max_steps)?;
-                let local = tracking::local_maximum(&rig, r.final_m, step / 4.0)?;
-                let quiet = tracking::quietest_position(
-                    &rig,
-                    (
-                        (local - loop_half).max(rig.bounds_m.0),
-                        (local + loop_half).min(rig.bounds_m.1),
-                    ),
-                    0.01,
-                )?;
-                Ok::<_, spanfe::error::Error>((r, local, quiet))
-            })
+        let req = tracking::RunRequest {
+            step_m: step,
+            margin_m_s2: margin,
+            region_m: region,
+            start_m: start,
+            sensor: &sensor,
+            drive: &drive,
+            seed: a.seed,
+            max_steps,
+        };
+        let judged = py
+            .detach(|| tracking::judged_run(&rig, name, &req).expect("checked above"))
             .map_err(py_err)?;
+        let (r, local, quiet) = (
+            judged.run,
+            judged.local_maximum_m,
+            judged.quietest_position_m,
+        );
         py.check_signals()?;
         let decisions: Vec<&str> = r.path.iter().map(|p| p.decision.as_str()).collect();
         out.push(TrackRun {

@@ -182,14 +182,7 @@ pub(crate) fn cmd_track(args: &Args) -> Result<(), Error> {
         None => model.attachments[robot].position_m,
     };
     // default scan region: one wavelength centred on the start, so it holds an antinode
-    let c = &model.conductor;
-    let loop_half = std::f64::consts::PI
-        / crate::analytic::wavenumber(
-            f,
-            c.tension_n,
-            c.flexural_rigidity_nm2,
-            c.mass_per_length_kg_m,
-        );
+    let loop_half = tracking::loop_half_m(&model, f);
     let region = range(args, "region")?.unwrap_or((
         (start - loop_half).max(rig.bounds_m.0),
         (start + loop_half).min(rig.bounds_m.1),
@@ -197,9 +190,22 @@ pub(crate) fn cmd_track(args: &Args) -> Result<(), Error> {
     let mut docs = Vec::new();
     let mut paths = Vec::new();
     for name in names {
-        let mut s = tracking::strategy(name, step, margin, region).expect("checked above");
-        let r = tracking::run(&rig, s.as_mut(), start, &sensor, &drive, seed, max_steps)?;
-        let local = tracking::local_maximum(&rig, r.final_m, step / 4.0)?;
+        let req = tracking::RunRequest {
+            step_m: step,
+            margin_m_s2: margin,
+            region_m: region,
+            start_m: start,
+            sensor: &sensor,
+            drive: &drive,
+            seed,
+            max_steps,
+        };
+        let judged = tracking::judged_run(&rig, name, &req).expect("checked above")?;
+        let (r, local, quiet) = (
+            judged.run,
+            judged.local_maximum_m,
+            judged.quietest_position_m,
+        );
         paths.push((
             name,
             r.path
@@ -207,14 +213,6 @@ pub(crate) fn cmd_track(args: &Args) -> Result<(), Error> {
                 .map(|p| (p.position_m, p.g_rms_m_s2))
                 .collect::<Vec<_>>(),
         ));
-        let quiet = tracking::quietest_position(
-            &rig,
-            (
-                (local - loop_half).max(rig.bounds_m.0),
-                (local + loop_half).min(rig.bounds_m.1),
-            ),
-            0.01,
-        )?;
         docs.push(TrackRunDoc {
             strategy: name.to_string(),
             frequency_hz: f,
