@@ -428,26 +428,34 @@ impl MeshChoice {
         f_hz: f64,
         device_forces: &[(f64, f64)],
         clamps: &[ClampLayer],
+        sums: &LayerSums,
     ) -> (f64, f64) {
         let k = wavenumber(model, f_hz);
         let bulk = bulk_error(model, k, self.mesh.max_element_length());
         let lambda = (2.0 * std::f64::consts::PI * f_hz).powi(2);
+        let lb = layer_width(model).unwrap_or(0.0);
         let clamp_layers: f64 = self
             .layers
             .iter()
             .filter(|l| l.device_mass_kg.is_none())
             .map(|l| {
-                let prior = layer_error_on_mesh(model, &self.mesh, std::slice::from_ref(l), f_hz);
-                let read = clamps
-                    .iter()
-                    .find(|c| c.x_m == l.x_m)
-                    .map_or(0.0, |c| c.error(model, &self.mesh, lambda));
+                let prior =
+                    layer_term(model, f_hz, l.weight, sums.layer_sum(&self.mesh, l.x_m, lb));
+                let read = clamps.iter().find(|c| c.x_m == l.x_m).map_or(0.0, |c| {
+                    match sums.moments.iter().find(|m| m.0 == l.x_m) {
+                        Some((_, m)) => c.error_from(model, m, lambda),
+                        None => c.error(model, &self.mesh, lambda),
+                    }
+                });
                 prior.max(read)
             })
             .sum();
         let (layers, off_node) = device_forces
             .iter()
-            .map(|&(x, f)| device_layer_error(model, &self.mesh, x, f, lambda))
+            .map(|&(x, f)| {
+                let sum = sums.layer_sum(&self.mesh, x, lb);
+                device_layer_error_with(model, &self.mesh, x, f, lambda, sum)
+            })
             .fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
         (
             ESTIMATE_SAFETY * (bulk + clamp_layers + layers + off_node),
@@ -535,42 +543,105 @@ impl ClampLayer {
         let Some(lb) = layer_width(model) else {
             return 0.0;
         };
+        self.error_from(model, &clamp_moments(mesh, self.x_m, lb), lambda)
+    }
+
+    /// [`ClampLayer::error`] from the mesh's moments at this clamp ([`LayerSums`]).
+    fn error_from(&self, model: &Model, moments: &[f64; 3], lambda: f64) -> f64 {
+        let Some(lb) = layer_width(model) else {
+            return 0.0;
+        };
         if lambda.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
             return 0.0;
         }
         let ei = model.conductor.flexural_rigidity_nm2;
         let a = -self.axial_force_n * self.static_curvature * lb / (2.0 * ei);
         let b = self.curvature;
-        // v'' = ((A d + B)/ℓ² − 2A/ℓ) e^{−d/ℓ}
-        let v2 = |d: f64| ((a * d + b) / (lb * lb) - 2.0 * a / lb) * (-d / lb).exp();
-        let reach = 20.0 * lb;
-        let mut sum = 0.0;
-        for e in 0..mesh.elements() {
-            let (x1, x2) = (mesh.x[e], mesh.x[e + 1]);
-            let (d1, d2) = {
-                let (p, q) = ((x1 - self.x_m).abs(), (x2 - self.x_m).abs());
-                (p.min(q), p.max(q))
-            };
-            if d1 > reach {
-                continue;
-            }
-            let h = x2 - x1;
-            let integral: f64 = crate::frame::gauss4()
-                .iter()
-                .map(|&(xi, wg)| {
-                    let v = v2(d1 + xi * (d2 - d1));
-                    wg * v * v
-                })
-                .sum::<f64>()
-                * (d2 - d1);
-            sum += h.powi(4) * integral;
-        }
+        // v'' = (p d + q) e^{−d/ℓ} with p = A/ℓ², q = B/ℓ² − 2A/ℓ
+        let (p, q) = (a / (lb * lb), b / (lb * lb) - 2.0 * a / lb);
+        let sum = p * p * moments[2] + 2.0 * p * q * moments[1] + q * q * moments[0];
         let err = 0.5 * ERROR_CONSTANT_BENDING * ei * sum / lambda;
         if err.is_finite() {
-            err
+            err.max(0.0)
         } else {
             0.0
         }
+    }
+}
+
+/// Σ_e h_e⁴ ∫_e d^k e^{−2d/ℓ_b} dd, k = 0, 1, 2, over the elements within 20 ℓ_b of the clamp
+/// at `x0` (d the distance from it; four-point Gauss per element): what every mode's
+/// [`ClampLayer::error`] needs of the mesh.
+fn clamp_moments(mesh: &Mesh, x0: f64, lb: f64) -> [f64; 3] {
+    let reach = 20.0 * lb;
+    let mut m = [0.0; 3];
+    for e in 0..mesh.elements() {
+        let (x1, x2) = (mesh.x[e], mesh.x[e + 1]);
+        let (d1, d2) = {
+            let (p, q) = ((x1 - x0).abs(), (x2 - x0).abs());
+            (p.min(q), p.max(q))
+        };
+        if d1 > reach {
+            continue;
+        }
+        let h4 = (x2 - x1).powi(4) * (d2 - d1);
+        for (xi, wg) in crate::frame::gauss4() {
+            let d = d1 + xi * (d2 - d1);
+            let w = h4 * wg * (-2.0 * d / lb).exp();
+            m[0] += w;
+            m[1] += w * d;
+            m[2] += w * d * d;
+        }
+    }
+    m
+}
+
+/// What the per-mode estimate needs of the mesh and not of the mode, computed once for all
+/// the modes of a table: [`layer_sum`] at each device position and each clamp, and each
+/// clamp's moments for [`ClampLayer::error`].
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LayerSums {
+    sums: Vec<(f64, f64)>,
+    moments: Vec<(f64, [f64; 3])>,
+}
+
+impl LayerSums {
+    /// The sums of `model`'s devices and clamps on `mesh`.
+    pub fn new(model: &Model, mesh: &Mesh) -> LayerSums {
+        let Some(lb) = layer_width(model) else {
+            return LayerSums::default();
+        };
+        let mut xs: Vec<f64> = model
+            .attachments
+            .iter()
+            .map(|a| a.position_m)
+            .chain(model.stockbridges.iter().map(|s| s.position_m))
+            .collect();
+        let mut clamps = Vec::new();
+        if model.left == Support::Clamped {
+            clamps.push(0.0);
+        }
+        if model.right == Support::Clamped {
+            clamps.push(model.conductor.length_m);
+        }
+        xs.extend(&clamps);
+        xs.sort_by(f64::total_cmp);
+        xs.dedup();
+        LayerSums {
+            sums: xs.iter().map(|&x| (x, layer_sum(mesh, x, lb))).collect(),
+            moments: clamps
+                .iter()
+                .map(|&x| (x, clamp_moments(mesh, x, lb)))
+                .collect(),
+        }
+    }
+
+    /// [`layer_sum`] at `x` (m), from the table or computed.
+    fn layer_sum(&self, mesh: &Mesh, x: f64, lb: f64) -> f64 {
+        self.sums
+            .iter()
+            .find(|s| s.0 == x)
+            .map_or_else(|| layer_sum(mesh, x, lb), |s| s.1)
     }
 }
 
@@ -648,19 +719,26 @@ pub fn layer_error_on_mesh(model: &Model, mesh: &Mesh, layers: &[Layer], f_hz: f
     let Some(lb) = layer_width(model) else {
         return 0.0;
     };
-    let c = &model.conductor;
-    let length = c.length_m;
-    let k = wavenumber(model, f_hz);
-    let thin = thin_share(model, k);
-    let mut total = 0.0;
-    for l in layers {
-        let weight = match l.device_mass_kg {
-            None => l.weight,
-            Some(md) => device_weight(model, md, f_hz),
-        };
-        total += weight * layer_sum(mesh, l.x_m, lb);
-    }
-    0.5 * ERROR_CONSTANT_BENDING * (lb / length) * thin * total
+    layers
+        .iter()
+        .map(|l| {
+            let weight = match l.device_mass_kg {
+                None => l.weight,
+                Some(md) => device_weight(model, md, f_hz),
+            };
+            layer_term(model, f_hz, weight, layer_sum(mesh, l.x_m, lb))
+        })
+        .sum()
+}
+
+/// One layer's term at `f_hz` with weight `weight` and [`layer_sum`] `sum`:
+/// ½ C_B (ℓ_b/L) T/(T + EI k²) · weight · sum.
+fn layer_term(model: &Model, f_hz: f64, weight: f64, sum: f64) -> f64 {
+    let Some(lb) = layer_width(model) else {
+        return 0.0;
+    };
+    let thin = thin_share(model, wavenumber(model, f_hz));
+    0.5 * ERROR_CONSTANT_BENDING * (lb / model.conductor.length_m) * thin * weight * sum
 }
 
 /// Σ_e (h_e/ℓ_b)⁴ (e^{−2d₁/ℓ_b} − e^{−2d₂/ℓ_b}) over the elements within 20 ℓ_b of `x0`
@@ -708,6 +786,19 @@ pub fn device_layer_error(
     force_n: f64,
     lambda: f64,
 ) -> (f64, f64) {
+    let sum = layer_width(model).map_or(0.0, |lb| layer_sum(mesh, x_m, lb));
+    device_layer_error_with(model, mesh, x_m, force_n, lambda, sum)
+}
+
+/// [`device_layer_error`] with the mesh's [`layer_sum`] at `x_m` given.
+fn device_layer_error_with(
+    model: &Model,
+    mesh: &Mesh,
+    x_m: f64,
+    force_n: f64,
+    lambda: f64,
+    sum: f64,
+) -> (f64, f64) {
     let t = model.conductor.tension_n;
     if !(lambda > 0.0 && t > 0.0) {
         return (0.0, 0.0);
@@ -724,8 +815,7 @@ pub fn device_layer_error(
         0.0
     };
     let layer = if lb > 0.0 && model.mesh.align_to_devices {
-        0.5 * ERROR_CONSTANT_BENDING * force_n * force_n * lb / (8.0 * t) * layer_sum(mesh, x_m, lb)
-            / lambda
+        0.5 * ERROR_CONSTANT_BENDING * force_n * force_n * lb / (8.0 * t) * sum / lambda
     } else {
         0.0
     };

@@ -196,9 +196,11 @@ pub fn analyse(
         }
         choice.require_resolved(model)?;
         let system = fe::discretise(model, choice.mesh.clone())?;
-        // each slice reads its modes' rows while it still holds their vectors
+        // each slice reads its modes' rows while it still holds their vectors; what the
+        // estimate needs of the mesh alone is summed once
+        let sums = mesh::LayerSums::new(model, &system.mesh);
         let (spectrum, rows) = modal::solve_with(&system, request, settings, |m| {
-            row(model, &system, &choice, m)
+            row(model, &system, &choice, &sums, m)
         })?;
         let f_top = spectrum.modes.last().map_or(0.0, |m| m.frequency_hz());
         if !choice.fixed_by_model && f_top > design * 1.0001 {
@@ -353,7 +355,13 @@ fn clamp_layers(model: &Model, sys: &System, phi: &[f64]) -> Vec<mesh::ClampLaye
     out
 }
 
-fn row(model: &Model, sys: &System, choice: &MeshChoice, mode: &modal::Mode) -> ModeRow {
+fn row(
+    model: &Model,
+    sys: &System,
+    choice: &MeshChoice,
+    sums: &mesh::LayerSums,
+    mode: &modal::Mode,
+) -> ModeRow {
     let f = shape::features(sys, &mode.vector);
     let wmax = f.max_abs.max(f64::MIN_POSITIVE);
     let devices = model
@@ -391,6 +399,7 @@ fn row(model: &Model, sys: &System, choice: &MeshChoice, mode: &modal::Mode) -> 
         mode.frequency_hz(),
         &device_forces(model, sys, mode),
         &clamp_layers(model, sys, &mode.vector),
+        sums,
     );
     // the taut formulas do not describe a sagged span's in-plane spectrum
     let (string_hz, beam_hz) = match model.gravity {
