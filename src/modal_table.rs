@@ -96,6 +96,13 @@ impl ModalTable {
             .map(|r| r.estimated_error)
             .fold(0.0, f64::max)
     }
+
+    /// True when every row's estimate is within the tolerance the mesh was chosen for:
+    /// otherwise the frequencies are not certified to it (a fixed mesh too coarse, the
+    /// element cap reached, or a device off the nodes), and reports say so.
+    pub fn within_tolerance(&self) -> bool {
+        self.estimated_error() <= self.mesh.tolerance
+    }
 }
 
 /// A frequency (Hz) at or above mode `count` of the model, for designing the mesh.
@@ -172,7 +179,13 @@ fn certifiable(model: &Model, request: Request, elements: usize) -> Result<(), S
     )))
 }
 
-/// Runs the modal job for `model`.
+/// Most meshes [`analyse`] tries before it keeps the last one (whose rows then state an
+/// estimate above the tolerance, and the report says so).
+pub const REFINEMENTS: usize = 12;
+
+/// Runs the modal job for `model`: on an automatic mesh, refined until every mode's
+/// estimate ([`ModeRow::estimated_error`], less the part no refinement removes) is within
+/// the model's tolerance, at most [`REFINEMENTS`] meshes or up to the element cap.
 pub fn analyse(
     model: &Model,
     request: Request,
@@ -186,7 +199,10 @@ pub fn analyse(
     // own estimates (which see how hard each device pushes) exceed it
     let mut working = model.clone();
     let mut best: Option<ModalTable> = None;
-    for _attempt in 0..6 {
+    // the previous attempt's (working tolerance, worst estimate), to see how fast the
+    // estimate falls with the working tolerance
+    let mut previous: Option<(f64, f64)> = None;
+    for _attempt in 0..REFINEMENTS {
         let mut choice = mesh::choose(&working, design);
         choice.tolerance = model.mesh.tolerance;
         if choice.capped && best.is_some() {
@@ -227,11 +243,25 @@ pub fn analyse(
         if table.mesh.fixed_by_model || worst <= model.mesh.tolerance {
             return Ok(table);
         }
-        working.mesh.tolerance *= 0.8 * model.mesh.tolerance / worst;
+        // the estimate falls as the working tolerance to a power q: 1 while the grading at
+        // the devices and clamps can follow, far less once a layer's elements are held at the
+        // shortest the bulk allows ([`mesh::shortest_element`]), where only a finer bulk
+        // helps (a Stockbridge damper near an arm resonance pushes far harder than its mass
+        // foresees: about 1/4 was measured there); q is read off the last two attempts
+        let q = match previous {
+            Some((t0, w0)) if w0 > worst && t0 > working.mesh.tolerance => {
+                ((w0 / worst).ln() / (t0 / working.mesh.tolerance).ln()).clamp(0.1, 1.0)
+            }
+            _ => 1.0,
+        };
+        previous = Some((working.mesh.tolerance, worst));
+        working.mesh.tolerance *= (0.8 * model.mesh.tolerance / worst).powf(1.0 / q).max(1e-8);
         best = Some(table);
     }
     best.ok_or_else(|| {
-        SolveError::no_convergence("the automatic mesh did not settle after 6 refinements")
+        SolveError::no_convergence(format!(
+            "the automatic mesh did not settle after {REFINEMENTS} refinements"
+        ))
     })
 }
 

@@ -109,6 +109,7 @@ pub fn modes_json(model: &Model, t: &ModalTable) -> Value {
             "design_frequency_hz": t.mesh.design_frequency_hz,
             "tolerance": t.mesh.tolerance,
             "estimated_max_relative_error": t.estimated_error(),
+            "within_tolerance": t.within_tolerance(),
         },
         "solver": { "method": t.method.as_str(), "slices": t.slices },
         "certificate": {
@@ -209,6 +210,14 @@ pub fn modes_table(model: &Model, t: &ModalTable) -> String {
         t.estimated_error()
     )
     .unwrap();
+    if !t.within_tolerance() {
+        writeln!(
+            out,
+            "NOT within the tolerance {:.1e}: the frequencies are certified present, not to that accuracy",
+            t.mesh.tolerance
+        )
+        .unwrap();
+    }
     let cert = &t.certificate;
     let f_of = |s: f64| s.max(0.0).sqrt() / (2.0 * std::f64::consts::PI);
     let what = match t.request {

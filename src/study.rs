@@ -45,8 +45,9 @@
 //! [`MAC_SAMPLES`] evenly spaced interior points (the meshes of two configurations differ,
 //! so their nodal vectors cannot be compared directly). An absorber adds a mode of its own
 //! (its mass swinging on its spring: the mode with the largest share of kinetic energy in
-//! that absorber's mass, [`absorber_modes`]) and moves every conductor mode above it one place up the sorted
-//! spectrum; that is no crossing. So a match is flagged `order_change` when its rank among
+//! that absorber's mass, [`absorber_modes`]), a Stockbridge damper one per arm resonance (its
+//! counterweight swinging on the messenger), and each moves every conductor mode above it one
+//! place up the sorted spectrum; that is no crossing. So a match is flagged `order_change` when its rank among
 //! the *conductor* modes (the absorbers' own taken out; near tuning, where an absorber
 //! shares its motion between two modes, either may be its own) cannot be the bare mode's
 //! while its MAC is at least [`MAC_THRESHOLD`] (a true crossing: same shape, another
@@ -1007,41 +1008,86 @@ fn one_absorber_share(sys: &System, model: &Model, u: &[f64], a: usize) -> Optio
     (total > 0.0).then(|| (mass * y * y / total).clamp(0.0, 1.0))
 }
 
-/// For each absorber whose fixed-base frequency √(k/m)/2π lies within the computed modes,
-/// the modes of `table` (row indices, largest share first) that may be its own: each
-/// absorber adds one mode to the spectrum, its mass swinging on its spring, and near
-/// tuning it shares that motion with a conductor mode. The candidates are the modes with at
-/// least half the largest share of kinetic energy in that absorber's mass.
+/// Share of the kinetic energy of mode `u` in the clamped-base mode `r` of arm `side` of
+/// Stockbridge damper `d`: the arm tip's motion (w_t, θ_t) projected on that mode's tip
+/// shape φ_r (M_tt-orthonormal, [`crate::aeolian::impedance::Arm::clamped_modes`]), squared,
+/// over uᵀMu. Summed over the arm's modes it is the tip's kinetic energy q_tᵀ M_tt q_t, so
+/// each arm resonance is told apart from the other as an absorber's mode is.
+fn arm_mode_share(sys: &System, u: &[f64], d: usize, side: usize, phi: [f64; 2]) -> Option<f64> {
+    let tips = sys.dofs.stockbridge.get(d)?;
+    let (w, t) = (tips[2 * side], tips[2 * side + 1]);
+    let q = [u[w?], t.map_or(0.0, |t| u[t])];
+    let am = sys.stockbridge_arms[d][side].matrices();
+    let mtt = [
+        [am.mass[2][2], am.mass[2][3]],
+        [am.mass[3][2], am.mass[3][3]],
+    ];
+    let proj: f64 = (0..2)
+        .map(|a| (0..2).map(|b| phi[a] * mtt[a][b] * q[b]).sum::<f64>())
+        .sum();
+    let total = sys.m.bilinear(u, u);
+    (total > 0.0).then(|| (proj * proj / total).clamp(0.0, 1.0))
+}
+
+/// The modes of `table` (row indices, largest share first) with at least half the largest
+/// of the shares `share` gives them: the candidates for one device's own mode.
+fn candidates_by_share(table: &ModalTable, share: impl Fn(&[f64]) -> Option<f64>) -> Vec<usize> {
+    let mut shares: Vec<(usize, f64)> = table
+        .vectors
+        .iter()
+        .enumerate()
+        .filter_map(|(j, u)| Some((j, share(u)?)))
+        .collect();
+    shares.sort_by(|p, q| q.1.total_cmp(&p.1));
+    let best = shares.first().map_or(0.0, |p| p.1);
+    shares
+        .into_iter()
+        .filter(|p| best > 0.0 && p.1 >= 0.5 * best)
+        .map(|p| p.0)
+        .collect()
+}
+
+/// For each device resonance within the computed modes, the modes of `table` (row indices,
+/// largest share first) that may be its own. Each absorber whose fixed-base frequency
+/// √(k/m)/2π lies within them adds one mode to the spectrum, its mass swinging on its
+/// spring; each Stockbridge damper adds one per clamped-base arm mode (two per arm, one when
+/// the tip rotation is massless: four resonances) below the top of the table, its
+/// counterweight swinging on the messenger. Near tuning a device shares that motion with a
+/// conductor mode. The candidates are the modes with at least half the largest share of
+/// kinetic energy in that absorber's mass, or in that arm mode's coordinate
+/// ([`arm_mode_share`]). Absorbers come first in model order, then the dampers'.
 pub fn absorber_candidates(model: &Model, table: &ModalTable) -> Vec<Vec<usize>> {
     let top = table.rows.last().map_or(0.0, |r| r.frequency_hz);
+    let lambda_top = (2.0 * std::f64::consts::PI * top).powi(2);
     let mut out = Vec::new();
     for (a, att) in model.attachments.iter().enumerate() {
         let Some(ab) = &att.absorber else { continue };
         if ab.natural_frequency_hz() > top {
             continue;
         }
-        let mut shares: Vec<(usize, f64)> = table
-            .vectors
-            .iter()
-            .enumerate()
-            .filter_map(|(j, u)| Some((j, one_absorber_share(&table.system, model, u, a)?)))
-            .collect();
-        shares.sort_by(|p, q| q.1.total_cmp(&p.1));
-        let best = shares.first().map_or(0.0, |p| p.1);
-        out.push(
-            shares
-                .into_iter()
-                .filter(|p| best > 0.0 && p.1 >= 0.5 * best)
-                .map(|p| p.0)
-                .collect(),
-        );
+        out.push(candidates_by_share(table, |u| {
+            one_absorber_share(&table.system, model, u, a)
+        }));
+    }
+    for (d, sb) in model.stockbridges.iter().enumerate() {
+        for (side, arm) in sb.damper.arms.iter().enumerate() {
+            for (lambda, phi) in arm.clamped_modes() {
+                if lambda > lambda_top {
+                    continue;
+                }
+                out.push(candidates_by_share(table, |u| {
+                    arm_mode_share(&table.system, u, d, side, phi)
+                }));
+            }
+        }
     }
     out
 }
 
-/// The absorbers' own modes among the modes of `table` (row indices): for each absorber
-/// of [`absorber_candidates`], the mode with the largest share of kinetic energy in its
-/// mass (a mode already taken by another absorber passes to the next candidate).
+/// The devices' own modes among the modes of `table` (row indices): for each absorber and
+/// each Stockbridge arm resonance of [`absorber_candidates`], the mode with the largest
+/// share of kinetic energy in it (a mode already taken by another passes to the next
+/// candidate).
 pub fn absorber_modes(model: &Model, table: &ModalTable) -> Vec<usize> {
     let mut own = Vec::new();
     for c in absorber_candidates(model, table) {

@@ -667,3 +667,203 @@ fn a_stockbridge_in_the_harmonic_solve_balances_the_input_power() {
         assert!(rel(r.input_power_w, rb.input_power_w) > 1e-3);
     }
 }
+
+/// Drake data on a 60 m span clamped at both ends, with `[gravity] g = g` when `g > 0`,
+/// the wind from 1.5 to 4.5 m/s (Strouhal frequencies 10.7–32 Hz).
+fn drake_sagged(g: f64) -> spanfe::model::Model {
+    let gravity = if g > 0.0 {
+        format!("[gravity]\ng = {g}\n")
+    } else {
+        String::new()
+    };
+    model(&format!(
+        r#"
+        [conductor]
+        length = 60.0
+        mass_per_length = 1.628
+        tension = 28000.0
+        diameter = 0.02814
+        flexural_rigidity = 1500.0
+        axial_rigidity = 3.5e7
+        [supports]
+        left = "clamped"
+        right = "clamped"
+        {gravity}
+        [aeolian]
+        wind_speeds = {{ from = 1.5, to = 4.5, step = 0.75 }}
+        rated_tensile_strength = 140e3
+        limit_curvature_coefficient = 0.1407
+        flexural_rigidity_max = 1500.0
+        outer_wire_diameter = 0.00444
+        outer_wire_modulus = 69e9
+        fatigue_class = "multi"
+        "#
+    ))
+}
+
+/// Sagged rows against taut rows of the same mode (frequencies within 1e-3): the largest
+/// relative differences of (frequency, y_max, clamp strain).
+fn sag_differences(g: f64, taut: &severity::Severity) -> [f64; 3] {
+    let sagged = severity::analyse(&drake_sagged(g)).unwrap();
+    let mut out = [0.0f64; 3];
+    let mut compared = 0;
+    for (a, b) in sagged.configurations[0]
+        .rows
+        .iter()
+        .zip(&taut.configurations[0].rows)
+    {
+        if rel(a.frequency_hz, b.frequency_hz) > 1e-3 {
+            continue;
+        }
+        compared += 1;
+        out[0] = out[0].max(rel(a.frequency_hz, b.frequency_hz));
+        out[1] = out[1].max(rel(a.y_max_m, b.y_max_m));
+        out[2] = out[2].max(rel(a.clamp_strain_microstrain, b.clamp_strain_microstrain));
+    }
+    assert!(compared >= 3, "g = {g}: {compared} rows on the same mode");
+    out
+}
+
+#[test]
+fn sagged_severity_tends_to_the_taut_one_as_the_sag_vanishes() {
+    let taut = severity::analyse(&drake_sagged(0.0)).unwrap();
+    let gs = [9.81, 9.81 / 4.0, 9.81 / 16.0];
+    let d: Vec<[f64; 3]> = gs.iter().map(|&g| sag_differences(g, &taut)).collect();
+    eprintln!("relative differences (f, y_max, strain) at g = {gs:?}: {d:?}");
+    for q in 0..3 {
+        let rates: Vec<f64> = (0..2)
+            .map(|i| (d[i][q] / d[i + 1][q]).ln() / 4.0f64.ln())
+            .collect();
+        eprintln!("quantity {q}: rates {rates:?}");
+        // the sag d = m g L²/(8H) changes the tension along the span by O(g²)
+        assert!(
+            rates.iter().all(|r| *r > 1.7 && *r < 2.3),
+            "quantity {q}: {rates:?}"
+        );
+    }
+    assert!(d[0].iter().all(|v| *v < 1e-2), "{d:?}");
+}
+
+#[test]
+fn the_sagged_balance_holds_loop_by_loop_on_the_sagged_mode() {
+    let m = drake_sagged(9.81);
+    let s = m.aeolian.as_ref().unwrap();
+    let result = severity::analyse(&m).unwrap();
+    let d = 0.02814;
+    // the modes again, on the band the job solves (the Strouhal range with three string-mode
+    // spacings either side), so on the same mesh
+    let spacing = (28000.0f64 / 1.628).sqrt() / 120.0;
+    let t = spanfe::modal_table::analyse(
+        &m,
+        Request::Band {
+            lo_hz: 0.2 * 1.5 / d - 3.0 * spacing,
+            hi_hz: 0.2 * 4.5 / d + 3.0 * spacing,
+        },
+        &ModalSettings::default(),
+    )
+    .unwrap();
+    for r in &result.configurations[0].rows {
+        assert!(rel(r.wind_power_w, r.self_damping_power_w) < 1e-9);
+        // the locked-in mode, its loops from a fine sampling of its shape
+        let j = t
+            .rows
+            .iter()
+            .position(|row| row.frequency_hz == r.frequency_hz)
+            .expect("the same mode on the same mesh");
+        assert!(t.rows[j].axial_energy_fraction.unwrap() < 0.5);
+        let w = spanfe::shape::sample(&t.system, &t.vectors[j], 40_001);
+        let peak = w.iter().fold(0.0f64, |a, p| a.max(p.1.abs()));
+        // zero crossings by linear interpolation; each loop's largest sample
+        let mut edges = vec![0.0];
+        let mut tops = vec![0.0f64];
+        for pair in w.windows(2) {
+            let ((x0, w0), (x1, w1)) = (pair[0], pair[1]);
+            *tops.last_mut().unwrap() = tops.last().unwrap().max(w1.abs());
+            if w0 * w1 < 0.0 {
+                edges.push(x0 + (x1 - x0) * w0 / (w0 - w1));
+                tops.push(w1.abs());
+            }
+        }
+        edges.push(60.0);
+        let (mut wind, mut damping) = (0.0, 0.0);
+        for (k, top) in tops.iter().enumerate() {
+            let length = edges[k + 1] - edges[k];
+            let y = r.y_max_m * top / peak;
+            wind += length * s.wind.per_length_w_m(y, r.frequency_hz, d);
+            damping += length * s.damping.per_length_w_m(y, r.frequency_hz);
+        }
+        assert!(
+            rel(r.wind_power_w, wind) < 1e-5,
+            "{} vs {wind}",
+            r.wind_power_w
+        );
+        assert!(
+            rel(r.self_damping_power_w, damping) < 1e-5,
+            "{} vs {damping}",
+            r.self_damping_power_w
+        );
+    }
+}
+
+#[test]
+fn a_dampers_arm_resonance_is_never_the_locked_in_mode() {
+    // a Z5 damper 1 m from the left clamp; the wind at 1.584 m/s puts the Strouhal
+    // frequency on its first arm resonance (11.26 Hz on a fixed clamp)
+    let z5 = "[[attachments]]\nname = \"z5\"\nposition = 1.0\n\
+        stockbridge = { clamp_mass = 0.3532, arms = [\n\
+        { length = 0.157, messenger_flexural_rigidity = 4.903, loss_factor = 0.1334, messenger_mass_per_length = 0.7683, mass = 0.8633, rotary_inertia = 1.815e-3, cg_offset = 0.02 },\n\
+        { length = 0.113, messenger_flexural_rigidity = 4.903, loss_factor = 0.1334, messenger_mass_per_length = 0.7683, mass = 0.7652, rotary_inertia = 9.614e-4, cg_offset = 0.01 },\n\
+        ] }\n";
+    let m = short_line(
+        "wind_speeds = { from = 1.584, to = 4.0, step = 0.5 }\nconfigurations = [\"bare\", \"dampers\"]",
+        z5,
+    );
+    let arm = m.stockbridges[0].damper.resonances_hz();
+    let first = 0.2 * 1.584 / 0.02814;
+    assert!(rel(first, arm[0]) < 1e-3, "{first} vs {arm:?}");
+    let result = severity::analyse(&m).unwrap();
+    let (bare, dampers) = (&result.configurations[0], &result.configurations[1]);
+    // the conductor's own modes, from the exact solution of the span without the damper
+    let mut alone = m.clone();
+    alone.stockbridges.clear();
+    let (_, exact) = spanfe::exact::natural_frequencies_between_hz(&alone, 1.0, 40.0);
+    for (b, d) in bare.rows.iter().zip(&dampers.rows) {
+        // the same conductor mode with and without the damper: the nearest to S·V/D
+        let nearest = exact
+            .iter()
+            .copied()
+            .min_by(|x, y| {
+                (x - d.strouhal_hz)
+                    .abs()
+                    .total_cmp(&(y - d.strouhal_hz).abs())
+            })
+            .unwrap();
+        assert!(
+            rel(d.frequency_hz, nearest) < 1e-6,
+            "{} vs {nearest}",
+            d.frequency_hz
+        );
+        assert_eq!(d.frequency_hz, b.frequency_hz);
+        assert!(d.device_power_w > 0.0 && d.y_max_m < b.y_max_m);
+    }
+    // the span with the damper in the system has the arm's own mode near 11.26 Hz, which a
+    // study flags and the balance does not lock into
+    let table = spanfe::modal_table::analyse(
+        &m,
+        Request::Band {
+            lo_hz: 5.0,
+            hi_hz: 25.0,
+        },
+        &ModalSettings::default(),
+    )
+    .unwrap();
+    let own = spanfe::study::absorber_modes(&m, &table);
+    assert_eq!(own.len(), 2, "{own:?}");
+    for &j in &own {
+        let f = table.rows[j].frequency_hz;
+        assert!(
+            dampers.rows.iter().all(|r| rel(r.frequency_hz, f) > 1e-4),
+            "{f}"
+        );
+    }
+}

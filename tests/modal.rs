@@ -438,3 +438,32 @@ fn robot_model_lists_device_amplitudes() {
         assert!(r.string_hz.is_none() && r.beam_hz.is_none());
     }
 }
+
+#[test]
+fn a_table_whose_estimate_exceeds_the_tolerance_says_it_is_not_certified_to_it() {
+    // 12 fixed elements for 10 modes of the bench: far coarser than 1e-6 needs
+    let coarse = bench("[mesh]\nelements = 12\ntolerance = 1e-6\n");
+    let t = lowest(&coarse, 10);
+    assert!(t.estimated_error() > 1e-6, "{}", t.estimated_error());
+    // the estimate is honest here: the 10th mode's actual error exceeds the tolerance too
+    let c = &coarse.conductor;
+    let exact = analytic::pinned_beam_frequency_hz(
+        10,
+        c.length_m,
+        c.tension_n,
+        c.flexural_rigidity_nm2,
+        c.mass_per_length_kg_m,
+    );
+    assert!(rel(t.rows[9].frequency_hz, exact) > 1e-6);
+    assert!(!t.within_tolerance());
+    let json = spanfe::report::modes_json(&coarse, &t);
+    assert_eq!(json["mesh"]["within_tolerance"], false);
+    assert!(spanfe::report::modes_table(&coarse, &t).contains("NOT within the tolerance 1.0e-6"));
+    // the automatic mesh meets it, and says so
+    let fine = bench("");
+    let t = lowest(&fine, 10);
+    assert!(t.within_tolerance(), "{}", t.estimated_error());
+    let json = spanfe::report::modes_json(&fine, &t);
+    assert_eq!(json["mesh"]["within_tolerance"], true);
+    assert!(!spanfe::report::modes_table(&fine, &t).contains("NOT within"));
+}

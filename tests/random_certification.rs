@@ -272,16 +272,14 @@ fn certify(seed: u64, figures: &mut Figures) {
         figures.worst_error = figures.worst_error.max(err);
         // within the tolerance, and within 2.5 times the printed estimate (on clamped spans it
         // is an upper bound, tests/placement.rs; beside devices it has fallen short by up to
-        // 2.02× over 10 000 configurations), round-off of the count aside
+        // 2.02× over 10 000 configurations), round-off of the count aside; with Stockbridge
+        // dampers too (the mesh is refined until the estimate read off each mode, which
+        // sees an arm's resonant push, is within the tolerance)
         figures.worst_ratio = figures.worst_ratio.max(err / (r.estimated_error + 1e-10));
-        // with Stockbridge dampers the a-priori mesh does not foresee an arm's resonant push
-        // (the estimate read off the mode does, and is checked): the tolerance is not held
-        // there, only the estimate
-        let tolerance = if dampers { f64::INFINITY } else { TOLERANCE };
         if dampers {
             figures.damper_worst_error = figures.damper_worst_error.max(err);
         }
-        if err > tolerance || err > 2.5 * r.estimated_error + 1e-10 {
+        if err > TOLERANCE || err > 2.5 * r.estimated_error + 1e-10 {
             fail(format!(
                 "mode {} at {} Hz, exact {e} Hz: error {err:.2e} (estimate {:.2e}, mesh {} elements)",
                 r.n,
@@ -290,6 +288,27 @@ fn certify(seed: u64, figures: &mut Figures) {
                 table.mesh.mesh.elements()
             ));
         }
+    }
+    // the automatic mesh brings every estimate within the tolerance, less the part of a
+    // device off the nodes that no refinement removes (such a table is not within_tolerance,
+    // and says so)
+    let refinable = table
+        .rows
+        .iter()
+        .map(|r| r.estimated_error - r.placement_error)
+        .fold(0.0, f64::max);
+    let placement = table
+        .rows
+        .iter()
+        .map(|r| r.placement_error)
+        .fold(0.0, f64::max);
+    if refinable > TOLERANCE || table.within_tolerance() != (table.estimated_error() <= TOLERANCE) {
+        fail(format!(
+            "estimate {:.2e} ({refinable:.2e} less placement {placement:.2e}) above the tolerance \
+             {TOLERANCE:.0e} on {} elements",
+            table.estimated_error(),
+            table.mesh.mesh.elements()
+        ));
     }
     // modes closer than the tolerance are a cluster: their vectors must be M-orthogonal
     let m = &table.system.m;

@@ -346,3 +346,91 @@ fn the_transient_steady_state_is_the_harmonic_solve_with_the_equivalent_viscous_
         );
     }
 }
+
+#[test]
+fn studies_flag_each_arm_resonance_as_the_dampers_own_mode() {
+    // 30 m of Drake with one Z5 damper: the band 3–80 Hz holds all four arm resonances
+    // (11.3, 18.3, 38.1, 66.2 Hz on a fixed clamp)
+    let m = model(&drake(30.0, &z5(4.0, 0.1334)));
+    let (lo, hi) = (3.0, 80.0);
+    let table = modal_table::analyse(
+        &m,
+        Request::Band {
+            lo_hz: lo,
+            hi_hz: hi,
+        },
+        &Settings::default(),
+    )
+    .unwrap();
+    let mut bare = m.clone();
+    bare.stockbridges.clear();
+    let (_, with) = exact::natural_frequencies_between_hz(&m, lo, hi);
+    let (_, without) = exact::natural_frequencies_between_hz(&bare, lo, hi);
+    assert_eq!(table.rows.len(), with.len());
+    // the exact count says how many modes the damper adds to the band: that many are its own
+    let own = spanfe::study::absorber_modes(&m, &table);
+    assert_eq!(own.len(), with.len() - without.len(), "own modes {own:?}");
+    let mut sorted = own.clone();
+    sorted.sort();
+    sorted.dedup();
+    assert_eq!(sorted.len(), own.len(), "{own:?}");
+    // each is a device mode (most of its kinetic energy in the arm tips, from the tips'
+    // unknowns and the arms' mass blocks), one near each arm resonance
+    let sys = &table.system;
+    let tips = sys.dofs.stockbridge[0];
+    let tip_share = |j: usize| {
+        let u = &table.vectors[j];
+        let mut e = 0.0;
+        for (side, arm) in m.stockbridges[0].damper.arms.iter().enumerate() {
+            let mm = arm.matrices().mass;
+            let q = [tips[2 * side], tips[2 * side + 1]].map(|d| d.map_or(0.0, |d| u[d]));
+            for a in 0..2 {
+                for b in 0..2 {
+                    e += q[a] * mm[2 + a][2 + b] * q[b];
+                }
+            }
+        }
+        e / sys.m.bilinear(u, u)
+    };
+    let mut resonances: Vec<f64> = m.stockbridges[0].damper.resonances_hz().to_vec();
+    for &j in &own {
+        eprintln!(
+            "own mode {} at {} Hz: arm tips' share of the kinetic energy {:.3}",
+            table.rows[j].n,
+            table.rows[j].frequency_hz,
+            tip_share(j)
+        );
+        // (the messengers carry the rest, and near tuning a conductor mode shares it)
+        assert!(tip_share(j) > 0.25, "mode {j}: {}", tip_share(j));
+        // and no conductor mode nearby moves the tips as much
+        let f = table.rows[j].frequency_hz;
+        for k in 0..table.rows.len() {
+            let fk = table.rows[k].frequency_hz;
+            if !own.contains(&k) && (fk / f - 1.0).abs() < 0.2 {
+                assert!(
+                    tip_share(k) < tip_share(j),
+                    "mode {k} at {fk} Hz beside {j}"
+                );
+            }
+        }
+        let f = table.rows[j].frequency_hz;
+        let (k, r) = resonances
+            .iter()
+            .copied()
+            .enumerate()
+            .min_by(|a, b| (a.1 / f - 1.0).abs().total_cmp(&(b.1 / f - 1.0).abs()))
+            .unwrap();
+        assert!(
+            (r / f - 1.0).abs() < 0.1,
+            "mode at {f} Hz, arm resonance {r} Hz"
+        );
+        resonances.remove(k);
+    }
+    // the rest are the conductor's, ranked 1, 2, … like the bare span's
+    let ranks = spanfe::study::conductor_ranks(&m, &table);
+    let conductor: Vec<usize> = ranks.iter().flatten().copied().collect();
+    assert_eq!(conductor, (1..=without.len()).collect::<Vec<_>>());
+    for (j, r) in ranks.iter().enumerate() {
+        assert_eq!(r.is_none(), own.contains(&j));
+    }
+}

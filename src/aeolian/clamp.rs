@@ -26,7 +26,10 @@ use std::f64::consts::PI;
 /// rotation row of the support element's (K − ω²M) u_e is the weak form's boundary term
 /// ∓EI w''(support), which converges as fast as the frequencies (the cubic's w'' is one
 /// order of h less accurate). Assumes no device inside the support's element (devices sit
-/// on nodes unless `[mesh] align_to_devices = false`).
+/// on nodes unless `[mesh] align_to_devices = false`). On a sagged system the row is the
+/// support element's own: its tangent and mass about the static state, with the axial
+/// unknowns and the bubble (tension and EI then come from the linearisation, not from the
+/// arguments), and the moment is divided by the linearisation's EI₀/ρ.
 pub fn support_curvature(
     sys: &System,
     u: &[f64],
@@ -37,6 +40,21 @@ pub fn support_curvature(
     omega2: f64,
 ) -> f64 {
     let e = if left { 0 } else { sys.mesh.elements() - 1 };
+    if let Some(p) = &sys.prestress {
+        let lin = &p.elements[e];
+        let z = sys
+            .dofs
+            .frame_dofs_with_bubble(e)
+            .map(|d| d.map_or(0.0, |i| u[i]));
+        let mm = lin.mass_with_bubble(p.mass_per_reference_length_kg_m);
+        // θ₁ and θ₂ in the local order (u₁, w₁, θ₁, u₂, w₂, θ₂, α)
+        let row = if left { 2 } else { 5 };
+        let r: f64 = (0..7)
+            .map(|j| (lin.tangent[row][j] - omega2 * mm[row][j]) * z[j])
+            .sum();
+        let ei = lin.flexural_rigidity_nm2;
+        return if left { -r / ei } else { r / ei };
+    }
     let h = sys.mesh.element_length(e);
     let k = element::stiffness(h, ei_nm2, tension_n);
     let mm = element::mass(h, m_kg_m);

@@ -12,10 +12,22 @@
 //!
 //! Stockbridge dampers enter the balance through their exact frequency-domain impedance at
 //! the mode's amplitude under them. Their arms are unknowns of the finite-element system
-//! (`modes`, `harmonic`, `transient`), but the balance takes the mode shapes of the span
-//! without them, so that their own arm resonances are not taken for locked-in conductor
-//! modes (their mass loading is left out of the shape, as in the classical EBM). The
-//! absorber and the robot are in the system, so their effect on the mode shape is included.
+//! (`modes`, `harmonic`, `transient`), and each arm resonance is a mode of its own there,
+//! with more of its kinetic energy in the arm tips than any conductor mode nearby (studies flag it,
+//! [`crate::study::absorber_modes`]). Such a mode is never a locked-in mode: the vortices
+//! lock on to the conductor's motion, and a damper's resonance shows in the balance as the
+//! peak of its impedance on the conductor mode nearest S·V/D, which is where its
+//! dissipation comes from. So the balance takes the mode shapes of the span without the
+//! dampers (every mode a conductor mode; their mass loading is left out of the shape, as in
+//! the classical EBM). The absorber and the robot are in the system, so their effect on the
+//! mode shape is included.
+//!
+//! A model with `[gravity]` runs on the in-plane modes about the sagged static state
+//! (through the same discretisation as `modes`): w is the vertical motion the wind drives,
+//! the conductor's longitudinal modes (over half their kinetic energy axial) are no lock-in
+//! candidates, and the clamp curvature is read from the support element's own sagged
+//! tangent. The sagged severity tends to the taut one as g², the order at which the sag
+//! changes the tension along the span (tests/aeolian.rs).
 
 pub mod balance;
 pub mod chart;

@@ -105,6 +105,10 @@ pub struct Severity {
     pub notes: Vec<String>,
 }
 
+/// Share of a sagged mode's kinetic energy in axial motion above which it is a longitudinal
+/// mode of the conductor, which the wind does not lock into.
+pub const LONGITUDINAL_SHARE: f64 = 0.5;
+
 /// What the balance needs of one mode, for a unit largest displacement.
 struct ModeInfo {
     n: usize,
@@ -336,10 +340,23 @@ fn band(
             "no natural frequency in {lo:.4}–{hi:.4} Hz to lock in to"
         )));
     }
-    Ok((0..table.rows.len())
+    // the wind lifts the conductor: a sagged span's longitudinal modes (most of their
+    // kinetic energy axial) are no lock-in candidates
+    let modes: Vec<ModeInfo> = (0..table.rows.len())
         .into_par_iter()
+        .filter(|&i| {
+            table.rows[i]
+                .axial_energy_fraction
+                .is_none_or(|a| a < LONGITUDINAL_SHARE)
+        })
         .map(|i| mode_info(full, fe, stockbridges, &table, i, xb))
-        .collect())
+        .collect();
+    if modes.is_empty() {
+        return Err(SolveError::new(format!(
+            "no transverse mode in {lo:.4}–{hi:.4} Hz to lock in to"
+        )));
+    }
+    Ok(modes)
 }
 
 /// The model with only the attachments `keep` (by index), and no Stockbridges.
@@ -353,14 +370,6 @@ fn with_attachments(model: &Model, keep: &[usize]) -> Model {
 /// Runs every configuration of the model's `[aeolian]` table.
 pub fn analyse(model: &Model) -> Result<Severity, Error> {
     let s = settings(model)?;
-    if model.gravity.is_some() {
-        return Err(InputError::new(
-            &model.source,
-            "gravity",
-            "the Aeolian balance runs on the taut span's modes: remove [gravity]",
-        )
-        .into());
-    }
     let c = &model.conductor;
     let d = c.diameter_m.ok_or_else(|| {
         InputError::new(
@@ -389,6 +398,12 @@ pub fn analyse(model: &Model) -> Result<Severity, Error> {
         ),
         "fatigue stress: Poffenberger–Swart from the FE Y_b at x_b (peak-to-peak 2·Y_b), EI of the model; strain: (d/2)|w''| at the clamp".into(),
     ];
+    if let Some(g) = &model.gravity {
+        notes.push(format!(
+            "sagged span (g = {} m/s²): in-plane modes about the static state, w vertical; longitudinal modes (over {} of their kinetic energy axial) are no lock-in candidates; T in the Poffenberger–Swart formula is the model's",
+            g.g_m_s2, LONGITUDINAL_SHARE
+        ));
+    }
     if !model.stockbridges.is_empty() {
         notes.push(
             "Stockbridge dampers: exact frequency-domain impedance at the mode's amplitude under them; their mass is not in the mode shape".into(),

@@ -172,6 +172,7 @@ fn sagged(model: &Model, mesh: Mesh, state: &StaticState) -> System {
     let prestress = Arc::new(Prestress {
         elements,
         section: sec,
+        mass_per_reference_length_kg_m: mu,
     });
     f.finish(
         model,

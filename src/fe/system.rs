@@ -62,6 +62,8 @@ pub struct Prestress {
     pub elements: Vec<frame::Linearisation>,
     /// Section with the static stretch ratio.
     pub section: frame::Section,
+    /// Mass per reference length the elements' mass was formed with (kg/m).
+    pub mass_per_reference_length_kg_m: f64,
 }
 
 impl System {
