@@ -13,12 +13,14 @@ array([ 3.46645...,  7.24496...,  11.60573..., 16.75556..., 22.83917...])
 """
 
 from ._spanfe import (
+    AeolianResult,
     FitResult,
     HarmonicResult,
     InputError,
     ModalResult,
     Mode,
     Model,
+    SeverityCurve,
     SolveError,
     StaticResult,
     StudyResult,
@@ -31,12 +33,14 @@ from ._spanfe import (
 )
 
 __all__ = [
+    "AeolianResult",
     "FitResult",
     "HarmonicResult",
     "InputError",
     "ModalResult",
     "Mode",
     "Model",
+    "SeverityCurve",
     "SolveError",
     "StaticResult",
     "StudyResult",

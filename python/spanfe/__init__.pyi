@@ -91,6 +91,8 @@ class Model:
         stations: int = 401,
     ) -> "ModalResult":
         """Lowest `count` modes (default 12) or every mode in `band` Hz, certified."""
+    def aeolian(self) -> "AeolianResult":
+        """Aeolian severity per device configuration (needs [aeolian]; `spanfe aeolian`)."""
     def static(self, stations: int = 101) -> "StaticResult":
         """The sagged state under [gravity]."""
     def harmonic(self, frequency: Optional[float] = None, stations: int = 101) -> "HarmonicResult":
@@ -173,6 +175,47 @@ class ModalResult:
     def __len__(self) -> int: ...
     def __getitem__(self, i: int) -> Mode: ...
     def __iter__(self) -> Iterator[Mode]: ...
+
+class SeverityCurve:
+    """One device configuration's severity; arrays have shape (v,), one per wind speed."""
+    name: str
+    description: str
+    damage_per_year: Optional[float]
+    life_years: Optional[float]
+    wind_speed_m_s: FloatArray
+    strouhal_hz: FloatArray
+    frequency_hz: FloatArray
+    n: IntArray
+    y_max_m: FloatArray
+    y_max_over_d: FloatArray
+    wind_power_w: FloatArray
+    self_damping_power_w: FloatArray
+    device_power_w: FloatArray
+    y_b_m: FloatArray
+    clamp_strain_microstrain: FloatArray
+    clamp_stress_mpa: FloatArray
+    poffenberger_swart_mpa: FloatArray
+    strain_pp_over_150: FloatArray
+    stress_over_endurance_limit: FloatArray
+    stress_over_safe_border_5e8: FloatArray
+    wind_curve_in_range: List[bool]
+    robot_position_m: List[Optional[float]]
+    rows: List[Dict[str, Any]]
+    def to_pandas(self) -> Any: ...
+    def __len__(self) -> int: ...
+
+class AeolianResult:
+    """`spanfe aeolian`: one SeverityCurve per configuration, `result["bare"]` by name."""
+    model: str
+    wind_power: str
+    self_damping: str
+    fatigue_class: str
+    notes: List[str]
+    configurations: List[SeverityCurve]
+    def to_dict(self) -> Dict[str, Any]:
+        """Exactly `spanfe aeolian --format json`."""
+    def __len__(self) -> int: ...
+    def __getitem__(self, name: str) -> SeverityCurve: ...
 
 class StaticResult:
     model: str

@@ -5,6 +5,7 @@
 // pyo3's generated glue for `PyResult` returns trips this lint on every method
 #![allow(clippy::useless_conversion)]
 
+mod aeolian;
 mod convert;
 mod dynamics;
 mod model;
@@ -65,6 +66,8 @@ fn _spanfe(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<studies::StudyResult>()?;
     m.add_class::<studies::TrackRun>()?;
     m.add_class::<studies::FitResult>()?;
+    m.add_class::<aeolian::AeolianResult>()?;
+    m.add_class::<aeolian::SeverityCurve>()?;
     m.add_function(wrap_pyfunction!(study, m)?)?;
     m.add_function(wrap_pyfunction!(fit, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -347,6 +347,15 @@ impl Model {
         crate::modes::run(py, &self.inner, count, band, solver, shapes, stations)
     }
 
+    /// The Aeolian severity (needs an `[aeolian]` table; `spanfe aeolian`): at each wind
+    /// speed the locked-in mode, the energy balance's amplitude and powers, the clamp strain
+    /// and stresses, per device configuration, with the life over the site's wind. Returns
+    /// an `AeolianResult` (`result["bare"]` a `SeverityCurve` of numpy arrays,
+    /// `.to_dict()` the CLI's JSON).
+    fn aeolian(&self, py: Python<'_>) -> PyResult<crate::aeolian::AeolianResult> {
+        crate::aeolian::run(py, &self.inner)
+    }
+
     /// The sagged static state under gravity (needs `[gravity]`; `spanfe static`): sag,
     /// slope and tension at `stations` evenly spaced points, devices, reactions.
     #[pyo3(signature = (stations = 101))]

@@ -94,7 +94,8 @@ pub struct ModalResult {
     #[pyo3(get)]
     pub certificate: Py<PyAny>,
     /// The mesh: `elements`, `max_element_length_m`, `automatic`, `design_frequency_hz`,
-    /// `tolerance`, `estimated_max_relative_error`.
+    /// `tolerance`, `estimated_max_relative_error`, `within_tolerance` (false when some mode's
+    /// estimate exceeds the tolerance: the frequencies are not certified to it).
     #[pyo3(get)]
     pub mesh: Py<PyAny>,
     /// The eigen-solver: `method` ("dense" | "lanczos"), `slices`.

@@ -45,7 +45,9 @@ The model's [aeolian] table (every key optional unless said; defaults in bracket
   robot = \"NAME\"              which attachment is the robot [the only one]
 
 Stockbridge dampers are [[attachments]] with a stockbridge table (see `spanfe damper`); they
-enter the balance through their impedance and are not unknowns of the FE system.
+enter the balance through their impedance, and their arm resonances are never the locked-in
+mode. With [gravity] the balance runs on the in-plane modes about the sagged state (the
+conductor's longitudinal modes are not locked into).
 
 spanfe damper MODEL --name NAME [--from F0 --to F1 --step DF]   (default 1 to 100 Hz by 0.5)
   the impedance Z(f) = F/v of the Stockbridge attachment NAME at its clamp: |Z|, phase, Re Z,
