@@ -40,8 +40,12 @@ fn bench_severity(c: &mut Criterion) {
         hi_hz: 50.4,
     };
     let settings = spanfe::modal::Settings::default();
+    // the span the bare curve solves: no attachments, no dampers
+    let mut span = bare.clone();
+    span.attachments.clear();
+    span.stockbridges.clear();
     g.bench_function("drake_band_baseline", |b| {
-        b.iter(|| black_box(spanfe::modal_table::analyse(&bare, band, &settings).unwrap()))
+        b.iter(|| black_box(spanfe::modal_table::analyse(&span, band, &settings).unwrap()))
     });
     g.bench_function("drake_severity_bare", |b| {
         b.iter(|| black_box(severity::analyse(&bare).unwrap()))

@@ -48,6 +48,11 @@ pub struct ModeRow {
     pub antinodes_m: Vec<f64>,
     /// Loop lengths (m).
     pub loop_lengths_m: Vec<f64>,
+    /// Each loop's largest |w| over the largest along the span (in 0…1), in loop order.
+    pub loop_amplitudes: Vec<f64>,
+    /// The largest conductor displacement |w| of the M-normalised vector (m per √kg of
+    /// modal mass): what the relative amplitudes are relative to.
+    pub peak_displacement: f64,
     /// Modal mass for the shape scaled to a largest conductor displacement of 1 (kg).
     pub modal_mass_kg: f64,
     /// Estimated relative discretisation error of the frequency.
@@ -433,6 +438,8 @@ fn row(model: &Model, sys: &System, choice: &MeshChoice, mode: &modal::Mode) -> 
         nodes_m: f.nodes_m,
         antinodes_m: f.antinodes_m,
         loop_lengths_m: f.loop_lengths_m,
+        loop_amplitudes: f.antinode_values.iter().map(|a| a.abs() / wmax).collect(),
+        peak_displacement: wmax,
         modal_mass_kg: 1.0 / (wmax * wmax),
         estimated_error,
         placement_error,

@@ -9,7 +9,6 @@ use crate::error::{Error, InputError, SolveError};
 use crate::modal::{Request, Settings as ModalSettings};
 use crate::modal_table::{self, ModalTable};
 use crate::model::{Model, Support};
-use crate::shape;
 use rayon::prelude::*;
 use std::f64::consts::PI;
 
@@ -150,15 +149,16 @@ fn mode_info(
 ) -> ModeInfo {
     let sys = &table.system;
     let u = &table.vectors[i];
-    let f = shape::features(sys, u);
-    let wmax = f.max_abs.max(f64::MIN_POSITIVE);
-    let loops = f
+    // the shape's features as the table read them
+    let r = &table.rows[i];
+    let wmax = r.peak_displacement;
+    let loops = r
         .loop_lengths_m
         .iter()
-        .zip(&f.antinode_values)
+        .zip(&r.loop_amplitudes)
         .map(|(&l, &a)| Loop {
             length_m: l,
-            relative_amplitude: a.abs() / wmax,
+            relative_amplitude: a,
         })
         .collect();
     let mut devices: Vec<(String, f64, f64, Device)> = fe
@@ -213,7 +213,7 @@ fn mode_info(
         loops,
         devices,
         clamps,
-        antinodes_m: f.antinodes_m,
+        antinodes_m: r.antinodes_m.clone(),
     }
 }
 
