@@ -260,7 +260,9 @@ pub fn analyse(
             _ => 1.0,
         };
         previous = Some((working.mesh.tolerance, worst));
-        working.mesh.tolerance *= (0.8 * model.mesh.tolerance / worst).powf(1.0 / q).max(1e-8);
+        // (at most a factor 1000 a step: a q read low must not make one mesh of 10⁵
+        // elements, where round-off outweighs the discretisation)
+        working.mesh.tolerance *= (0.8 * model.mesh.tolerance / worst).powf(1.0 / q).max(1e-3);
         best = Some(table);
     }
     best.ok_or_else(|| {

@@ -231,9 +231,10 @@ fn certify(seed: u64, figures: &mut Figures) {
     let exact8 = exact::natural_frequencies_hz(&model, 9);
     let hi = (exact8[7] * exact8[8]).sqrt();
     let mut fail = |msg: String| {
-        figures
-            .failures
-            .push(format!("seed {seed} ({what}): {msg}"))
+        figures.failures.push(format!(
+            "seed {seed} ({what}{}): {msg}",
+            if dampers { ", Stockbridge dampers" } else { "" }
+        ))
     };
     let table: ModalTable = match modal_table::analyse(
         &model,
