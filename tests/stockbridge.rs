@@ -434,3 +434,39 @@ fn studies_flag_each_arm_resonance_as_the_dampers_own_mode() {
         assert_eq!(r.is_none(), own.contains(&j));
     }
 }
+
+#[test]
+fn a_study_flags_the_bare_spans_arm_mode_as_a_device_mode() {
+    // the 30 m line with its Z5 damper, a 0.5 kg mass studied at 11 m: the bare span (the
+    // line without the mass) has the damper's first arm mode at rank 6 (near 11.3 Hz)
+    let dir = std::env::temp_dir().join(format!("spanfe-sb-study-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let line = drake(30.0, &z5(4.0, 0.1334));
+    std::fs::write(dir.join("line.toml"), &line).unwrap();
+    let bare = model(&line);
+    let table = modal_table::analyse(&bare, Request::Lowest(8), &Settings::default()).unwrap();
+    let own = spanfe::study::absorber_modes(&bare, &table);
+    assert_eq!(
+        own,
+        vec![5],
+        "the bare span's own modes (row indices) {own:?}"
+    );
+    let text = "model = \"line.toml\"\n[device]\nname = \"mass\"\nposition = 11.0\nmass = 0.5\n\
+                [[axis]]\nkey = \"mass\"\nvalues = [0.5]\n\
+                [output]\nmodes = [1, 2, 3, 4, 5, 6, 7]\nmode = 3\n";
+    let study = spanfe::study::Study::from_toml_str(text, "study.toml", &dir).unwrap();
+    let refs = spanfe::study::references(&study, &[0]).unwrap();
+    let rows = spanfe::study::run(&study, &refs, &[0]).unwrap();
+    let header = study.columns();
+    let line = rows[0].csv();
+    let cells: Vec<&str> = line.trim_end().split(',').collect();
+    assert_eq!(cells.len(), header.len(), "{line}");
+    let cell = |name: &str| cells[header.iter().position(|h| h == name).unwrap()];
+    for n in 1..=7 {
+        let flag = cell(&format!("flag{n}"));
+        // the arm mode is the damper's own; the conductor modes keep their order
+        assert_eq!(flag.contains("absorber_mode"), n == 6, "flag{n} = {flag:?}");
+        assert!(!flag.contains("order_change"), "flag{n} = {flag:?}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
