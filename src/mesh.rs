@@ -51,7 +51,11 @@
 //! through the shape functions of the element it falls in (exactly what a device between
 //! nodes always does), so the result is continuous in the device's position, and two devices
 //! at x and x + δ become one device at x as δ → 0. A device that near a support couples to the
-//! support's element at ξ ≈ 0, where the support holds it.
+//! support's element at ξ ≈ 0, where the support holds it. What such a device costs is stated
+//! (the placement part of the estimate): a force's slope jump a few δ from the kink's node
+//! ([`device_layer_error`]), and a Stockbridge clamp's moment, whose curvature jump an
+//! element's linear w'' cannot follow inside it ([`off_node_moment_error`]), which is first
+//! order in δ and dominates beside a damper.
 
 use crate::analytic;
 use crate::model::{Model, Support};
@@ -427,6 +431,7 @@ impl MeshChoice {
         model: &Model,
         f_hz: f64,
         device_forces: &[(f64, f64)],
+        device_moments: &[(f64, f64)],
         clamps: &[ClampLayer],
     ) -> (f64, f64) {
         let k = wavenumber(model, f_hz);
@@ -449,6 +454,11 @@ impl MeshChoice {
             .iter()
             .map(|&(x, f)| device_layer_error(model, &self.mesh, x, f, lambda))
             .fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
+        let off_node = off_node
+            + device_moments
+                .iter()
+                .map(|&(x, c)| off_node_moment_error(model, &self.mesh, x, c, lambda))
+                .sum::<f64>();
         (
             ESTIMATE_SAFETY * (bulk + clamp_layers + layers + off_node),
             ESTIMATE_SAFETY * off_node,
@@ -731,6 +741,35 @@ pub fn device_layer_error(
     };
     let finite = |v: f64| if v.is_finite() { v } else { 0.0 };
     (finite(layer), finite(off_node))
+}
+
+/// The error of a moment of amplitude `moment_nm` (N m) applied at `x_m` inside an element
+/// (a Stockbridge damper's clamp off the nodes) in a mode of eigenvalue `lambda` (rad²/s²),
+/// M-normalised: the moment makes the curvature jump by C/EI there, which an element's
+/// linear w'' cannot follow inside it (at a node it can). The best linear fit to a unit step
+/// at the fraction a of an element of length h leaves h·a(1 − a)(1 − 3a(1 − a)) of squared
+/// misfit; bounding that by h·a(1 − a), the energy error EI (C/EI)² h a(1 − a) over 2λ is
+/// the relative frequency error. Zero on a node and for EI = 0; no refinement removes it
+/// while the damper shares a neighbour's node (module docs).
+pub fn off_node_moment_error(
+    model: &Model,
+    mesh: &Mesh,
+    x_m: f64,
+    moment_nm: f64,
+    lambda: f64,
+) -> f64 {
+    let ei = model.conductor.flexural_rigidity_nm2;
+    if !(lambda > 0.0 && ei > 0.0) {
+        return 0.0;
+    }
+    let (e, xi) = mesh.locate(x_m);
+    let a = xi.clamp(0.0, 1.0);
+    let v = 0.5 * moment_nm * moment_nm / ei * mesh.element_length(e) * a * (1.0 - a) / lambda;
+    if v.is_finite() {
+        v
+    } else {
+        0.0
+    }
 }
 
 /// Continuous estimate of one side's layer term for exponential grading from h_b up to h:

@@ -297,13 +297,18 @@ pub fn formula_frequencies(model: &Model, n: usize) -> (Option<f64>, Option<f64>
     (string, beam)
 }
 
+/// Amplitudes at positions along the span: (m, N or N m).
+type AtPositions = Vec<(f64, f64)>;
+
 /// The force each attachment exerts on the conductor in `mode` (position m, amplitude N):
 /// its in-span mass's inertia m ω² w and its absorber spring's k (y − w); then each
 /// Stockbridge damper's, its clamp mass's inertia and the shear of its messengers at the
 /// clamp, the base-w row of (K_a − ω² M_a) q per arm, and the moment C of the base-θ rows as
 /// the couple of forces C/ℓ_b one boundary-layer width ℓ_b = √(EI/T) apart that bends the
 /// conductor the same way.
-fn device_forces(model: &Model, sys: &System, mode: &modal::Mode) -> Vec<(f64, f64)> {
+///
+/// Returns (the forces, the dampers' moments C at their clamps (position m, N m)).
+fn device_forces(model: &Model, sys: &System, mode: &modal::Mode) -> (AtPositions, AtPositions) {
     let c = &model.conductor;
     let layer = (c.flexural_rigidity_nm2 / c.tension_n).sqrt();
     let dampers = model
@@ -311,7 +316,7 @@ fn device_forces(model: &Model, sys: &System, mode: &modal::Mode) -> Vec<(f64, f
         .iter()
         .zip(&sys.stockbridges)
         .zip(&sys.dofs.stockbridge)
-        .flat_map(|((sb, cc), tips)| {
+        .map(|((sb, cc), tips)| {
             let mut f = sb.damper.clamp_mass_kg * mode.lambda * cc.point.displacement(&mode.vector);
             let mut moment = 0.0;
             for (side, arm) in sb.damper.arms.iter().enumerate() {
@@ -324,8 +329,12 @@ fn device_forces(model: &Model, sys: &System, mode: &modal::Mode) -> Vec<(f64, f
                 }
             }
             let couple = if layer > 0.0 { moment / layer } else { 0.0 };
-            [(sb.position_m, f.abs()), (sb.position_m, couple.abs())]
-        });
+            (
+                [(sb.position_m, f.abs()), (sb.position_m, couple.abs())],
+                (sb.position_m, moment.abs()),
+            )
+        })
+        .collect::<Vec<_>>();
     let mut out: Vec<(f64, f64)> = model
         .attachments
         .iter()
@@ -340,8 +349,8 @@ fn device_forces(model: &Model, sys: &System, mode: &modal::Mode) -> Vec<(f64, f
             (a.position_m, (a.mass_kg * mode.lambda * w + spring).abs())
         })
         .collect();
-    out.extend(dampers);
-    out
+    out.extend(dampers.iter().flat_map(|d| d.0));
+    (out, dampers.iter().map(|d| d.1).collect())
 }
 
 /// What the mode `phi` shows of each clamped end's bending layer (see
@@ -421,10 +430,12 @@ fn row(model: &Model, sys: &System, choice: &MeshChoice, mode: &modal::Mode) -> 
                 }),
         )
         .collect();
+    let (forces, moments) = device_forces(model, sys, mode);
     let (estimated_error, placement_error) = choice.estimated_error_of_mode(
         model,
         mode.frequency_hz(),
-        &device_forces(model, sys, mode),
+        &forces,
+        &moments,
         &clamp_layers(model, sys, &mode.vector),
     );
     // the taut formulas do not describe a sagged span's in-plane spectrum

@@ -218,6 +218,8 @@ struct Figures {
     /// Configurations with Stockbridge dampers, and their worst relative error.
     with_dampers: usize,
     damper_worst_error: f64,
+    /// Tables whose estimate exceeds the tolerance (devices off the nodes), and say so.
+    not_within: usize,
     failures: Vec<String>,
 }
 
@@ -280,7 +282,14 @@ fn certify(seed: u64, figures: &mut Figures) {
         if dampers {
             figures.damper_worst_error = figures.damper_worst_error.max(err);
         }
-        if err > TOLERANCE || err > 2.5 * r.estimated_error + 1e-10 {
+        // a table that says it is not within the tolerance (a device sharing a neighbour's
+        // node, which no refinement removes) is held to its estimate only
+        let tolerance = if table.within_tolerance() {
+            TOLERANCE
+        } else {
+            f64::INFINITY
+        };
+        if err > tolerance || err > 2.5 * r.estimated_error + 1e-10 {
             fail(format!(
                 "mode {} at {} Hz, exact {e} Hz: error {err:.2e} (estimate {:.2e}, mesh {} elements)",
                 r.n,
@@ -303,6 +312,7 @@ fn certify(seed: u64, figures: &mut Figures) {
         .iter()
         .map(|r| r.placement_error)
         .fold(0.0, f64::max);
+    figures.not_within += usize::from(!table.within_tolerance());
     if refinable > TOLERANCE || table.within_tolerance() != (table.estimated_error() <= TOLERANCE) {
         fail(format!(
             "estimate {:.2e} ({refinable:.2e} less placement {placement:.2e}) above the tolerance \
@@ -337,10 +347,11 @@ fn run(seeds: std::ops::Range<u64>) -> Figures {
         certify(seed, &mut figures);
     }
     eprintln!(
-        "{} configurations ({} with Stockbridge dampers, worst relative error there {:.2e}), {} modes: {} missed, {} extra, worst relative error {:.2e}, worst actual/estimate {:.2}, {} failure(s)",
+        "{} configurations ({} with Stockbridge dampers, worst relative error there {:.2e}; {} not within the tolerance, and saying so), {} modes: {} missed, {} extra, worst relative error {:.2e}, worst actual/estimate {:.2}, {} failure(s)",
         figures.configurations,
         figures.with_dampers,
         figures.damper_worst_error,
+        figures.not_within,
         figures.modes,
         figures.misses,
         figures.extras,

@@ -470,3 +470,42 @@ fn a_study_flags_the_bare_spans_arm_mode_as_a_device_mode() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_damper_sharing_a_neighbours_node_states_what_its_moment_costs() {
+    // two Z5 dampers 0.2 mm apart on 20 m of Drake: the second shares the first's node, and
+    // its clamp moment acts inside an element, where the linear w'' cannot follow the
+    // curvature jump it makes
+    let text = drake(
+        20.0,
+        &format!("{}{}", z5(5.0, 0.0), z5(5.0002, 0.0).replace("z5", "z5b")),
+    );
+    let m = model(&text);
+    let table = modal_table::analyse(&m, Request::Lowest(8), &Settings::default()).unwrap();
+    let exact = exact::natural_frequencies_hz(&m, 8);
+    let (e, xi) = table.system.mesh.locate(5.0002);
+    assert!(xi > 0.0 && xi < 1.0, "element {e}, ξ = {xi}: off the nodes");
+    let mut worst_ratio: f64 = 0.0;
+    for (r, f) in table.rows.iter().zip(&exact) {
+        let err = (r.frequency_hz / f - 1.0).abs();
+        worst_ratio = worst_ratio.max(err / r.estimated_error);
+        assert!(r.placement_error > 0.0);
+        assert!(
+            err <= 2.5 * r.estimated_error + 1e-10,
+            "mode {}: error {err:.2e}, estimate {:.2e} (placement {:.2e})",
+            r.n,
+            r.estimated_error,
+            r.placement_error
+        );
+    }
+    eprintln!(
+        "worst actual/estimate {worst_ratio:.2}; within tolerance: {}",
+        table.within_tolerance()
+    );
+    // the moment's term is what a finer mesh cannot remove: with it the estimate is honest
+    // whether or not the table meets the tolerance, and the report says which
+    assert_eq!(
+        table.within_tolerance(),
+        table.estimated_error() <= m.mesh.tolerance
+    );
+}
