@@ -47,6 +47,11 @@ pub struct ModeRow {
     pub antinodes_m: Vec<f64>,
     /// Loop lengths (m).
     pub loop_lengths_m: Vec<f64>,
+    /// Each loop's largest |w| over the largest along the span (in 0…1), in loop order.
+    pub loop_amplitudes: Vec<f64>,
+    /// The largest conductor displacement |w| of the M-normalised vector (m per √kg of
+    /// modal mass): what the relative amplitudes are relative to.
+    pub peak_displacement: f64,
     /// Modal mass for the shape scaled to a largest conductor displacement of 1 (kg).
     pub modal_mass_kg: f64,
     /// Estimated relative discretisation error of the frequency.
@@ -96,6 +101,13 @@ impl ModalTable {
             .iter()
             .map(|r| r.estimated_error)
             .fold(0.0, f64::max)
+    }
+
+    /// True when every row's estimate is within the tolerance the mesh was chosen for:
+    /// otherwise the frequencies are not certified to it (a fixed mesh too coarse, the
+    /// element cap reached, or a device off the nodes), and reports say so.
+    pub fn within_tolerance(&self) -> bool {
+        self.estimated_error() <= self.mesh.tolerance
     }
 }
 
@@ -173,7 +185,13 @@ fn certifiable(model: &Model, request: Request, elements: usize) -> Result<(), S
     )))
 }
 
-/// Runs the modal job for `model`.
+/// Most meshes [`analyse`] tries before it keeps the last one (whose rows then state an
+/// estimate above the tolerance, and the report says so).
+pub const REFINEMENTS: usize = 12;
+
+/// Runs the modal job for `model`: on an automatic mesh, refined until every mode's
+/// estimate ([`ModeRow::estimated_error`], less the part no refinement removes) is within
+/// the model's tolerance, at most [`REFINEMENTS`] meshes or up to the element cap.
 pub fn analyse(
     model: &Model,
     request: Request,
@@ -187,7 +205,10 @@ pub fn analyse(
     // own estimates (which see how hard each device pushes) exceed it
     let mut working = model.clone();
     let mut best: Option<ModalTable> = None;
-    for _attempt in 0..6 {
+    // the previous attempt's (working tolerance, worst estimate), to see how fast the
+    // estimate falls with the working tolerance
+    let mut previous: Option<(f64, f64)> = None;
+    for _attempt in 0..REFINEMENTS {
         let mut choice = mesh::choose(&working, design);
         choice.tolerance = model.mesh.tolerance;
         if choice.capped && best.is_some() {
@@ -231,11 +252,27 @@ pub fn analyse(
         if table.mesh.fixed_by_model || worst <= model.mesh.tolerance {
             return Ok(table);
         }
-        working.mesh.tolerance *= 0.8 * model.mesh.tolerance / worst;
+        // the estimate falls as the working tolerance to a power q: 1 while the grading at
+        // the devices and clamps can follow, far less once a layer's elements are held at the
+        // shortest the bulk allows ([`mesh::shortest_element`]), where only a finer bulk
+        // helps (a Stockbridge damper near an arm resonance pushes far harder than its mass
+        // foresees: about 1/4 was measured there); q is read off the last two attempts
+        let q = match previous {
+            Some((t0, w0)) if w0 > worst && t0 > working.mesh.tolerance => {
+                ((w0 / worst).ln() / (t0 / working.mesh.tolerance).ln()).clamp(0.1, 1.0)
+            }
+            _ => 1.0,
+        };
+        previous = Some((working.mesh.tolerance, worst));
+        // (at most a factor 1000 a step: a q read low must not make one mesh of 10⁵
+        // elements, where round-off outweighs the discretisation)
+        working.mesh.tolerance *= (0.8 * model.mesh.tolerance / worst).powf(1.0 / q).max(1e-3);
         best = Some(table);
     }
     best.ok_or_else(|| {
-        SolveError::no_convergence("the automatic mesh did not settle after 6 refinements")
+        SolveError::no_convergence(format!(
+            "the automatic mesh did not settle after {REFINEMENTS} refinements"
+        ))
     })
 }
 
@@ -264,13 +301,18 @@ pub fn formula_frequencies(model: &Model, n: usize) -> (Option<f64>, Option<f64>
     (string, beam)
 }
 
+/// Amplitudes at positions along the span: (m, N or N m).
+type AtPositions = Vec<(f64, f64)>;
+
 /// The force each attachment exerts on the conductor in `mode` (position m, amplitude N):
 /// its in-span mass's inertia m ω² w and its absorber spring's k (y − w); then each
 /// Stockbridge damper's, its clamp mass's inertia and the shear of its messengers at the
 /// clamp, the base-w row of (K_a − ω² M_a) q per arm, and the moment C of the base-θ rows as
 /// the couple of forces C/ℓ_b one boundary-layer width ℓ_b = √(EI/T) apart that bends the
 /// conductor the same way.
-fn device_forces(model: &Model, sys: &System, mode: &modal::Mode) -> Vec<(f64, f64)> {
+///
+/// Returns (the forces, the dampers' moments C at their clamps (position m, N m)).
+fn device_forces(model: &Model, sys: &System, mode: &modal::Mode) -> (AtPositions, AtPositions) {
     let c = &model.conductor;
     let layer = (c.flexural_rigidity_nm2 / c.tension_n).sqrt();
     let dampers = model
@@ -278,7 +320,7 @@ fn device_forces(model: &Model, sys: &System, mode: &modal::Mode) -> Vec<(f64, f
         .iter()
         .zip(&sys.stockbridges)
         .zip(&sys.dofs.stockbridge)
-        .flat_map(|((sb, cc), tips)| {
+        .map(|((sb, cc), tips)| {
             let mut f = sb.damper.clamp_mass_kg * mode.lambda * cc.point.displacement(&mode.vector);
             let mut moment = 0.0;
             for (side, arm) in sb.damper.arms.iter().enumerate() {
@@ -291,8 +333,12 @@ fn device_forces(model: &Model, sys: &System, mode: &modal::Mode) -> Vec<(f64, f
                 }
             }
             let couple = if layer > 0.0 { moment / layer } else { 0.0 };
-            [(sb.position_m, f.abs()), (sb.position_m, couple.abs())]
-        });
+            (
+                [(sb.position_m, f.abs()), (sb.position_m, couple.abs())],
+                (sb.position_m, moment.abs()),
+            )
+        })
+        .collect::<Vec<_>>();
     let mut out: Vec<(f64, f64)> = model
         .attachments
         .iter()
@@ -307,8 +353,8 @@ fn device_forces(model: &Model, sys: &System, mode: &modal::Mode) -> Vec<(f64, f
             (a.position_m, (a.mass_kg * mode.lambda * w + spring).abs())
         })
         .collect();
-    out.extend(dampers);
-    out
+    out.extend(dampers.iter().flat_map(|d| d.0));
+    (out, dampers.iter().map(|d| d.1).collect())
 }
 
 /// What the mode `phi` shows of each clamped end's bending layer (see
@@ -394,10 +440,12 @@ fn row(
                 }),
         )
         .collect();
+    let (forces, moments) = device_forces(model, sys, mode);
     let (estimated_error, placement_error) = choice.estimated_error_of_mode(
         model,
         mode.frequency_hz(),
-        &device_forces(model, sys, mode),
+        &forces,
+        &moments,
         &clamp_layers(model, sys, &mode.vector),
         sums,
     );
@@ -414,6 +462,8 @@ fn row(
         nodes_m: f.nodes_m,
         antinodes_m: f.antinodes_m,
         loop_lengths_m: f.loop_lengths_m,
+        loop_amplitudes: f.antinode_values.iter().map(|a| a.abs() / wmax).collect(),
+        peak_displacement: wmax,
         modal_mass_kg: 1.0 / (wmax * wmax),
         estimated_error,
         placement_error,

@@ -218,6 +218,8 @@ struct Figures {
     /// Configurations with Stockbridge dampers, and their worst relative error.
     with_dampers: usize,
     damper_worst_error: f64,
+    /// Tables whose estimate exceeds the tolerance (devices off the nodes), and say so.
+    not_within: usize,
     failures: Vec<String>,
 }
 
@@ -231,9 +233,10 @@ fn certify(seed: u64, figures: &mut Figures) {
     let exact8 = exact::natural_frequencies_hz(&model, 9);
     let hi = (exact8[7] * exact8[8]).sqrt();
     let mut fail = |msg: String| {
-        figures
-            .failures
-            .push(format!("seed {seed} ({what}): {msg}"))
+        figures.failures.push(format!(
+            "seed {seed} ({what}{}): {msg}",
+            if dampers { ", Stockbridge dampers" } else { "" }
+        ))
     };
     let table: ModalTable = match modal_table::analyse(
         &model,
@@ -272,15 +275,20 @@ fn certify(seed: u64, figures: &mut Figures) {
         figures.worst_error = figures.worst_error.max(err);
         // within the tolerance, and within 2.5 times the printed estimate (on clamped spans it
         // is an upper bound, tests/placement.rs; beside devices it has fallen short by up to
-        // 2.02× over 10 000 configurations), round-off of the count aside
+        // 2.02× over 10 000 configurations), round-off of the count aside; with Stockbridge
+        // dampers too (the mesh is refined until the estimate read off each mode, which
+        // sees an arm's resonant push, is within the tolerance)
         figures.worst_ratio = figures.worst_ratio.max(err / (r.estimated_error + 1e-10));
-        // with Stockbridge dampers the a-priori mesh does not foresee an arm's resonant push
-        // (the estimate read off the mode does, and is checked): the tolerance is not held
-        // there, only the estimate
-        let tolerance = if dampers { f64::INFINITY } else { TOLERANCE };
         if dampers {
             figures.damper_worst_error = figures.damper_worst_error.max(err);
         }
+        // a table that says it is not within the tolerance (a device sharing a neighbour's
+        // node, which no refinement removes) is held to its estimate only
+        let tolerance = if table.within_tolerance() {
+            TOLERANCE
+        } else {
+            f64::INFINITY
+        };
         if err > tolerance || err > 2.5 * r.estimated_error + 1e-10 {
             fail(format!(
                 "mode {} at {} Hz, exact {e} Hz: error {err:.2e} (estimate {:.2e}, mesh {} elements)",
@@ -290,6 +298,28 @@ fn certify(seed: u64, figures: &mut Figures) {
                 table.mesh.mesh.elements()
             ));
         }
+    }
+    // the automatic mesh brings every estimate within the tolerance, less the part of a
+    // device off the nodes that no refinement removes (such a table is not within_tolerance,
+    // and says so)
+    let refinable = table
+        .rows
+        .iter()
+        .map(|r| r.estimated_error - r.placement_error)
+        .fold(0.0, f64::max);
+    let placement = table
+        .rows
+        .iter()
+        .map(|r| r.placement_error)
+        .fold(0.0, f64::max);
+    figures.not_within += usize::from(!table.within_tolerance());
+    if refinable > TOLERANCE || table.within_tolerance() != (table.estimated_error() <= TOLERANCE) {
+        fail(format!(
+            "estimate {:.2e} ({refinable:.2e} less placement {placement:.2e}) above the tolerance \
+             {TOLERANCE:.0e} on {} elements",
+            table.estimated_error(),
+            table.mesh.mesh.elements()
+        ));
     }
     // modes closer than the tolerance are a cluster: their vectors must be M-orthogonal
     let m = &table.system.m;
@@ -317,10 +347,11 @@ fn run(seeds: std::ops::Range<u64>) -> Figures {
         certify(seed, &mut figures);
     }
     eprintln!(
-        "{} configurations ({} with Stockbridge dampers, worst relative error there {:.2e}), {} modes: {} missed, {} extra, worst relative error {:.2e}, worst actual/estimate {:.2}, {} failure(s)",
+        "{} configurations ({} with Stockbridge dampers, worst relative error there {:.2e}; {} not within the tolerance, and saying so), {} modes: {} missed, {} extra, worst relative error {:.2e}, worst actual/estimate {:.2}, {} failure(s)",
         figures.configurations,
         figures.with_dampers,
         figures.damper_worst_error,
+        figures.not_within,
         figures.modes,
         figures.misses,
         figures.extras,

@@ -346,3 +346,166 @@ fn the_transient_steady_state_is_the_harmonic_solve_with_the_equivalent_viscous_
         );
     }
 }
+
+#[test]
+fn studies_flag_each_arm_resonance_as_the_dampers_own_mode() {
+    // 30 m of Drake with one Z5 damper: the band 3–80 Hz holds all four arm resonances
+    // (11.3, 18.3, 38.1, 66.2 Hz on a fixed clamp)
+    let m = model(&drake(30.0, &z5(4.0, 0.1334)));
+    let (lo, hi) = (3.0, 80.0);
+    let table = modal_table::analyse(
+        &m,
+        Request::Band {
+            lo_hz: lo,
+            hi_hz: hi,
+        },
+        &Settings::default(),
+    )
+    .unwrap();
+    let mut bare = m.clone();
+    bare.stockbridges.clear();
+    let (_, with) = exact::natural_frequencies_between_hz(&m, lo, hi);
+    let (_, without) = exact::natural_frequencies_between_hz(&bare, lo, hi);
+    assert_eq!(table.rows.len(), with.len());
+    // the exact count says how many modes the damper adds to the band: that many are its own
+    let own = spanfe::study::absorber_modes(&m, &table);
+    assert_eq!(own.len(), with.len() - without.len(), "own modes {own:?}");
+    let mut sorted = own.clone();
+    sorted.sort();
+    sorted.dedup();
+    assert_eq!(sorted.len(), own.len(), "{own:?}");
+    // each is a device mode (most of its kinetic energy in the arm tips, from the tips'
+    // unknowns and the arms' mass blocks), one near each arm resonance
+    let sys = &table.system;
+    let tips = sys.dofs.stockbridge[0];
+    let tip_share = |j: usize| {
+        let u = &table.vectors[j];
+        let mut e = 0.0;
+        for (side, arm) in m.stockbridges[0].damper.arms.iter().enumerate() {
+            let mm = arm.matrices().mass;
+            let q = [tips[2 * side], tips[2 * side + 1]].map(|d| d.map_or(0.0, |d| u[d]));
+            for a in 0..2 {
+                for b in 0..2 {
+                    e += q[a] * mm[2 + a][2 + b] * q[b];
+                }
+            }
+        }
+        e / sys.m.bilinear(u, u)
+    };
+    let mut resonances: Vec<f64> = m.stockbridges[0].damper.resonances_hz().to_vec();
+    for &j in &own {
+        eprintln!(
+            "own mode {} at {} Hz: arm tips' share of the kinetic energy {:.3}",
+            table.rows[j].n,
+            table.rows[j].frequency_hz,
+            tip_share(j)
+        );
+        // (the messengers carry the rest, and near tuning a conductor mode shares it)
+        assert!(tip_share(j) > 0.25, "mode {j}: {}", tip_share(j));
+        // and no conductor mode nearby moves the tips as much
+        let f = table.rows[j].frequency_hz;
+        for k in 0..table.rows.len() {
+            let fk = table.rows[k].frequency_hz;
+            if !own.contains(&k) && (fk / f - 1.0).abs() < 0.2 {
+                assert!(
+                    tip_share(k) < tip_share(j),
+                    "mode {k} at {fk} Hz beside {j}"
+                );
+            }
+        }
+        let f = table.rows[j].frequency_hz;
+        let (k, r) = resonances
+            .iter()
+            .copied()
+            .enumerate()
+            .min_by(|a, b| (a.1 / f - 1.0).abs().total_cmp(&(b.1 / f - 1.0).abs()))
+            .unwrap();
+        assert!(
+            (r / f - 1.0).abs() < 0.1,
+            "mode at {f} Hz, arm resonance {r} Hz"
+        );
+        resonances.remove(k);
+    }
+    // the rest are the conductor's, ranked 1, 2, … like the bare span's
+    let ranks = spanfe::study::conductor_ranks(&m, &table);
+    let conductor: Vec<usize> = ranks.iter().flatten().copied().collect();
+    assert_eq!(conductor, (1..=without.len()).collect::<Vec<_>>());
+    for (j, r) in ranks.iter().enumerate() {
+        assert_eq!(r.is_none(), own.contains(&j));
+    }
+}
+
+#[test]
+fn a_study_flags_the_bare_spans_arm_mode_as_a_device_mode() {
+    // the 30 m line with its Z5 damper, a 0.5 kg mass studied at 11 m: the bare span (the
+    // line without the mass) has the damper's first arm mode at rank 6 (near 11.3 Hz)
+    let dir = std::env::temp_dir().join(format!("spanfe-sb-study-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let line = drake(30.0, &z5(4.0, 0.1334));
+    std::fs::write(dir.join("line.toml"), &line).unwrap();
+    let bare = model(&line);
+    let table = modal_table::analyse(&bare, Request::Lowest(8), &Settings::default()).unwrap();
+    let own = spanfe::study::absorber_modes(&bare, &table);
+    assert_eq!(
+        own,
+        vec![5],
+        "the bare span's own modes (row indices) {own:?}"
+    );
+    let text = "model = \"line.toml\"\n[device]\nname = \"mass\"\nposition = 11.0\nmass = 0.5\n\
+                [[axis]]\nkey = \"mass\"\nvalues = [0.5]\n\
+                [output]\nmodes = [1, 2, 3, 4, 5, 6, 7]\nmode = 3\n";
+    let study = spanfe::study::Study::from_toml_str(text, "study.toml", &dir).unwrap();
+    let refs = spanfe::study::references(&study, &[0]).unwrap();
+    let rows = spanfe::study::run(&study, &refs, &[0]).unwrap();
+    let header = study.columns();
+    let line = rows[0].csv();
+    let cells: Vec<&str> = line.trim_end().split(',').collect();
+    assert_eq!(cells.len(), header.len(), "{line}");
+    let cell = |name: &str| cells[header.iter().position(|h| h == name).unwrap()];
+    for n in 1..=7 {
+        let flag = cell(&format!("flag{n}"));
+        // the arm mode is the damper's own; the conductor modes keep their order
+        assert_eq!(flag.contains("absorber_mode"), n == 6, "flag{n} = {flag:?}");
+        assert!(!flag.contains("order_change"), "flag{n} = {flag:?}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_damper_sharing_a_neighbours_node_states_what_its_moment_costs() {
+    // two Z5 dampers 0.2 mm apart on 20 m of Drake: the second shares the first's node, and
+    // its clamp moment acts inside an element, where the linear w'' cannot follow the
+    // curvature jump it makes
+    let text = drake(
+        20.0,
+        &format!("{}{}", z5(5.0, 0.0), z5(5.0002, 0.0).replace("z5", "z5b")),
+    );
+    let m = model(&text);
+    let table = modal_table::analyse(&m, Request::Lowest(8), &Settings::default()).unwrap();
+    let exact = exact::natural_frequencies_hz(&m, 8);
+    let (e, xi) = table.system.mesh.locate(5.0002);
+    assert!(xi > 0.0 && xi < 1.0, "element {e}, ξ = {xi}: off the nodes");
+    let mut worst_ratio: f64 = 0.0;
+    for (r, f) in table.rows.iter().zip(&exact) {
+        let err = (r.frequency_hz / f - 1.0).abs();
+        worst_ratio = worst_ratio.max(err / r.estimated_error);
+        assert!(r.placement_error > 0.0);
+        assert!(
+            err <= 2.5 * r.estimated_error + 1e-10,
+            "mode {}: error {err:.2e}, estimate {:.2e} (placement {:.2e})",
+            r.n,
+            r.estimated_error,
+            r.placement_error
+        );
+    }
+    eprintln!(
+        "worst actual/estimate {worst_ratio:.2}; within tolerance: {}",
+        table.within_tolerance()
+    );
+    // the moment's term is what a finer mesh cannot remove: with it the estimate is honest
+    // whether or not the table meets the tolerance, and the report says which
+    assert_eq!(
+        table.within_tolerance(),
+        table.estimated_error() <= m.mesh.tolerance
+    );
+}

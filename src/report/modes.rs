@@ -52,6 +52,9 @@ pub struct MeshDoc {
     pub tolerance: f64,
     /// Largest estimated relative frequency error over the modes returned.
     pub estimated_max_relative_error: f64,
+    /// Whether every mode's estimate is within the tolerance (false: the frequencies are
+    /// certified present, not to that accuracy).
+    pub within_tolerance: bool,
 }
 
 /// The eigensolver used.
@@ -191,6 +194,7 @@ impl ModesDoc {
                 design_frequency_hz: t.mesh.design_frequency_hz,
                 tolerance: t.mesh.tolerance,
                 estimated_max_relative_error: t.estimated_error(),
+                within_tolerance: t.within_tolerance(),
             },
             solver: SolverDoc {
                 method: t.method.as_str(),
@@ -311,6 +315,14 @@ impl ModesDoc {
             fmt_sig(self.mesh.estimated_max_relative_error, 2)
         )
         .unwrap();
+        if !self.mesh.within_tolerance {
+            writeln!(
+                out,
+                "NOT within the tolerance {}: the frequencies are certified present, not to that accuracy",
+                fmt_sig(self.mesh.tolerance, 2)
+            )
+            .unwrap();
+        }
         let cert = &self.certificate;
         let f_of = |s: f64| s.max(0.0).sqrt() / (2.0 * std::f64::consts::PI);
         let what = match cx.request {
