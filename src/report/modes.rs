@@ -318,8 +318,8 @@ impl ModesDoc {
         if !self.mesh.within_tolerance {
             writeln!(
                 out,
-                "NOT within the tolerance {}: the frequencies are certified present, not to that accuracy",
-                fmt_sig(self.mesh.tolerance, 2)
+                "NOT within the tolerance {:.1e}: the frequencies are certified present, not to that accuracy",
+                self.mesh.tolerance
             )
             .unwrap();
         }
