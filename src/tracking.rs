@@ -134,12 +134,7 @@ impl Rig {
     ) -> Result<Rig, Error> {
         harmonic::require_forces(model)?;
         if robot >= model.attachments.len() {
-            return Err(InputError::new(
-                &model.source,
-                "attachments",
-                "the model has no robot: add an [[attachments]] entry",
-            )
-            .into());
+            return Err(no_robot_error(model));
         }
         let mut model = model.clone();
         if model.mesh.elements.is_none() {
@@ -729,6 +724,41 @@ pub fn quietest_position(rig: &Rig, (a, b): (f64, f64), step: f64) -> Result<f64
     golden_max((best.0 - h).max(a), (best.0 + h).min(b), 1e-4, &|x| {
         rig.span_rms_displacement(x).map(|v| -v)
     })
+}
+
+/// Why [`robot_attachment`] found no robot.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum NoRobot {
+    /// No attachment has the name asked for.
+    Named(String),
+    /// The model has no attachment at all.
+    NoAttachments,
+}
+
+/// Which attachment is the robot: the one named `name`; without a name, the one named
+/// `robot`, else the first.
+///
+/// # Errors
+/// [`NoRobot`] says which lookup failed; the caller words it for its own interface (the
+/// model's error for [`NoRobot::NoAttachments`] is [`no_robot_error`]).
+pub fn robot_attachment(model: &Model, name: Option<&str>) -> Result<usize, NoRobot> {
+    let position = |n: &str| model.attachments.iter().position(|a| a.name == n);
+    match name {
+        Some(n) => position(n).ok_or_else(|| NoRobot::Named(n.to_string())),
+        None => position("robot")
+            .or((!model.attachments.is_empty()).then_some(0))
+            .ok_or(NoRobot::NoAttachments),
+    }
+}
+
+/// The input error of a model with no attachment to be the robot.
+pub fn no_robot_error(model: &Model) -> Error {
+    InputError::new(
+        &model.source,
+        "attachments",
+        "the model has no robot: add an [[attachments]] entry",
+    )
+    .into()
 }
 
 /// Half the conductor's wavelength at `f_hz` (m), π/k: one loop, the half-width of the

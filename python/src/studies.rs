@@ -233,34 +233,13 @@ pub struct TrackArgs {
 }
 
 fn robot_index(model: &Model, robot: Option<&str>) -> PyResult<usize> {
-    match robot {
-        Some(name) => model
-            .attachments
-            .iter()
-            .position(|a| a.name == name)
-            .ok_or_else(|| {
-                arg_err(
-                    "robot",
-                    format!("no attachment named '{name}' in the model"),
-                )
-            }),
-        None => model
-            .attachments
-            .iter()
-            .position(|a| a.name == "robot")
-            .or(if model.attachments.is_empty() {
-                None
-            } else {
-                Some(0)
-            })
-            .ok_or_else(|| {
-                py_err(spanfe::error::InputError::new(
-                    &model.source,
-                    "attachments",
-                    "the model has no robot: add an [[attachments]] entry",
-                ))
-            }),
-    }
+    tracking::robot_attachment(model, robot).map_err(|e| match e {
+        tracking::NoRobot::Named(name) => arg_err(
+            "robot",
+            format!("no attachment named '{name}' in the model"),
+        ),
+        tracking::NoRobot::NoAttachments => py_err(tracking::no_robot_error(model)),
+    })
 }
 
 /// Runs each strategy asked for as `spanfe track` does (without `--study`).

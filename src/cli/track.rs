@@ -54,34 +54,13 @@ fn range_with(args: &Args, name: &str, closed: bool) -> Result<Option<(f64, f64)
 }
 
 fn robot_index(args: &Args, model: &Model) -> Result<usize, Error> {
-    match args.get("robot") {
-        Some(name) => model
-            .attachments
-            .iter()
-            .position(|a| a.name == name)
-            .ok_or_else(|| {
-                usage_error(
-                    "--robot",
-                    format!("no attachment named '{name}' in the model"),
-                )
-            }),
-        None => model
-            .attachments
-            .iter()
-            .position(|a| a.name == "robot")
-            .or(if model.attachments.is_empty() {
-                None
-            } else {
-                Some(0)
-            })
-            .ok_or_else(|| {
-                Error::Input(crate::error::InputError::new(
-                    &model.source,
-                    "attachments",
-                    "the model has no robot: add an [[attachments]] entry",
-                ))
-            }),
-    }
+    tracking::robot_attachment(model, args.get("robot")).map_err(|e| match e {
+        tracking::NoRobot::Named(name) => usage_error(
+            "--robot",
+            format!("no attachment named '{name}' in the model"),
+        ),
+        tracking::NoRobot::NoAttachments => tracking::no_robot_error(model),
+    })
 }
 
 /// Grid of the tabulated response a study reads from (m); tests hold its interpolation
