@@ -5,9 +5,10 @@
 //! support, θ too at a clamp), then the vertical displacement y of every absorber whose
 //! host element starts at that node, in model order, then the arm tips of every Stockbridge
 //! damper hosted there (per damper: the left arm's tip w and θ, then the right arm's; a tip
-//! whose rotation carries no inertia has no θ unknown). Keeping each device next to its host
-//! element keeps the matrices banded: the half-bandwidth is 3 (taut) or 5 (sagged), a few
-//! more with devices.
+//! whose rotation carries no inertia has no θ unknown), and on the sagged dynamic system the
+//! axial bubble α of the element that starts there. Keeping each device and bubble next to
+//! its host element keeps the matrices banded: the half-bandwidth is 3 (taut), 6 (sagged; 5
+//! in the static problem, which condenses the bubbles), a few more with devices.
 
 use crate::mesh::Mesh;
 use crate::model::{Model, Support};
