@@ -607,7 +607,7 @@ fn clamp_moments(mesh: &Mesh, x0: f64, lb: f64) -> [f64; 3] {
 }
 
 /// What the per-mode estimate needs of the mesh and not of the mode, computed once for all
-/// the modes of a table: [`layer_sum`] at each device position and each clamp, and each
+/// the modes of a table: the layer sum Σ_e (h_e/ℓ_b)⁴ (e^{−2d₁/ℓ_b} − e^{−2d₂/ℓ_b}) at each device position and each clamp, and each
 /// clamp's moments for [`ClampLayer::error`].
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct LayerSums {

@@ -352,7 +352,7 @@ impl Cell {
     }
 }
 
-/// In JSON: a count, a number (to 10 significant digits, see [`round`]), a list of them, a
+/// In JSON: a count, a number (to 10 significant digits, see `round`), a list of them, a
 /// word, or null.
 impl serde::Serialize for Cell {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
@@ -1058,7 +1058,7 @@ fn candidates_by_share(table: &ModalTable, share: impl Fn(&[f64]) -> Option<f64>
 /// counterweight swinging on the messenger. Near tuning a device shares that motion with a
 /// conductor mode. The candidates are the modes with at least half the largest share of
 /// kinetic energy in that absorber's mass, or in that arm mode's coordinate
-/// ([`arm_mode_share`]). Absorbers come first in model order, then the dampers'.
+/// (`arm_mode_share`). Absorbers come first in model order, then the dampers'.
 pub fn absorber_candidates(model: &Model, table: &ModalTable) -> Vec<Vec<usize>> {
     let top = table.rows.last().map_or(0.0, |r| r.frequency_hz);
     let lambda_top = (2.0 * std::f64::consts::PI * top).powi(2);
