@@ -447,10 +447,7 @@ impl MeshChoice {
                 let prior =
                     layer_term(model, f_hz, l.weight, sums.layer_sum(&self.mesh, l.x_m, lb));
                 let read = clamps.iter().find(|c| c.x_m == l.x_m).map_or(0.0, |c| {
-                    match sums.moments.iter().find(|m| m.0 == l.x_m) {
-                        Some((_, m)) => c.error_from(model, m, lambda),
-                        None => c.error(model, &self.mesh, lambda),
-                    }
+                    c.error(model, &sums.moments_at(&self.mesh, l.x_m, lb), lambda)
                 });
                 prior.max(read)
             })
@@ -459,7 +456,7 @@ impl MeshChoice {
             .iter()
             .map(|&(x, f)| {
                 let sum = sums.layer_sum(&self.mesh, x, lb);
-                device_layer_error_with(model, &self.mesh, x, f, lambda, sum)
+                device_layer_error(model, &self.mesh, x, f, lambda, sum)
             })
             .fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
         let off_node = off_node
@@ -549,15 +546,8 @@ impl ClampLayer {
     /// the module's bending constant C_B on each element's own length, over the elements
     /// within 20 ℓ_b of the clamp. With A = 0 it is the a-priori clamp term with the mode's
     /// own weight.
-    pub fn error(&self, model: &Model, mesh: &Mesh, lambda: f64) -> f64 {
-        let Some(lb) = layer_width(model) else {
-            return 0.0;
-        };
-        self.error_from(model, &clamp_moments(mesh, self.x_m, lb), lambda)
-    }
-
-    /// [`ClampLayer::error`] from the mesh's moments at this clamp ([`LayerSums`]).
-    fn error_from(&self, model: &Model, moments: &[f64; 3], lambda: f64) -> f64 {
+    /// `moments` are the mesh's at this clamp ([`LayerSums::moments_at`]).
+    pub fn error(&self, model: &Model, moments: &[f64; 3], lambda: f64) -> f64 {
         let Some(lb) = layer_width(model) else {
             return 0.0;
         };
@@ -644,6 +634,15 @@ impl LayerSums {
                 .map(|&x| (x, clamp_moments(mesh, x, lb)))
                 .collect(),
         }
+    }
+
+    /// The moments of the clamp at `x` (m) for [`ClampLayer::error`], from the table or
+    /// computed.
+    pub fn moments_at(&self, mesh: &Mesh, x: f64, lb: f64) -> [f64; 3] {
+        self.moments
+            .iter()
+            .find(|m| m.0 == x)
+            .map_or_else(|| clamp_moments(mesh, x, lb), |m| m.1)
     }
 
     /// [`layer_sum`] at `x` (m), from the table or computed.
@@ -785,23 +784,12 @@ fn layer_sum(mesh: &Mesh, x0: f64, lb: f64) -> f64 {
 /// curvature F/(2Tℓ_b) e^{−d/ℓ_b} on either side, and its discretisation error relative to
 /// the mode's strain energy is ½ C_B (F² ℓ_b/8T) Σ_e (h_e/ℓ_b)⁴ (e^{−2d₁/ℓ_b} − e^{−2d₂/ℓ_b})/λ.
 /// Read off the computed mode, it holds where the a-priori weight cannot: an absorber at its
-/// own resonance pushes far harder than its mass times the conductor's motion.
+/// own resonance pushes far harder than its mass times the conductor's motion. `sum` is
+/// that Σ for the mesh at `x_m` ([`LayerSums`] holds it for a table).
 ///
 /// Returns (layer term, off-node term): the second is what a device costs when it shares its
 /// neighbour's node (module docs), which no refinement of the mesh removes.
 pub fn device_layer_error(
-    model: &Model,
-    mesh: &Mesh,
-    x_m: f64,
-    force_n: f64,
-    lambda: f64,
-) -> (f64, f64) {
-    let sum = layer_width(model).map_or(0.0, |lb| layer_sum(mesh, x_m, lb));
-    device_layer_error_with(model, mesh, x_m, force_n, lambda, sum)
-}
-
-/// [`device_layer_error`] with the mesh's [`layer_sum`] at `x_m` given.
-fn device_layer_error_with(
     model: &Model,
     mesh: &Mesh,
     x_m: f64,
