@@ -88,6 +88,6 @@ pub(crate) fn cmd_fit(args: &Args) -> Result<(), Error> {
     }
     emit(
         args,
-        report::fit::render(&model, &path, &measured, &result, format),
+        report::fit::FitDoc::new(&model, &path, &measured, &result).render(format),
     )
 }

@@ -179,7 +179,7 @@ pub(super) fn cmd_transient(args: &Args) -> Result<(), Error> {
     }
     emit(
         args,
-        crate::report::transient::render(&model, &job, &run, &warnings, format),
+        crate::report::transient::TransientDoc::new(&model, &job, &run, &warnings).render(format),
     )
 }
 

@@ -1,5 +1,5 @@
 //! `spanfe fit`: the identified parameters and the measured against the fitted
-//! frequencies as one document ([`FitDoc`]) for the JSON, and its table and CSV.
+//! frequencies as one document ([`FitDoc`]), written as a table, a CSV or JSON.
 //!
 //! CSV layout: one row per parameter (`item` = its key: `tension`, `flexural_rigidity`,
 //! `axial_rigidity`) with `model`, `fitted` and `sigma`, then one row per measured mode
@@ -83,7 +83,18 @@ pub struct LayupDoc {
     pub flexural_rigidity_max_nm2: f64,
 }
 
-/// The fit: what `spanfe fit --format json` writes.
+/// How the Jacobian of the frequencies in the parameters was computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum Jacobian {
+    /// By finite differences of FE solves (with `[gravity]`).
+    #[serde(rename = "finite differences")]
+    FiniteDifferences,
+    /// From the mass-normalised mode shapes, ∂λ/∂p = φᵀ (∂K/∂p) φ (Hellmann–Feynman).
+    #[serde(rename = "exact (Hellmann–Feynman)")]
+    Exact,
+}
+
+/// The fit: what `spanfe fit` reports in every format.
 #[derive(Debug, Clone, Serialize)]
 pub struct FitDoc {
     /// The model file.
@@ -115,7 +126,7 @@ pub struct FitDoc {
     /// FE solves in all.
     pub fe_solves: usize,
     /// How the Jacobian was computed.
-    pub jacobian: &'static str,
+    pub jacobian: Jacobian,
     /// Whether the fit converged.
     pub converged: bool,
     /// EI bounds of a stranded conductor; null without `[[conductor.layers]]`.
@@ -174,9 +185,9 @@ impl FitDoc {
             iterations: f.iterations,
             fe_solves: f.evaluations,
             jacobian: if f.finite_difference_jacobian {
-                "finite differences"
+                Jacobian::FiniteDifferences
             } else {
-                "exact (Hellmann–Feynman)"
+                Jacobian::Exact
             },
             converged: f.converged,
             layup: model.conductor.layup.as_ref().map(|l| LayupDoc {
@@ -189,179 +200,208 @@ impl FitDoc {
     }
 }
 
-/// Fit `f` of `model` (read from `model_path`) to `measured` in `format`.
-pub fn render(
-    model: &Model,
-    model_path: &Path,
-    measured: &Measured,
-    f: &Fit,
-    format: Format,
-) -> String {
-    match format {
-        Format::Table => table(model, model_path, measured, f),
-        Format::Csv => csv(model, f),
-        Format::Json => super::json_text(&FitDoc::new(model, model_path, measured, f)),
+impl FitDoc {
+    /// The document in `format`.
+    pub fn render(&self, format: Format) -> String {
+        match format {
+            Format::Table => self.table(),
+            Format::Csv => self.csv(),
+            Format::Json => super::json_text(self),
+        }
+    }
+
+    /// The table for reading.
+    pub fn table(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "Fit of {} ({}) to {}",
+            self.name, self.model, self.measured
+        );
+        if let Some(src) = &self.source {
+            let _ = writeln!(s, "measurements: {src}");
+        }
+        let fitted: Vec<&str> = self
+            .parameters
+            .iter()
+            .filter(|p| p.fitted)
+            .map(|p| p.name)
+            .collect();
+        let linear = &self.linear_start;
+        let _ = writeln!(
+            s,
+            "{} measured mode(s); fitted: {}; linear start (pinned formula) by clarabel: {} in {} iteration(s){}",
+            self.modes.len(),
+            fitted.join(", "),
+            linear.status,
+            linear.iterations,
+            if linear.fallback_active_set {
+                ", replaced by the exact active-set solution"
+            } else {
+                ""
+            }
+        );
+        let _ = writeln!(
+            s,
+            "Levenberg–Marquardt on the FE model ({} Jacobian) from the {}: {} iteration(s), {} FE solve(s), {}",
+            match self.jacobian {
+                Jacobian::FiniteDifferences => "finite-difference",
+                Jacobian::Exact => "exact",
+            },
+            self.started_from,
+            self.iterations,
+            self.fe_solves,
+            if self.converged {
+                "converged"
+            } else {
+                "NOT converged"
+            }
+        );
+        let _ = writeln!(s);
+        let _ = writeln!(
+            s,
+            "{:<26} {:>12} {:>12} {:>12} {:>10}  bounds",
+            "parameter", "model", "linear est.", "fitted", "1σ"
+        );
+        for p in &self.parameters {
+            let label = format!("{} [{}]", p.name, p.unit);
+            if !p.fitted {
+                let _ = writeln!(
+                    s,
+                    "{label:<26} {:>12} {:>12} {:>12} {:>10}  held",
+                    fmt_sig(p.model, 7),
+                    "–",
+                    fmt_sig(p.value, 7),
+                    "–"
+                );
+                continue;
+            }
+            let sigma = match (p.sigma, p.at_bound) {
+                (_, Some(side)) => format!("at {side}"),
+                (Some(x), None) => fmt_sig(x, 3),
+                (None, None) => "–".to_string(),
+            };
+            let _ = writeln!(
+                s,
+                "{label:<26} {:>12} {:>12} {:>12} {:>10}  {}",
+                fmt_sig(p.model, 7),
+                fmt_sig(p.linear_estimate, 7),
+                fmt_sig(p.value, 7),
+                sigma,
+                bound_text(p.lower_bound, p.upper_bound)
+            );
+        }
+        if let Some(r) = self.correlation {
+            let _ = writeln!(s, "correlation of the T and EI estimates: {r:+.3}");
+        }
+        if let Some(l) = &self.layup {
+            let ei = self
+                .parameters
+                .iter()
+                .find(|p| p.name == Parameter::FlexuralRigidity.key())
+                .map_or(String::new(), |p| {
+                    format!("; fitted EI = {}", fmt_sig(p.value, 4))
+                });
+            let _ = writeln!(
+                s,
+                "stranding ({} wires): EI between {} N m² (wires slipping) and {} N m² (stuck){ei}",
+                l.wires,
+                fmt_sig(l.flexural_rigidity_min_nm2, 4),
+                fmt_sig(l.flexural_rigidity_max_nm2, 4),
+            );
+        }
+        let _ = writeln!(s);
+        let _ = writeln!(
+            s,
+            "{:>5} {:>14} {:>12} {:>10} {:>12} {:>10}",
+            "n", "measured [Hz]", "model [Hz]", "diff", "fitted [Hz]", "diff"
+        );
+        for m in &self.modes {
+            let _ = writeln!(
+                s,
+                "{:>5} {:>14.4} {:>12.5} {:>+9.2}% {:>12.5} {:>+9.2}%",
+                m.n,
+                m.measured_hz,
+                m.model_hz,
+                100.0 * m.model_difference,
+                m.fitted_hz,
+                100.0 * m.fitted_difference
+            );
+        }
+        let _ = writeln!(
+            s,
+            "RMS relative difference from the measurements: model {:.2} %, fitted {:.2} %",
+            100.0 * self.rms_relative_difference_model,
+            100.0 * self.rms_relative_difference_fitted
+        );
+        let nodes: Vec<_> = self
+            .modes
+            .iter()
+            .filter_map(|m| m.measured_nodes_m.as_ref().map(|x| (m, x)))
+            .collect();
+        if !nodes.is_empty() {
+            let _ = writeln!(
+                s,
+                "\nnodes [m] (not fitted: shown beside the fitted model's):"
+            );
+            let fmt = |v: &[f64]| {
+                v.iter()
+                    .map(|x| format!("{x:.3}"))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            };
+            for (m, x) in nodes {
+                let _ = writeln!(
+                    s,
+                    "  mode {}: measured {}; fitted {}",
+                    m.n,
+                    fmt(x),
+                    fmt(&m.fitted_nodes_m)
+                );
+            }
+        }
+        for n in &self.notes {
+            let _ = writeln!(s, "note: {n}");
+        }
+        s
+    }
+
+    /// The CSV (layout in the module docs).
+    pub fn csv(&self) -> String {
+        let mut s =
+            String::from("item,n,measured,model,model_difference,fitted,fitted_difference,sigma\n");
+        for p in &self.parameters {
+            let _ = writeln!(
+                s,
+                "{},,,{},,{},,{}",
+                p.name,
+                fmt_full(p.model),
+                fmt_full(p.value),
+                p.sigma.map_or(String::new(), fmt_full)
+            );
+        }
+        for m in &self.modes {
+            let _ = writeln!(
+                s,
+                "mode,{},{},{},{},{},{},",
+                m.n,
+                fmt_full(m.measured_hz),
+                fmt_full(m.model_hz),
+                fmt_full(m.model_difference),
+                fmt_full(m.fitted_hz),
+                fmt_full(m.fitted_difference)
+            );
+        }
+        s
     }
 }
 
 /// A bound as `[lo, hi]`, or `≥ lo` when it has no upper end (no output spells infinity).
-fn bound_text(b: [f64; 2]) -> String {
-    if b[1].is_finite() {
-        format!("[{}, {}]", fmt_sig(b[0], 6), fmt_sig(b[1], 6))
-    } else {
-        format!("≥ {}", fmt_sig(b[0], 6))
+fn bound_text(lo: f64, hi: Option<f64>) -> String {
+    match hi {
+        Some(hi) => format!("[{}, {}]", fmt_sig(lo, 6), fmt_sig(hi, 6)),
+        None => format!("≥ {}", fmt_sig(lo, 6)),
     }
-}
-
-fn table(model: &Model, model_path: &Path, measured: &Measured, f: &Fit) -> String {
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "Fit of {} ({}) to {}",
-        model.name,
-        model_path.display(),
-        measured.file
-    );
-    if let Some(src) = &measured.source {
-        let _ = writeln!(s, "measurements: {src}");
-    }
-    let fitted: Vec<&str> = f
-        .parameters
-        .iter()
-        .filter(|p| p.fitted)
-        .map(|p| p.parameter.key())
-        .collect();
-    let _ = writeln!(
-        s,
-        "{} measured mode(s); fitted: {}; linear start (pinned formula) by clarabel: {} in {} iteration(s){}",
-        f.modes.len(),
-        fitted.join(", "),
-        f.linear.status,
-        f.linear.iterations,
-        if f.linear.fallback {
-            ", replaced by the exact active-set solution"
-        } else {
-            ""
-        }
-    );
-    let _ = writeln!(
-        s,
-        "Levenberg–Marquardt on the FE model ({} Jacobian) from the {}: {} iteration(s), {} FE solve(s), {}",
-        if f.finite_difference_jacobian {
-            "finite-difference"
-        } else {
-            "exact"
-        },
-        f.started_from,
-        f.iterations,
-        f.evaluations,
-        if f.converged {
-            "converged"
-        } else {
-            "NOT converged"
-        }
-    );
-    let _ = writeln!(s);
-    let _ = writeln!(
-        s,
-        "{:<26} {:>12} {:>12} {:>12} {:>10}  bounds",
-        "parameter", "model", "linear est.", "fitted", "1σ"
-    );
-    for p in shown(model, f) {
-        let label = format!("{} [{}]", p.parameter.key(), p.parameter.unit());
-        if !p.fitted {
-            let _ = writeln!(
-                s,
-                "{label:<26} {:>12} {:>12} {:>12} {:>10}  held",
-                fmt_sig(p.initial, 7),
-                "–",
-                fmt_sig(p.value, 7),
-                "–"
-            );
-            continue;
-        }
-        let sigma = match (p.sigma, p.at_bound) {
-            (_, Some(side)) => format!("at {side}"),
-            (Some(x), None) => fmt_sig(x, 3),
-            (None, None) => "–".to_string(),
-        };
-        let _ = writeln!(
-            s,
-            "{label:<26} {:>12} {:>12} {:>12} {:>10}  {}",
-            fmt_sig(p.initial, 7),
-            fmt_sig(p.linear_estimate, 7),
-            fmt_sig(p.value, 7),
-            sigma,
-            bound_text(p.bounds)
-        );
-    }
-    if let Some(r) = f.correlation {
-        let _ = writeln!(s, "correlation of the T and EI estimates: {r:+.3}");
-    }
-    if let Some(l) = &model.conductor.layup {
-        let _ = writeln!(
-            s,
-            "stranding ({} wires): EI between {} N m² (wires slipping) and {} N m² (stuck); fitted EI = {}",
-            l.wire_count(),
-            fmt_sig(l.flexural_rigidity_min_nm2(), 4),
-            fmt_sig(l.flexural_rigidity_max_nm2(), 4),
-            fmt_sig(f.value(Parameter::FlexuralRigidity), 4)
-        );
-    }
-    let _ = writeln!(s);
-    let _ = writeln!(
-        s,
-        "{:>5} {:>14} {:>12} {:>10} {:>12} {:>10}",
-        "n", "measured [Hz]", "model [Hz]", "diff", "fitted [Hz]", "diff"
-    );
-    for m in &f.modes {
-        let _ = writeln!(
-            s,
-            "{:>5} {:>14.4} {:>12.5} {:>+9.2}% {:>12.5} {:>+9.2}%",
-            m.n,
-            m.measured_hz,
-            m.initial_hz,
-            100.0 * m.initial_difference(),
-            m.fitted_hz,
-            100.0 * m.fitted_difference()
-        );
-    }
-    let _ = writeln!(
-        s,
-        "RMS relative difference from the measurements: model {:.2} %, fitted {:.2} %",
-        100.0 * f.rms_initial(),
-        100.0 * f.rms_fitted()
-    );
-    let nodes: Vec<_> = f
-        .modes
-        .iter()
-        .filter_map(|m| m.measured_nodes_m.as_ref().map(|x| (m, x)))
-        .collect();
-    if !nodes.is_empty() {
-        let _ = writeln!(
-            s,
-            "\nnodes [m] (not fitted: shown beside the fitted model's):"
-        );
-        let fmt = |v: &[f64]| {
-            v.iter()
-                .map(|x| format!("{x:.3}"))
-                .collect::<Vec<_>>()
-                .join(" ")
-        };
-        for (m, x) in nodes {
-            let _ = writeln!(
-                s,
-                "  mode {}: measured {}; fitted {}",
-                m.n,
-                fmt(x),
-                fmt(&m.fitted_nodes_m)
-            );
-        }
-    }
-    for n in &f.notes {
-        let _ = writeln!(s, "note: {n}");
-    }
-    s
 }
 
 /// The parameters worth showing: EA only when fitted or when gravity makes it matter.
@@ -370,32 +410,4 @@ fn shown<'a>(model: &Model, f: &'a Fit) -> impl Iterator<Item = &'a fit::FittedP
     f.parameters
         .iter()
         .filter(move |p| p.fitted || gravity || p.parameter != Parameter::AxialRigidity)
-}
-
-fn csv(model: &Model, f: &Fit) -> String {
-    let mut s =
-        String::from("item,n,measured,model,model_difference,fitted,fitted_difference,sigma\n");
-    for p in shown(model, f) {
-        let _ = writeln!(
-            s,
-            "{},,,{},,{},,{}",
-            p.parameter.key(),
-            fmt_full(p.initial),
-            fmt_full(p.value),
-            p.sigma.map_or(String::new(), fmt_full)
-        );
-    }
-    for m in &f.modes {
-        let _ = writeln!(
-            s,
-            "mode,{},{},{},{},{},{},",
-            m.n,
-            fmt_full(m.measured_hz),
-            fmt_full(m.initial_hz),
-            fmt_full(m.initial_difference()),
-            fmt_full(m.fitted_hz),
-            fmt_full(m.fitted_difference())
-        );
-    }
-    s
 }

@@ -1,5 +1,5 @@
-//! `spanfe transient`: the time response from rest as one document ([`TransientDoc`]) for
-//! the JSON, and its table and CSV.
+//! `spanfe transient`: the time response from rest as one document ([`TransientDoc`]),
+//! written as a table, a CSV or JSON.
 //!
 //! CSV layout: one row per recorded step; `t_s`, then per probe `w_X_m, v_X_m_s, a_X_m_s2`,
 //! per device `NAME_x_m` (a moving one), `NAME_w_m` and `NAME_stroke_m` (with an absorber),
@@ -168,7 +168,7 @@ pub struct TransientMeshDoc {
     pub design_frequency_hz: f64,
 }
 
-/// The time response: what `spanfe transient --format json` writes.
+/// The time response: what `spanfe transient` reports in every format.
 #[derive(Debug, Clone, Serialize)]
 pub struct TransientDoc<'a> {
     /// The model's name.
@@ -215,6 +215,10 @@ pub struct TransientDoc<'a> {
     pub warnings: &'a [String],
     /// Sign and phase convention.
     pub convention: &'static str,
+    /// The two summary lines of the model for the table ([`super::model_summary`]; not in
+    /// the JSON).
+    #[serde(skip)]
+    pub summary: String,
 }
 
 impl<'a> TransientDoc<'a> {
@@ -334,22 +338,8 @@ impl<'a> TransientDoc<'a> {
             element_changes: run.element_changes,
             warnings,
             convention: CONVENTION,
+            summary: super::model_summary(model),
         }
-    }
-}
-
-/// `run` of `job` on `model` in `format`.
-pub fn render(
-    model: &Model,
-    job: &Transient,
-    run: &Run,
-    warnings: &[String],
-    format: Format,
-) -> String {
-    match format {
-        Format::Json => super::json_text(&TransientDoc::new(model, job, run, warnings)),
-        Format::Csv => run_csv(run),
-        Format::Table => run_table(model, job, run, warnings),
     }
 }
 
@@ -361,173 +351,192 @@ fn accuracy_at(job: &Transient, f_hz: f64) -> (Option<f64>, Option<f64>) {
     (sp.period_ratio.map(|r| r - 1.0), sp.damping_ratio)
 }
 
-fn run_csv(run: &Run) -> String {
-    let mut out = String::from("t_s");
-    for p in &run.probes {
-        let x = p.position_m;
-        write!(out, ",w_{x}_m,v_{x}_m_s,a_{x}_m_s2").unwrap();
-    }
-    for d in &run.devices {
-        let n = csv_name(&d.name);
-        if d.moving {
-            write!(out, ",{n}_x_m").unwrap();
-        }
-        write!(out, ",{n}_w_m").unwrap();
-        if d.stroke_m.is_some() {
-            write!(out, ",{n}_stroke_m").unwrap();
+impl TransientDoc<'_> {
+    /// The document in `format`.
+    pub fn render(&self, format: Format) -> String {
+        match format {
+            Format::Json => super::json_text(self),
+            Format::Csv => self.csv(),
+            Format::Table => self.table(),
         }
     }
-    out.push_str(",kinetic_j,strain_j,input_work_j,dissipated_j,residual_j\n");
-    let residual = run.energy.residual_j();
-    for (k, t) in run.time_s.iter().enumerate() {
-        out.push_str(&fmt_full(*t));
-        for p in &run.probes {
+
+    /// The CSV (layout in the module docs).
+    pub fn csv(&self) -> String {
+        let mut out = String::from("t_s");
+        for p in &self.probes {
+            let x = p.position_m;
+            write!(out, ",w_{x}_m,v_{x}_m_s,a_{x}_m_s2").unwrap();
+        }
+        for d in &self.attachments {
+            let n = csv_name(d.name);
+            if d.moving {
+                write!(out, ",{n}_x_m").unwrap();
+            }
+            write!(out, ",{n}_w_m").unwrap();
+            if d.absorber_stroke_m.is_some() {
+                write!(out, ",{n}_stroke_m").unwrap();
+            }
+        }
+        out.push_str(",kinetic_j,strain_j,input_work_j,dissipated_j,residual_j\n");
+        let e = &self.energy;
+        for (k, t) in self.time_s.iter().enumerate() {
+            out.push_str(&fmt_full(*t));
+            for p in &self.probes {
+                for v in [
+                    p.displacement_m[k],
+                    p.velocity_m_s[k],
+                    p.acceleration_m_s2[k],
+                ] {
+                    write!(out, ",{}", fmt_full(v)).unwrap();
+                }
+            }
+            for d in &self.attachments {
+                if let DevicePosition::Moving(x) = d.position_m {
+                    write!(out, ",{}", fmt_full(x[k])).unwrap();
+                }
+                write!(out, ",{}", fmt_full(d.conductor_m[k])).unwrap();
+                if let Some(s) = d.absorber_stroke_m {
+                    write!(out, ",{}", fmt_full(s[k])).unwrap();
+                }
+            }
             for v in [
-                p.displacement_m[k],
-                p.velocity_m_s[k],
-                p.acceleration_m_s2[k],
+                e.kinetic_j[k],
+                e.strain_j[k],
+                e.input_work_j[k],
+                e.dissipated_j[k],
+                e.residual_j[k],
             ] {
                 write!(out, ",{}", fmt_full(v)).unwrap();
             }
+            out.push('\n');
         }
-        for d in &run.devices {
-            if d.moving {
-                write!(out, ",{}", fmt_full(d.position_m[k])).unwrap();
-            }
-            write!(out, ",{}", fmt_full(d.conductor_m[k])).unwrap();
-            if let Some(s) = &d.stroke_m {
-                write!(out, ",{}", fmt_full(s[k])).unwrap();
-            }
-        }
-        let e = &run.energy;
-        for v in [
-            e.kinetic_j[k],
-            e.strain_j[k],
-            e.input_work_j[k],
-            e.dissipated_j[k],
-            residual[k],
-        ] {
-            write!(out, ",{}", fmt_full(v)).unwrap();
-        }
-        out.push('\n');
+        out
     }
-    out
-}
 
-fn run_table(model: &Model, job: &Transient, run: &Run, warnings: &[String]) -> String {
-    let mut out = String::new();
-    let plan = job.plan();
-    let sys = job.system();
-    let f = plan.rms_frequency_hz;
-    out.push_str(&super::model_summary(model));
-    writeln!(
-        out,
-        "mesh: {} Hermite elements, {} unknowns (moving devices apart), designed for {} Hz{}",
-        sys.mesh.elements(),
-        sys.len(),
-        fmt_sig(plan.design_frequency_hz, 7),
-        job.mesh_tolerance()
-            .map_or(String::new(), |t| format!(", tolerance {}", fmt_sig(t, 2)))
-    )
-    .unwrap();
-    let p = job.scheme().parameters();
-    let (pe, nd) = accuracy_at(job, f);
-    writeln!(
-        out,
-        "scheme: {} (α_m = {}, α_f = {}, β = {}, γ = {}); dt = {} s, {} steps, {} steps per {} Hz period (period error {}, numerical damping {})",
-        job.scheme().name(),
-        fmt_sig(p.alpha_m, 4),
-        fmt_sig(p.alpha_f, 4),
-        fmt_sig(p.beta, 4),
-        fmt_sig(p.gamma, 4),
-        fmt_sig(run.dt_s, 7),
-        run.steps,
-        fmt_sig(plan.steps_per_period(f), 4),
-        fmt_sig(f, 7),
-        pe.map_or("–".into(), |e| fmt_sig(e, 3)),
-        nd.map_or("–".into(), |e| fmt_sig(e, 3)),
-    )
-    .unwrap();
-    writeln!(out, "damping: {}", job.damping().describe()).unwrap();
-    for w in warnings {
-        writeln!(out, "warning: {w}").unwrap();
-    }
-    let (t0, t1) = run.profile.window_s;
-    writeln!(
-        out,
-        "\nsteady state over the last {:.0} periods of {} Hz ({t0:.4}–{t1:.4} s); w ≈ amplitude · sin(2π f t + phase)\n",
-        (plan.window_steps as f64 * plan.dt_s * f).round(),
-        fmt_sig(f, 7)
-    )
-    .unwrap();
-    writeln!(
-        out,
-        "{:>10} {:>14} {:>14} {:>10}",
-        "probe [m]", "rms [m]", "amplitude [m]", "phase [°]"
-    )
-    .unwrap();
-    for pr in &run.probes {
+    /// The table for reading.
+    pub fn table(&self) -> String {
+        let mut out = self.summary.clone();
+        let f = self.rms_profile.frequency_hz;
         writeln!(
             out,
-            "{:>10.4} {:>14} {:>14} {:>10.2}",
-            pr.position_m,
-            fmt_sig(pr.rms_m, 7),
-            fmt_sig(pr.fundamental_m.abs(), 7),
-            pr.fundamental_m.arg().to_degrees()
+            "mesh: {} Hermite elements, {} unknowns (moving devices apart), designed for {} Hz{}",
+            self.mesh.elements,
+            self.mesh.dofs,
+            fmt_sig(self.mesh.design_frequency_hz, 7),
+            self.mesh
+                .tolerance
+                .map_or(String::new(), |t| format!(", tolerance {}", fmt_sig(t, 2)))
         )
         .unwrap();
-    }
-    if !run.devices.is_empty() {
+        let p = &self.scheme;
         writeln!(
             out,
-            "\n{:<16} {:>8} {:>12} {:>12} {:>16} {:>16}",
-            "attachment", "moving", "x0 [m]", "x end [m]", "rms stroke [m]", "peak stroke [m]"
+            "scheme: {} (α_m = {}, α_f = {}, β = {}, γ = {}); dt = {} s, {} steps, {} steps per {} Hz period (period error {}, numerical damping {})",
+            p.name,
+            fmt_sig(p.alpha_m, 4),
+            fmt_sig(p.alpha_f, 4),
+            fmt_sig(p.beta, 4),
+            fmt_sig(p.gamma, 4),
+            fmt_sig(self.dt_s, 7),
+            self.steps,
+            fmt_sig(self.steps_per_forcing_period, 4),
+            fmt_sig(f, 7),
+            self.period_error_at_forcing
+                .map_or("–".into(), |e| fmt_sig(e, 3)),
+            self.numerical_damping_at_forcing
+                .map_or("–".into(), |e| fmt_sig(e, 3)),
         )
         .unwrap();
-        for d in &run.devices {
-            let s = |v: Option<f64>| v.map_or("–".to_string(), |v| fmt_sig(v, 7));
+        writeln!(out, "damping: {}", self.damping.description).unwrap();
+        for w in self.warnings {
+            writeln!(out, "warning: {w}").unwrap();
+        }
+        let [t0, t1] = self.rms_profile.window_s;
+        writeln!(
+            out,
+            "\nsteady state over the last {:.0} periods of {} Hz ({t0:.4}–{t1:.4} s); w ≈ amplitude · sin(2π f t + phase)\n",
+            self.rms_profile.periods,
+            fmt_sig(f, 7)
+        )
+        .unwrap();
+        writeln!(
+            out,
+            "{:>10} {:>14} {:>14} {:>10}",
+            "probe [m]", "rms [m]", "amplitude [m]", "phase [°]"
+        )
+        .unwrap();
+        for pr in &self.probes {
             writeln!(
                 out,
-                "{:<16} {:>8} {:>12.4} {:>12.4} {:>16} {:>16}",
-                d.name.chars().take(16).collect::<String>(),
-                if d.moving { "yes" } else { "no" },
-                d.position_m.first().copied().unwrap_or(0.0),
-                d.position_m.last().copied().unwrap_or(0.0),
-                s(d.rms_stroke_m),
-                s(d.peak_stroke_m)
+                "{:>10.4} {:>14} {:>14} {:>10.2}",
+                pr.position_m,
+                fmt_sig(pr.rms_displacement_m, 7),
+                fmt_sig(pr.amplitude_m, 7),
+                pr.phase_rad.to_degrees()
             )
             .unwrap();
         }
-    }
-    let e = &run.energy;
-    let k = e.kinetic_j.len() - 1;
-    writeln!(
-        out,
-        "\nenergy at {:.4} s: input {} J = dissipated {} J + stored {} J + residual {} J",
-        run.time_s[k],
-        fmt_sig(e.input_work_j[k], 7),
-        fmt_sig(e.dissipated_j[k], 7),
-        fmt_sig(e.kinetic_j[k] + e.strain_j[k], 7),
-        fmt_sig(e.residual_j()[k], 4)
-    )
-    .unwrap();
-    writeln!(
-        out,
-        "\n{:>10} {:>14} {:>14} {:>10}",
-        "x [m]", "rms [m]", "amplitude [m]", "phase [°]"
-    )
-    .unwrap();
-    for (i, x) in run.profile.x_m.iter().enumerate() {
-        let w = run.profile.fundamental_m[i];
+        if !self.attachments.is_empty() {
+            writeln!(
+                out,
+                "\n{:<16} {:>8} {:>12} {:>12} {:>16} {:>16}",
+                "attachment", "moving", "x0 [m]", "x end [m]", "rms stroke [m]", "peak stroke [m]"
+            )
+            .unwrap();
+            for d in &self.attachments {
+                let s = |v: Option<Option<f64>>| {
+                    v.flatten().map_or("–".to_string(), |v| fmt_sig(v, 7))
+                };
+                let (x0, x1) = match d.position_m {
+                    DevicePosition::Moving(x) => (
+                        x.first().copied().unwrap_or(0.0),
+                        x.last().copied().unwrap_or(0.0),
+                    ),
+                    DevicePosition::Fixed(x) => (x, x),
+                };
+                writeln!(
+                    out,
+                    "{:<16} {:>8} {:>12.4} {:>12.4} {:>16} {:>16}",
+                    d.name.chars().take(16).collect::<String>(),
+                    if d.moving { "yes" } else { "no" },
+                    x0,
+                    x1,
+                    s(d.rms_stroke_m),
+                    s(d.peak_stroke_m)
+                )
+                .unwrap();
+            }
+        }
+        let last = &self.energy.last;
         writeln!(
             out,
-            "{x:>10.4} {:>14} {:>14} {:>10.2}",
-            fmt_sig(run.profile.rms_m[i], 7),
-            fmt_sig(w.abs(), 7),
-            w.arg().to_degrees()
+            "\nenergy at {:.4} s: input {} J = dissipated {} J + stored {} J + residual {} J",
+            self.time_s[self.energy.kinetic_j.len() - 1],
+            fmt_sig(last.input_work_j, 7),
+            fmt_sig(last.dissipated_j, 7),
+            fmt_sig(last.stored_j, 7),
+            fmt_sig(last.residual_j, 4)
         )
         .unwrap();
+        writeln!(
+            out,
+            "\n{:>10} {:>14} {:>14} {:>10}",
+            "x [m]", "rms [m]", "amplitude [m]", "phase [°]"
+        )
+        .unwrap();
+        let pr = &self.rms_profile;
+        for (i, x) in pr.x_m.iter().enumerate() {
+            writeln!(
+                out,
+                "{x:>10.4} {:>14} {:>14} {:>10.2}",
+                fmt_sig(pr.rms_m[i], 7),
+                fmt_sig(pr.amplitude_m[i], 7),
+                pr.phase_rad[i].to_degrees()
+            )
+            .unwrap();
+        }
+        writeln!(out, "\n(time histories: --format csv or json)").unwrap();
+        out
     }
-    writeln!(out, "\n(time histories: --format csv or json)").unwrap();
-    out
 }
