@@ -61,6 +61,7 @@ use crate::modal::{Request, Settings};
 use crate::modal_table::{self, formula_frequencies};
 use crate::model::Model;
 use crate::report::fmt_sig;
+use crate::report::validate::signed_sig;
 use std::path::{Path, PathBuf};
 
 /// How a reference is judged.
@@ -689,43 +690,6 @@ pub fn run_case(case: &Case) -> Result<Vec<Comparison>, Error> {
     Ok(out)
 }
 
-/// `x` through [`fmt_sig`] with its sign always shown (`+3.2e-9`, `-0.012`, `0`).
-fn signed_sig(x: f64, digits: usize) -> String {
-    let s = fmt_sig(x, digits);
-    if x > 0.0 {
-        format!("+{s}")
-    } else {
-        s
-    }
-}
-
-/// The comparisons as an aligned table.
-pub fn table(rows: &[Comparison]) -> String {
-    let width =
-        |least: usize, f: &dyn Fn(&Comparison) -> usize| rows.iter().map(f).fold(least, usize::max);
-    let wc = width(22, &|r| r.case.chars().count());
-    let wq = width(10, &|r| r.quantity.chars().count());
-    let wr = width(28, &|r| r.reference.chars().count());
-    let mut out = format!(
-        "{:<wc$} {:<wq$} {:<wr$} {:>12} {:>12} {:>10} {:>9}  {}\n",
-        "case", "quantity", "reference", "engine", "reference", "diff", "tol", "verdict"
-    );
-    for r in rows {
-        out.push_str(&format!(
-            "{:<wc$} {:<wq$} {:<wr$} {:>12.6} {:>12.6} {:>10} {:>9}  {}\n",
-            r.case,
-            r.quantity,
-            r.reference,
-            r.engine,
-            r.expected,
-            signed_sig(r.difference, 3),
-            r.tolerance.map_or("–".to_string(), |t| fmt_sig(t, 1)),
-            r.verdict.as_str()
-        ));
-    }
-    out
-}
-
 /// A Markdown report of the catalogue run: per case its title, references with sources,
 /// a table engine / reference / difference / verdict, and a plot `CASE.svg` of the engine's
 /// values beside every reference (relative difference on a second panel). Returns the
@@ -807,84 +771,4 @@ pub fn markdown_report(cases: &[Case], rows: &[Comparison]) -> (String, Vec<(Str
         svgs.push((format!("{}.svg", case.name), chart.to_svg()));
     }
     (md, svgs)
-}
-
-/// The comparisons of several cases pivoted into one table: a row per quantity, a column
-/// for each case's engine value and for each reference label (its first value seen), and,
-/// where a `measured` reference exists, each engine column's difference from it.
-pub fn side_by_side(cases: &[Case], rows: &[Comparison]) -> String {
-    let mut quantities: Vec<String> = Vec::new();
-    for r in rows {
-        if !quantities.contains(&r.quantity) {
-            quantities.push(r.quantity.clone());
-        }
-    }
-    let mut labels: Vec<String> = Vec::new();
-    for r in rows {
-        if !labels.contains(&r.reference) {
-            labels.push(r.reference.clone());
-        }
-    }
-    let engine = |case: &str, q: &str| {
-        rows.iter()
-            .find(|r| r.case == case && r.quantity == q)
-            .map(|r| r.engine)
-    };
-    let reference = |label: &str, q: &str| {
-        rows.iter()
-            .find(|r| r.reference == label && r.quantity == q)
-            .map(|r| r.expected)
-    };
-    let measured = labels.iter().any(|l| l == "measured");
-    let cell = |v: Option<f64>| v.map_or("–".to_string(), |x| format!("{x:.4}"));
-    let mut head = vec!["quantity".to_string()];
-    head.extend(cases.iter().map(|c| format!("engine: {}", c.name)));
-    head.extend(labels.iter().cloned());
-    if measured {
-        head.extend(cases.iter().map(|c| format!("{} vs measured", c.name)));
-    }
-    let mut table = vec![head];
-    for q in &quantities {
-        let mut line = vec![q.clone()];
-        line.extend(cases.iter().map(|c| cell(engine(&c.name, q))));
-        line.extend(labels.iter().map(|l| cell(reference(l, q))));
-        if measured {
-            let m = reference("measured", q);
-            line.extend(cases.iter().map(|c| match (engine(&c.name, q), m) {
-                (Some(e), Some(m)) => format!("{:+.1}%", 100.0 * (e / m - 1.0)),
-                _ => "–".to_string(),
-            }));
-        }
-        table.push(line);
-    }
-    // Markdown, so it reads as a table on a terminal and in the README alike
-    let widths: Vec<usize> = (0..table[0].len())
-        .map(|j| {
-            table
-                .iter()
-                .map(|r| r[j].chars().count())
-                .max()
-                .unwrap_or(1)
-        })
-        .collect();
-    let mut out = String::new();
-    for (i, r) in table.iter().enumerate() {
-        let cells: Vec<String> = r
-            .iter()
-            .zip(&widths)
-            .map(|(c, w)| format!("{c:>w$}", w = *w))
-            .collect();
-        out.push_str(&format!("| {} |\n", cells.join(" | ")));
-        if i == 0 {
-            out.push_str(&format!(
-                "|{}|\n",
-                widths
-                    .iter()
-                    .map(|w| format!("{}:", "-".repeat(w + 1)))
-                    .collect::<Vec<_>>()
-                    .join("|")
-            ));
-        }
-    }
-    out
 }

@@ -24,6 +24,7 @@ mod statics;
 mod study;
 mod track;
 mod transient;
+mod validate;
 
 /// The values of one command's arguments as the user spelled them, read from clap's
 /// matches: options by their long name, flags, and positional words in order. Each command
@@ -493,104 +494,6 @@ fn export_matrices(dir: &Path, sys: &crate::fe::System) -> Result<(), Error> {
     Ok(())
 }
 
-fn cmd_validate(args: &Args) -> Result<(), Error> {
-    use crate::validation;
-    let root = PathBuf::from(args.get("dir").unwrap_or("validation"));
-    let format = args.format()?;
-    let mut dirs = validation::catalogue(&root)?;
-    if !args.positional.is_empty() {
-        for name in &args.positional {
-            if !dirs
-                .iter()
-                .any(|d| d.file_name().is_some_and(|f| f == name.as_str()))
-            {
-                return Err(usage_error(
-                    "CASE",
-                    format!("no case `{name}` in {}", root.display()),
-                ));
-            }
-        }
-        dirs.retain(|d| {
-            args.positional
-                .iter()
-                .any(|n| d.file_name().is_some_and(|f| f == n.as_str()))
-        });
-    }
-    // every case is loaded and its size checked before the first runs
-    let mut cases = Vec::new();
-    for dir in &dirs {
-        let case = validation::load_case(dir)?;
-        // one modal job or one study column
-        let estimate = match &case.study {
-            Some(sc) => {
-                let e = study::study_estimate(&sc.study)?;
-                e.repeated(sc.study.len() as f64, "configurations")
-            }
-            None => {
-                let top = *case.modes.iter().max().unwrap_or(&1);
-                crate::budget::modes(&case.model, Request::Lowest(top), Method::Auto)?
-            }
-        };
-        estimate.check(
-            "CASE",
-            &format!(
-                "case `{}` asks for too much: fewer modes or a smaller study",
-                case.name
-            ),
-        )?;
-        cases.push(case);
-    }
-    let mut rows = Vec::new();
-    for case in &cases {
-        rows.extend(validation::run_case(case)?);
-    }
-    if let Some(dir) = args.get("report") {
-        let dir = Path::new(dir);
-        let io = |e: std::io::Error| {
-            Error::Input(InputError::new(
-                dir.display().to_string(),
-                "--report",
-                format!("cannot write the report: {e}"),
-            ))
-        };
-        std::fs::create_dir_all(dir).map_err(io)?;
-        let (md, svgs) = validation::markdown_report(&cases, &rows);
-        for (name, svg) in svgs {
-            report::write_atomic(&dir.join(name), svg.as_bytes()).map_err(io)?;
-        }
-        report::write_atomic(&dir.join("report.md"), md.as_bytes()).map_err(io)?;
-    }
-    let failed = rows
-        .iter()
-        .filter(|r| r.verdict == validation::Verdict::Fail)
-        .count();
-    let side = args.flag("side-by-side");
-    let text = match format {
-        Format::Table if side => validation::side_by_side(&cases, &rows),
-        Format::Table => {
-            let mut t = validation::table(&rows);
-            let asserted = rows
-                .iter()
-                .filter(|r| r.verdict != validation::Verdict::Reported)
-                .count();
-            t.push_str(&format!(
-                "\n{} case(s), {asserted} asserted comparison(s), {failed} failed\n",
-                dirs.len()
-            ));
-            t
-        }
-        Format::Csv => report::validate::csv(&rows),
-        Format::Json => report::validate::json(&rows, failed),
-    };
-    emit(args, text)?;
-    if failed > 0 {
-        return Err(Error::Solve(crate::error::SolveError::new(format!(
-            "{failed} asserted validation comparison(s) failed"
-        ))));
-    }
-    Ok(())
-}
-
 /// The argument words of `argv` as clap should read them: `--side-by-side yes` and
 /// `--side-by-side=yes`, the older spellings of the flag, become `--side-by-side`.
 fn normalise(argv: &[String]) -> Vec<String> {
@@ -666,7 +569,7 @@ fn dispatch(cli: &clap::Command, m: &ArgMatches) -> Result<(), Error> {
         "sweep" => harmonic::cmd_sweep(&args),
         "static" => statics::cmd_static(&args),
         "fit" => fit::cmd_fit(&args),
-        "validate" => cmd_validate(&args),
+        "validate" => validate::cmd_validate(&args),
         "track" => track::cmd_track(&args),
         "study" => study::cmd_study(&args),
         "study merge" => study::cmd_merge(&args),
