@@ -6,7 +6,7 @@ use super::{emit, usage_error, Args};
 use crate::error::{Error, InputError, SolveError};
 use crate::fit::{self, Measured, Options, Parameter};
 use crate::model::Model;
-use crate::report;
+use crate::report::{self, Document};
 use std::path::Path;
 
 fn parse_parameters(s: &str) -> Result<Vec<Parameter>, Error> {

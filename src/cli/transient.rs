@@ -5,6 +5,7 @@
 use super::{emit, usage_error, Args};
 use crate::error::Error;
 use crate::model::Model;
+use crate::report::Document;
 use crate::transient::{self, RobotUpdate, Run, Scheme, Settings, Transient};
 
 fn number(args: &Args, name: &str, what: &str) -> Result<Option<f64>, Error> {

@@ -5,7 +5,7 @@
 use super::{emit, study, usage_error, Args};
 use crate::error::{Error, InputError};
 use crate::modal::{Method, Request};
-use crate::report::{self, Format};
+use crate::report::{self, Document, Format};
 use crate::validation;
 use std::path::{Path, PathBuf};
 

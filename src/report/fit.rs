@@ -6,7 +6,7 @@
 //! (`item` = `mode`) with `n`, `measured`, `model`, `model_difference`, `fitted`,
 //! `fitted_difference`; frequencies in Hz, differences f_model / f_measured − 1.
 
-use super::{fmt_full, fmt_sig, Format};
+use super::{fmt_full, fmt_sig, Document};
 use crate::fit::{self, Fit, Measured, Parameter};
 use crate::model::Model;
 use serde::Serialize;
@@ -200,18 +200,9 @@ impl FitDoc {
     }
 }
 
-impl FitDoc {
-    /// The document in `format`.
-    pub fn render(&self, format: Format) -> String {
-        match format {
-            Format::Table => self.table(),
-            Format::Csv => self.csv(),
-            Format::Json => super::json_text(self),
-        }
-    }
-
+impl Document for FitDoc {
     /// The table for reading.
-    pub fn table(&self) -> String {
+    fn table(&self) -> String {
         let mut s = String::new();
         let _ = writeln!(
             s,
@@ -367,7 +358,7 @@ impl FitDoc {
     }
 
     /// The CSV (layout in the module docs).
-    pub fn csv(&self) -> String {
+    fn csv(&self) -> String {
         let mut s =
             String::from("item,n,measured,model,model_difference,fitted,fitted_difference,sigma\n");
         for p in &self.parameters {

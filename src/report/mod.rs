@@ -138,11 +138,29 @@ pub fn csv_name(s: &str) -> String {
 /// through [`serde_json::Value`] first, whose objects keep their keys sorted: the
 /// published documents list their keys in that order whatever the field order of the
 /// struct (which follows the reading order of the result instead).
-pub fn json_text<T: Serialize>(doc: &T) -> String {
+pub fn json_text<T: Serialize + ?Sized>(doc: &T) -> String {
     let value = serde_json::to_value(doc).expect("result documents hold plain data");
     let mut s = serde_json::to_string_pretty(&value).expect("JSON of plain data");
     s.push('\n');
     s
+}
+
+/// A command's result as one typed document: its JSON is the struct serialised
+/// ([`json_text`]), and its table and CSV are written from the same fields, so that the
+/// three formats cannot tell different stories.
+pub trait Document: Serialize {
+    /// The table for reading.
+    fn table(&self) -> String;
+    /// The CSV (its layout is in the docs of the document's module).
+    fn csv(&self) -> String;
+    /// The document in `format`.
+    fn render(&self, format: Format) -> String {
+        match format {
+            Format::Table => self.table(),
+            Format::Csv => self.csv(),
+            Format::Json => json_text(self),
+        }
+    }
 }
 
 /// The longest prefix of `s` of `n` characters (for fixed-width table columns).

@@ -5,7 +5,7 @@
 //! per device `NAME_x_m` (a moving one), `NAME_w_m` and `NAME_stroke_m` (with an absorber),
 //! then `kinetic_j, strain_j, input_work_j, dissipated_j, residual_j`.
 
-use super::{csv_name, fmt_full, fmt_sig, Format};
+use super::{csv_name, fmt_full, fmt_sig, Document};
 use crate::model::Model;
 use crate::transient::{RobotUpdate, Run, Scheme, Transient};
 use serde::Serialize;
@@ -351,18 +351,9 @@ fn accuracy_at(job: &Transient, f_hz: f64) -> (Option<f64>, Option<f64>) {
     (sp.period_ratio.map(|r| r - 1.0), sp.damping_ratio)
 }
 
-impl TransientDoc<'_> {
-    /// The document in `format`.
-    pub fn render(&self, format: Format) -> String {
-        match format {
-            Format::Json => super::json_text(self),
-            Format::Csv => self.csv(),
-            Format::Table => self.table(),
-        }
-    }
-
+impl Document for TransientDoc<'_> {
     /// The CSV (layout in the module docs).
-    pub fn csv(&self) -> String {
+    fn csv(&self) -> String {
         let mut out = String::from("t_s");
         for p in &self.probes {
             let x = p.position_m;
@@ -415,7 +406,7 @@ impl TransientDoc<'_> {
     }
 
     /// The table for reading.
-    pub fn table(&self) -> String {
+    fn table(&self) -> String {
         let mut out = self.summary.clone();
         let f = self.rms_profile.frequency_hz;
         writeln!(

@@ -6,7 +6,7 @@
 //! reference_value, difference, tolerance, verdict`; a reference label holding a comma is
 //! a quoted cell.
 
-use super::{csv_text, fmt_full, fmt_sig, Format};
+use super::{csv_text, fmt_full, fmt_sig, Document};
 use crate::validation::{Case, Comparison, Verdict};
 use serde::Serialize;
 
@@ -64,75 +64,6 @@ impl<'a> ValidationDoc<'a> {
             failed: rows.iter().filter(|r| r.verdict == Verdict::Fail).count(),
             cases: cases.iter().map(|c| c.name.as_str()).collect(),
         }
-    }
-
-    /// The document in `format`.
-    pub fn render(&self, format: Format) -> String {
-        match format {
-            Format::Table => self.table(),
-            Format::Csv => self.csv(),
-            Format::Json => super::json_text(self),
-        }
-    }
-
-    /// The CSV (layout in the module docs).
-    pub fn csv(&self) -> String {
-        let mut t = String::from(
-            "case,quantity,reference,engine,reference_value,difference,tolerance,verdict\n",
-        );
-        for r in &self.comparisons {
-            t.push_str(&format!(
-                "{},{},{},{},{},{},{},{}\n",
-                csv_text(r.case),
-                csv_text(r.quantity),
-                csv_text(r.reference),
-                fmt_full(r.engine),
-                fmt_full(r.reference_value),
-                fmt_full(r.difference),
-                r.tolerance.map_or(String::new(), fmt_full),
-                r.verdict
-            ));
-        }
-        t
-    }
-
-    /// The comparisons as an aligned table, then how many cases, asserted comparisons and
-    /// failures there were.
-    pub fn table(&self) -> String {
-        let rows = &self.comparisons;
-        let width = |least: usize, f: &dyn Fn(&ComparisonDoc) -> usize| {
-            rows.iter().map(f).fold(least, usize::max)
-        };
-        let wc = width(22, &|r| r.case.chars().count());
-        let wq = width(10, &|r| r.quantity.chars().count());
-        let wr = width(28, &|r| r.reference.chars().count());
-        let mut out = format!(
-            "{:<wc$} {:<wq$} {:<wr$} {:>12} {:>12} {:>10} {:>9}  {}\n",
-            "case", "quantity", "reference", "engine", "reference", "diff", "tol", "verdict"
-        );
-        for r in rows {
-            out.push_str(&format!(
-                "{:<wc$} {:<wq$} {:<wr$} {:>12.6} {:>12.6} {:>10} {:>9}  {}\n",
-                r.case,
-                r.quantity,
-                r.reference,
-                r.engine,
-                r.reference_value,
-                signed_sig(r.difference, 3),
-                r.tolerance.map_or("–".to_string(), |t| fmt_sig(t, 1)),
-                r.verdict
-            ));
-        }
-        let asserted = rows
-            .iter()
-            .filter(|r| r.verdict != Verdict::Reported.as_str())
-            .count();
-        out.push_str(&format!(
-            "\n{} case(s), {asserted} asserted comparison(s), {} failed\n",
-            self.cases.len(),
-            self.failed
-        ));
-        out
     }
 
     /// The comparisons pivoted into one Markdown table: a row per quantity, a column for
@@ -211,6 +142,68 @@ impl<'a> ValidationDoc<'a> {
                 ));
             }
         }
+        out
+    }
+}
+
+impl Document for ValidationDoc<'_> {
+    /// The CSV (layout in the module docs).
+    fn csv(&self) -> String {
+        let mut t = String::from(
+            "case,quantity,reference,engine,reference_value,difference,tolerance,verdict\n",
+        );
+        for r in &self.comparisons {
+            t.push_str(&format!(
+                "{},{},{},{},{},{},{},{}\n",
+                csv_text(r.case),
+                csv_text(r.quantity),
+                csv_text(r.reference),
+                fmt_full(r.engine),
+                fmt_full(r.reference_value),
+                fmt_full(r.difference),
+                r.tolerance.map_or(String::new(), fmt_full),
+                r.verdict
+            ));
+        }
+        t
+    }
+
+    /// The comparisons as an aligned table, then how many cases, asserted comparisons and
+    /// failures there were.
+    fn table(&self) -> String {
+        let rows = &self.comparisons;
+        let width = |least: usize, f: &dyn Fn(&ComparisonDoc) -> usize| {
+            rows.iter().map(f).fold(least, usize::max)
+        };
+        let wc = width(22, &|r| r.case.chars().count());
+        let wq = width(10, &|r| r.quantity.chars().count());
+        let wr = width(28, &|r| r.reference.chars().count());
+        let mut out = format!(
+            "{:<wc$} {:<wq$} {:<wr$} {:>12} {:>12} {:>10} {:>9}  {}\n",
+            "case", "quantity", "reference", "engine", "reference", "diff", "tol", "verdict"
+        );
+        for r in rows {
+            out.push_str(&format!(
+                "{:<wc$} {:<wq$} {:<wr$} {:>12.6} {:>12.6} {:>10} {:>9}  {}\n",
+                r.case,
+                r.quantity,
+                r.reference,
+                r.engine,
+                r.reference_value,
+                signed_sig(r.difference, 3),
+                r.tolerance.map_or("–".to_string(), |t| fmt_sig(t, 1)),
+                r.verdict
+            ));
+        }
+        let asserted = rows
+            .iter()
+            .filter(|r| r.verdict != Verdict::Reported.as_str())
+            .count();
+        out.push_str(&format!(
+            "\n{} case(s), {asserted} asserted comparison(s), {} failed\n",
+            self.cases.len(),
+            self.failed
+        ));
         out
     }
 }
