@@ -2,7 +2,8 @@
 //!
 //! The core computes; this module only formats. Each command's result is one typed
 //! document (a `#[derive(Serialize)]` struct, one module per command) from which its JSON
-//! is serialised and its table and CSV are written:
+//! is serialised and its table and CSV are written (the [`Document`] trait, for the
+//! documents that implement it):
 //!
 //! - JSON and CSV carry full precision: the shortest decimal that reads back to the same
 //!   f64 ([`fmt_full`] in CSV, serde_json's own in JSON);

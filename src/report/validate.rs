@@ -27,7 +27,7 @@ pub struct ComparisonDoc<'a> {
     pub difference: f64,
     /// The tolerance asserted; null for a reported comparison.
     pub tolerance: Option<f64>,
-    /// `pass`, `fail` or `reported`.
+    /// `pass`, `FAIL` or `reported`.
     pub verdict: &'static str,
 }
 
