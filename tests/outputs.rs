@@ -204,6 +204,20 @@ fn harmonic_and_sweep_csv_equal_their_json() {
     assert_plain_decimals(&run(&args, "table"));
 }
 
+/// Half a second of the robot bench, two probes, every 50th step recorded.
+const TRANSIENT: [&str; 10] = [
+    "transient",
+    "models/bench-final-robot.toml",
+    "--duration",
+    "0.5",
+    "--probe",
+    "1.83",
+    "--probe",
+    "3.66",
+    "--every",
+    "50",
+];
+
 #[test]
 fn static_and_transient_csv_equal_their_json() {
     let args = [
@@ -220,16 +234,7 @@ fn static_and_transient_csv_equal_their_json() {
     }
     assert_plain_decimals(&run(&args, "table"));
 
-    let args = [
-        "transient",
-        "models/bench-final-robot.toml",
-        "--duration",
-        "0.5",
-        "--probe",
-        "1.83",
-        "--every",
-        "50",
-    ];
+    let args = TRANSIENT;
     let csv = Csv::parse(&run(&args, "csv"));
     let doc = json(&args);
     assert_eq!(csv.numbers("t_s", |_| true), floats(&doc["time_s"]));
@@ -313,6 +318,15 @@ fn num(v: &Value, key: &str) -> f64 {
         .unwrap_or_else(|| panic!("{key}: not a number in {v}"))
 }
 
+/// The CSV, the table and the JSON of one command.
+fn three_formats(args: &[&str]) -> (Csv, String, Value) {
+    (
+        Csv::parse(&run(args, "csv")),
+        run(args, "table"),
+        json(args),
+    )
+}
+
 /// The line of `table` that starts (after blanks) with `start`.
 fn line_starting<'a>(table: &'a str, start: &str) -> &'a str {
     table
@@ -329,9 +343,7 @@ fn fit_table_csv_and_json_carry_the_same_numbers() {
         "--measured",
         "validation/table-2.5-fitted/measured.toml",
     ];
-    let csv = Csv::parse(&run(&args, "csv"));
-    let table = run(&args, "table");
-    let doc = json(&args);
+    let (csv, table, doc) = three_formats(&args);
     let parameters = doc["parameters"].as_array().unwrap();
     let modes = doc["modes"].as_array().unwrap();
     assert_eq!(csv.rows.len(), parameters.len() + modes.len());
@@ -414,21 +426,7 @@ fn fit_table_csv_and_json_carry_the_same_numbers() {
 
 #[test]
 fn transient_table_csv_and_json_carry_the_same_numbers() {
-    let args = [
-        "transient",
-        "models/bench-final-robot.toml",
-        "--duration",
-        "0.5",
-        "--probe",
-        "1.83",
-        "--probe",
-        "3.66",
-        "--every",
-        "50",
-    ];
-    let csv = Csv::parse(&run(&args, "csv"));
-    let table = run(&args, "table");
-    let doc = json(&args);
+    let (csv, table, doc) = three_formats(&TRANSIENT);
     // CSV: every column is one JSON history, cell for cell
     let mut want: Vec<(String, Vec<f64>)> = vec![("t_s".into(), floats(&doc["time_s"]))];
     for p in doc["probes"].as_array().unwrap() {
@@ -528,9 +526,7 @@ fn transient_table_csv_and_json_carry_the_same_numbers() {
 #[test]
 fn validate_table_csv_and_json_carry_the_same_numbers() {
     let args = ["validate", "table-2.5"];
-    let csv = Csv::parse(&run(&args, "csv"));
-    let table = run(&args, "table");
-    let doc = json(&args);
+    let (csv, table, doc) = three_formats(&args);
     let comparisons = doc["comparisons"].as_array().unwrap();
     assert!(!comparisons.is_empty());
     assert_eq!(csv.rows.len(), comparisons.len());
