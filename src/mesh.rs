@@ -296,17 +296,13 @@ impl SizeField {
 
     /// Target element length at `x` (m).
     pub fn size_at(&self, x: f64) -> f64 {
-        if self.h_layer_m >= self.h_m || self.layers.is_empty() {
-            return self.h_m;
-        }
-        let i = self.layers.partition_point(|l| l.x_m < x);
-        let mut d = f64::INFINITY;
-        if i < self.layers.len() {
-            d = d.min(self.layers[i].x_m - x);
-        }
-        if i > 0 {
-            d = d.min(x - self.layers[i - 1].x_m);
-        }
+        self.sizer()(x)
+    }
+
+    /// [`SizeField::size_at`] as a function, its constants (two logarithms) computed once:
+    /// a mesh evaluates the field about eight times per element.
+    pub fn sizer(&self) -> impl Fn(f64) -> f64 + '_ {
+        let graded = self.h_layer_m < self.h_m && !self.layers.is_empty();
         // exponential inside the layer while that grows no faster than the geometric ratio r
         // per element (a size growing by ln r per unit length, spaced at equal ∫ dx/h, gives
         // ratio r; e^{d/2ℓ_b} does so while h ≤ 2ℓ_b ln r), linear at slope ln r beyond
@@ -314,12 +310,25 @@ impl SizeField {
         let slope = GRADING_RATIO.ln();
         let h_switch = (lb2 * slope).max(self.h_layer_m);
         let d_switch = lb2 * (h_switch / self.h_layer_m).ln();
-        let h = if d <= d_switch {
-            self.h_layer_m * (d / lb2).exp()
-        } else {
-            h_switch + slope * (d - d_switch)
-        };
-        h.min(self.h_m)
+        move |x: f64| {
+            if !graded {
+                return self.h_m;
+            }
+            let i = self.layers.partition_point(|l| l.x_m < x);
+            let mut d = f64::INFINITY;
+            if i < self.layers.len() {
+                d = d.min(self.layers[i].x_m - x);
+            }
+            if i > 0 {
+                d = d.min(x - self.layers[i - 1].x_m);
+            }
+            let h = if d <= d_switch {
+                self.h_layer_m * (d / lb2).exp()
+            } else {
+                h_switch + slope * (d - d_switch)
+            };
+            h.min(self.h_m)
+        }
     }
 }
 
@@ -762,17 +771,22 @@ fn layer_sum(mesh: &Mesh, x0: f64, lb: f64) -> f64 {
         .x
         .partition_point(|&p| p <= x0 + reach)
         .min(mesh.elements());
-    let g = |d1: f64, d2: f64| (-2.0 * d1 / lb).exp() - (-2.0 * d2 / lb).exp();
+    // e^{−2d/ℓ_b} once per node (d = |x − x0|, exactly x0 − x or x − x0 on either side, and
+    // e⁰ = 1 exactly at x0), each element taking the difference of its two nodes' values
+    let decay = |x: f64| (-2.0 * (x0 - x).abs() / lb).exp();
+    let mut left = decay(mesh.x[lo]);
     (lo..hi)
         .map(|e| {
             let (a, b) = (mesh.x[e], mesh.x[e + 1]);
+            let right = decay(b);
             let w = if b <= x0 {
-                g(x0 - b, x0 - a)
+                right - left
             } else if a >= x0 {
-                g(a - x0, b - x0)
+                left - right
             } else {
-                g(0.0, x0 - a) + g(0.0, b - x0)
+                (1.0 - left) + (1.0 - right)
             };
+            left = right;
             ((b - a) / lb).powi(4) * w
         })
         .sum()
@@ -914,7 +928,7 @@ fn build(model: &Model, elements: usize, tol: f64, f_hz: f64, grade: bool) -> (M
         _ => SizeField::uniform(h),
     };
     let cuts = required_nodes(model, &field);
-    (Mesh::between(&cuts, |x| field.size_at(x)), layers)
+    (Mesh::between(&cuts, field.sizer()), layers)
 }
 
 /// A mesh of `model` of about `elements` equal elements, a node at every device and force

@@ -19,27 +19,52 @@ pub struct Pattern {
 impl Pattern {
     /// Builds the pattern from (row, column) pairs; each pair is mirrored, duplicates merge.
     pub fn from_pairs(n: usize, pairs: impl IntoIterator<Item = (usize, usize)>) -> Pattern {
-        let mut cols: Vec<Vec<usize>> = vec![Vec::new(); n];
-        for (i, j) in pairs {
+        // one flat array, counted then filled column by column (no per-column vectors: a
+        // study builds a pattern per configuration, and the allocations dominated)
+        let pairs: Vec<(usize, usize)> = pairs.into_iter().collect();
+        let mut count = vec![0usize; n + 1];
+        for &(i, j) in &pairs {
             assert!(i < n && j < n, "pattern entry ({i}, {j}) outside {n}×{n}");
-            cols[j].push(i);
+            count[j + 1] += 1;
             if i != j {
-                cols[i].push(j);
+                count[i + 1] += 1;
+            }
+        }
+        for j in 0..n {
+            count[j + 1] += count[j];
+        }
+        let mut next = count.clone();
+        let mut rows = vec![0usize; count[n]];
+        for &(i, j) in &pairs {
+            rows[next[j]] = i;
+            next[j] += 1;
+            if i != j {
+                rows[next[i]] = j;
+                next[i] += 1;
             }
         }
         let mut col_ptr = Vec::with_capacity(n + 1);
-        let mut row_idx = Vec::new();
         col_ptr.push(0);
-        for mut c in cols {
-            c.sort_unstable();
-            c.dedup();
-            row_idx.extend_from_slice(&c);
-            col_ptr.push(row_idx.len());
+        let mut kept = 0;
+        for j in 0..n {
+            let (start, end) = (count[j], count[j + 1]);
+            rows[start..end].sort_unstable();
+            let mut last = None;
+            for k in start..end {
+                let r = rows[k];
+                if last != Some(r) {
+                    rows[kept] = r;
+                    kept += 1;
+                    last = Some(r);
+                }
+            }
+            col_ptr.push(kept);
         }
+        rows.truncate(kept);
         Pattern {
             n,
             col_ptr,
-            row_idx,
+            row_idx: rows,
         }
     }
 
@@ -55,8 +80,12 @@ impl Pattern {
 
     /// Largest |i − j| over the stored entries.
     pub fn half_bandwidth(&self) -> usize {
+        // rows are sorted: the first and last of each column are its farthest
         (0..self.n)
-            .flat_map(|j| self.column_rows(j).iter().map(move |&i| i.abs_diff(j)))
+            .filter_map(|j| {
+                let rows = self.column_rows(j);
+                Some(rows.first()?.abs_diff(j).max(rows.last()?.abs_diff(j)))
+            })
             .max()
             .unwrap_or(0)
     }
@@ -257,5 +286,36 @@ mod tests {
         a.write_matrix_market(&mut mm).unwrap();
         let text = String::from_utf8(mm).unwrap();
         assert!(text.starts_with("%%MatrixMarket matrix coordinate real symmetric\n3 3 5\n"));
+    }
+
+    #[test]
+    fn pattern_matches_a_set_of_mirrored_pairs() {
+        // duplicates, both orders, diagonal entries and an empty column, against sets
+        let n = 9;
+        let mut seed = 12345u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 33) as usize
+        };
+        let pairs: Vec<(usize, usize)> = (0..60)
+            .map(|_| (next() % (n - 1), next() % (n - 1)))
+            .collect();
+        let p = Pattern::from_pairs(n, pairs.clone());
+        let mut cols = vec![std::collections::BTreeSet::new(); n];
+        for (i, j) in pairs {
+            cols[j].insert(i);
+            cols[i].insert(j);
+        }
+        let mut band = 0;
+        for (j, c) in cols.iter().enumerate() {
+            let want: Vec<usize> = c.iter().copied().collect();
+            assert_eq!(p.column_rows(j), &want[..], "column {j}");
+            band = c.iter().fold(band, |b, &i| b.max(i.abs_diff(j)));
+        }
+        assert!(p.column_rows(n - 1).is_empty());
+        assert_eq!(p.nnz(), cols.iter().map(|c| c.len()).sum::<usize>());
+        assert_eq!(p.half_bandwidth(), band);
     }
 }

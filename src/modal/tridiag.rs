@@ -23,11 +23,16 @@ pub fn eigen(diag: &[f64], off: &[f64], rows: &[usize]) -> Option<TridiagEigen> 
     let mut d = diag.to_vec();
     let mut e = off.to_vec();
     e.push(0.0);
-    // z[r][i]: row rows[r] of the accumulated rotation product, starting from the identity
-    let mut z: Vec<Vec<f64>> = rows
-        .iter()
-        .map(|&r| (0..n).map(|i| if i == r { 1.0 } else { 0.0 }).collect())
-        .collect();
+    // z[i * k + r]: entry (rows[r], i) of the accumulated rotation product, starting from the
+    // identity; stored column by column so that a rotation of columns i and i + 1 runs over
+    // two contiguous runs of k values
+    let k = rows.len();
+    let mut z = vec![0.0; n * k];
+    for (r, &row) in rows.iter().enumerate() {
+        if row < n {
+            z[row * k + r] = 1.0;
+        }
+    }
     for l in 0..n {
         let mut sweeps = 0;
         loop {
@@ -72,10 +77,11 @@ pub fn eigen(diag: &[f64], off: &[f64], rows: &[usize]) -> Option<TridiagEigen> 
                 p = s * r;
                 d[i + 1] = g + p;
                 g = c * r - b;
-                for zr in z.iter_mut() {
-                    let t = zr[i + 1];
-                    zr[i + 1] = s * zr[i] + c * t;
-                    zr[i] = c * zr[i] - s * t;
+                let (zi, zj) = z[i * k..(i + 2) * k].split_at_mut(k);
+                for (a, b) in zi.iter_mut().zip(zj.iter_mut()) {
+                    let t = *b;
+                    *b = s * *a + c * t;
+                    *a = c * *a - s * t;
                 }
             }
             if early {
@@ -90,9 +96,8 @@ pub fn eigen(diag: &[f64], off: &[f64], rows: &[usize]) -> Option<TridiagEigen> 
     order.sort_by(|&a, &b| d[a].total_cmp(&d[b]));
     Some(TridiagEigen {
         values: order.iter().map(|&i| d[i]).collect(),
-        rows: z
-            .iter()
-            .map(|zr| order.iter().map(|&i| zr[i]).collect())
+        rows: (0..k)
+            .map(|r| order.iter().map(|&i| z[i * k + r]).collect())
             .collect(),
     })
 }
