@@ -195,16 +195,36 @@ impl<S: Scalar> BandMatrix<S> {
     pub fn fill_from_terms(&mut self, pattern: &Pattern, terms: &[(&SymCsc, S)]) {
         self.data.iter_mut().for_each(|v| *v = S::zero());
         let (cp, ri) = (pattern.col_ptr(), pattern.row_idx());
-        for j in 0..self.n {
-            for k in cp[j]..cp[j + 1] {
-                let i = ri[k];
-                if i >= j {
-                    let mut v = S::zero();
-                    for (a, c) in terms {
-                        v += *c * S::from_real(a.values()[k]);
+        let (n, b) = (self.n, self.b);
+        // each column's rows are sorted: its lower part (i ≥ j) is a suffix
+        let lower = |j: usize| cp[j] + ri[cp[j]..cp[j + 1]].partition_point(|&i| i < j)..cp[j + 1];
+        match terms {
+            // K − σM, the shifted factorisations' case: the values read directly, summed in
+            // the same order as the general loop
+            [(a, ca), (m, cm)] => {
+                let (av, mv) = (&a.values()[..ri.len()], &m.values()[..ri.len()]);
+                for j in 0..n {
+                    for k in lower(j) {
+                        let i = ri[k];
+                        debug_assert!(i >= j && i - j <= b);
+                        let mut v = S::zero();
+                        v += *ca * S::from_real(av[k]);
+                        v += *cm * S::from_real(mv[k]);
+                        self.data[i * (b + 1) + b - (i - j)] = v;
                     }
-                    let o = self.offset(i, j);
-                    self.data[o] = v;
+                }
+            }
+            _ => {
+                for j in 0..n {
+                    for k in lower(j) {
+                        let i = ri[k];
+                        let mut v = S::zero();
+                        for (a, c) in terms {
+                            v += *c * S::from_real(a.values()[k]);
+                        }
+                        let o = self.offset(i, j);
+                        self.data[o] = v;
+                    }
                 }
             }
         }

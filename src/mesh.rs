@@ -335,6 +335,15 @@ impl SizeField {
 /// The shortest element allowed at a place whose field asks for `h_local` (m): the length
 /// whose stiffness scale 12 EI/h³ + 1.2 T/h is [`MAX_STIFFNESS_RATIO`] times that of h_local.
 pub fn shortest_element(h_local: f64, t: f64, ei: f64) -> f64 {
+    remembered(
+        Remembered::ShortestElement,
+        [h_local, t, ei, 0.0, 0.0],
+        || shortest_element_bisected(h_local, t, ei),
+    )
+}
+
+/// [`shortest_element`] computed.
+fn shortest_element_bisected(h_local: f64, t: f64, ei: f64) -> f64 {
     let scale = |h: f64| 12.0 * ei / (h * h * h) + 1.2 * t / h;
     let target = MAX_STIFFNESS_RATIO * scale(h_local);
     if !(target.is_finite() && target > 0.0) {
@@ -345,6 +354,41 @@ pub fn shortest_element(h_local: f64, t: f64, ei: f64) -> f64 {
         scale(h) <= target
     })
     .1
+}
+
+/// The bisections [`remembered`] keeps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Remembered {
+    ShortestElement,
+    LayerElementLength,
+}
+
+/// Results kept per thread by [`remembered`].
+const REMEMBERED: usize = 16;
+
+thread_local! {
+    static MEMORY: std::cell::RefCell<Vec<(Remembered, [u64; 5], f64)>> =
+        const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// `compute()`, a pure function of `args`, or its value when this thread computed it for the
+/// same bits of `args` among its last [`REMEMBERED`] calls. A study builds three meshes per
+/// configuration whose bisections (60 exponentials each) see the same few arguments.
+fn remembered(what: Remembered, args: [f64; 5], compute: impl FnOnce() -> f64) -> f64 {
+    let key = args.map(f64::to_bits);
+    if let Some(v) =
+        MEMORY.with_borrow(|m| m.iter().find(|e| e.0 == what && e.1 == key).map(|e| e.2))
+    {
+        return v;
+    }
+    let v = compute();
+    MEMORY.with_borrow_mut(|m| {
+        if m.len() == REMEMBERED {
+            m.remove(0);
+        }
+        m.push((what, key, v));
+    });
+    v
 }
 
 /// Bisects in log h on [lo, hi] (m) for the point where `ok` turns from false (at lo) to true
@@ -903,8 +947,12 @@ fn layer_element_length(model: &Model, layers: &[Layer], h: f64, tol: f64, f_hz:
     if err(floor) > budget {
         return floor.min(h);
     }
-    // err grows with h_b: the longest h_b within the budget
-    bisect_log(floor, h, |hb| err(hb) > budget).0
+    // err grows with h_b: the longest h_b within the budget (err depends on pre, h and ℓ_b)
+    remembered(
+        Remembered::LayerElementLength,
+        [pre, h, lb, budget, floor],
+        || bisect_log(floor, h, |hb| err(hb) > budget).0,
+    )
 }
 
 /// The mesh of `model` with `elements` elements' bulk length, graded into the boundary layers
@@ -1065,6 +1113,30 @@ mod tests {
             "{ratios:?}"
         );
         assert!((h.last().unwrap() / 0.1 - 1.0).abs() < 0.02);
+    }
+
+    #[test]
+    fn remembered_bisections_are_the_computed_ones() {
+        // more distinct arguments than are kept, asked twice in two orders: every answer is
+        // the bisection's own, bit for bit
+        let hs: Vec<f64> = (0..2 * REMEMBERED)
+            .map(|i| 1e-3 * (1.0 + i as f64))
+            .collect();
+        for h in hs.iter().chain(hs.iter().rev()).chain(&hs) {
+            let want = shortest_element_bisected(*h, 872.0, 149.857);
+            assert_eq!(
+                shortest_element(*h, 872.0, 149.857).to_bits(),
+                want.to_bits()
+            );
+        }
+        // the same arguments under another name are not the same result
+        let a = remembered(Remembered::LayerElementLength, [1.0; 5], || 2.0);
+        let b = remembered(Remembered::ShortestElement, [1.0; 5], || 3.0);
+        assert_eq!((a, b), (2.0, 3.0));
+        assert_eq!(
+            remembered(Remembered::LayerElementLength, [1.0; 5], || 4.0),
+            2.0
+        );
     }
 
     #[test]

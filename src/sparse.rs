@@ -14,6 +14,8 @@ pub struct Pattern {
     n: usize,
     col_ptr: Vec<usize>,
     row_idx: Vec<usize>,
+    /// Largest |i − j| over the stored entries (every banded factorisation asks).
+    half_bandwidth: usize,
 }
 
 impl Pattern {
@@ -61,10 +63,19 @@ impl Pattern {
             col_ptr.push(kept);
         }
         rows.truncate(kept);
+        // rows are sorted: the first and last of each column are its farthest
+        let half_bandwidth = (0..n)
+            .filter_map(|j| {
+                let c = &rows[col_ptr[j]..col_ptr[j + 1]];
+                Some(c.first()?.abs_diff(j).max(c.last()?.abs_diff(j)))
+            })
+            .max()
+            .unwrap_or(0);
         Pattern {
             n,
             col_ptr,
             row_idx: rows,
+            half_bandwidth,
         }
     }
 
@@ -80,14 +91,7 @@ impl Pattern {
 
     /// Largest |i − j| over the stored entries.
     pub fn half_bandwidth(&self) -> usize {
-        // rows are sorted: the first and last of each column are its farthest
-        (0..self.n)
-            .filter_map(|j| {
-                let rows = self.column_rows(j);
-                Some(rows.first()?.abs_diff(j).max(rows.last()?.abs_diff(j)))
-            })
-            .max()
-            .unwrap_or(0)
+        self.half_bandwidth
     }
 
     /// Row indices stored in column `j`, ascending.
@@ -102,6 +106,12 @@ impl Pattern {
             .binary_search(&i)
             .ok()
             .map(|p| start + p)
+    }
+
+    /// Value positions of entries (i, j) and (j, i) (equal on the diagonal), if in the
+    /// pattern: found once for several matrices on this pattern ([`SymCsc::add_at`]).
+    pub fn sym_positions(&self, i: usize, j: usize) -> Option<(usize, usize)> {
+        Some((self.position(i, j)?, self.position(j, i)?))
     }
 
     /// Column pointer array (length n + 1).
@@ -161,6 +171,15 @@ impl SymCsc {
                 .position(j, i)
                 .expect("entry outside the sparse pattern");
             self.values[q] += v;
+        }
+    }
+
+    /// Adds `v` at the value positions `at` of [`Pattern::sym_positions`] for (i, j): the
+    /// same as [`SymCsc::add_sym`] of (i, j).
+    pub fn add_at(&mut self, at: (usize, usize), v: f64) {
+        self.values[at.0] += v;
+        if at.1 != at.0 {
+            self.values[at.1] += v;
         }
     }
 

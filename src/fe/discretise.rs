@@ -143,8 +143,8 @@ fn taut(model: &Model, mesh: Mesh) -> System {
         let h = mesh.element_length(e);
         let d = dofs.element_dofs(e);
         let kb = element::stiffness(h, c.flexural_rigidity_nm2, c.tension_n);
-        scatter::add_block(&mut f.k, &d, &kb);
-        scatter::add_block(&mut f.m, &d, &element::mass(h, c.mass_per_length_kg_m));
+        let mb = element::mass(h, c.mass_per_length_kg_m);
+        scatter::add_blocks(&mut f.k, &mut f.m, &d, &kb, &mb);
     }
     f.finish(model, mesh, dofs, c.tension_n, None)
 }
@@ -165,8 +165,13 @@ fn sagged(model: &Model, mesh: Mesh, state: &StaticState) -> System {
         // `dofs::number`): quadratic u in both, so neither longitudinal waves nor the
         // stretching of transverse modes lose the h⁴ convergence
         let lin = frame::Linearisation::new(h, &q, &sec);
-        scatter::add_block(&mut f.k, &d, &lin.tangent);
-        scatter::add_block(&mut f.m, &d, &lin.mass_with_bubble(mu));
+        scatter::add_blocks(
+            &mut f.k,
+            &mut f.m,
+            &d,
+            &lin.tangent,
+            &lin.mass_with_bubble(mu),
+        );
         elements.push(lin);
     }
     let prestress = Arc::new(Prestress {

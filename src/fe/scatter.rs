@@ -23,7 +23,8 @@ pub fn pattern(
     attachments: &[PointCoupling],
     clamps: &[ClampCoupling],
 ) -> Arc<Pattern> {
-    let mut pairs = Vec::new();
+    // at most 7 × 7 per element (the sagged block), reserved once
+    let mut pairs = Vec::with_capacity(49 * mesh.elements());
     let mut block = |d: &[Option<usize>]| {
         for a in d.iter().flatten() {
             for b in d.iter().flatten() {
@@ -58,6 +59,30 @@ pub fn pattern(
         }
     }
     Arc::new(Pattern::from_pairs(dofs.len, pairs))
+}
+
+/// Adds the symmetric blocks `blk_k` to `k` and `blk_m` to `m` (on one pattern) on the global
+/// unknowns `d`, as [`add_block`] of each, with each entry's place looked up once for both.
+pub fn add_blocks<const N: usize>(
+    k: &mut SymCsc,
+    m: &mut SymCsc,
+    d: &[Option<usize>; N],
+    blk_k: &[[f64; N]; N],
+    blk_m: &[[f64; N]; N],
+) {
+    debug_assert!(Arc::ptr_eq(k.pattern(), m.pattern()));
+    let pattern = k.pattern().clone();
+    for a in 0..N {
+        for b in 0..=a {
+            if let (Some(i), Some(j)) = (d[a], d[b]) {
+                let at = pattern
+                    .sym_positions(i, j)
+                    .expect("entry outside the sparse pattern");
+                k.add_at(at, blk_k[a][b]);
+                m.add_at(at, blk_m[a][b]);
+            }
+        }
+    }
 }
 
 /// Adds the symmetric block `blk` on the global unknowns `d` (`None`: held, skipped) to
