@@ -976,9 +976,26 @@ impl Study {
 
 /// Conductor displacement of `u` at the [`MAC_SAMPLES`] interior sample points.
 pub fn sample_shape(sys: &System, u: &[f64]) -> Vec<f64> {
+    sample_points(sys)
+        .iter()
+        .map(|p| p.displacement(u))
+        .collect()
+}
+
+/// [`sample_shape`] of each of `vectors`, the sample points located in the mesh once for all.
+pub fn sample_shapes(sys: &System, vectors: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    let points = sample_points(sys);
+    vectors
+        .iter()
+        .map(|u| points.iter().map(|p| p.displacement(u)).collect())
+        .collect()
+}
+
+/// The [`MAC_SAMPLES`] interior sample points, evenly spaced, as points of the conductor.
+fn sample_points(sys: &System) -> Vec<fe::PointCoupling> {
     let l = sys.mesh.length();
     (1..=MAC_SAMPLES)
-        .map(|j| sys.displacement_at(u, l * j as f64 / (MAC_SAMPLES + 1) as f64))
+        .map(|j| sys.coupling_at(l * j as f64 / (MAC_SAMPLES + 1) as f64))
         .collect()
 }
 
@@ -1222,11 +1239,7 @@ fn section_rms(
 pub fn reference(study: &Study, bare: &Model) -> Result<Reference, Error> {
     let count = study.modes_to_solve(bare);
     let table = modal_table::analyse(bare, Request::Lowest(count), &settings(count))?;
-    let shapes = table
-        .vectors
-        .iter()
-        .map(|v| sample_shape(&table.system, v))
-        .collect();
+    let shapes = sample_shapes(&table.system, &table.vectors);
     let rms = match study.output.frequency_hz {
         Some(f) => Some(section_rms(bare, f, study.output.section_m)?.0),
         None => None,
@@ -1268,11 +1281,7 @@ pub fn run_one(study: &Study, refs: &References, index: usize) -> Result<Row, Er
         .ok_or_else(|| SolveError::new("internal: no bare reference for this tension"))?;
     let count = study.modes_to_solve(&model);
     let table = modal_table::analyse(&model, Request::Lowest(count), &settings(count))?;
-    let shapes: Vec<Vec<f64>> = table
-        .vectors
-        .iter()
-        .map(|v| sample_shape(&table.system, v))
-        .collect();
+    let shapes = sample_shapes(&table.system, &table.vectors);
     // match bare mode n to the configuration's mode of largest MAC
     let track = |n: usize| -> (usize, f64) {
         let reference_shape = &reference.shapes[n - 1];
