@@ -9,7 +9,7 @@
 //! command.
 
 use super::coupling::{ClampCoupling, PointCoupling};
-use super::dofs::DofMap;
+use super::dofs::{DofMap, Fields};
 use crate::mesh::Mesh;
 use crate::sparse::{Pattern, SymCsc};
 use std::sync::Arc;
@@ -32,8 +32,14 @@ pub fn pattern(
             }
         }
     };
+    // the blocks of [`DofMap::block_dofs`], as arrays (no vector per element)
+    let (taut, bubble) = (dofs.fields() == Fields::Taut, !dofs.bubble.is_empty());
     for e in 0..mesh.elements() {
-        block(&dofs.block_dofs(e));
+        match (taut, bubble) {
+            (true, _) => block(&dofs.element_dofs(e)),
+            (false, false) => block(&dofs.frame_dofs(e)),
+            (false, true) => block(&dofs.frame_dofs_with_bubble(e)),
+        }
     }
     for (a, pc) in attachments.iter().enumerate() {
         if let Some(y) = dofs.absorber[a] {

@@ -182,10 +182,11 @@ pub const GROWTH_LIMIT: f64 = 1e7;
 pub fn factor_shifted(sys: &System, sigma: f64) -> Result<(BandLdl<f64>, f64), SolveError> {
     let pattern = sys.k.pattern();
     let mut s = sigma;
-    let mut band = BandMatrix::from_terms(pattern, &[(&sys.k, 1.0), (&sys.m, -s)]);
     let mut last_breakdown = None;
     for attempt in 0..8 {
-        let relative = match BandLdl::factor(band.clone()) {
+        // formed afresh at each σ tried (the factor takes the band's storage over)
+        let band = BandMatrix::from_terms(pattern, &[(&sys.k, 1.0), (&sys.m, -s)]);
+        let relative = match BandLdl::factor(band) {
             Ok(f) if f.growth() <= GROWTH_LIMIT => return Ok((f, s)),
             Ok(_) => 1e-7,
             Err(b) => {
@@ -199,7 +200,6 @@ pub fn factor_shifted(sys: &System, sigma: f64) -> Result<(BandLdl<f64>, f64), S
         } else {
             sigma - step
         };
-        band.fill_from_terms(pattern, &[(&sys.k, 1.0), (&sys.m, -s)]);
     }
     let reason = format!(
         "K − σM is singular or unstably factored at σ = {sigma:.6e} rad²/s² and at every nudge tried: the stiffness is degenerate"
