@@ -395,26 +395,42 @@ impl Job<'_> {
         let refs = study::references(study, &mine)?;
         let mut rows: Vec<study::Row> = Vec::new();
         let checkpoints = self.format == Format::Csv && self.output.is_some();
-        // without checkpoints one parallel batch is best; with them, batches small enough
-        // that a due save is not long delayed
-        let batch = if checkpoints {
-            BATCH_PER_THREAD * rayon::current_num_threads()
+        // without checkpoints one parallel batch is best; with them, batches short enough
+        // that a due save is not long delayed: the first of BATCH_PER_THREAD per thread,
+        // each next one sized at the last one's pace to a tenth of the checkpoint interval
+        // (the threads wait for each other, and a save runs on one, only between batches)
+        let least = (BATCH_PER_THREAD * rayon::current_num_threads()).max(1);
+        let mut batch = if checkpoints {
+            least
         } else {
-            todo.len()
-        }
-        .max(1);
+            todo.len().max(1)
+        };
         let mut finished = mine.len() - todo.len();
         let mut saved = Instant::now();
         let bar = crate::progress::start("study", "configurations", mine.len());
         bar.inc(finished);
-        for chunk in todo.chunks(batch) {
+        let mut next = 0;
+        while next < todo.len() {
+            let chunk = &todo[next..(next + batch).min(todo.len())];
+            next += chunk.len();
+            let batch_started = Instant::now();
             let got = study::run_counted(study, &refs, chunk, &bar)?;
+            if checkpoints {
+                let per = batch_started.elapsed().as_secs_f64() / chunk.len() as f64;
+                let fits = 0.1 * self.checkpoint.as_secs_f64() / per.max(1e-9);
+                batch = (fits.min(todo.len() as f64) as usize).max(least);
+            }
             if self.format == Format::Csv {
-                for r in got {
-                    let mut line = r.csv();
-                    line.pop();
-                    done.insert(r.index, line);
-                }
+                use rayon::prelude::*;
+                let lines: Vec<(usize, String)> = got
+                    .into_par_iter()
+                    .map(|r| {
+                        let mut line = r.csv();
+                        line.pop();
+                        (r.index, line)
+                    })
+                    .collect();
+                done.extend(lines);
             } else {
                 rows.extend(got);
             }
