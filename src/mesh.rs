@@ -296,17 +296,13 @@ impl SizeField {
 
     /// Target element length at `x` (m).
     pub fn size_at(&self, x: f64) -> f64 {
-        if self.h_layer_m >= self.h_m || self.layers.is_empty() {
-            return self.h_m;
-        }
-        let i = self.layers.partition_point(|l| l.x_m < x);
-        let mut d = f64::INFINITY;
-        if i < self.layers.len() {
-            d = d.min(self.layers[i].x_m - x);
-        }
-        if i > 0 {
-            d = d.min(x - self.layers[i - 1].x_m);
-        }
+        self.sizer()(x)
+    }
+
+    /// [`SizeField::size_at`] as a function, its constants (two logarithms) computed once:
+    /// a mesh evaluates the field about eight times per element.
+    pub fn sizer(&self) -> impl Fn(f64) -> f64 + '_ {
+        let graded = self.h_layer_m < self.h_m && !self.layers.is_empty();
         // exponential inside the layer while that grows no faster than the geometric ratio r
         // per element (a size growing by ln r per unit length, spaced at equal ∫ dx/h, gives
         // ratio r; e^{d/2ℓ_b} does so while h ≤ 2ℓ_b ln r), linear at slope ln r beyond
@@ -314,18 +310,40 @@ impl SizeField {
         let slope = GRADING_RATIO.ln();
         let h_switch = (lb2 * slope).max(self.h_layer_m);
         let d_switch = lb2 * (h_switch / self.h_layer_m).ln();
-        let h = if d <= d_switch {
-            self.h_layer_m * (d / lb2).exp()
-        } else {
-            h_switch + slope * (d - d_switch)
-        };
-        h.min(self.h_m)
+        move |x: f64| {
+            if !graded {
+                return self.h_m;
+            }
+            let i = self.layers.partition_point(|l| l.x_m < x);
+            let mut d = f64::INFINITY;
+            if i < self.layers.len() {
+                d = d.min(self.layers[i].x_m - x);
+            }
+            if i > 0 {
+                d = d.min(x - self.layers[i - 1].x_m);
+            }
+            let h = if d <= d_switch {
+                self.h_layer_m * (d / lb2).exp()
+            } else {
+                h_switch + slope * (d - d_switch)
+            };
+            h.min(self.h_m)
+        }
     }
 }
 
 /// The shortest element allowed at a place whose field asks for `h_local` (m): the length
 /// whose stiffness scale 12 EI/h³ + 1.2 T/h is [`MAX_STIFFNESS_RATIO`] times that of h_local.
 pub fn shortest_element(h_local: f64, t: f64, ei: f64) -> f64 {
+    remembered(
+        Remembered::ShortestElement,
+        [h_local, t, ei, 0.0, 0.0],
+        || shortest_element_bisected(h_local, t, ei),
+    )
+}
+
+/// [`shortest_element`] computed.
+fn shortest_element_bisected(h_local: f64, t: f64, ei: f64) -> f64 {
     let scale = |h: f64| 12.0 * ei / (h * h * h) + 1.2 * t / h;
     let target = MAX_STIFFNESS_RATIO * scale(h_local);
     if !(target.is_finite() && target > 0.0) {
@@ -336,6 +354,41 @@ pub fn shortest_element(h_local: f64, t: f64, ei: f64) -> f64 {
         scale(h) <= target
     })
     .1
+}
+
+/// The bisections [`remembered`] keeps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Remembered {
+    ShortestElement,
+    LayerElementLength,
+}
+
+/// Results kept per thread by [`remembered`].
+const REMEMBERED: usize = 16;
+
+thread_local! {
+    static MEMORY: std::cell::RefCell<Vec<(Remembered, [u64; 5], f64)>> =
+        const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// `compute()`, a pure function of `args`, or its value when this thread computed it for the
+/// same bits of `args` among its last [`REMEMBERED`] calls. A study builds three meshes per
+/// configuration whose bisections (60 exponentials each) see the same few arguments.
+fn remembered(what: Remembered, args: [f64; 5], compute: impl FnOnce() -> f64) -> f64 {
+    let key = args.map(f64::to_bits);
+    if let Some(v) =
+        MEMORY.with_borrow(|m| m.iter().find(|e| e.0 == what && e.1 == key).map(|e| e.2))
+    {
+        return v;
+    }
+    let v = compute();
+    MEMORY.with_borrow_mut(|m| {
+        if m.len() == REMEMBERED {
+            m.remove(0);
+        }
+        m.push((what, key, v));
+    });
+    v
 }
 
 /// Bisects in log h on [lo, hi] (m) for the point where `ok` turns from false (at lo) to true
@@ -762,17 +815,22 @@ fn layer_sum(mesh: &Mesh, x0: f64, lb: f64) -> f64 {
         .x
         .partition_point(|&p| p <= x0 + reach)
         .min(mesh.elements());
-    let g = |d1: f64, d2: f64| (-2.0 * d1 / lb).exp() - (-2.0 * d2 / lb).exp();
+    // e^{−2d/ℓ_b} once per node (d = |x − x0|, exactly x0 − x or x − x0 on either side, and
+    // e⁰ = 1 exactly at x0), each element taking the difference of its two nodes' values
+    let decay = |x: f64| (-2.0 * (x0 - x).abs() / lb).exp();
+    let mut left = decay(mesh.x[lo]);
     (lo..hi)
         .map(|e| {
             let (a, b) = (mesh.x[e], mesh.x[e + 1]);
+            let right = decay(b);
             let w = if b <= x0 {
-                g(x0 - b, x0 - a)
+                right - left
             } else if a >= x0 {
-                g(a - x0, b - x0)
+                left - right
             } else {
-                g(0.0, x0 - a) + g(0.0, b - x0)
+                (1.0 - left) + (1.0 - right)
             };
+            left = right;
             ((b - a) / lb).powi(4) * w
         })
         .sum()
@@ -889,8 +947,12 @@ fn layer_element_length(model: &Model, layers: &[Layer], h: f64, tol: f64, f_hz:
     if err(floor) > budget {
         return floor.min(h);
     }
-    // err grows with h_b: the longest h_b within the budget
-    bisect_log(floor, h, |hb| err(hb) > budget).0
+    // err grows with h_b: the longest h_b within the budget (err depends on pre, h and ℓ_b)
+    remembered(
+        Remembered::LayerElementLength,
+        [pre, h, lb, budget, floor],
+        || bisect_log(floor, h, |hb| err(hb) > budget).0,
+    )
 }
 
 /// The mesh of `model` with `elements` elements' bulk length, graded into the boundary layers
@@ -914,7 +976,7 @@ fn build(model: &Model, elements: usize, tol: f64, f_hz: f64, grade: bool) -> (M
         _ => SizeField::uniform(h),
     };
     let cuts = required_nodes(model, &field);
-    (Mesh::between(&cuts, |x| field.size_at(x)), layers)
+    (Mesh::between(&cuts, field.sizer()), layers)
 }
 
 /// A mesh of `model` of about `elements` equal elements, a node at every device and force
@@ -1051,6 +1113,30 @@ mod tests {
             "{ratios:?}"
         );
         assert!((h.last().unwrap() / 0.1 - 1.0).abs() < 0.02);
+    }
+
+    #[test]
+    fn remembered_bisections_are_the_computed_ones() {
+        // more distinct arguments than are kept, asked twice in two orders: every answer is
+        // the bisection's own, bit for bit
+        let hs: Vec<f64> = (0..2 * REMEMBERED)
+            .map(|i| 1e-3 * (1.0 + i as f64))
+            .collect();
+        for h in hs.iter().chain(hs.iter().rev()).chain(&hs) {
+            let want = shortest_element_bisected(*h, 872.0, 149.857);
+            assert_eq!(
+                shortest_element(*h, 872.0, 149.857).to_bits(),
+                want.to_bits()
+            );
+        }
+        // the same arguments under another name are not the same result
+        let a = remembered(Remembered::LayerElementLength, [1.0; 5], || 2.0);
+        let b = remembered(Remembered::ShortestElement, [1.0; 5], || 3.0);
+        assert_eq!((a, b), (2.0, 3.0));
+        assert_eq!(
+            remembered(Remembered::LayerElementLength, [1.0; 5], || 4.0),
+            2.0
+        );
     }
 
     #[test]
