@@ -414,6 +414,202 @@ impl BandLdl<f64> {
     }
 }
 
+/// A real [`BandLdl`] regrouped for repeated solves with one factor (the time loop's fixed
+/// effective matrix): the rows in blocks of b, each block's substitution into the block
+/// before it precomputed, so that a solve waits on one short dependency per block instead
+/// of one multiply-and-subtract per row.
+///
+/// With the rows split into blocks of b (the half-bandwidth), block j of L reaches back only
+/// into block j − 1: L_jj x_j = r_j − L_j,j−1 x_j−1. Solving with the unit triangle L_jj
+/// first and keeping G_j = L_jj⁻¹ L_j,j−1 gives x_j = L_jj⁻¹ r_j − G_j x_j−1, where the
+/// first term does not depend on earlier blocks; likewise backwards with Lᵀ and D⁻¹. The
+/// work per row is about the same as [`BandLdl::solve_in_place`], but the chain of
+/// dependent operations is one product and a short sum per block of b rows, which is what
+/// bounds the plain substitution. Results agree with the plain solve to round-off (the
+/// operations are regrouped, so not bit for bit). Half-bandwidths other than 3 to 6 solve
+/// with the plain kernels.
+#[derive(Debug, Clone)]
+pub struct BlockedLdl {
+    ldl: BandLdl<f64>,
+    /// Per block of b rows: the strict lower triangle of L_jj (row by row), G_j (b × b,
+    /// column k multiplying x at b·j − 1 − k), D_j⁻¹ (b) and H_j = L_jjᵀ⁻¹ L_j+1,jᵀ
+    /// (b × b, column k multiplying x at b·(j + 1) + k).
+    blocks: Vec<f64>,
+}
+
+/// Doubles stored per block of `b` rows in [`BlockedLdl`].
+const fn block_stride(b: usize) -> usize {
+    b * (b - 1) / 2 + 2 * b * b + b
+}
+
+impl BlockedLdl {
+    /// Regroups the factor `ldl` (O(n b²) once).
+    pub fn new(ldl: BandLdl<f64>) -> Self {
+        let (n, b) = (ldl.n, ldl.b);
+        let mut blocks = Vec::new();
+        if (3..=6).contains(&b) {
+            let w = b + 1;
+            // entry (r, c) of L for c < r (zero outside the band and the matrix)
+            let l = |r: usize, c: isize| -> f64 {
+                if c < 0 || r >= n || r as isize - c > b as isize {
+                    0.0
+                } else {
+                    ldl.data[r * w + b - (r - c as usize)]
+                }
+            };
+            for j in 0..n / b {
+                let i = j * b;
+                for t in 0..b {
+                    for s in 0..t {
+                        blocks.push(l(i + t, (i + s) as isize));
+                    }
+                }
+                // G = L_jj⁻¹ L_j,j−1, column by column by forward substitution
+                let mut g = vec![0.0; b * b];
+                for k in 0..b {
+                    let mut col: Vec<f64> = (0..b)
+                        .map(|t| l(i + t, i as isize - 1 - k as isize))
+                        .collect();
+                    for t in 0..b {
+                        for s in 0..t {
+                            col[t] -= l(i + t, (i + s) as isize) * col[s];
+                        }
+                        g[t * b + k] = col[t];
+                    }
+                }
+                blocks.extend_from_slice(&g);
+                blocks.extend_from_slice(&ldl.inv_d[i..i + b]);
+                // H = L_jjᵀ⁻¹ (column k: entries l(i + b + k, i + t)), by back substitution
+                let mut h = vec![0.0; b * b];
+                for k in 0..b {
+                    let mut col: Vec<f64> =
+                        (0..b).map(|t| l(i + b + k, (i + t) as isize)).collect();
+                    for t in (0..b).rev() {
+                        for s in t + 1..b {
+                            col[t] -= l(i + s, (i + t) as isize) * col[s];
+                        }
+                        h[t * b + k] = col[t];
+                    }
+                }
+                blocks.extend_from_slice(&h);
+            }
+        }
+        Self { ldl, blocks }
+    }
+
+    /// The factor it was made from.
+    pub fn factor(&self) -> &BandLdl<f64> {
+        &self.ldl
+    }
+
+    /// Solves A x = rhs, overwriting `x` (which holds rhs on entry).
+    pub fn solve_in_place(&self, x: &mut [f64]) {
+        assert_eq!(x.len(), self.ldl.n);
+        let (d, inv_d) = (&self.ldl.data[..], &self.ldl.inv_d[..]);
+        match self.ldl.b {
+            3 => blocked_solve::<3>(d, inv_d, &self.blocks, x),
+            4 => blocked_solve::<4>(d, inv_d, &self.blocks, x),
+            5 => blocked_solve::<5>(d, inv_d, &self.blocks, x),
+            6 => blocked_solve::<6>(d, inv_d, &self.blocks, x),
+            _ => self.ldl.solve_in_place(x),
+        }
+    }
+}
+
+/// Σ p: pairwise, so that the sum of b products waits on about log₂ b additions.
+#[inline(always)]
+fn pairwise<const B: usize>(p: [f64; B]) -> f64 {
+    let p: &[f64] = &p;
+    match B {
+        3 => (p[0] + p[1]) + p[2],
+        4 => (p[0] + p[1]) + (p[2] + p[3]),
+        5 => ((p[0] + p[1]) + (p[2] + p[3])) + p[4],
+        6 => ((p[0] + p[1]) + (p[2] + p[3])) + (p[4] + p[5]),
+        _ => p.iter().sum(),
+    }
+}
+
+/// [`BlockedLdl::solve_in_place`] for half-bandwidth B: `data`, `inv_d` the plain factor
+/// (for the last n mod B rows), `blocks` the regrouped one.
+fn blocked_solve<const B: usize>(data: &[f64], inv_d: &[f64], blocks: &[f64], x: &mut [f64]) {
+    let (n, w) = (x.len(), B + 1);
+    let nb = n / B;
+    let stride = block_stride(B);
+    let (tri, g_at, d_at, h_at) = (0, B * (B - 1) / 2, B * (B - 1) / 2 + B * B, stride - B * B);
+    let l = |r: usize, c: usize| data[r * w + B - (r - c)];
+    // forward: x_j ← L_jj⁻¹ r_j − G_j x_j−1, with prev[k] = x at the block start − 1 − k
+    let mut prev = [0.0f64; B];
+    for (blk, xb) in blocks.chunks_exact(stride).zip(x.chunks_exact_mut(B)) {
+        let mut y = [0.0f64; B];
+        let mut o = tri;
+        for t in 0..B {
+            let mut v = xb[t];
+            for ys in &y[..t] {
+                v -= blk[o] * ys;
+                o += 1;
+            }
+            y[t] = v;
+        }
+        let g = &blk[g_at..g_at + B * B];
+        for t in 0..B {
+            let mut p = [0.0f64; B];
+            for k in 0..B {
+                p[k] = g[t * B + k] * prev[k];
+            }
+            y[t] -= pairwise(p);
+        }
+        xb.copy_from_slice(&y);
+        for k in 0..B {
+            prev[k] = y[B - 1 - k];
+        }
+    }
+    for r in nb * B..n {
+        let mut s = x[r];
+        for c in r.saturating_sub(B)..r {
+            s -= l(r, c) * x[c];
+        }
+        x[r] = s;
+    }
+    // backward: the last n mod B rows plainly, then x_j ← L_jjᵀ⁻¹ D_j⁻¹ z_j − H_j x_j+1
+    for r in (nb * B..n).rev() {
+        let mut s = x[r] * inv_d[r];
+        for c in r + 1..n.min(r + B + 1) {
+            s -= l(c, r) * x[c];
+        }
+        x[r] = s;
+    }
+    let mut next = [0.0f64; B];
+    for (k, v) in next.iter_mut().enumerate() {
+        if nb * B + k < n {
+            *v = x[nb * B + k];
+        }
+    }
+    for (blk, xb) in blocks.chunks_exact(stride).zip(x.chunks_exact_mut(B)).rev() {
+        let mut y = [0.0f64; B];
+        for t in 0..B {
+            y[t] = xb[t] * blk[d_at + t];
+        }
+        // back substitution with L_jjᵀ: entry (t, s > t) is L_jj (s, t), stored in row s
+        for t in (0..B).rev() {
+            let mut v = y[t];
+            for s in t + 1..B {
+                v -= blk[tri + s * (s - 1) / 2 + t] * y[s];
+            }
+            y[t] = v;
+        }
+        let h = &blk[h_at..h_at + B * B];
+        for t in 0..B {
+            let mut p = [0.0f64; B];
+            for k in 0..B {
+                p[k] = h[t * B + k] * next[k];
+            }
+            y[t] -= pairwise(p);
+        }
+        xb.copy_from_slice(&y);
+        next = y;
+    }
+}
+
 // Band kernels. Row i of the band layout holds entries (i, i−b … i) at data[i·(b+1) ..
 // i·(b+1) + b + 1], the diagonal last. The `_any` versions take any b. The versions for
 // b = 3, 4 and 5 (the bare conductor, one with an absorber, the sagged conductor) do exactly
@@ -738,6 +934,42 @@ mod tests {
             fz.solve_in_place(&mut z3);
             solve_any(b, &fz.data, &fz.inv_d, &mut zg);
             assert_eq!(z3, zg, "complex solve b={b} n={n}");
+        }
+    }
+
+    #[test]
+    fn the_blocked_solve_equals_the_plain_one_to_round_off() {
+        // every half-bandwidth (the blocked ones 3 to 6 and the plain fallbacks), sizes
+        // below, at and around multiples of the block, definite and indefinite
+        for b in 1..=7 {
+            for n in [1, 2, 3, 5, 6, 7, 11, 12, 13, 24, 25, 101] {
+                if n <= b {
+                    continue;
+                }
+                for shift in [0.0, 2.9] {
+                    let a = random_band(n, b, 3 + (n * b) as u64, shift);
+                    let f = BandLdl::factor(a.clone()).unwrap();
+                    let blocked = BlockedLdl::new(f.clone());
+                    let rhs: Vec<f64> = (0..n).map(|i| (0.7 * i as f64).sin() - 0.1).collect();
+                    let (mut x, mut y) = (rhs.clone(), rhs.clone());
+                    f.solve_in_place(&mut x);
+                    blocked.solve_in_place(&mut y);
+                    let norm = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                    let diff = x
+                        .iter()
+                        .zip(&y)
+                        .fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
+                    // the regrouping changes the rounding of each row by a few ulps of the
+                    // terms, amplified at most by the growth of the factor
+                    assert!(
+                        diff <= 1e-13 * norm * f.growth(),
+                        "b={b} n={n} shift={shift}: {diff:e} against {norm:e}"
+                    );
+                    if !(3..=6).contains(&b) {
+                        assert_eq!(x, y, "plain fallback b={b} n={n}");
+                    }
+                }
+            }
         }
     }
 

@@ -154,6 +154,7 @@ mod problem;
 mod records;
 mod scheme;
 mod stepping;
+mod sweeps;
 #[cfg(test)]
 mod tests;
 

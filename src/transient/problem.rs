@@ -4,8 +4,9 @@
 use super::movers::Mover;
 use super::plan::{fixed_part, mesh_for, plan};
 use super::scheme::Coefficients;
+use super::sweeps::Diagonals;
 use super::{Plan, RobotUpdate, Scheme, Settings, TimeDamping};
-use crate::banded::{BandLdl, BandMatrix};
+use crate::banded::{BandLdl, BandMatrix, BlockedLdl};
 use crate::error::{Error, SolveError};
 use crate::fe::{self, PointCoupling, System};
 use crate::mesh::Mesh;
@@ -48,9 +49,15 @@ pub struct Transient {
     pub(super) m: BandMatrix<f64>,
     pub(super) c: BandMatrix<f64>,
     pub(super) k: BandMatrix<f64>,
+    /// `m` and `c` by diagonals, for the products of every step.
+    pub(super) m_diagonals: Diagonals,
+    /// `c` by diagonals.
+    pub(super) c_diagonals: Diagonals,
     pub(super) c_total: SymCsc,
     pub(super) k_eff: BandMatrix<f64>,
     pub(super) ldl: BandLdl<f64>,
+    /// `ldl` regrouped for the solve of every step.
+    pub(super) blocked: BlockedLdl,
     pub(super) loads: Vec<Load>,
     pub(super) movers: Vec<Mover>,
     pub(super) absorbers: Vec<FixedAbsorber>,
@@ -213,10 +220,15 @@ impl Transient {
             .iter()
             .map(|&x| sys.coupling_at(x))
             .collect();
+        let m = BandMatrix::from_terms(sys.m.pattern(), &[(&sys.m, 1.0)]);
+        let c = BandMatrix::from_terms(c_total.pattern(), &[(&c_total, 1.0)]);
+        let band = m.half_bandwidth().max(c.half_bandwidth());
         Ok(Self {
             name: model.name.clone(),
-            m: BandMatrix::from_terms(sys.m.pattern(), &[(&sys.m, 1.0)]),
-            c: BandMatrix::from_terms(c_total.pattern(), &[(&c_total, 1.0)]),
+            m_diagonals: Diagonals::new(&m, band),
+            c_diagonals: Diagonals::new(&c, band),
+            m,
+            c,
             k: BandMatrix::from_terms(sys.k.pattern(), &[(&sys.k, 1.0)]),
             sys,
             plan,
@@ -225,6 +237,7 @@ impl Transient {
             damping,
             c_total,
             k_eff,
+            blocked: BlockedLdl::new(ldl.clone()),
             ldl,
             loads,
             movers,

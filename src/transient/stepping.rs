@@ -2,6 +2,7 @@
 //! the records and energy sums updated as it goes.
 
 use super::movers::{add_outer, woodbury, Mover, MoverState};
+use super::sweeps::{self, Padded, State};
 use super::{DeviceHistory, Energy, ProbeHistory, Profile, RobotUpdate, Run, Transient};
 use crate::banded::{BandLdl, BandMatrix, Scalar, C64};
 use crate::error::SolveError;
@@ -38,6 +39,12 @@ impl Transient {
         let mut tmp = vec![0.0; n];
         let mut rhs = vec![0.0; n];
         let mut delta = vec![0.0; n];
+        // the predictors multiplied by M and C, and the step's mean velocity, padded for
+        // the products by diagonals
+        let band = self.m_diagonals.half_bandwidth();
+        let mut pred_p = Padded::zeros(n, band);
+        let mut pred_q = Padded::zeros(n, band);
+        let mut mean_v = Padded::zeros(n, band);
         let position = |m: &Mover, t: f64| m.motion.position_at(t, m.rest_m);
         let mut movers: Vec<MoverState> = self
             .movers
@@ -199,6 +206,7 @@ impl Transient {
             energy.dissipated_j.push(dissipated);
         };
         record(0.0, &u, &v, &a, &movers, 0.0, 0.0, &mut p);
+        sweeps::predictors(&coef, &u, &v, &a, &mut pred_p, &mut pred_q);
         // each force at the start and the end of the step (N)
         let mut forces: Vec<(f64, f64)> = self.loads.iter().map(|l| (0.0, l.at(0.0))).collect();
 
@@ -206,16 +214,14 @@ impl Transient {
         for step in 1..=steps {
             bar.inc(1);
             let t1 = step as f64 * dt;
-            // the fixed right-hand side: M P + C Q − α_f K u
-            for (((pi, qi), (&ui, &vi)), &ai) in
-                p.iter_mut().zip(q.iter_mut()).zip(u.iter().zip(&v)).zip(&a)
-            {
-                *pi = coef.p0 * ui + coef.p2 * vi + coef.p3 * ai;
-                *qi = coef.q1 * ui + coef.q4 * vi + coef.q5 * ai;
-            }
-            self.m.mul_vec(&p, &mut rhs);
-            self.c.mul_vec(&q, &mut tmp);
-            rhs.iter_mut().zip(&tmp).for_each(|(x, y)| *x += y);
+            // the fixed right-hand side: M P + C Q − α_f K u (P and Q from the last update)
+            sweeps::product_pair(
+                &self.m_diagonals,
+                &pred_p,
+                &self.c_diagonals,
+                &pred_q,
+                &mut rhs,
+            );
             let af = coef.alpha_f;
             if af != 0.0 {
                 self.k.mul_vec(&u, &mut tmp);
@@ -263,7 +269,7 @@ impl Transient {
             }
             // solve (K* + Σ g N Nᵀ) u_{n+1} = rhs
             if movers.is_empty() {
-                self.ldl.solve_in_place(&mut rhs);
+                self.blocked.solve_in_place(&mut rhs);
             } else {
                 match self.robot_update {
                     RobotUpdate::Refactor => {
@@ -280,33 +286,31 @@ impl Transient {
                         work_ldl.solve_in_place(&mut rhs);
                     }
                     RobotUpdate::Woodbury => {
-                        self.ldl.solve_in_place(&mut rhs);
+                        self.blocked.solve_in_place(&mut rhs);
                         woodbury(&movers, &mut rhs, &mut cap, &mut hv);
                     }
                 }
             }
             // update, and the energy sums
             let mut dw = 0.0;
-            for ((((ui, vi), ai), (qi, di)), &next) in u
-                .iter_mut()
-                .zip(v.iter_mut())
-                .zip(a.iter_mut())
-                .zip(q.iter_mut().zip(delta.iter_mut()))
-                .zip(&rhs)
-            {
-                let d = next - *ui;
-                let (vn, an) = coef.advance(d, *vi, *ai);
-                *qi = 0.5 * (*vi + vn);
-                *di = d;
-                *ui = next;
-                *vi = vn;
-                *ai = an;
-            }
+            sweeps::advance(
+                &coef,
+                &rhs,
+                State {
+                    u: &mut u,
+                    v: &mut v,
+                    a: &mut a,
+                    delta: &mut delta,
+                    mean_v: &mut mean_v,
+                    p: &mut pred_p,
+                    q: &mut pred_q,
+                },
+            );
             for (l, (f0, f1)) in self.loads.iter().zip(&forces) {
                 dw += 0.5 * (f0 + f1) * l.coupling.displacement(&delta);
             }
-            self.c.mul_vec(&q, &mut tmp);
-            let mut dd: f64 = delta.iter().zip(&tmp).map(|(x, y)| x * y).sum();
+            // the work of the dashpots over the step: Δuᵀ C v̄
+            let mut dd = sweeps::quadratic(&self.c_diagonals, &delta, &mean_v, &mut tmp);
             for (m, s) in self.movers.iter().zip(movers.iter_mut()) {
                 if let Some(ab) = &m.absorber {
                     let wv = s.pc.displacement(&u);
@@ -314,7 +318,7 @@ impl Transient {
                     let dy = y1 - s.y;
                     let (yd1, ydd1) = coef.advance(dy, s.yd, s.ydd);
                     let dz = dy - s.pc.displacement(&delta);
-                    let zd = 0.5 * (s.yd + yd1) - s.pc.displacement(&q);
+                    let zd = 0.5 * (s.yd + yd1) - s.pc.displacement(mean_v.values());
                     dd += ab.damping_n_s_m * dz * zd;
                     s.y = y1;
                     s.yd = yd1;
