@@ -95,18 +95,73 @@ pub(super) fn product_pair(m: &Diagonals, p: &Padded, c: &Diagonals, q: &Padded,
     let n = m.n;
     assert!(c.n == n && c.b == m.b && p.n == n && q.n == n && p.b == m.b && q.b == m.b);
     let out = &mut out[..n];
-    let (m0, c0, p0, q0) = (m.diagonal(0).0, c.diagonal(0).0, p.values(), q.values());
-    for i in 0..n {
-        out[i] = m0[i] * p0[i] + c0[i] * q0[i];
-    }
-    // one pass per diagonal: each is a plain vector loop (the running sums stay in `out`,
-    // which is small enough to stay in the first-level cache)
-    for k in 1..=m.b {
-        let ((ml, mh), (cl, ch)) = (m.diagonal(k), c.diagonal(k));
-        let ((pl, ph), (ql, qh)) = (p.shifted(k), q.shifted(k));
-        for i in 0..n {
-            out[i] += (ml[i] * pl[i] + mh[i] * ph[i]) + (cl[i] * ql[i] + ch[i] * qh[i]);
+    // the common bands get their own loop, with every diagonal in one pass (each entry of
+    // `out` summed in registers, the inputs read once); others a pass per diagonal
+    match m.b {
+        3 => pair_fixed::<3>(m, p, c, q, out),
+        4 => pair_fixed::<4>(m, p, c, q, out),
+        5 => pair_fixed::<5>(m, p, c, q, out),
+        6 => pair_fixed::<6>(m, p, c, q, out),
+        _ => {
+            let (m0, c0, p0, q0) = (m.diagonal(0).0, c.diagonal(0).0, p.values(), q.values());
+            for i in 0..n {
+                out[i] = m0[i] * p0[i] + c0[i] * q0[i];
+            }
+            for k in 1..=m.b {
+                let ((ml, mh), (cl, ch)) = (m.diagonal(k), c.diagonal(k));
+                let ((pl, ph), (ql, qh)) = (p.shifted(k), q.shifted(k));
+                for i in 0..n {
+                    out[i] += (ml[i] * pl[i] + mh[i] * ph[i]) + (cl[i] * ql[i] + ch[i] * qh[i]);
+                }
+            }
         }
+    }
+}
+
+/// The slices of one product: diagonal k below (row i) and above (column i) with x
+/// shifted by −k and +k, all of length n.
+type Terms<'a, const B: usize> = (
+    [&'a [f64]; B],
+    [&'a [f64]; B],
+    [&'a [f64]; B],
+    [&'a [f64]; B],
+);
+
+/// The slices of diagonals 1..=B of `a` and of `x` shifted by ∓1..=B.
+#[inline(always)]
+fn terms<'a, const B: usize>(a: &'a Diagonals, x: &'a Padded) -> Terms<'a, B> {
+    let (mut al, mut ah, mut xl, mut xh) = ([&[][..]; B], [&[][..]; B], [&[][..]; B], [&[][..]; B]);
+    for k in 0..B {
+        (al[k], ah[k]) = a.diagonal(k + 1);
+        (xl[k], xh[k]) = x.shifted(k + 1);
+    }
+    (al, ah, xl, xh)
+}
+
+/// Σ over the B off-diagonal pairs of one product at row i, the nearest diagonals first.
+#[inline(always)]
+fn row_sum<const B: usize>(t: &Terms<'_, B>, i: usize) -> f64 {
+    let (al, ah, xl, xh) = t;
+    let mut s = al[0][i] * xl[0][i] + ah[0][i] * xh[0][i];
+    for k in 1..B {
+        s += al[k][i] * xl[k][i] + ah[k][i] * xh[k][i];
+    }
+    s
+}
+
+/// [`product_pair`] for half-bandwidth B.
+fn pair_fixed<const B: usize>(
+    m: &Diagonals,
+    p: &Padded,
+    c: &Diagonals,
+    q: &Padded,
+    out: &mut [f64],
+) {
+    let n = out.len();
+    let (m0, c0, p0, q0) = (m.diagonal(0).0, c.diagonal(0).0, p.values(), q.values());
+    let (tm, tc) = (terms::<B>(m, p), terms::<B>(c, q));
+    for i in 0..n {
+        out[i] = (m0[i] * p0[i] + c0[i] * q0[i]) + (row_sum(&tm, i) + row_sum(&tc, i));
     }
 }
 
@@ -117,16 +172,34 @@ pub(super) fn quadratic(a: &Diagonals, x: &[f64], y: &Padded, scratch: &mut [f64
     assert!(x.len() == n && y.n == n && y.b == a.b);
     let out = &mut scratch[..n];
     let (a0, y0) = (a.diagonal(0).0, y.values());
-    for i in 0..n {
-        out[i] = a0[i] * y0[i];
-    }
-    for k in 1..=a.b {
-        let ((al, ah), (yl, yh)) = (a.diagonal(k), y.shifted(k));
-        for i in 0..n {
-            out[i] += al[i] * yl[i] + ah[i] * yh[i];
+    match a.b {
+        3 => single_fixed::<3>(a, y, out),
+        4 => single_fixed::<4>(a, y, out),
+        5 => single_fixed::<5>(a, y, out),
+        6 => single_fixed::<6>(a, y, out),
+        _ => {
+            for i in 0..n {
+                out[i] = a0[i] * y0[i];
+            }
+            for k in 1..=a.b {
+                let ((al, ah), (yl, yh)) = (a.diagonal(k), y.shifted(k));
+                for i in 0..n {
+                    out[i] += al[i] * yl[i] + ah[i] * yh[i];
+                }
+            }
         }
     }
     dot(x, out)
+}
+
+/// out = A y for half-bandwidth B, in one pass.
+fn single_fixed<const B: usize>(a: &Diagonals, y: &Padded, out: &mut [f64]) {
+    let n = out.len();
+    let (a0, y0) = (a.diagonal(0).0, y.values());
+    let t = terms::<B>(a, y);
+    for i in 0..n {
+        out[i] = a0[i] * y0[i] + row_sum(&t, i);
+    }
 }
 
 /// Σ xᵢ yᵢ in four interleaved partial sums (so that it vectorises; the order of the

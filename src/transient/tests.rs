@@ -365,3 +365,127 @@ fn refactor_in_place_equals_a_fresh_factor() {
     again.solve_in_place(&mut y);
     assert_eq!(x, y);
 }
+
+#[test]
+fn the_blocked_solve_is_as_accurate_as_the_plain_one_on_a_stiff_effective_matrix() {
+    // 2000 elements of 3.7 mm: K* = K + M/(βΔt²) + … is dominated by the bending stiffness
+    // and ill-conditioned, which is where a regrouped substitution could lose accuracy
+    let m = model(&format!(
+        "{BENCH}{ROBOT}[damping]\nrayleigh_alpha = 0.1\nrayleigh_beta = 1e-5\n\
+         [[forces]]\nposition = 3.66\namplitude = 1.0\nfrequency = 32.0\n[mesh]\nelements = 2000\n"
+    ));
+    let tr = Transient::new(&m, &Settings::new(0.5)).unwrap();
+    let n = tr.system().len();
+    let want: Vec<f64> = (0..n).map(|i| (0.37 * i as f64).sin() + 0.5).collect();
+    let mut rhs = vec![0.0; n];
+    tr.k_eff.mul_vec(&want, &mut rhs);
+    let inf = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let errors = |x: &[f64]| {
+        let mut r = vec![0.0; n];
+        tr.k_eff.mul_vec(x, &mut r);
+        let res: Vec<f64> = r.iter().zip(&rhs).map(|(a, b)| a - b).collect();
+        let fwd: Vec<f64> = x.iter().zip(&want).map(|(a, b)| a - b).collect();
+        (inf(&res) / inf(&rhs), inf(&fwd) / inf(&want))
+    };
+    let (mut x, mut y) = (rhs.clone(), rhs.clone());
+    tr.ldl.solve_in_place(&mut x);
+    tr.blocked.solve_in_place(&mut y);
+    let (plain, blocked) = (errors(&x), errors(&y));
+    eprintln!(
+        "residual, forward error: plain {:.1e}, {:.1e}; blocked {:.1e}, {:.1e}",
+        plain.0, plain.1, blocked.0, blocked.1
+    );
+    // both backward stable (residual at round-off), and the blocked forward error no worse
+    // than the plain one's (both are round-off times the condition of K*)
+    assert!(
+        plain.0 < 1e-14 && blocked.0 < 1e-14,
+        "{plain:?} {blocked:?}"
+    );
+    assert!(blocked.1 < 4.0 * plain.1, "{plain:?} {blocked:?}");
+}
+
+/// Average-acceleration Newmark from rest written out plainly with the band matrices' own
+/// products and the plain solve (the loop as it was before its passes were fused), every
+/// right-hand side scaled by `1 + perturbation`: the final (u, v, a) and the work of the
+/// dashpots.
+fn plain_newmark(tr: &Transient, steps: usize, perturbation: f64) -> [Vec<f64>; 3] {
+    let n = tr.system().len();
+    let c = tr.coef;
+    let (mut u, mut v, mut a) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut p, mut q, mut rhs, mut cq) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut mean, mut delta) = (vec![0.0; n], vec![0.0; n]);
+    let mut dissipated = 0.0;
+    for step in 1..=steps {
+        let t1 = step as f64 * tr.plan.dt_s;
+        for i in 0..n {
+            p[i] = c.p0 * u[i] + c.p2 * v[i] + c.p3 * a[i];
+            q[i] = c.q1 * u[i] + c.q4 * v[i] + c.q5 * a[i];
+        }
+        tr.m.mul_vec(&p, &mut rhs);
+        tr.c.mul_vec(&q, &mut cq);
+        for i in 0..n {
+            rhs[i] += cq[i];
+        }
+        for l in &tr.loads {
+            l.coupling.add_force(&mut rhs, l.at(t1));
+        }
+        rhs.iter_mut().for_each(|x| *x *= 1.0 + perturbation);
+        tr.ldl.solve_in_place(&mut rhs);
+        for i in 0..n {
+            delta[i] = rhs[i] - u[i];
+            let vn = c.c1 * delta[i] + c.c4 * v[i] + c.c5 * a[i];
+            a[i] = c.c0 * delta[i] - c.c2 * v[i] - c.c3 * a[i];
+            mean[i] = 0.5 * (v[i] + vn);
+            v[i] = vn;
+            u[i] = rhs[i];
+        }
+        tr.c.mul_vec(&mean, &mut cq);
+        dissipated += delta.iter().zip(&cq).map(|(x, y)| x * y).sum::<f64>();
+    }
+    [u, v, [a, vec![dissipated]].concat()]
+}
+
+#[test]
+fn the_step_equals_a_plain_newmark_step_on_a_damped_system_with_an_absorber() {
+    // the time loop's step (products by diagonals, one update pass, blocked solve) against
+    // the plain one. Any change of rounding moves the state by round-off times the
+    // condition of K* (and a by the 4/Δt² of its update on top), so the measure of "equal
+    // to round-off" is the gap that a one-ulp change of every right-hand side opens
+    let m = model(&format!(
+        "{BENCH}{ROBOT}[damping]\nrayleigh_alpha = 0.5\nrayleigh_beta = 1e-4\n\
+         [[forces]]\nposition = 3.66\namplitude = 1.0\nfrequency = 12.0\n"
+    ));
+    let mut s = Settings::new(0.1);
+    s.rms_periods = 1;
+    let tr = Transient::new(&m, &s).unwrap();
+    let run = tr.run().unwrap();
+    assert!(run.steps >= 300, "{}", run.steps);
+    let n = tr.system().len();
+    let plain = plain_newmark(&tr, run.steps, 0.0);
+    let ulp = plain_newmark(&tr, run.steps, f64::EPSILON);
+    let inf = |x: &[f64]| x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let gap = |x: &[f64], y: &[f64]| {
+        let d: Vec<f64> = x.iter().zip(y).map(|(p, q)| p - q).collect();
+        inf(&d) / inf(y)
+    };
+    let dissipated = *run.energy.dissipated_j.last().unwrap();
+    assert!(plain[2][n] > 0.0);
+    let fused = [&run.u[..], &run.v[..], &run.a[..], &[dissipated][..]];
+    let reference = [&plain[0][..], &plain[1][..], &plain[2][..n], &plain[2][n..]];
+    let perturbed = [&ulp[0][..], &ulp[1][..], &ulp[2][..n], &ulp[2][n..]];
+    for (name, ((f, r), e)) in ["u", "v", "a", "dissipated"]
+        .iter()
+        .zip(fused.iter().zip(&reference).zip(&perturbed))
+    {
+        let (g, g_ulp) = (gap(f, r), gap(e, r));
+        eprintln!(
+            "{} steps, {name}: relative gap {g:.1e} (one ulp: {g_ulp:.1e})",
+            run.steps
+        );
+        assert!(
+            g < 1e-12 || g < 2.0 * g_ulp,
+            "{name}: {g:.1e} against {g_ulp:.1e}"
+        );
+        assert!(g < 1e-9, "{name}: {g:.1e}");
+    }
+}
