@@ -73,6 +73,11 @@
 //!
 //! Both are exact to round-off (tested against each other); Woodbury measured faster.
 //!
+//! The fixed solve of every step uses the factor regrouped in blocks of b rows
+//! ([`BlockedLdl`](crate::banded::BlockedLdl)), whose substitutions wait on one short chain per
+//! block rather than one per row; the right-hand side M P + C Q and the update of (u, v, a)
+//! are single passes over the unknowns that the compiler vectorises.
+//!
 //! ## Energy
 //!
 //! With Δu = u_{n+1} − u_n, the input work and the dissipation are summed per step as
@@ -106,6 +111,7 @@
 //! | `problem.rs` | [`Transient`]: the fixed system from [`crate::fe`], K* factored once, loads, probes |
 //! | `movers.rs` | moving devices: their couplings, the rank-one terms, the Woodbury correction ([`RobotUpdate`]) |
 //! | `stepping.rs` | the time loop, [`Transient::run`] |
+//! | `sweeps.rs` | the step's passes over all unknowns: M and C by diagonals, the right-hand side, the update |
 //! | `records.rs` | what a run returns: [`Run`], histories, [`Energy`], the RMS [`Profile`] |
 //!
 //! ## Example: the robot crawling along the bench at 0.5 m/min
