@@ -269,6 +269,18 @@ impl<S: Scalar> BandMatrix<S> {
     }
 }
 
+impl BandMatrix<f64> {
+    /// The entrywise absolute value |A|, same band: for the componentwise rounding bounds
+    /// of products A x (|fl(Ax) − Ax| ≤ γ_w |A||x|, w the row width).
+    pub fn abs(&self) -> Self {
+        Self {
+            n: self.n,
+            b: self.b,
+            data: self.data.iter().map(|v| v.abs()).collect(),
+        }
+    }
+}
+
 /// A pivot too small to trust: the matrix is singular to working precision at this shift.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Breakdown {

@@ -7,6 +7,14 @@
 //! mode's rank n in the whole spectrum. Every solve is checked against that count; a solver
 //! that returns fewer fails loudly.
 //!
+//! *Values.* Every returned value is then certified, not only counted ([`certify`]): its
+//! residual ‖Kφ − λMφ‖ in the M⁻¹ norm, with a rigorous bound on its own rounding, puts an
+//! eigenvalue within η of λ; the N values of the counted band whose intervals are disjoint
+//! hold one eigenvalue each, of the rank they were given, and the Kato–Temple argument then
+//! tightens each to second order in η. Values the argument does not settle (clusters, values
+//! at the band's edges, bounds looser than 10⁻⁷) are bracketed by two more inertia counts per
+//! group ([`bracket_values`]); [`Certificate::value_bracket`] is the widest result.
+//!
 //! *Slicing.* A band is cut into slices of about [`Settings::modes_per_slice`] modes
 //! (counted at every cut), and each slice is solved by shift-invert Lanczos about its own
 //! centre ([`lanczos`]), in parallel with rayon. Small slices keep the cost of full
@@ -15,7 +23,8 @@
 //! *Streaming.* [`solve_with`] hands every finished mode to the caller's reduction inside the
 //! slice that found it; with [`Settings::keep_vectors`] off the vector is dropped there, so a
 //! band of thousands of modes holds one slice's Lanczos basis per thread, not every
-//! eigenvector (the value brackets need only the eigenvalues).
+//! eigenvector (each mode's residual bound is taken in its slice, so the value certificate
+//! needs only the eigenvalues and bounds afterwards).
 //!
 //! *Units.* Every tolerance of the solve is relative (to λ, to a row of the factor, to the
 //! Ritz value) and the Lanczos start vectors are weighted by 1/√Mᵢᵢ, so a change of the
@@ -25,6 +34,7 @@
 //! a dense symmetric eigensolver ([`dense`]), which is also the cross-check of the sparse
 //! path in the tests.
 
+pub mod certify;
 pub mod dense;
 pub mod lanczos;
 pub mod tridiag;
@@ -32,6 +42,7 @@ pub mod tridiag;
 use crate::banded::{BandLdl, BandMatrix};
 use crate::error::SolveError;
 use crate::fe::System;
+pub use certify::{certify_values, ResidualBound, ValueBounds, ValueCheck};
 use rayon::prelude::*;
 use std::f64::consts::PI;
 
@@ -128,14 +139,18 @@ impl Mode {
 }
 
 /// The inertia count behind a result: how many eigenvalues lie below each end, and how
-/// tightly every returned value is bracketed by further counts.
+/// tightly every returned value is bracketed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Certificate {
-    /// Relative half-width e of the value brackets: for every returned mode of rank n, the
-    /// inertia of K − σM counts exactly n − 1 eigenvalues below λ(1 − e) and n below
-    /// λ(1 + e) (a group of values closer than that is bracketed together). `None` before
-    /// the check has run.
+    /// Relative half-width e (in λ) of the value brackets, an upper bound over the returned
+    /// modes: the eigenvalue of rank n lies within e·λ of the value λ returned as mode n.
+    /// For most modes this is proved by the mode's own residual bound and the count of the
+    /// interval it lies in ([`certify_values`]); for the rest by counts: the inertia of
+    /// K − σM counts exactly n − 1 eigenvalues below λ(1 − e) and n below λ(1 + e) (a group
+    /// of values closer than that is bracketed together). `None` before the check has run.
     pub value_bracket: Option<f64>,
+    /// How many modes were bracketed which way; `None` before the check has run.
+    pub value_check: Option<ValueCheck>,
     /// Shift actually used at the lower end (rad²/s²), after any nudge off an eigenvalue.
     pub sigma_lo: f64,
     /// Shift actually used at the upper end (rad²/s²).
@@ -253,16 +268,17 @@ where
     let (below_hi, s_hi) = count_below(sys, sigma_hi)?;
     let mut certificate = Certificate {
         value_bracket: None,
+        value_check: None,
         sigma_lo: s_lo,
         sigma_hi: s_hi,
         below_lo,
         below_hi,
     };
-    // K and M in band form once: the Lanczos steps and the residuals multiply by them
+    // K and M in band form once (the Lanczos steps and the residuals multiply by them),
+    // and M factored once for every mode's residual bound
     let finisher = Finisher {
         sys,
-        k: BandMatrix::from_terms(sys.k.pattern(), &[(&sys.k, 1.0)]),
-        m: BandMatrix::from_terms(sys.m.pattern(), &[(&sys.m, 1.0)]),
+        bounds: ValueBounds::new(sys)?,
         norms: (sys.k.norm_inf(), sys.m.norm_inf()),
         keep_vectors: settings.keep_vectors,
         reduce: &reduce,
@@ -274,7 +290,7 @@ where
         }
         _ => sliced_modes(sys, &finisher, &certificate, settings)?,
     };
-    let mut results: Vec<(Mode, R)> = results;
+    let results: Vec<Finished<R>> = results;
     if results.len() != certificate.expected() {
         return Err(SolveError::count_mismatch(
             certificate.expected(),
@@ -287,11 +303,25 @@ where
             ),
         ));
     }
-    if let Request::Lowest(count) = request {
-        results.truncate(count);
+    let mut modes = Vec::with_capacity(results.len());
+    let mut bounds = Vec::with_capacity(results.len());
+    let mut reduced = Vec::with_capacity(results.len());
+    for (m, eta, r) in results {
+        modes.push(m);
+        bounds.push(eta);
+        reduced.push(r);
     }
-    let (modes, reduced): (Vec<Mode>, Vec<R>) = results.into_iter().unzip();
-    certificate.value_bracket = Some(bracket_values(sys, &modes)?);
+    // every counted mode takes part in the certificate (the pigeonhole needs them all), the
+    // lowest `count` of them are returned
+    let keep = match request {
+        Request::Lowest(count) => count.min(modes.len()),
+        Request::Band { .. } => modes.len(),
+    };
+    let (bracket, check) = certify_values(sys, &modes, &bounds, &certificate, keep)?;
+    modes.truncate(keep);
+    reduced.truncate(keep);
+    certificate.value_bracket = Some(bracket);
+    certificate.value_check = Some(check);
     Ok((
         Spectrum {
             modes,
@@ -303,8 +333,9 @@ where
     ))
 }
 
-/// Relative half-widths (in λ = ω²) tried for the value brackets of [`bracket_values`],
-/// tightest first. The count itself resolves λ only to about ε‖K‖/(λ‖M‖) relative, ε the
+/// Relative half-widths (in λ = ω²) tried for the value brackets by counts
+/// ([`bracket_values`], and the fallback of [`certify_values`], which takes a residual bound
+/// only if it is at least as tight as the first), tightest first. The count itself resolves λ only to about ε‖K‖/(λ‖M‖) relative, ε the
 /// round-off unit (2.5e-8 for mode 1 of the final bench on its default mesh, as the Hermite
 /// stiffness grows as h⁻³), so 10⁻⁷ is the tightest worth trying; a count also moves its
 /// shift by parts in 10⁷ off a near-singular pivot ([`factor_shifted`]), and a bracket that
@@ -313,57 +344,16 @@ where
 /// to 10⁻⁴ or 10⁻³: the bracket printed says so, and catches every value wrong by more.
 pub const VALUE_BRACKETS: [f64; 5] = [1e-7, 1e-6, 1e-5, 1e-4, 1e-3];
 
-/// Brackets every value of `modes` (ascending, with their ranks) by inertia counts and returns
+/// Brackets every value of `modes` (ascending, with consecutive ranks) by inertia counts alone
+/// (two factorisations per group and width tried; a solve uses [`certify_values`], which
+/// needs them only where a residual bound does not settle the value) and returns
 /// the tightest relative half-width of [`VALUE_BRACKETS`] at which all of them hold: exactly
 /// n − 1 eigenvalues below λ(1 − e) and n below λ(1 + e), values within each other's
 /// brackets taken as one group. This checks the values themselves, not only how many there
 /// are: a value that round-off has moved off its eigenvalue, or a mode returned in place of
 /// another, fails it, and the solve fails rather than print it as certified.
 pub fn bracket_values(sys: &System, modes: &[Mode]) -> Result<f64, SolveError> {
-    let mut last_failure = String::new();
-    for e in VALUE_BRACKETS {
-        // groups of consecutive modes whose brackets overlap: (first, last) indices
-        let mut groups: Vec<(usize, usize)> = Vec::new();
-        for i in 0..modes.len() {
-            match groups.last_mut() {
-                Some(g) if modes[i].lambda * (1.0 - e) <= modes[g.1].lambda * (1.0 + e) => g.1 = i,
-                _ => groups.push((i, i)),
-            }
-        }
-        let checks: Vec<Result<Option<String>, SolveError>> = groups
-            .par_iter()
-            .map(|&(a, b)| {
-                let (lo, hi) = (modes[a].lambda * (1.0 - e), modes[b].lambda * (1.0 + e));
-                let (below_lo, s_lo) = count_below(sys, lo)?;
-                let (below_hi, s_hi) = count_below(sys, hi)?;
-                let inside = s_lo < modes[a].lambda && s_hi > modes[b].lambda;
-                let (na, nb) = (modes[a].n, modes[b].n);
-                Ok((!inside || below_lo != na - 1 || below_hi != nb).then(|| {
-                    format!(
-                        "mode {na} at {:.9e} Hz: {below_lo} eigenvalues counted below {:.3e} of it and {below_hi} below {:.3e} above it, where {} and {nb} were expected",
-                        modes[a].frequency_hz(),
-                        e,
-                        e,
-                        na - 1
-                    )
-                }))
-            })
-            .collect();
-        match checks.into_iter().find_map(|c| c.transpose()) {
-            None => return Ok(e),
-            Some(Err(err)) => return Err(err),
-            Some(Ok(msg)) => {
-                if std::env::var("SPANFE_DEBUG_BRACKET").is_ok() {
-                    eprintln!("bracket {e:e}: {msg}");
-                }
-                last_failure = msg
-            }
-        }
-    }
-    Err(SolveError::new(format!(
-        "the computed frequencies fail the inertia check of their values ({last_failure}): \
-         the discretised system is too ill-conditioned for this solve to be trusted"
-    )))
+    certify::bracket_all(sys, modes)
 }
 
 /// A shift σ with at least `count` eigenvalues below it (and not many more).
@@ -492,6 +482,9 @@ fn dense_modes(sys: &System, cert: &Certificate) -> Result<Vec<Mode>, SolveError
         .collect())
 }
 
+/// A finished mode with its residual bound and the caller's reduction.
+type Finished<R> = (Mode, ResidualBound, R);
+
 /// A slice [a, b) of λ with the count of eigenvalues below each edge.
 #[derive(Debug, Clone, Copy)]
 struct Slice {
@@ -506,7 +499,7 @@ fn sliced_modes<R: Send, F: Fn(&Mode) -> R + Sync>(
     finisher: &Finisher<'_, F>,
     cert: &Certificate,
     settings: &Settings,
-) -> Result<(Vec<(Mode, R)>, usize), SolveError> {
+) -> Result<(Vec<Finished<R>>, usize), SolveError> {
     let total = cert.expected();
     if total == 0 {
         return Ok((Vec::new(), 0));
@@ -564,11 +557,11 @@ fn sliced_modes<R: Send, F: Fn(&Mode) -> R + Sync>(
     // each slice finishes and reduces its own modes, so (with keep_vectors off) its
     // vectors are dropped before the next slice on the thread starts
     let bar = crate::progress::start("band solve", "slices", slices.len());
-    let results: Vec<Vec<(Mode, R)>> = slices
+    let results: Vec<Vec<Finished<R>>> = slices
         .par_iter()
         .enumerate()
         .map(|(i, s)| {
-            let modes = solve_slice(sys, &finisher.m, s, settings, i as u64)
+            let modes = solve_slice(sys, &finisher.bounds.m, s, settings, i as u64)
                 .map(|modes| modes.into_iter().map(|m| finisher.run(m)).collect());
             bar.inc(1);
             modes
@@ -604,42 +597,45 @@ fn solve_slice(
         .collect())
 }
 
-/// What turns a raw eigenpair into a finished mode and its reduction: K and M in band
-/// form, their norms (‖K‖∞, ‖M‖∞) and the caller's `reduce`.
+/// What turns a raw eigenpair into a finished mode, its residual bound and its reduction:
+/// K and M in band form with what the bound needs ([`ValueBounds`]), their norms
+/// (‖K‖∞, ‖M‖∞) and the caller's `reduce`.
 struct Finisher<'a, F> {
     sys: &'a System,
-    k: BandMatrix<f64>,
-    m: BandMatrix<f64>,
+    bounds: ValueBounds,
     norms: (f64, f64),
     keep_vectors: bool,
     reduce: &'a F,
 }
 
 impl<F> Finisher<'_, F> {
-    /// Finishes `mode` ([`finish_mode`]), reduces it, and drops its vector unless kept.
-    fn run<R>(&self, mut mode: Mode) -> (Mode, R)
+    /// Finishes `mode` ([`finish_mode`]), reduces it, and drops its vector unless kept;
+    /// returns it with its residual bound.
+    fn run<R>(&self, mut mode: Mode) -> Finished<R>
     where
         F: Fn(&Mode) -> R,
     {
-        finish_mode(self.sys, (&self.k, &self.m), self.norms, &mut mode);
+        let eta = finish_mode(self.sys, &self.bounds, self.norms, &mut mode);
         let reduced = (self.reduce)(&mode);
         if !self.keep_vectors {
             mode.vector = Vec::new();
         }
-        (mode, reduced)
+        (mode, eta, reduced)
     }
 }
 
 /// Applies the sign convention (first loop from the left positive), replaces λ by the
 /// Rayleigh quotient in cancellation-free form ([`System::stiffness_energy`] over φᵀMφ),
 /// which is accurate to round-off even where K's entries dwarf the mode's energy, and
-/// computes the backward error; `bands` = (K, M) in band form, `norms` = (‖K‖∞, ‖M‖∞).
+/// computes the backward error; `norms` = (‖K‖∞, ‖M‖∞). Returns the residual bound of the
+/// finished pair ([`ValueBounds::bound`]).
 fn finish_mode(
     sys: &System,
-    (k, m): (&BandMatrix<f64>, &BandMatrix<f64>),
+    bounds: &ValueBounds,
     norms: (f64, f64),
     mode: &mut Mode,
-) {
+) -> ResidualBound {
+    let (k, m) = (&bounds.k, &bounds.m);
     let v = &mut mode.vector;
     let wmax = sys
         .dofs
@@ -675,4 +671,5 @@ fn finish_mode(
         .collect::<Vec<_>>());
     let scale = (norms.0 + mode.lambda.abs() * norms.1) * inf(v);
     mode.residual = if scale > 0.0 { rnorm / scale } else { 0.0 };
+    bounds.bound_from_products(mode.lambda, v, &kv, &mv)
 }

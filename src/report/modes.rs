@@ -79,12 +79,27 @@ pub struct CertificateDoc {
     pub modes_below_band: usize,
     /// Eigenvalues counted below the upper end.
     pub modes_below_top: usize,
-    /// Relative half-width of each frequency's bracket by further counts; null if unchecked.
+    /// Relative half-width of each frequency's bracket (an upper bound over the modes, from
+    /// their residual bounds or from further counts); null if unchecked.
     pub frequency_bracket_relative: Option<f64>,
+    /// How the frequencies were bracketed; null if unchecked.
+    pub frequency_brackets: Option<BracketsDoc>,
     /// Modes counted in the range.
     pub expected: usize,
     /// Modes returned.
     pub returned: usize,
+}
+
+/// How many frequencies were bracketed which way.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct BracketsDoc {
+    /// Modes bracketed by their own residual bound (their ranks by the count of the interval
+    /// they lie in).
+    pub by_residual: usize,
+    /// Modes bracketed by further inertia counts (clusters, band edges, loose bounds).
+    pub by_count: usize,
+    /// Runs of consecutive modes so counted.
+    pub count_runs: usize,
 }
 
 /// One mode of the table.
@@ -210,7 +225,13 @@ impl ModesDoc {
                 },
                 modes_below_band: c.below_lo,
                 modes_below_top: c.below_hi,
-                frequency_bracket_relative: c.value_bracket.map(|e| 0.5 * e),
+                // λ within a factor 1 ± e puts f within 1 − √(1 − e) ≥ √(1 + e) − 1
+                frequency_bracket_relative: c.value_bracket.map(|e| 1.0 - (1.0 - e).sqrt()),
+                frequency_brackets: c.value_check.map(|v| BracketsDoc {
+                    by_residual: v.by_residual,
+                    by_count: v.by_count,
+                    count_runs: v.count_runs,
+                }),
                 expected: c.expected(),
                 returned: t.rows.len(),
             },
@@ -348,8 +369,18 @@ impl ModesDoc {
             self.solver.slices,
             cert.frequency_bracket_relative
                 .map_or(String::new(), |e| format!(
-                    ", each frequency bracketed to ±{} by further counts",
-                    fmt_sig(e, 1)
+                    ", each frequency bracketed to ±{} {}",
+                    fmt_sig(e, 1),
+                    match cert.frequency_brackets {
+                        Some(BracketsDoc { by_count: 0, .. }) =>
+                            "by its residual bound".to_string(),
+                        Some(BracketsDoc { by_residual: 0, .. }) | None =>
+                            "by further counts".to_string(),
+                        Some(b) => format!(
+                            "({} by residual bounds, {} by further counts)",
+                            b.by_residual, b.by_count
+                        ),
+                    }
                 )),
         )
         .unwrap();
