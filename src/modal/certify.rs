@@ -471,7 +471,8 @@ pub fn certify_values(
         if demoted {
             continue;
         }
-        let mut worst = 0.0f64;
+        // nothing returned: the tightest bracket holds vacuously, as it always has
+        let mut worst = if keep == 0 { VALUE_BRACKETS[0] } else { 0.0f64 };
         let mut check = ValueCheck::default();
         for i in (0..keep).filter(|&i| good[i]) {
             worst = worst.max(tight[i] / modes[i].lambda);
