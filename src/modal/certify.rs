@@ -204,10 +204,12 @@ impl ResidualBound {
         if !(below > d && above > d) {
             return eta;
         }
+        // (the exact denominators are μ − a + d and b − μ + d: these are the safe side)
         let up = (eta * eta + below * d) / (below - d);
         let down = (eta * eta + above * d) / (above - d);
         let eps = SAFETY * up.max(down);
-        if eps.is_nan() {
+        // the argument needs μ ± ε inside (a, b), so that only λ can lie in (α, β)
+        if eps.is_nan() || eps >= below.min(above) {
             eta
         } else {
             eta.min(eps)
@@ -443,15 +445,19 @@ pub fn certify_values(
         }
         // every mode left is now the only eigenvalue between its neighbours' intervals (or
         // the counted edges): its value is bounded to second order in η, or it is counted
+        let run_ending: HashMap<usize, RunBrackets> =
+            runs.iter().map(|r| (r.1, counted[r])).collect();
+        let run_starting: HashMap<usize, RunBrackets> =
+            runs.iter().map(|r| (r.0, counted[r])).collect();
         let edge_below = |i: usize| match i.checked_sub(1) {
             None => interval.sigma_lo,
             Some(j) if good[j] => hi_edge(j),
-            Some(j) => counted[runs.iter().find(|r| r.1 == j).expect("run")].hi,
+            Some(j) => run_ending[&j].hi,
         };
         let edge_above = |i: usize| match i + 1 {
             j if j == n => interval.sigma_hi,
             j if good[j] => lo_edge(j),
-            j => counted[runs.iter().find(|r| r.0 == j).expect("run")].lo,
+            j => run_starting[&j].lo,
         };
         let tight: Vec<f64> = (0..n)
             .map(|i| {

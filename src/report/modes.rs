@@ -225,8 +225,9 @@ impl ModesDoc {
                 },
                 modes_below_band: c.below_lo,
                 modes_below_top: c.below_hi,
-                // λ within a factor 1 ± e puts f within 1 − √(1 − e) ≥ √(1 + e) − 1
-                frequency_bracket_relative: c.value_bracket.map(|e| 1.0 - (1.0 - e).sqrt()),
+                // λ within a factor 1 ± e puts f within 1 − √(1 − e) ≥ √(1 + e) − 1 of it,
+                // formed without cancellation as e / (1 + √(1 − e)), a hair above e/2
+                frequency_bracket_relative: c.value_bracket.map(|e| e / (1.0 + (1.0 - e).sqrt())),
                 frequency_brackets: c.value_check.map(|v| BracketsDoc {
                     by_residual: v.by_residual,
                     by_count: v.by_count,
