@@ -5,6 +5,7 @@ use super::{emit, usage_error, Args};
 use crate::aeolian::severity::{self, Row, Severity, STRAIN_LIMIT_PP_MICROSTRAIN};
 use crate::error::Error;
 use crate::model::Model;
+use crate::report::Document;
 
 /// The help text of `spanfe help aeolian`.
 pub(super) const HELP: &str = "spanfe aeolian MODEL [--format table|csv|json] [--output FILE] [--plot FILE.svg]

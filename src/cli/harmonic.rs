@@ -11,6 +11,7 @@ use crate::mesh::MeshChoice;
 use crate::model::Model;
 use crate::plot::{Chart, Panel, Series};
 use crate::report::harmonic::{HarmonicDoc, SweepDoc};
+use crate::report::Document;
 
 /// Largest `--stations` accepted.
 const MAX_STATIONS: usize = 1_000_000;

@@ -8,6 +8,7 @@ use crate::error::{Error, InputError};
 use crate::modal::{Method, Request, Settings};
 use crate::modal_table;
 use crate::model::{MeshSettings, Model};
+use crate::report::Document;
 use crate::report::{self, Format};
 use clap::parser::ValueSource;
 use clap::{ArgAction, ArgMatches, CommandFactory};

@@ -4,6 +4,7 @@
 use super::{emit, usage_error, Args};
 use crate::error::Error;
 use crate::report::statics::StaticDoc;
+use crate::report::Document;
 use crate::statics::{self, StaticPoint};
 
 /// Stations of the sag profile when `--stations` is not given.

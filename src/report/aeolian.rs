@@ -6,7 +6,7 @@
 //! names the configuration); the per-device powers are in the JSON only. `damper` has one
 //! row per frequency.
 
-use super::{fmt_full, fmt_sig, Format};
+use super::{fmt_full, fmt_sig, Document, Format};
 use crate::aeolian::severity::{Configuration, Severity};
 use crate::banded::C64;
 use crate::model::Model;
@@ -54,18 +54,11 @@ impl<'a> AeolianDoc<'a> {
             summary: super::model_summary(model),
         }
     }
+}
 
-    /// The document in `format`.
-    pub fn render(&self, format: Format) -> String {
-        match format {
-            Format::Table => self.table(),
-            Format::Csv => self.csv(),
-            Format::Json => super::json_text(self),
-        }
-    }
-
+impl<'a> Document for AeolianDoc<'a> {
     /// The CSV (layout in the module docs).
-    pub fn csv(&self) -> String {
+    fn csv(&self) -> String {
         let mut o = String::from(CSV_HEADER);
         for c in &self.severity.configurations {
             for r in &c.rows {
@@ -104,7 +97,7 @@ impl<'a> AeolianDoc<'a> {
     }
 
     /// The table for reading.
-    pub fn table(&self) -> String {
+    fn table(&self) -> String {
         let s = self.severity;
         let mut o = String::new();
         let _ = writeln!(o, "{}", self.summary);

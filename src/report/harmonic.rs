@@ -11,7 +11,7 @@
 //! `NAME_absorber_amplitude_m, NAME_absorber_power_w` with an absorber), then
 //! `input_power_w`.
 
-use super::{csv_name, fmt_full, fmt_sig, truncate, Format};
+use super::{csv_name, fmt_full, fmt_sig, truncate, Document};
 use crate::fe::System;
 use crate::harmonic::{ConductorDamping, Harmonic, Response, Sweep};
 use crate::mesh::MeshChoice;
@@ -290,18 +290,11 @@ impl HarmonicDoc {
             },
         }
     }
+}
 
-    /// The document in `format`.
-    pub fn render(&self, format: Format) -> String {
-        match format {
-            Format::Table => self.table(),
-            Format::Csv => self.csv(),
-            Format::Json => super::json_text(self),
-        }
-    }
-
+impl Document for HarmonicDoc {
     /// The CSV (layout in the module docs).
-    pub fn csv(&self) -> String {
+    fn csv(&self) -> String {
         let mut out = String::from(
             "kind,name,x_m,amplitude_m,phase_rad,rms_displacement_m,rms_acceleration_m_s2,absorber_amplitude_m,absorber_phase_rad,absorber_power_w\n",
         );
@@ -345,7 +338,7 @@ impl HarmonicDoc {
     }
 
     /// The table for reading.
-    pub fn table(&self) -> String {
+    fn table(&self) -> String {
         let mut out = String::new();
         header(
             &mut out,
@@ -557,18 +550,11 @@ impl SweepDoc {
             },
         }
     }
+}
 
-    /// The document in `format`.
-    pub fn render(&self, format: Format) -> String {
-        match format {
-            Format::Table => self.table(),
-            Format::Csv => self.csv(),
-            Format::Json => super::json_text(self),
-        }
-    }
-
+impl Document for SweepDoc {
     /// The CSV (layout in the module docs).
-    pub fn csv(&self) -> String {
+    fn csv(&self) -> String {
         let mut out = String::from("frequency_hz");
         for p in &self.probes {
             let x = p.position_m;
@@ -611,7 +597,7 @@ impl SweepDoc {
     }
 
     /// The table for reading.
-    pub fn table(&self) -> String {
+    fn table(&self) -> String {
         let mut out = String::new();
         header(
             &mut out,

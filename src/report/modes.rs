@@ -8,7 +8,7 @@
 //! the mode with the most has: `node_1_m … node_K_m`, `antinode_1_m …`, `loop_1_m …`
 //! (a mode with fewer leaves the rest of its cells empty).
 
-use super::{csv_name, fmt_full, fmt_sig, truncate, Format};
+use super::{csv_name, fmt_full, fmt_sig, truncate, Document};
 use crate::modal::Request;
 use crate::modal_table::ModalTable;
 use crate::model::Model;
@@ -251,18 +251,11 @@ impl ModesDoc {
             },
         }
     }
+}
 
-    /// The document in `format`.
-    pub fn render(&self, format: Format) -> String {
-        match format {
-            Format::Table => self.table(),
-            Format::Csv => self.csv(),
-            Format::Json => super::json_text(self),
-        }
-    }
-
+impl Document for ModesDoc {
     /// The CSV (layout in the module docs).
-    pub fn csv(&self) -> String {
+    fn csv(&self) -> String {
         let mut out = String::from(
             "n,frequency_hz,string_hz,beam_hz,modal_mass_kg,estimated_relative_error,residual",
         );
@@ -320,7 +313,7 @@ impl ModesDoc {
     }
 
     /// The table for reading.
-    pub fn table(&self) -> String {
+    fn table(&self) -> String {
         let cx = &self.context;
         let mut out = cx.summary.clone();
         writeln!(

@@ -5,7 +5,7 @@
 //! `kind` column (`station` | `attachment`); columns `kind, name, x_m, sag_m, slope,
 //! tension_n, position_m, weight_n` (`name`, `position_m` and `weight_n` empty on stations).
 
-use super::{csv_name, fmt_full, fmt_sig, Format};
+use super::{csv_name, fmt_full, fmt_sig, Document};
 use crate::mesh::MeshChoice;
 use crate::model::Model;
 use crate::statics::{closed_form, NewtonRecord, Reaction, StaticPoint, StaticState};
@@ -242,18 +242,11 @@ impl StaticDoc {
             },
         }
     }
+}
 
-    /// The document in `format`.
-    pub fn render(&self, format: Format) -> String {
-        match format {
-            Format::Table => self.table(),
-            Format::Csv => self.csv(),
-            Format::Json => super::json_text(self),
-        }
-    }
-
+impl Document for StaticDoc {
     /// The CSV (layout in the module docs).
-    pub fn csv(&self) -> String {
+    fn csv(&self) -> String {
         let mut out = String::from("kind,name,x_m,sag_m,slope,tension_n,position_m,weight_n\n");
         for i in 0..self.x_m.len() {
             writeln!(
@@ -284,7 +277,7 @@ impl StaticDoc {
     }
 
     /// The table for reading.
-    pub fn table(&self) -> String {
+    fn table(&self) -> String {
         let cx = &self.context;
         let [length, h, m, ei] = cx.conductor;
         let mut out = String::new();
