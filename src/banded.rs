@@ -269,6 +269,8 @@ impl<S: Scalar> BandMatrix<S> {
             3 if self.n > 3 => mul3(&self.data, x, y),
             4 if self.n > 4 => mul4(&self.data, x, y),
             5 if self.n > 5 => mul5(&self.data, x, y),
+            6 if self.n > 6 => mul6(&self.data, x, y),
+            7 if self.n > 7 => mul7(&self.data, x, y),
             b => mul_any(b, &self.data, x, y),
         }
     }
@@ -423,6 +425,8 @@ impl<S: Scalar> BandLdl<S> {
             3 if self.n > 3 => solve3(&self.data, &self.inv_d, x),
             4 if self.n > 4 => solve4(&self.data, &self.inv_d, x),
             5 if self.n > 5 => solve5(&self.data, &self.inv_d, x),
+            6 if self.n > 6 => solve6(&self.data, &self.inv_d, x),
+            7 if self.n > 7 => solve7(&self.data, &self.inv_d, x),
             b => solve_any(b, &self.data, &self.inv_d, x),
         }
     }
@@ -644,7 +648,8 @@ fn blocked_solve<const B: usize>(data: &[f64], inv_d: &[f64], blocks: &[f64], x:
 
 // Band kernels. Row i of the band layout holds entries (i, i−b … i) at data[i·(b+1) ..
 // i·(b+1) + b + 1], the diagonal last. The `_any` versions take any b. The versions for
-// b = 3, 4 and 5 (the bare conductor, one with an absorber, the sagged conductor) do exactly
+// b = 3 to 7 (the bare conductor, one with an absorber, the quintic, the sagged conductor with
+// its axial bubbles, each with a device) do exactly
 // the same operations in the same order, so their results are bit-identical (a test holds
 // them to it), but carry the last b values of the recurrence in named locals. They are
 // written out by hand on purpose: a generic `[S; B]` window is kept on the stack by the
@@ -723,6 +728,47 @@ fn mul5<S: Scalar>(data: &[S], x: &[S], y: &mut [S]) {
         y1 = s;
     }
     (y[n - 5], y[n - 4], y[n - 3], y[n - 2], y[n - 1]) = (y5, y4, y3, y2, y1);
+}
+
+/// `mul_any` for b = 6 (the sagged conductor with its axial bubbles; the quintic with a device), n > 6.
+fn mul6<S: Scalar>(data: &[S], x: &[S], y: &mut [S]) {
+    let n = x.len();
+    mul_any(6, &data[..42], &x[..6], &mut y[..6]);
+    let (mut y6, mut y5, mut y4, mut y3, mut y2, mut y1) = (y[0], y[1], y[2], y[3], y[4], y[5]);
+    for (i, r) in data.chunks_exact(7).enumerate().skip(6) {
+        let (x6, x5, x4, x3, x2, x1) = (x[i - 6], x[i - 5], x[i - 4], x[i - 3], x[i - 2], x[i - 1]);
+        let xi = x[i];
+        let s = r[6] * xi + r[0] * x6 + r[1] * x5 + r[2] * x4 + r[3] * x3 + r[4] * x2 + r[5] * x1;
+        y[i - 6] = y6 + r[0] * xi;
+        y6 = y5 + r[1] * xi;
+        y5 = y4 + r[2] * xi;
+        y4 = y3 + r[3] * xi;
+        y3 = y2 + r[4] * xi;
+        y2 = y1 + r[5] * xi;
+        y1 = s;
+    }
+    (y[n - 6], y[n - 5], y[n - 4], y[n - 3], y[n - 2], y[n - 1]) = (y6, y5, y4, y3, y2, y1);
+}
+
+/// `mul_any` for b = 7 (the sagged conductor with a device), n > 7.
+fn mul7<S: Scalar>(data: &[S], x: &[S], y: &mut [S]) {
+    let n = x.len();
+    mul_any(7, &data[..56], &x[..7], &mut y[..7]);
+    let (mut y7, mut y6, mut y5, mut y4, mut y3, mut y2, mut y1) = (y[0], y[1], y[2], y[3], y[4], y[5], y[6]);
+    for (i, r) in data.chunks_exact(8).enumerate().skip(7) {
+        let (x7, x6, x5, x4, x3, x2, x1) = (x[i - 7], x[i - 6], x[i - 5], x[i - 4], x[i - 3], x[i - 2], x[i - 1]);
+        let xi = x[i];
+        let s = r[7] * xi + r[0] * x7 + r[1] * x6 + r[2] * x5 + r[3] * x4 + r[4] * x3 + r[5] * x2 + r[6] * x1;
+        y[i - 7] = y7 + r[0] * xi;
+        y7 = y6 + r[1] * xi;
+        y6 = y5 + r[2] * xi;
+        y5 = y4 + r[3] * xi;
+        y4 = y3 + r[4] * xi;
+        y3 = y2 + r[5] * xi;
+        y2 = y1 + r[6] * xi;
+        y1 = s;
+    }
+    (y[n - 7], y[n - 6], y[n - 5], y[n - 4], y[n - 3], y[n - 2], y[n - 1]) = (y7, y6, y5, y4, y3, y2, y1);
 }
 
 /// Solves L D Lᵀ x = rhs in place (`x` holds rhs), factor of half-bandwidth `b`.
@@ -863,6 +909,73 @@ fn solve5<S: Scalar>(data: &[S], inv_d: &[S], x: &mut [S]) {
     backward_tail(5, data, x);
 }
 
+/// `solve_any` for b = 6, n > 6.
+fn solve6<S: Scalar>(data: &[S], inv_d: &[S], x: &mut [S]) {
+    let n = x.len();
+    forward_head(6, data, x);
+    let (mut x6, mut x5, mut x4, mut x3, mut x2, mut x1) = (x[0], x[1], x[2], x[3], x[4], x[5]);
+    for (i, r) in data.chunks_exact(7).enumerate().skip(6) {
+        let s = x[i] - r[0] * x6 - r[1] * x5 - r[2] * x4 - r[3] * x3 - r[4] * x2 - r[5] * x1;
+        x[i] = s;
+        (x6, x5, x4, x3, x2, x1) = (x5, x4, x3, x2, x1, s);
+    }
+    for (xi, r) in x.iter_mut().zip(inv_d) {
+        *xi = *xi * *r;
+    }
+    let (mut a6, mut a5, mut a4, mut a3, mut a2, mut a1) =
+        (x[n - 7], x[n - 6], x[n - 5], x[n - 4], x[n - 3], x[n - 2]);
+    let mut xi = x[n - 1];
+    for i in (6..n).rev() {
+        let r = &data[7 * i..7 * i + 6];
+        x[i] = xi;
+        (xi, a1, a2, a3, a4, a5) = (
+            a1 - r[5] * xi,
+            a2 - r[4] * xi,
+            a3 - r[3] * xi,
+            a4 - r[2] * xi,
+            a5 - r[1] * xi,
+            a6 - r[0] * xi,
+        );
+        a6 = if i > 6 { x[i - 7] } else { S::zero() };
+    }
+    (x[5], x[4], x[3], x[2], x[1], x[0]) = (xi, a1, a2, a3, a4, a5);
+    backward_tail(6, data, x);
+}
+
+/// `solve_any` for b = 7, n > 7.
+fn solve7<S: Scalar>(data: &[S], inv_d: &[S], x: &mut [S]) {
+    let n = x.len();
+    forward_head(7, data, x);
+    let (mut x7, mut x6, mut x5, mut x4, mut x3, mut x2, mut x1) = (x[0], x[1], x[2], x[3], x[4], x[5], x[6]);
+    for (i, r) in data.chunks_exact(8).enumerate().skip(7) {
+        let s = x[i] - r[0] * x7 - r[1] * x6 - r[2] * x5 - r[3] * x4 - r[4] * x3 - r[5] * x2 - r[6] * x1;
+        x[i] = s;
+        (x7, x6, x5, x4, x3, x2, x1) = (x6, x5, x4, x3, x2, x1, s);
+    }
+    for (xi, r) in x.iter_mut().zip(inv_d) {
+        *xi = *xi * *r;
+    }
+    let (mut a7, mut a6, mut a5, mut a4, mut a3, mut a2, mut a1) =
+        (x[n - 8], x[n - 7], x[n - 6], x[n - 5], x[n - 4], x[n - 3], x[n - 2]);
+    let mut xi = x[n - 1];
+    for i in (7..n).rev() {
+        let r = &data[8 * i..8 * i + 7];
+        x[i] = xi;
+        (xi, a1, a2, a3, a4, a5, a6) = (
+            a1 - r[6] * xi,
+            a2 - r[5] * xi,
+            a3 - r[4] * xi,
+            a4 - r[3] * xi,
+            a5 - r[2] * xi,
+            a6 - r[1] * xi,
+            a7 - r[0] * xi,
+        );
+        a7 = if i > 7 { x[i - 8] } else { S::zero() };
+    }
+    (x[6], x[5], x[4], x[3], x[2], x[1], x[0]) = (xi, a1, a2, a3, a4, a5, a6);
+    backward_tail(7, data, x);
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -935,13 +1048,13 @@ mod tests {
     }
 
     #[test]
-    fn the_bandwidth_3_to_5_kernels_equal_the_general_ones_bit_for_bit() {
-        // b = 3 (the bare conductor), 4 (with an absorber) and 5 (sagged) take their own
-        // loops; they must do the same operations in the same order as the general ones, at
-        // every size from the smallest up
-        for (b, n) in [3, 4, 5]
+    fn the_bandwidth_3_to_7_kernels_equal_the_general_ones_bit_for_bit() {
+        // b = 3 to 7 take their own loops; they must do the same operations in the same
+        // order as the general ones, at every size from just above b up
+        for (b, n) in [3, 4, 5, 6, 7]
             .into_iter()
-            .flat_map(|b| [4, 5, 6, 7, 8, 9, 10, 31].map(|n| (b, n)))
+            .flat_map(|b| [4, 5, 6, 7, 8, 9, 10, 11, 12, 31].map(|n| (b, n)))
+            .filter(|&(b, n)| n > b)
         {
             let a = random_band(n, b, 11 + n as u64, 2.9);
             let x: Vec<f64> = (0..n).map(|i| (1.3 * i as f64).cos() - 0.2).collect();
