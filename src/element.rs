@@ -16,9 +16,120 @@
 //! all integrated exactly. The consistent geometric stiffness (not the string-only T/h
 //! "P-delta" form) keeps the element's frequency error of order h⁴ for every mix of
 //! tension and bending.
+//!
+//! The taut span may use the [`quintic`] element instead ([`Kind`], the `[mesh] element`
+//! key): the same nodal (w, θ) plus two interior bubble amplitudes per element. Whatever
+//! reads a field along the span goes through [`Kind`]'s functions, which give both elements
+//! in the quintic's local order (w₁, θ₁, w₂, θ₂, b₁, b₂), the cubic's bubble entries zero.
+
+pub mod quintic;
 
 /// A 4×4 element matrix in the local order (w₁, θ₁, w₂, θ₂).
 pub type Matrix4 = [[f64; 4]; 4];
+
+/// Most local unknowns of a taut element (the quintic's).
+pub const LOCAL: usize = 6;
+
+/// A 6×6 element matrix in the local order (w₁, θ₁, w₂, θ₂, b₁, b₂).
+pub type Matrix6 = [[f64; LOCAL]; LOCAL];
+
+/// The element of the taut span.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Kind {
+    /// Cubic Hermite: (w, θ) at the nodes (the default).
+    #[default]
+    Cubic,
+    /// C¹ quintic: (w, θ) at the nodes and two interior bubbles per element ([`quintic`]).
+    Quintic,
+}
+
+impl Kind {
+    /// The name the `[mesh] element` key spells.
+    pub fn name(self) -> &'static str {
+        match self {
+            Kind::Cubic => "cubic",
+            Kind::Quintic => "quintic",
+        }
+    }
+
+    /// The element named `name` (`"cubic"` or `"quintic"`), if any.
+    pub fn from_name(name: &str) -> Option<Kind> {
+        match name {
+            "cubic" => Some(Kind::Cubic),
+            "quintic" => Some(Kind::Quintic),
+            _ => None,
+        }
+    }
+
+    /// Interior unknowns per element: 0 (cubic) or 2 (quintic).
+    pub fn interior(self) -> usize {
+        match self {
+            Kind::Cubic => 0,
+            Kind::Quintic => 2,
+        }
+    }
+
+    /// Shape functions at ξ for an element of length `h` (m), local order
+    /// (w₁, θ₁, w₂, θ₂, b₁, b₂) (the cubic's bubble entries 0).
+    pub fn shape(self, xi: f64, h: f64) -> [f64; LOCAL] {
+        match self {
+            Kind::Cubic => pad(shape(xi, h)),
+            Kind::Quintic => quintic::shape(xi, h),
+        }
+    }
+
+    /// First derivatives d/dx of [`Kind::shape`].
+    pub fn shape_dx(self, xi: f64, h: f64) -> [f64; LOCAL] {
+        match self {
+            Kind::Cubic => pad(shape_dx(xi, h)),
+            Kind::Quintic => quintic::shape_dx(xi, h),
+        }
+    }
+
+    /// Second derivatives d²/dx² of [`Kind::shape`].
+    pub fn shape_dxx(self, xi: f64, h: f64) -> [f64; LOCAL] {
+        match self {
+            Kind::Cubic => pad(shape_dxx(xi, h)),
+            Kind::Quintic => quintic::shape_dxx(xi, h),
+        }
+    }
+
+    /// Consistent mass (kg …) of an element of length `h` (m), mass per length `m` (kg/m).
+    pub fn mass(self, h: f64, m: f64) -> Matrix6 {
+        match self {
+            Kind::Cubic => pad_matrix(mass(h, m)),
+            Kind::Quintic => quintic::mass(h, m),
+        }
+    }
+
+    /// Bending stiffness of an element of length `h` (m) and rigidity `ei` (N m²).
+    pub fn bending_stiffness(self, h: f64, ei: f64) -> Matrix6 {
+        match self {
+            Kind::Cubic => pad_matrix(bending_stiffness(h, ei)),
+            Kind::Quintic => quintic::bending_stiffness(h, ei),
+        }
+    }
+
+    /// Bending plus tension stiffness, `ei` (N m²), `t` (N), of an element of length `h` (m).
+    pub fn stiffness(self, h: f64, ei: f64, t: f64) -> Matrix6 {
+        match self {
+            Kind::Cubic => pad_matrix(stiffness(h, ei, t)),
+            Kind::Quintic => quintic::stiffness(h, ei, t),
+        }
+    }
+}
+
+fn pad(v: [f64; 4]) -> [f64; LOCAL] {
+    [v[0], v[1], v[2], v[3], 0.0, 0.0]
+}
+
+fn pad_matrix(m: Matrix4) -> Matrix6 {
+    let mut out = [[0.0; LOCAL]; LOCAL];
+    for a in 0..4 {
+        out[a][..4].copy_from_slice(&m[a]);
+    }
+    out
+}
 
 /// Hermite shape functions at ξ ∈ [0, 1] for an element of length `h` (m):
 /// `[N₁, N₂, N₃, N₄]`, multiplying (w₁, θ₁, w₂, θ₂).
@@ -104,26 +215,26 @@ pub fn stiffness(h: f64, ei: f64, t: f64) -> Matrix4 {
     k
 }
 
+/// Five-point Gauss–Legendre on [0, 1] as (ξ, weight): exact for polynomials of degree ≤ 9.
+pub fn gauss5() -> [(f64, f64); 5] {
+    let a = (245.0f64 - 14.0 * (70.0f64).sqrt()).sqrt() / 21.0;
+    let b = (245.0f64 + 14.0 * (70.0f64).sqrt()).sqrt() / 21.0;
+    let wa = (322.0 + 13.0 * 70f64.sqrt()) / 900.0;
+    let wb = (322.0 - 13.0 * 70f64.sqrt()) / 900.0;
+    let w0 = 128.0 / 225.0;
+    let map = |x: f64, w: f64| (0.5 * (x + 1.0), 0.5 * w);
+    [
+        map(-b, wb),
+        map(-a, wa),
+        map(0.0, w0),
+        map(a, wa),
+        map(b, wb),
+    ]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Five-point Gauss–Legendre on [0, 1]: exact for polynomials of degree ≤ 9.
-    fn gauss5() -> [(f64, f64); 5] {
-        let a = (245.0f64 - 14.0 * (70.0f64).sqrt()).sqrt() / 21.0;
-        let b = (245.0f64 + 14.0 * (70.0f64).sqrt()).sqrt() / 21.0;
-        let wa = (322.0 + 13.0 * 70f64.sqrt()) / 900.0;
-        let wb = (322.0 - 13.0 * 70f64.sqrt()) / 900.0;
-        let w0 = 128.0 / 225.0;
-        let map = |x: f64, w: f64| (0.5 * (x + 1.0), 0.5 * w);
-        [
-            map(-b, wb),
-            map(-a, wa),
-            map(0.0, w0),
-            map(a, wa),
-            map(b, wb),
-        ]
-    }
 
     fn integrate(h: f64, f: impl Fn(f64) -> Matrix4) -> Matrix4 {
         let mut out = [[0.0; 4]; 4];

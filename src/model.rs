@@ -80,6 +80,9 @@ pub struct MeshSettings {
     /// Put a mesh node at every attachment and force position (default true). When false the
     /// devices couple through the element shape functions wherever they fall.
     pub align_to_devices: bool,
+    /// The element of the taut span (`element = "cubic" | "quintic"`, default cubic); a
+    /// sagged (`[gravity]`) span has its own element and refuses the quintic.
+    pub element: crate::element::Kind,
 }
 
 impl MeshSettings {
@@ -123,6 +126,7 @@ impl Default for MeshSettings {
             elements: None,
             tolerance: Self::DEFAULT_TOLERANCE,
             align_to_devices: true,
+            element: crate::element::Kind::Cubic,
         }
     }
 }
@@ -320,7 +324,10 @@ impl Model {
             let right = read_support(&mut s, "right")?;
             (left, right)
         };
-        let mesh = match top.table("mesh", &["elements", "tolerance", "align_to_devices"])? {
+        let mesh = match top.table(
+            "mesh",
+            &["elements", "tolerance", "align_to_devices", "element"],
+        )? {
             Some(mut t) => read_mesh(&mut t)?,
             None => MeshSettings::default(),
         };
@@ -423,6 +430,7 @@ impl Model {
             // gravity prestress needs EA and a horizontal tension
             requirements(&model)?;
         }
+        quintic_requirements(&model)?;
         Ok(model)
     }
 
@@ -505,6 +513,36 @@ pub struct Prestressing {
     pub axial_rigidity_n: f64,
     /// Horizontal tension H at the supports (N).
     pub horizontal_tension_n: f64,
+}
+
+/// Checks that `model` may use the element its `[mesh] element` names: the quintic is for
+/// the taut span only, and its error estimate covers clamps and devices on the nodes, not
+/// (yet) Stockbridge clamps or devices off the nodes; each refusal is a `mesh.element` input
+/// error.
+pub fn quintic_requirements(model: &Model) -> Result<(), InputError> {
+    if model.mesh.element != crate::element::Kind::Quintic {
+        return Ok(());
+    }
+    let refuse = |why: &str| Err(InputError::new(&model.source, "mesh.element", why));
+    if model.gravity.is_some() {
+        return refuse(
+            "\"quintic\" is an element of the taut span: a [gravity] (sagged) span has its own \
+             element; remove the key or [gravity]",
+        );
+    }
+    if !model.stockbridges.is_empty() {
+        return refuse(
+            "\"quintic\" has no error estimate yet for a Stockbridge damper's clamp (its moment \
+             bends the conductor inside an element differently): use \"cubic\"",
+        );
+    }
+    if !model.mesh.align_to_devices && !model.attachments.is_empty() {
+        return refuse(
+            "\"quintic\" has no error estimate yet for devices off the nodes: keep \
+             align_to_devices = true, or use \"cubic\"",
+        );
+    }
+    Ok(())
 }
 
 /// Checks that `model` can be prestressed by gravity: a `[gravity]` table, an axial
@@ -748,10 +786,20 @@ fn read_mesh(t: &mut Fields<'_>) -> Result<MeshSettings, InputError> {
         None => MeshSettings::DEFAULT_TOLERANCE,
     };
     let align = t.boolean("align_to_devices")?.unwrap_or(true);
+    let element = match t.string("element")? {
+        Some(name) => crate::element::Kind::from_name(&name).ok_or_else(|| {
+            t.error(
+                "element",
+                &format!("unknown element \"{name}\": expected \"cubic\" or \"quintic\""),
+            )
+        })?,
+        None => crate::element::Kind::Cubic,
+    };
     Ok(MeshSettings {
         elements,
         tolerance,
         align_to_devices: align,
+        element,
     })
 }
 

@@ -1,8 +1,9 @@
 //! A point of the conductor seen through the shape functions of its element, and the
 //! blocks the devices at such points add to the system.
 //!
-//! A device at x couples through its host element's Hermite functions N(x), so that the
-//! conductor's displacement under it is w(x) = N(x)·u_e; it need not sit on a node:
+//! A device at x couples through its host element's shape functions N(x) (cubic Hermite,
+//! or the quintic's with its bubbles: [`crate::element::Kind`]), so that the conductor's
+//! displacement under it is w(x) = N(x)·u_e; it need not sit on a node:
 //!
 //! ```text
 //! in-span mass m_i:            M_ee += m_i N Nᵀ
@@ -28,7 +29,7 @@
 
 use super::dofs::{DofMap, Fields};
 use crate::banded::Scalar;
-use crate::element;
+use crate::element::LOCAL;
 use crate::mesh::Mesh;
 use crate::model::Model;
 use crate::sparse::SymCsc;
@@ -42,10 +43,11 @@ pub struct PointCoupling {
     pub element: usize,
     /// Local coordinate in the host element.
     pub xi: f64,
-    /// Global DOF of each of the element's (w₁, θ₁, w₂, θ₂), `None` where a support holds it.
-    pub dofs: [Option<usize>; 4],
+    /// Global DOF of each of the element's (w₁, θ₁, w₂, θ₂, b₁, b₂), `None` where a support
+    /// holds it and for the cubic's absent bubbles.
+    pub dofs: [Option<usize>; LOCAL],
     /// Shape-function values N(ξ) multiplying those DOFs.
-    pub weights: [f64; 4],
+    pub weights: [f64; LOCAL],
 }
 
 impl PointCoupling {
@@ -56,8 +58,8 @@ impl PointCoupling {
             x_m: x,
             element: e,
             xi,
-            dofs: dofs.element_dofs(e),
-            weights: element::shape(xi, mesh.element_length(e)),
+            dofs: dofs.local_dofs(e),
+            weights: dofs.element.shape(xi, mesh.element_length(e)),
         }
     }
 
@@ -82,12 +84,16 @@ impl PointCoupling {
     }
 
     /// The lower-triangle entries (i ≥ j, global) of `s · N Nᵀ`: a point mass or spring of
-    /// size `s` at this point. The element's unknowns are numbered in increasing order, so
-    /// local a ≥ b is global i ≥ j.
+    /// size `s` at this point, each pair of unknowns once.
     pub fn outer(&self, s: f64) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
-        (0..4).flat_map(move |a| {
+        (0..LOCAL).flat_map(move |a| {
             (0..=a).filter_map(move |b| match (self.dofs[a], self.dofs[b]) {
-                (Some(i), Some(j)) => Some((i, j, s * self.weights[a] * self.weights[b])),
+                // the bubbles are numbered before the element's right node
+                (Some(i), Some(j)) => Some((
+                    i.max(j),
+                    i.min(j),
+                    s * self.weights[a] * self.weights[b],
+                )),
                 _ => None,
             })
         })
@@ -101,14 +107,16 @@ pub struct ClampCoupling {
     /// The clamp point (displacement weights N(x)).
     pub point: PointCoupling,
     /// Slope weights N'(x) (1/m) on the same DOFs.
-    pub slope_weights: [f64; 4],
+    pub slope_weights: [f64; LOCAL],
 }
 
 impl ClampCoupling {
     /// The clamp at `x` (m) of the conductor meshed by `mesh` and numbered by `dofs`.
     pub fn at(mesh: &Mesh, dofs: &DofMap, x: f64) -> ClampCoupling {
         let point = PointCoupling::at(mesh, dofs, x);
-        let slope_weights = element::shape_dx(point.xi, mesh.element_length(point.element));
+        let slope_weights = dofs
+            .element
+            .shape_dx(point.xi, mesh.element_length(point.element));
         ClampCoupling {
             point,
             slope_weights,
@@ -132,7 +140,7 @@ impl ClampCoupling {
     pub fn arm_map(&self, tips: &[Option<usize>; 4], side: usize) -> [Vec<(usize, f64)>; 4] {
         let dir = if side == 0 { -1.0 } else { 1.0 };
         let pc = &self.point;
-        let on = |w: [f64; 4]| -> Vec<(usize, f64)> {
+        let on = |w: [f64; LOCAL]| -> Vec<(usize, f64)> {
             pc.dofs
                 .iter()
                 .zip(w)

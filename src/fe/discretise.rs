@@ -1,7 +1,8 @@
 //! The one door from a model and a mesh to a system: the only place that reads
 //! `model.gravity`.
 //!
-//! Without `[gravity]` the span is taut: (w, θ) Hermite elements under the tension T.
+//! Without `[gravity]` the span is taut: (w, θ) Hermite elements under the tension T, cubic
+//! or quintic (`[mesh] element`; the quintic adds two interior bubbles per element).
 //! With it, the static sag under the conductor's and the devices' weight is solved first
 //! ([`crate::statics`]), then the system is linearised about that state: K is each
 //! element's tangent (bending, the tension of each element, and the axial stiffness EA
@@ -134,17 +135,27 @@ impl Frame {
     }
 }
 
-/// The taut span: Hermite bending and tension stiffness, consistent mass.
+/// The taut span: Hermite bending and tension stiffness, consistent mass, on the cubic or
+/// the quintic element (`[mesh] element`).
 fn taut(model: &Model, mesh: Mesh) -> System {
     let c = &model.conductor;
+    let (ei, t, mu) = (c.flexural_rigidity_nm2, c.tension_n, c.mass_per_length_kg_m);
     let dofs = dofs::number(model, &mesh, Fields::Taut);
     let mut f = Frame::new(model, &mesh, &dofs);
     for e in 0..mesh.elements() {
         let h = mesh.element_length(e);
-        let d = dofs.element_dofs(e);
-        let kb = element::stiffness(h, c.flexural_rigidity_nm2, c.tension_n);
-        scatter::add_block(&mut f.k, &d, &kb);
-        scatter::add_block(&mut f.m, &d, &element::mass(h, c.mass_per_length_kg_m));
+        match dofs.element {
+            element::Kind::Cubic => {
+                let d = dofs.element_dofs(e);
+                scatter::add_block(&mut f.k, &d, &element::stiffness(h, ei, t));
+                scatter::add_block(&mut f.m, &d, &element::mass(h, mu));
+            }
+            element::Kind::Quintic => {
+                let d = dofs.local_dofs(e);
+                scatter::add_block(&mut f.k, &d, &element::quintic::stiffness(h, ei, t));
+                scatter::add_block(&mut f.m, &d, &element::quintic::mass(h, mu));
+            }
+        }
     }
     f.finish(model, mesh, dofs, c.tension_n, None)
 }

@@ -6,10 +6,13 @@
 //! host element starts at that node, in model order, then the arm tips of every Stockbridge
 //! damper hosted there (per damper: the left arm's tip w and θ, then the right arm's; a tip
 //! whose rotation carries no inertia has no θ unknown), and on the sagged dynamic system the
-//! axial bubble α of the element that starts there. Keeping each device and bubble next to
-//! its host element keeps the matrices banded: the half-bandwidth is 3 (taut), 6 (sagged; 5
-//! in the static problem, which condenses the bubbles), a few more with devices.
+//! axial bubble α of the element that starts there, or on a taut span of quintic elements
+//! ([`crate::element::quintic`]) the two interior bubbles (b₁, b₂) of that element. Keeping
+//! each device and bubble next to its host element keeps the matrices banded: the
+//! half-bandwidth is 3 (taut cubic), 5 (taut quintic), 6 (sagged; 5 in the static problem,
+//! which condenses the bubbles), a few more with devices.
 
+use crate::element::{self, Kind};
 use crate::mesh::Mesh;
 use crate::model::{Model, Support};
 
@@ -45,6 +48,11 @@ pub struct DofMap {
     /// left tip θ, right tip w, right tip θ), θ `None` for a tip without rotary inertia;
     /// all `None` in the static numbering (a damper hangs from its clamp as a weight).
     pub stockbridge: Vec<[Option<usize>; 4]>,
+    /// The element of the taut span's transverse field (cubic on a sagged numbering).
+    pub element: Kind,
+    /// Global indices of each element's interior bubbles (b₁, b₂) of the quintic; empty
+    /// for the cubic and the sagged span.
+    pub interior: Vec<[Option<usize>; 2]>,
 }
 
 impl DofMap {
@@ -60,6 +68,13 @@ impl DofMap {
     /// The global DOFs of element `e`'s (w₁, θ₁, w₂, θ₂).
     pub fn element_dofs(&self, e: usize) -> [Option<usize>; 4] {
         [self.w[e], self.theta[e], self.w[e + 1], self.theta[e + 1]]
+    }
+
+    /// The global DOFs of element `e`'s transverse field in the local order of
+    /// [`Kind::shape`], (w₁, θ₁, w₂, θ₂, b₁, b₂), the bubbles `None` for the cubic.
+    pub fn local_dofs(&self, e: usize) -> [Option<usize>; element::LOCAL] {
+        let [b1, b2] = self.interior.get(e).copied().unwrap_or([None, None]);
+        [self.w[e], self.theta[e], self.w[e + 1], self.theta[e + 1], b1, b2]
     }
 
     /// The global DOFs of element `e`'s (u₁, w₁, θ₁, u₂, w₂, θ₂) on a sagged numbering.
@@ -88,17 +103,19 @@ impl DofMap {
     }
 
     /// The element's DOFs of the element blocks the system assembles: (w₁, θ₁, w₂, θ₂)
-    /// taut, (u₁, w₁, θ₁, u₂, w₂, θ₂, α) on the sagged dynamic numbering,
+    /// taut cubic, (w₁, θ₁, w₂, θ₂, b₁, b₂) taut quintic, (u₁, w₁, θ₁, u₂, w₂, θ₂, α) on the sagged dynamic numbering,
     /// (u₁, w₁, θ₁, u₂, w₂, θ₂) on the static one.
     pub fn block_dofs(&self, e: usize) -> Vec<Option<usize>> {
         match self.fields() {
-            Fields::Taut => self.element_dofs(e).to_vec(),
+            Fields::Taut if self.interior.is_empty() => self.element_dofs(e).to_vec(),
+            Fields::Taut => self.local_dofs(e).to_vec(),
             Fields::Sagged if self.bubble.is_empty() => self.frame_dofs(e).to_vec(),
             Fields::Sagged => self.frame_dofs_with_bubble(e).to_vec(),
         }
     }
 
-    /// Number of conductor unknowns (excluding absorbers and Stockbridge arms).
+    /// Number of conductor unknowns (excluding absorbers and Stockbridge arms; the
+    /// quintic's bubbles are the conductor's).
     pub fn conductor_len(&self) -> usize {
         self.len
             - self.absorber.iter().flatten().count()
@@ -111,6 +128,8 @@ impl DofMap {
 /// bubble α is an unknown too, numbered after its first node (and that node's absorbers):
 /// condensed statically, it would leave longitudinal waves the linear bar's frequency error
 /// (kh)²/24; as an unknown, u is quadratic in the mass as in the stiffness, (kh)⁴/1440.
+/// A taut span of quintic elements (`model.mesh.element`) numbers each element's two
+/// interior bubbles there instead.
 pub fn number(model: &Model, mesh: &Mesh, fields: Fields) -> DofMap {
     build(model, mesh, fields, true, false)
 }
@@ -155,6 +174,12 @@ fn build(
     let bubbles = sagged && absorbers;
     let mut bubble = vec![None; if bubbles { nodes - 1 } else { 0 }];
     let mut stockbridge = vec![[None; 4]; model.stockbridges.len()];
+    let kind = if sagged {
+        Kind::Cubic
+    } else {
+        model.mesh.element
+    };
+    let mut interior = vec![[None; 2]; if kind.interior() > 0 { nodes - 1 } else { 0 }];
     for i in 0..nodes {
         let end = if i == 0 {
             Some(model.left)
@@ -192,6 +217,9 @@ fn build(
         if bubbles && i < last {
             bubble[i] = Some(take());
         }
+        if !interior.is_empty() && i < last {
+            interior[i] = [Some(take()), Some(take())];
+        }
     }
     DofMap {
         len: next,
@@ -201,6 +229,8 @@ fn build(
         u,
         bubble,
         stockbridge,
+        element: kind,
+        interior,
     }
 }
 

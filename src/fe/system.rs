@@ -130,6 +130,9 @@ impl System {
     }
 
     fn taut_energy(&self, u: &[f64]) -> f64 {
+        if self.dofs.element == element::Kind::Quintic {
+            return self.quintic_energy(u);
+        }
         // 3-point Gauss on [0, 1] (exact for the quartic (w')²): per point, the weight and
         // the slope's coefficients on the chord (w2 − w1)/h, θ1 and θ2
         let g = [0.5 - 0.5 * 0.6f64.sqrt(), 0.5, 0.5 + 0.5 * 0.6f64.sqrt()].map(|xi: f64| {
@@ -162,6 +165,36 @@ impl System {
         e
     }
 
+    /// [`System::taut_energy`] on quintic elements: the cubic curvature squared by
+    /// four-point Gauss (exact for degree 7) and the quartic slope squared by five-point
+    /// Gauss (degree 9), each from the element's own derivatives of its local values.
+    fn quintic_energy(&self, u: &[f64]) -> f64 {
+        let kind = self.dofs.element;
+        let dot = |a: [f64; element::LOCAL], b: &[f64; element::LOCAL]| -> f64 {
+            a.iter().zip(b).map(|(x, y)| x * y).sum()
+        };
+        let mut e = 0.0;
+        for el in 0..self.mesh.elements() {
+            let h = self.mesh.element_length(el);
+            let v = self.local_values(u, el);
+            if self.ei_nm2 != 0.0 {
+                let s: f64 = crate::frame::gauss4()
+                    .iter()
+                    .map(|&(xi, wt)| wt * dot(kind.shape_dxx(xi, h), &v).powi(2))
+                    .sum();
+                e += self.ei_nm2 * h * s;
+            }
+            if self.tension_n != 0.0 {
+                let s: f64 = element::gauss5()
+                    .iter()
+                    .map(|&(xi, wt)| wt * dot(kind.shape_dx(xi, h), &v).powi(2))
+                    .sum();
+                e += self.tension_n * h * s;
+            }
+        }
+        e
+    }
+
     /// Number of unknowns.
     pub fn len(&self) -> usize {
         self.dofs.len
@@ -183,9 +216,31 @@ impl System {
         self.coupling_at(x).displacement(u)
     }
 
-    /// Nodal (w, θ) of element `e` for the DOF vector `u` (zeros where held).
+    /// Nodal (w, θ) of element `e` for the DOF vector `u` (zeros where held). On quintic
+    /// elements these do not determine the field inside: read it through
+    /// [`System::local_values`] and the element's functions ([`System::field_at`]).
     pub fn element_values(&self, u: &[f64], e: usize) -> [f64; 4] {
         self.dofs.element_dofs(e).map(|d| d.map_or(0.0, |d| u[d]))
+    }
+
+    /// Element `e`'s local values (w₁, θ₁, w₂, θ₂, b₁, b₂) for the DOF vector `u` (zeros
+    /// where held, and the cubic's absent bubbles), the order of [`element::Kind::shape`].
+    pub fn local_values(&self, u: &[f64], e: usize) -> [f64; element::LOCAL] {
+        self.dofs.local_dofs(e).map(|d| d.map_or(0.0, |d| u[d]))
+    }
+
+    /// (w, w′, w″) (m, rad, 1/m) at local coordinate `xi` of element `e` for the DOF vector
+    /// `u`, through the element's own shape functions.
+    pub fn field_at(&self, u: &[f64], e: usize, xi: f64) -> (f64, f64, f64) {
+        let kind = self.dofs.element;
+        let h = self.mesh.element_length(e);
+        let v = self.local_values(u, e);
+        let dot = |n: [f64; element::LOCAL]| -> f64 { n.iter().zip(&v).map(|(a, b)| a * b).sum() };
+        (
+            dot(kind.shape(xi, h)),
+            dot(kind.shape_dx(xi, h)),
+            dot(kind.shape_dxx(xi, h)),
+        )
     }
 
     /// The bending stiffness K_b of the conductor alone (N/m …) on the transverse unknowns,
@@ -193,8 +248,17 @@ impl System {
     pub fn bending_stiffness(&self) -> SymCsc {
         let mut kb = SymCsc::zeros(self.k.pattern().clone());
         for e in 0..self.mesh.elements() {
-            let blk = element::bending_stiffness(self.mesh.element_length(e), self.ei_nm2);
-            scatter::add_block(&mut kb, &self.dofs.element_dofs(e), &blk);
+            let h = self.mesh.element_length(e);
+            match self.dofs.element {
+                element::Kind::Cubic => {
+                    let blk = element::bending_stiffness(h, self.ei_nm2);
+                    scatter::add_block(&mut kb, &self.dofs.element_dofs(e), &blk);
+                }
+                kind => {
+                    let blk = kind.bending_stiffness(h, self.ei_nm2);
+                    scatter::add_block(&mut kb, &self.dofs.local_dofs(e), &blk);
+                }
+            }
         }
         kb
     }

@@ -34,8 +34,8 @@ pub(super) struct MoverState {
     pub(super) yd: f64,
     pub(super) ydd: f64,
     /// K*⁻¹ e_d for the host element's DOFs (Woodbury only)
-    pub(super) z: [Vec<f64>; 4],
-    pub(super) zdofs: [Option<usize>; 4],
+    pub(super) z: [Vec<f64>; crate::element::LOCAL],
+    pub(super) zdofs: [Option<usize>; crate::element::LOCAL],
     pub(super) g: f64,
     pub(super) s: f64,
     pub(super) d: f64,
@@ -53,7 +53,7 @@ impl Transient {
             .zip(s.z.iter_mut())
             .map(|(d, z)| (*d, std::mem::take(z)))
             .collect();
-        for a in 0..4 {
+        for a in 0..s.pc.dofs.len() {
             let d = s.pc.dofs[a];
             s.zdofs[a] = d;
             let Some(d) = d else {
@@ -89,7 +89,7 @@ pub(super) fn woodbury(movers: &[MoverState], x: &mut [f64], cap: &mut [f64], h:
     // K*⁻¹ N_j evaluated at DOF d: Σ_b N_jb z_jb[d]
     let wj_at = |j: usize, d: usize| -> f64 {
         let s = &movers[j];
-        (0..4)
+        (0..s.zdofs.len())
             .filter(|&b| s.zdofs[b].is_some())
             .map(|b| s.pc.weights[b] * s.z[b][d])
             .sum()
@@ -99,7 +99,7 @@ pub(super) fn woodbury(movers: &[MoverState], x: &mut [f64], cap: &mut [f64], h:
         for j in 0..k {
             let si = &movers[i];
             let mut v = 0.0;
-            for a in 0..4 {
+            for a in 0..si.pc.dofs.len() {
                 if let Some(d) = si.pc.dofs[a] {
                     v += si.pc.weights[a] * wj_at(j, d);
                 }
@@ -126,7 +126,7 @@ pub(super) fn woodbury(movers: &[MoverState], x: &mut [f64], cap: &mut [f64], h:
         h[c] = s / cap[c * k + c];
     }
     for (j, s) in movers.iter().enumerate() {
-        for b in 0..4 {
+        for b in 0..s.zdofs.len() {
             if s.zdofs[b].is_some() {
                 let f = h[j] * s.pc.weights[b];
                 for (xi, zi) in x.iter_mut().zip(&s.z[b]) {

@@ -50,7 +50,7 @@ impl Transient {
                     ydd: 0.0,
                     pc,
                     z: Default::default(),
-                    zdofs: [None; 4],
+                    zdofs: [None; crate::element::LOCAL],
                     g: 0.0,
                     s: 0.0,
                     d: 0.0,
