@@ -605,7 +605,8 @@ fn with_parameters(model: &Model, p: Point) -> Model {
 
 /// ∫ w'² dx and ∫ w''² dx of the DOF vector `u` over the span, element by element: the
 /// slope squared by three-point Gauss (exact for the quartic), the linear curvature
-/// κ₁ + (κ₂ − κ₁)ξ in closed form, h/3 (κ₁² + κ₁κ₂ + κ₂²).
+/// κ₁ + (κ₂ − κ₁)ξ in closed form, h/3 (κ₁² + κ₁κ₂ + κ₂²); on quintic elements both by
+/// five-point Gauss.
 fn slope_and_curvature_integrals(sys: &crate::fe::System, u: &[f64]) -> (f64, f64) {
     let g = [
         (0.5 - 0.5 * 0.6f64.sqrt(), 5.0 / 18.0),
@@ -613,6 +614,18 @@ fn slope_and_curvature_integrals(sys: &crate::fe::System, u: &[f64]) -> (f64, f6
         (0.5 + 0.5 * 0.6f64.sqrt(), 5.0 / 18.0),
     ];
     let (mut slope2, mut curv2) = (0.0, 0.0);
+    if sys.dofs.element != crate::element::Kind::Cubic {
+        // the quintic's quartic slope and cubic curvature squared: five-point Gauss is exact
+        for e in 0..sys.mesh.elements() {
+            let h = sys.mesh.element_length(e);
+            for (xi, wt) in crate::element::gauss5() {
+                let (_, s, c) = sys.field_at(u, e, xi);
+                slope2 += wt * h * s * s;
+                curv2 += wt * h * c * c;
+            }
+        }
+        return (slope2, curv2);
+    }
     for e in 0..sys.mesh.elements() {
         let h = sys.mesh.element_length(e);
         let v = sys.element_values(u, e);

@@ -358,7 +358,7 @@ fn device_forces(model: &Model, sys: &System, mode: &modal::Mode) -> (AtPosition
 }
 
 /// What the mode `phi` shows of each clamped end's bending layer (see
-/// [`mesh::ClampLayer`]): the curvature of the end element's cubic there and, on a sagged
+/// [`mesh::ClampLayer`]): the curvature of the end element's polynomial there and, on a sagged
 /// span, the dynamic axial force there with the static curvature it acts on.
 fn clamp_layers(model: &Model, sys: &System, phi: &[f64]) -> Vec<mesh::ClampLayer> {
     let last = sys.mesh.elements() - 1;
@@ -371,12 +371,17 @@ fn clamp_layers(model: &Model, sys: &System, phi: &[f64]) -> Vec<mesh::ClampLaye
             continue;
         }
         let h = sys.mesh.element_length(e);
-        let [w1, t1, w2, t2] = sys.element_values(phi, e);
-        let chord = 6.0 * (w2 - w1) / h;
-        let curvature = if left {
-            (chord - 4.0 * t1 - 2.0 * t2) / h
+        let curvature = if sys.dofs.element == crate::element::Kind::Cubic {
+            let [w1, t1, w2, t2] = sys.element_values(phi, e);
+            let chord = 6.0 * (w2 - w1) / h;
+            if left {
+                (chord - 4.0 * t1 - 2.0 * t2) / h
+            } else {
+                (-chord + 2.0 * t1 + 4.0 * t2) / h
+            }
         } else {
-            (-chord + 2.0 * t1 + 4.0 * t2) / h
+            // the quintic's own w'' at the end node, bubbles included
+            sys.field_at(phi, e, if left { 0.0 } else { 1.0 }).2
         };
         // the dynamic axial force EA u' at the level clamp (the slope is zero there), u
         // the element's quadratic field, and the static curvature at the clamp

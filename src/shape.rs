@@ -1,12 +1,17 @@
-//! Reading a deflected shape: w(x) between nodes from the Hermite shape functions, its zero
-//! crossings (the *nodes* of a mode), the extremum of each loop between them (the
+//! Reading a deflected shape: w(x) between nodes from the element's shape functions, its
+//! zero crossings (the *nodes* of a mode), the extremum of each loop between them (the
 //! *antinodes*), and the loop lengths.
 //!
-//! Zero crossings and extrema are found inside each element from the element's own cubic,
-//! not from nodal values, so they are as accurate as the displacement field itself.
+//! Zero crossings and extrema are found inside each element from the element's own
+//! polynomial (the cubic, or the quintic with its bubbles), not from nodal values, so they
+//! are as accurate as the displacement field itself.
 
-use crate::element;
+use crate::element::{self, Kind};
 use crate::fe::System;
+
+/// An element's w(ξ) as coefficients of ascending powers of ξ, degree ≤ 5 (a cubic's top
+/// two zero).
+type Poly = [f64; 6];
 
 /// Where a shape crosses zero and peaks.
 #[derive(Debug, Clone, PartialEq)]
@@ -34,14 +39,27 @@ fn cubic(v: [f64; 4], h: f64) -> [f64; 4] {
     ]
 }
 
-fn eval(c: &[f64; 4], xi: f64) -> f64 {
-    ((c[3] * xi + c[2]) * xi + c[1]) * xi + c[0]
+/// The polynomial of element `e` of `sys` for the DOF vector `u`.
+fn element_poly(sys: &System, u: &[f64], e: usize) -> Poly {
+    let h = sys.mesh.element_length(e);
+    match sys.dofs.element {
+        Kind::Cubic => {
+            let c = cubic(sys.element_values(u, e), h);
+            [c[0], c[1], c[2], c[3], 0.0, 0.0]
+        }
+        Kind::Quintic => element::quintic::polynomial(&sys.local_values(u, e), h),
+    }
 }
 
-/// The sign change of the cubic `c` in [p, q], where it leaves the sign `s_lo`, by the
+fn eval(c: &Poly, xi: f64) -> f64 {
+    // with c₄ = c₅ = 0 every step is exact, so a cubic evaluates as its own Horner scheme
+    ((((c[5] * xi + c[4]) * xi + c[3]) * xi + c[2]) * xi + c[1]) * xi + c[0]
+}
+
+/// The sign change of the polynomial `c` in [p, q], where it leaves the sign `s_lo`, by the
 /// Illinois variant of regula falsi (superlinear, never leaves the bracket), to ~1e-15 of
 /// the element.
-fn root_in(c: &[f64; 4], p: f64, q: f64, s_lo: f64) -> f64 {
+fn root_in(c: &Poly, p: f64, q: f64, s_lo: f64) -> f64 {
     let (mut a, mut b) = (p, q);
     // signed so that fa > 0 ≥ fb on the bracket
     let (mut fa, mut fb) = (s_lo * eval(c, a), s_lo * eval(c, b));
@@ -77,11 +95,57 @@ fn root_in(c: &[f64; 4], p: f64, q: f64, s_lo: f64) -> f64 {
     0.5 * (a + b)
 }
 
-/// Roots of the derivative 3c3 ξ² + 2c2 ξ + c1 inside (0, 1).
-/// The stationary points of the cubic strictly inside (0, 1), ascending: `(points, count)`.
-fn stationary_points(c: &[f64; 4]) -> ([f64; 2], usize) {
-    let (a, b, cc) = (3.0 * c[3], 2.0 * c[2], c[1]);
-    let mut roots = [0.0; 2];
+/// The stationary points of the polynomial `c` strictly inside (0, 1), ascending:
+/// `(points, count)`; a cubic's from its derivative's closed form, a quintic's by
+/// [`roots_inside`] of its quartic derivative.
+fn stationary_points(c: &Poly) -> ([f64; 4], usize) {
+    if c[4] != 0.0 || c[5] != 0.0 {
+        return roots_inside(&derivative(c));
+    }
+    quadratic_roots(3.0 * c[3], 2.0 * c[2], c[1])
+}
+
+/// The coefficients of dc/dξ.
+fn derivative(c: &Poly) -> Poly {
+    [c[1], 2.0 * c[2], 3.0 * c[3], 4.0 * c[4], 5.0 * c[5], 0.0]
+}
+
+/// The simple roots of the polynomial `c` (degree ≤ 4) strictly inside (0, 1), ascending:
+/// the roots of its derivative cut (0, 1) into pieces on which it is monotone, and a piece
+/// whose ends differ in sign holds one root, found by [`root_in`]. (A double root, where the
+/// polynomial touches zero without changing sign, is no stationary point of the shape.)
+fn roots_inside(c: &Poly) -> ([f64; 4], usize) {
+    let scale: f64 = c.iter().map(|v| v.abs()).sum();
+    let top = (0..6).rev().find(|&k| c[k].abs() > 1e-14 * scale);
+    let cuts = match top {
+        None | Some(0) => return ([0.0; 4], 0),
+        Some(1 | 2) => {
+            let (r, n) = quadratic_roots(c[2], c[1], c[0]);
+            return ([r[0], r[1], 0.0, 0.0], n);
+        }
+        Some(_) => roots_inside(&derivative(c)),
+    };
+    let mut ends = [0.0; 6];
+    ends[1..=cuts.1].copy_from_slice(&cuts.0[..cuts.1]);
+    ends[cuts.1 + 1] = 1.0;
+    let mut roots = [0.0; 4];
+    let mut found = 0;
+    for w in ends[..cuts.1 + 2].windows(2) {
+        let (fa, fb) = (eval(c, w[0]), eval(c, w[1]));
+        if fa != 0.0 && fa.signum() != fb.signum() && found < 4 {
+            let x = root_in(c, w[0], w[1], fa.signum());
+            if x > 0.0 && x < 1.0 {
+                roots[found] = x;
+                found += 1;
+            }
+        }
+    }
+    (roots, found)
+}
+
+/// The roots of a ξ² + b ξ + cc strictly inside (0, 1), ascending: `(points, count)`.
+fn quadratic_roots(a: f64, b: f64, cc: f64) -> ([f64; 4], usize) {
+    let mut roots = [0.0; 4];
     let mut found = 0;
     let scale = a.abs() + b.abs() + cc.abs();
     if scale == 0.0 {
@@ -120,18 +184,18 @@ fn stationary_points(c: &[f64; 4]) -> ([f64; 2], usize) {
 pub fn features(sys: &System, u: &[f64]) -> ShapeFeatures {
     let mesh = &sys.mesh;
     let length = mesh.length();
-    // candidates: element cubics, extrema inside elements and at nodes
+    // candidates: element polynomials, extrema inside elements and at nodes
     // (x, w) in ascending x: each element's left node, then its stationary points
     let mut extrema: Vec<(f64, f64)> = Vec::with_capacity(3 * mesh.elements() + 1);
-    // per element: its cubic and the cuts 0 < … < 1 at its stationary points, between
+    // per element: its polynomial and the cuts 0 < … < 1 at its stationary points, between
     // which it is monotone (`cuts[..count]`)
-    let mut cubics: Vec<([f64; 4], [f64; 4], usize)> = Vec::with_capacity(mesh.elements());
+    let mut cubics: Vec<(Poly, [f64; 6], usize)> = Vec::with_capacity(mesh.elements());
     for e in 0..mesh.elements() {
         let h = mesh.element_length(e);
-        let c = cubic(sys.element_values(u, e), h);
+        let c = element_poly(sys, u, e);
         extrema.push((mesh.x[e], c[0]));
         let (inside, k) = stationary_points(&c);
-        let mut cuts = [0.0, 0.0, 0.0, 1.0];
+        let mut cuts = [0.0; 6];
         for (j, &xi) in inside[..k].iter().enumerate() {
             extrema.push((mesh.x[e] + xi * h, eval(&c, xi)));
             cuts[j + 1] = xi;
@@ -144,7 +208,7 @@ pub fn features(sys: &System, u: &[f64]) -> ShapeFeatures {
     let max_abs = extrema.iter().fold(0.0f64, |m, &(_, w)| m.max(w.abs()));
     let floor = 1e-9 * max_abs;
 
-    // zero crossings: scan element by element, subdividing each cubic at its stationary
+    // zero crossings: scan element by element, subdividing each polynomial at its stationary
     // points so that each piece is monotone and holds at most one root
     let mut nodes = Vec::new();
     let mut prev_sign = 0i8;
@@ -219,15 +283,10 @@ pub fn sample(sys: &System, u: &[f64], count: usize) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// Slope dw/dx at `x` for the DOF vector `u`.
+/// Slope dw/dx at `x` for the DOF vector `u`, through the element's shape functions.
 pub fn slope_at(sys: &System, u: &[f64], x: f64) -> f64 {
     let (e, xi) = sys.mesh.locate(x);
-    let d = element::shape_dx(xi, sys.mesh.element_length(e));
-    sys.element_values(u, e)
-        .iter()
-        .zip(d)
-        .map(|(v, n)| v * n)
-        .sum()
+    sys.field_at(u, e, xi).1
 }
 
 #[cfg(test)]
@@ -237,7 +296,7 @@ mod tests {
     #[test]
     fn roots_of_a_cubic_are_found_to_round_off() {
         // (ξ − 0.3)(ξ + 2)(ξ − 5) = ξ³ − 3.3ξ² − 9.1ξ + 3: one root, 0.3, in [0, 1]
-        let cubic = [3.0, -9.1, -3.3, 1.0];
+        let cubic = [3.0, -9.1, -3.3, 1.0, 0.0, 0.0];
         assert!(eval(&cubic, 0.3).abs() < 1e-12);
         let x = root_in(&cubic, 0.0, 1.0, 1.0);
         assert!((x - 0.3).abs() < 1e-14, "{x}");
@@ -251,10 +310,43 @@ mod tests {
         let h = 0.7;
         let v = [0.3, -1.2, 0.8, 2.0];
         let c = cubic(v, h);
+        let c = [c[0], c[1], c[2], c[3], 0.0, 0.0];
         for &xi in &[0.0, 0.3, 0.77, 1.0] {
             let n = element::shape(xi, h);
             let w: f64 = n.iter().zip(v).map(|(a, b)| a * b).sum();
             assert!((eval(&c, xi) - w).abs() < 1e-14);
+        }
+    }
+
+    #[test]
+    fn a_quintic_s_stationary_points_and_roots_are_found() {
+        // w = (ξ − 0.1)(ξ − 0.35)(ξ − 0.6)(ξ − 0.8)(ξ − 0.95): five roots in (0, 1), and
+        // four stationary points, one between each two
+        let r = [0.1, 0.35, 0.6, 0.8, 0.95];
+        let mut c: Poly = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        for x in r {
+            let mut n = [0.0; 6];
+            for k in 0..6 {
+                n[k] = -x * c[k] + if k > 0 { c[k - 1] } else { 0.0 };
+            }
+            c = n;
+        }
+        let (roots, n) = roots_inside(&derivative(&c));
+        assert_eq!(n, 4);
+        let d = derivative(&c);
+        for (k, &s) in roots[..n].iter().enumerate() {
+            assert!(s > r[k] && s < r[k + 1], "{k}: {s}");
+            assert!(eval(&d, s).abs() < 1e-14, "{s}");
+        }
+        let (sp, m) = stationary_points(&c);
+        assert_eq!((sp, m), (roots, n));
+        for k in 0..5 {
+            let (a, b) = (
+                if k == 0 { 0.0 } else { roots[k - 1] },
+                if k == 4 { 1.0 } else { roots[k] },
+            );
+            let x = root_in(&c, a, b, eval(&c, a).signum());
+            assert!((x - r[k]).abs() < 1e-14, "{k}: {x}");
         }
     }
 }

@@ -22,14 +22,15 @@ use std::f64::consts::PI;
 /// `omega2` (rad²/s²), for a conductor of tension `tension_n` (N), bending stiffness
 /// `ei_nm2` (N m²) and mass `m_kg_m` (kg/m): `left` for x = 0, else x = L.
 ///
-/// Read from the support's reaction moment, not from the cubic's second derivative: the
+/// Read from the support's reaction moment, not from the element's second derivative: the
 /// rotation row of the support element's (K − ω²M) u_e is the weak form's boundary term
-/// ∓EI w''(support), which converges as fast as the frequencies (the cubic's w'' is one
-/// order of h less accurate). Assumes no device inside the support's element (devices sit
-/// on nodes unless `[mesh] align_to_devices = false`). On a sagged system the row is the
-/// support element's own: its tangent and mass about the static state, with the axial
-/// unknowns and the bubble (tension and EI then come from the linearisation, not from the
-/// arguments), and the moment is divided by the linearisation's EI₀/ρ.
+/// ∓EI w''(support), which converges as fast as the frequencies (the element's w'' is
+/// of lower order), on cubic and quintic elements alike. Assumes no device inside the
+/// support's element (devices sit on nodes unless `[mesh] align_to_devices = false`). On
+/// a sagged system the row is the support element's own: its tangent and mass about the
+/// static state, with the axial unknowns and the bubble (tension and EI then come from the
+/// linearisation, not from the arguments), and the moment is divided by the
+/// linearisation's EI₀/ρ.
 pub fn support_curvature(
     sys: &System,
     u: &[f64],
@@ -55,12 +56,15 @@ pub fn support_curvature(
         let ei = lin.flexural_rigidity_nm2;
         return if left { -r / ei } else { r / ei };
     }
+    // the support element's own matrices (cubic or quintic) on its local values; θ₁ and θ₂
+    // are rows 1 and 3 of both elements' local order
     let h = sys.mesh.element_length(e);
-    let k = element::stiffness(h, ei_nm2, tension_n);
-    let mm = element::mass(h, m_kg_m);
-    let v = sys.element_values(u, e);
+    let kind = sys.dofs.element;
+    let k = kind.stiffness(h, ei_nm2, tension_n);
+    let mm = kind.mass(h, m_kg_m);
+    let v = sys.local_values(u, e);
     let row = if left { 1 } else { 3 };
-    let r: f64 = (0..4)
+    let r: f64 = (0..element::LOCAL)
         .map(|j| (k[row][j] - omega2 * mm[row][j]) * v[j])
         .sum();
     if left {

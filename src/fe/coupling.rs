@@ -89,11 +89,9 @@ impl PointCoupling {
         (0..LOCAL).flat_map(move |a| {
             (0..=a).filter_map(move |b| match (self.dofs[a], self.dofs[b]) {
                 // the bubbles are numbered before the element's right node
-                (Some(i), Some(j)) => Some((
-                    i.max(j),
-                    i.min(j),
-                    s * self.weights[a] * self.weights[b],
-                )),
+                (Some(i), Some(j)) => {
+                    Some((i.max(j), i.min(j), s * self.weights[a] * self.weights[b]))
+                }
                 _ => None,
             })
         })

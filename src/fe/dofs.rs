@@ -74,7 +74,14 @@ impl DofMap {
     /// [`Kind::shape`], (w₁, θ₁, w₂, θ₂, b₁, b₂), the bubbles `None` for the cubic.
     pub fn local_dofs(&self, e: usize) -> [Option<usize>; element::LOCAL] {
         let [b1, b2] = self.interior.get(e).copied().unwrap_or([None, None]);
-        [self.w[e], self.theta[e], self.w[e + 1], self.theta[e + 1], b1, b2]
+        [
+            self.w[e],
+            self.theta[e],
+            self.w[e + 1],
+            self.theta[e + 1],
+            b1,
+            b2,
+        ]
     }
 
     /// The global DOFs of element `e`'s (u₁, w₁, θ₁, u₂, w₂, θ₂) on a sagged numbering.
