@@ -58,6 +58,7 @@
 //! order in δ and dominates beside a damper.
 
 use crate::analytic;
+use crate::element::Kind;
 use crate::model::{Model, Support};
 
 /// Constant of the bending part of the error model (calibrated, see the tests).
@@ -84,10 +85,65 @@ pub const MIN_ELEMENTS: usize = 8;
 /// that would need more fails with [`MeshChoice::require_resolved`]'s message.
 pub const MAX_ELEMENTS: usize = crate::model::MeshSettings::MAX_ELEMENTS;
 
+/// Constant of the bending part of the quintic element's error model: the leading term of
+/// the best fit of a cubic to a smooth curvature over an element, ‖κ − P₃κ‖² ≈ C h⁸ ∫ (κ⁗)²
+/// with C = (4!)²/((8!)² · 9) = 1/25 401 600 (the cubic's 1/720 is the same fit by a line);
+/// the Bloch analysis of the element (tests) measures ½ C (kh)⁸ as kh → 0 and less beyond.
+pub const QUINTIC_ERROR_CONSTANT_BENDING: f64 = 1.0 / 25_401_600.0;
+/// Constant of the tension part of the quintic element's error model: the Bloch analysis
+/// (tests) measures ½ C (kh)¹⁰ with C → 2.08·10⁻¹⁰ as kh → 0, less beyond.
+pub const QUINTIC_ERROR_CONSTANT_TENSION: f64 = 2.1e-10;
+/// Largest kh the automatic mesh gives the quintic at its design frequency: up to it (and
+/// beyond, to 2.5) the Bloch analysis shows the error model bounding the element's
+/// dispersion; the Brillouin zone ends at π.
+pub const QUINTIC_MAX_KH: f64 = 2.0;
+
+/// What the error model knows of an element: its bending and tension constants and the
+/// order of its bending error, relative frequency error ½ (C_B (kh)^p · bending share +
+/// C_S (kh)^(p+2) · tension share).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rates {
+    /// Bending constant C_B.
+    pub bending: f64,
+    /// Tension constant C_S.
+    pub tension: f64,
+    /// Order p of the bending error in h (4 cubic, 8 quintic); the tension's is p + 2.
+    pub order: i32,
+}
+
+impl Rates {
+    /// The rates of the taut span's element `kind`.
+    pub fn of(kind: Kind) -> Rates {
+        match kind {
+            Kind::Cubic => Rates {
+                bending: ERROR_CONSTANT_BENDING,
+                tension: ERROR_CONSTANT_TENSION,
+                order: 4,
+            },
+            Kind::Quintic => Rates {
+                bending: QUINTIC_ERROR_CONSTANT_BENDING,
+                tension: QUINTIC_ERROR_CONSTANT_TENSION,
+                order: 8,
+            },
+        }
+    }
+
+    /// The rates of `model`'s element.
+    pub fn of_model(model: &Model) -> Rates {
+        Rates::of(model.mesh.element)
+    }
+}
+
 /// Estimated relative frequency error of a wave of wavenumber `k` (rad/m) on uniform
-/// elements of length `h` (m), tension `t` (N), bending rigidity `ei` (N m²): the bulk term
-/// of the error model.
+/// cubic elements of length `h` (m), tension `t` (N), bending rigidity `ei` (N m²): the bulk
+/// term of the error model.
 pub fn estimated_relative_error(k: f64, h: f64, t: f64, ei: f64) -> f64 {
+    estimated_relative_error_of(Kind::Cubic, k, h, t, ei)
+}
+
+/// [`estimated_relative_error`] on elements of kind `kind`.
+pub fn estimated_relative_error_of(kind: Kind, k: f64, h: f64, t: f64, ei: f64) -> f64 {
+    let r = Rates::of(kind);
     let kh = k * h;
     let bend = ei * k.powi(4);
     let tens = t * k * k;
@@ -95,8 +151,7 @@ pub fn estimated_relative_error(k: f64, h: f64, t: f64, ei: f64) -> f64 {
     if total <= 0.0 {
         return 0.0;
     }
-    0.5 * (bend * ERROR_CONSTANT_BENDING * kh.powi(4) + tens * ERROR_CONSTANT_TENSION * kh.powi(6))
-        / total
+    0.5 * (bend * r.bending * kh.powi(r.order) + tens * r.tension * kh.powi(r.order + 2)) / total
 }
 
 /// Constant of the sag part of the sagged element's error model (calibrated, see
@@ -121,7 +176,13 @@ pub const ERROR_CONSTANT_SAG: f64 = 6.0e-3;
 /// bending (up to 5.9·10⁻³ on mode 1 at 5 % sag).
 pub fn bulk_error(model: &Model, k: f64, h: f64) -> f64 {
     let c = &model.conductor;
-    let taut = estimated_relative_error(k, h, c.tension_n, c.flexural_rigidity_nm2);
+    let taut = estimated_relative_error_of(
+        model.mesh.element,
+        k,
+        h,
+        c.tension_n,
+        c.flexural_rigidity_nm2,
+    );
     match &model.gravity {
         None => taut,
         Some(g) => {
@@ -279,6 +340,9 @@ pub struct SizeField {
     pub h_layer_m: f64,
     /// Boundary-layer width ℓ_b = √(EI/T) (m); 0 without a layer.
     pub layer_width_m: f64,
+    /// Order p of the element's bending error (4 cubic, 8 quintic): the layer's grading
+    /// h_b e^{2d/(p ℓ_b)} keeps (h/ℓ_b)^p e^{−2d/ℓ_b} level (module docs).
+    pub order: i32,
     /// Sources of grading, sorted by position.
     pub layers: Vec<Layer>,
 }
@@ -290,6 +354,7 @@ impl SizeField {
             h_m,
             h_layer_m: h_m,
             layer_width_m: 0.0,
+            order: 4,
             layers: Vec::new(),
         }
     }
@@ -309,8 +374,8 @@ impl SizeField {
         }
         // exponential inside the layer while that grows no faster than the geometric ratio r
         // per element (a size growing by ln r per unit length, spaced at equal ∫ dx/h, gives
-        // ratio r; e^{d/2ℓ_b} does so while h ≤ 2ℓ_b ln r), linear at slope ln r beyond
-        let lb2 = 2.0 * self.layer_width_m;
+        // ratio r; e^{d/g}, g = pℓ_b/2, does so while h ≤ g ln r), linear at slope ln r beyond
+        let lb2 = 0.5 * f64::from(self.order) * self.layer_width_m;
         let slope = GRADING_RATIO.ln();
         let h_switch = (lb2 * slope).max(self.h_layer_m);
         let d_switch = lb2 * (h_switch / self.h_layer_m).ln();
@@ -541,10 +606,11 @@ pub struct ClampLayer {
 
 impl ClampLayer {
     /// The layer's relative frequency error on `mesh` for a mode of eigenvalue `lambda`
-    /// (rad²/s², the vector M-normalised so that its strain energy is λ/2): the cubic's
-    /// interpolation error of the layer's bending energy, ½ C_B EI Σ_e h_e⁴ ∫_e (v'')² / λ,
-    /// the module's bending constant C_B on each element's own length, over the elements
-    /// within 20 ℓ_b of the clamp. With A = 0 it is the a-priori clamp term with the mode's
+    /// (rad²/s², the vector M-normalised so that its strain energy is λ/2): the element's
+    /// interpolation error of the layer's bending energy, ½ C_B EI Σ_e h_e^p ∫_e (v⁽ᵖᐟ²⁾)² / λ
+    /// (the cubic: p = 4, v″; the quintic: p = 8, v⁗), the element's bending constant
+    /// C_B ([`Rates`]) on each element's own length, over the elements within 20 ℓ_b of the
+    /// clamp. With A = 0 it is the a-priori clamp term with the mode's
     /// own weight.
     /// `moments` are the mesh's at this clamp ([`LayerSums::moments_at`]).
     pub fn error(&self, model: &Model, moments: &[f64; 3], lambda: f64) -> f64 {
@@ -557,10 +623,16 @@ impl ClampLayer {
         let ei = model.conductor.flexural_rigidity_nm2;
         let a = -self.axial_force_n * self.static_curvature * lb / (2.0 * ei);
         let b = self.curvature;
-        // v'' = (p d + q) e^{−d/ℓ} with p = A/ℓ², q = B/ℓ² − 2A/ℓ
-        let (p, q) = (a / (lb * lb), b / (lb * lb) - 2.0 * a / lb);
+        // the n-th derivative of v, n = p/2 (v″ for the cubic, v⁗ for the quintic), is
+        // ±(p′ d + q) e^{−d/ℓ} with p′ = A/ℓⁿ, q = B/ℓⁿ − nA/ℓⁿ⁻¹
+        let rates = Rates::of_model(model);
+        let n = rates.order / 2;
+        let (p, q) = (
+            a / lb.powi(n),
+            b / lb.powi(n) - f64::from(n) * a / lb.powi(n - 1),
+        );
         let sum = p * p * moments[2] + 2.0 * p * q * moments[1] + q * q * moments[0];
-        let err = 0.5 * ERROR_CONSTANT_BENDING * ei * sum / lambda;
+        let err = 0.5 * rates.bending * ei * sum / lambda;
         if err.is_finite() {
             err.max(0.0)
         } else {
@@ -569,10 +641,10 @@ impl ClampLayer {
     }
 }
 
-/// Σ_e h_e⁴ ∫_e d^k e^{−2d/ℓ_b} dd, k = 0, 1, 2, over the elements within 20 ℓ_b of the clamp
-/// at `x0` (d the distance from it; four-point Gauss per element): what every mode's
-/// [`ClampLayer::error`] needs of the mesh.
-fn clamp_moments(mesh: &Mesh, x0: f64, lb: f64) -> [f64; 3] {
+/// Σ_e h_e^p ∫_e d^k e^{−2d/ℓ_b} dd, k = 0, 1, 2, over the elements within 20 ℓ_b of the
+/// clamp at `x0` (d the distance from it; four-point Gauss per element; p the element's
+/// [`Rates::order`]): what every mode's [`ClampLayer::error`] needs of the mesh.
+fn clamp_moments(mesh: &Mesh, x0: f64, lb: f64, order: i32) -> [f64; 3] {
     let reach = 20.0 * lb;
     let mut m = [0.0; 3];
     for e in 0..mesh.elements() {
@@ -584,7 +656,7 @@ fn clamp_moments(mesh: &Mesh, x0: f64, lb: f64) -> [f64; 3] {
         if d1 > reach {
             continue;
         }
-        let h4 = (x2 - x1).powi(4) * (d2 - d1);
+        let h4 = (x2 - x1).powi(order) * (d2 - d1);
         for (xi, wg) in crate::frame::gauss4() {
             let d = d1 + xi * (d2 - d1);
             let w = h4 * wg * (-2.0 * d / lb).exp();
@@ -601,6 +673,8 @@ fn clamp_moments(mesh: &Mesh, x0: f64, lb: f64) -> [f64; 3] {
 /// clamp's moments for [`ClampLayer::error`].
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct LayerSums {
+    /// The element's [`Rates::order`] the sums were formed for (0 in an empty table).
+    order: i32,
     sums: Vec<(f64, f64)>,
     moments: Vec<(f64, [f64; 3])>,
 }
@@ -627,11 +701,13 @@ impl LayerSums {
         xs.extend(&clamps);
         xs.sort_by(f64::total_cmp);
         xs.dedup();
+        let p = Rates::of_model(model).order;
         LayerSums {
-            sums: xs.iter().map(|&x| (x, layer_sum(mesh, x, lb))).collect(),
+            order: p,
+            sums: xs.iter().map(|&x| (x, layer_sum(mesh, x, lb, p))).collect(),
             moments: clamps
                 .iter()
-                .map(|&x| (x, clamp_moments(mesh, x, lb)))
+                .map(|&x| (x, clamp_moments(mesh, x, lb, p)))
                 .collect(),
         }
     }
@@ -642,7 +718,7 @@ impl LayerSums {
         self.moments
             .iter()
             .find(|m| m.0 == x)
-            .map_or_else(|| clamp_moments(mesh, x, lb), |m| m.1)
+            .map_or_else(|| clamp_moments(mesh, x, lb, self.order.max(4)), |m| m.1)
     }
 
     /// [`layer_sum`] at `x` (m), from the table or computed.
@@ -650,7 +726,7 @@ impl LayerSums {
         self.sums
             .iter()
             .find(|s| s.0 == x)
-            .map_or_else(|| layer_sum(mesh, x, lb), |s| s.1)
+            .map_or_else(|| layer_sum(mesh, x, lb, self.order.max(4)), |s| s.1)
     }
 }
 
@@ -735,24 +811,26 @@ pub fn layer_error_on_mesh(model: &Model, mesh: &Mesh, layers: &[Layer], f_hz: f
                 None => l.weight,
                 Some(md) => device_weight(model, md, f_hz),
             };
-            layer_term(model, f_hz, weight, layer_sum(mesh, l.x_m, lb))
+            let p = Rates::of_model(model).order;
+            layer_term(model, f_hz, weight, layer_sum(mesh, l.x_m, lb, p))
         })
         .sum()
 }
 
 /// One layer's term at `f_hz` with weight `weight` and [`layer_sum`] `sum`:
-/// ½ C_B (ℓ_b/L) T/(T + EI k²) · weight · sum.
+/// ½ C_B (ℓ_b/L) T/(T + EI k²) · weight · sum, C_B the element's ([`Rates`]).
 fn layer_term(model: &Model, f_hz: f64, weight: f64, sum: f64) -> f64 {
     let Some(lb) = layer_width(model) else {
         return 0.0;
     };
     let thin = thin_share(model, wavenumber(model, f_hz));
-    0.5 * ERROR_CONSTANT_BENDING * (lb / model.conductor.length_m) * thin * weight * sum
+    0.5 * Rates::of_model(model).bending * (lb / model.conductor.length_m) * thin * weight * sum
 }
 
-/// Σ_e (h_e/ℓ_b)⁴ (e^{−2d₁/ℓ_b} − e^{−2d₂/ℓ_b}) over the elements within 20 ℓ_b of `x0`
-/// (beyond, the energy density has decayed by e⁻⁴⁰), both sides.
-fn layer_sum(mesh: &Mesh, x0: f64, lb: f64) -> f64 {
+/// Σ_e (h_e/ℓ_b)^p (e^{−2d₁/ℓ_b} − e^{−2d₂/ℓ_b}) over the elements within 20 ℓ_b of `x0`
+/// (beyond, the energy density has decayed by e⁻⁴⁰), both sides; p the element's
+/// [`Rates::order`].
+fn layer_sum(mesh: &Mesh, x0: f64, lb: f64, order: i32) -> f64 {
     let reach = 20.0 * lb;
     let lo = mesh
         .x
@@ -773,7 +851,7 @@ fn layer_sum(mesh: &Mesh, x0: f64, lb: f64) -> f64 {
             } else {
                 g(0.0, x0 - a) + g(0.0, b - x0)
             };
-            ((b - a) / lb).powi(4) * w
+            ((b - a) / lb).powi(order) * w
         })
         .sum()
 }
@@ -813,7 +891,7 @@ pub fn device_layer_error(
         0.0
     };
     let layer = if lb > 0.0 && model.mesh.align_to_devices {
-        0.5 * ERROR_CONSTANT_BENDING * force_n * force_n * lb / (8.0 * t) * sum / lambda
+        0.5 * Rates::of_model(model).bending * force_n * force_n * lb / (8.0 * t) * sum / lambda
     } else {
         0.0
     };
@@ -851,10 +929,11 @@ pub fn off_node_moment_error(
 }
 
 /// Continuous estimate of one side's layer term for exponential grading from h_b up to h:
-/// (h_b/ℓ_b)⁴ (4 ln(h/h_b) + 1), times the prefactor of [`layer_error_on_mesh`].
-fn graded_side_error(hb: f64, h: f64, lb: f64) -> f64 {
+/// (h_b/ℓ_b)^p (p ln(h/h_b) + 1), p the element's [`Rates::order`], times the prefactor of
+/// [`layer_error_on_mesh`].
+fn graded_side_error(hb: f64, h: f64, lb: f64, order: i32) -> f64 {
     let hb = hb.min(h);
-    (hb / lb).powi(4) * (4.0 * (h / hb).ln() + 1.0)
+    (hb / lb).powi(order) * (f64::from(order) * (h / hb).ln() + 1.0)
 }
 
 /// The element length h_b at the layers' sources that keeps their sum within
@@ -876,9 +955,10 @@ fn layer_element_length(model: &Model, layers: &[Layer], h: f64, tol: f64, f_hz:
     if sides <= 0.0 {
         return h;
     }
-    let pre = 0.5 * ERROR_CONSTANT_BENDING * (lb / c.length_m) * thin * sides;
+    let rates = Rates::of_model(model);
+    let pre = 0.5 * rates.bending * (lb / c.length_m) * thin * sides;
     let budget = LAYER_SHARE * tol / ESTIMATE_SAFETY;
-    let err = |hb: f64| pre * graded_side_error(hb, h, lb);
+    let err = |hb: f64| pre * graded_side_error(hb, h, lb, rates.order);
     if err(h) <= budget {
         return h;
     }
@@ -909,6 +989,7 @@ fn build(model: &Model, elements: usize, tol: f64, f_hz: f64, grade: bool) -> (M
             h_m: h,
             h_layer_m: layer_element_length(model, &layers, h, tol, f_hz),
             layer_width_m: lb,
+            order: Rates::of_model(model).order,
             layers: layers.clone(),
         },
         _ => SizeField::uniform(h),
@@ -963,10 +1044,15 @@ pub fn choose(model: &Model, f_max_hz: f64) -> MeshChoice {
             let budget = (1.0 - LAYER_SHARE) * model.mesh.tolerance / ESTIMATE_SAFETY;
             // ε grows monotonically with h: bisect on the element count
             let err = |n: usize| bulk_error(model, k, length / n as f64);
+            // the quintic's model is measured up to kh = QUINTIC_MAX_KH
+            let kh_max = match model.mesh.element {
+                Kind::Cubic => f64::INFINITY,
+                Kind::Quintic => QUINTIC_MAX_KH,
+            };
             // (an error that is not ≤ the budget, NaN included, asks for more elements)
             let coarse = |n: usize| {
                 let e = err(n);
-                e.is_nan() || e > budget
+                e.is_nan() || e > budget || k * length / n as f64 > kh_max
             };
             let (mut lo, mut hi) = (MIN_ELEMENTS, MIN_ELEMENTS);
             while coarse(hi) && hi < MAX_ELEMENTS {
@@ -1034,6 +1120,7 @@ mod tests {
             h_m: 0.1,
             h_layer_m: 0.001,
             layer_width_m: 0.05,
+            order: 4,
             layers: vec![Layer {
                 x_m: 0.0,
                 weight: 1.0,
@@ -1063,5 +1150,124 @@ mod tests {
         }
         // a string's elements may be far shorter than a beam's
         assert!(shortest_element(0.02, 872.0, 0.0) < 1e-2 * shortest_element(0.02, 872.0, 150.0));
+    }
+}
+
+#[cfg(test)]
+mod bloch {
+    //! The discrete dispersion of an element on an infinite periodic mesh: the exact
+    //! relative frequency error of a wave, which the error model's bulk constants must bound.
+    use crate::element::Kind;
+
+    /// Solves the dense system `a x = b` (n ≤ 8) by elimination with partial pivoting.
+    fn solve(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Vec<f64> {
+        let n = b.len();
+        for c in 0..n {
+            let p = (c..n)
+                .max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))
+                .unwrap();
+            a.swap(c, p);
+            b.swap(c, p);
+            for r in c + 1..n {
+                let f = a[r][c] / a[c][c];
+                for k in c..n {
+                    a[r][k] -= f * a[c][k];
+                }
+                b[r] -= f * b[c];
+            }
+        }
+        let mut x = vec![0.0; n];
+        for r in (0..n).rev() {
+            let s: f64 = (r + 1..n).map(|k| a[r][k] * x[k]).sum();
+            x[r] = (b[r] - s) / a[r][r];
+        }
+        x
+    }
+
+    /// The relative frequency error ω_h/ω − 1 of the lowest branch at wavenumber `kh` (h = 1,
+    /// m = 1) for bending rigidity `ei` and tension `t`: the cell's unknowns are the node's
+    /// (w, θ) and the element's bubbles, the right node's (w, θ) the left's times e^{ikh};
+    /// the Hermitian 4×4 (2×2 cubic) pencil is written as its real double and its lowest
+    /// eigenvalue found by inverse iteration (the next branch is the folded one, far above
+    /// for kh ≤ 3) with a Rayleigh quotient.
+    pub fn relative_error(kind: Kind, kh: f64, ei: f64, t: f64) -> f64 {
+        let (k6, m6) = (kind.stiffness(1.0, ei, t), kind.mass(1.0, 1.0));
+        let cell = 2 + kind.interior();
+        // local a = Σ_c T[a][c] z_c with complex T: local (w1, θ1, w2, θ2, b1, b2)
+        let (c, s) = (kh.cos(), kh.sin());
+        let tmap = |a: usize| -> (usize, f64, f64) {
+            match a {
+                0 => (0, 1.0, 0.0),
+                1 => (1, 1.0, 0.0),
+                2 => (0, c, s),
+                3 => (1, c, s),
+                _ => (a - 2, 1.0, 0.0),
+            }
+        };
+        let locals: Vec<usize> = (0..4).chain(4..4 + kind.interior()).collect();
+        // Tᴴ A T as (re, im), then its real double [[re, −im], [im, re]]
+        let reduce = |a6: &crate::element::Matrix6| -> Vec<Vec<f64>> {
+            let (mut re, mut im) = (vec![vec![0.0; cell]; cell], vec![vec![0.0; cell]; cell]);
+            for &a in &locals {
+                for &b in &locals {
+                    let (i, ar, ai) = tmap(a);
+                    let (j, br, bi) = tmap(b);
+                    // conj(Tai) A_ab Tbj
+                    let (pr, pi) = (ar * br + ai * bi, ar * bi - ai * br);
+                    re[i][j] += a6[a][b] * pr;
+                    im[i][j] += a6[a][b] * pi;
+                }
+            }
+            let n = 2 * cell;
+            let mut out = vec![vec![0.0; n]; n];
+            for i in 0..cell {
+                for j in 0..cell {
+                    out[i][j] = re[i][j];
+                    out[i + cell][j + cell] = re[i][j];
+                    out[i][j + cell] = -im[i][j];
+                    out[i + cell][j] = im[i][j];
+                }
+            }
+            out
+        };
+        let (kr, mr) = (reduce(&k6), reduce(&m6));
+        let n = 2 * cell;
+        let mul = |a: &Vec<Vec<f64>>, x: &[f64]| -> Vec<f64> {
+            a.iter()
+                .map(|r| r.iter().zip(x).map(|(p, q)| p * q).sum())
+                .collect()
+        };
+        let dot = |x: &[f64], y: &[f64]| -> f64 { x.iter().zip(y).map(|(p, q)| p * q).sum() };
+        // start from the exact wave's nodal values, w = 1, θ = ik (cos part and sin part)
+        let mut x = vec![0.0; n];
+        x[0] = 1.0;
+        x[cell + 1] = kh;
+        for _ in 0..200 {
+            let y = solve(kr.clone(), mul(&mr, &x));
+            let norm = dot(&y, &mul(&mr, &y)).sqrt();
+            x = y.iter().map(|v| v / norm).collect();
+        }
+        let lambda = dot(&x, &mul(&kr, &x)) / dot(&x, &mul(&mr, &x));
+        let exact = ei * kh.powi(4) + t * kh * kh;
+        (lambda / exact).sqrt() - 1.0
+    }
+
+    #[test]
+    fn print_dispersion() {
+        for kh in [0.3, 0.5, 0.8, 1.0, 1.5, 2.0, 2.5, 3.0] {
+            let cb = relative_error(Kind::Cubic, kh, 1.0, 0.0);
+            let ct = relative_error(Kind::Cubic, kh, 0.0, 1.0);
+            let qb = relative_error(Kind::Quintic, kh, 1.0, 0.0);
+            let qt = relative_error(Kind::Quintic, kh, 0.0, 1.0);
+            let qm = relative_error(Kind::Quintic, kh, 1.0, kh * kh);
+            println!(
+                "{kh}: cubic {:.5e} {:.5e} quintic {:.5e} {:.5e} mixed {:.5e}",
+                cb / kh.powi(4),
+                ct / kh.powi(6),
+                qb / kh.powi(8),
+                qt / kh.powi(10),
+                qm
+            );
+        }
     }
 }
