@@ -97,6 +97,9 @@ pub const QUINTIC_ERROR_CONSTANT_TENSION: f64 = 2.1e-10;
 /// beyond, to 2.5) the Bloch analysis shows the error model bounding the element's
 /// dispersion; the Brillouin zone ends at π.
 pub const QUINTIC_MAX_KH: f64 = 2.0;
+/// Coefficient of the quintic's long-element share of a layer term, 1/(1 + c (h/ℓ_b)²) (see
+/// `long_element_share`).
+pub const QUINTIC_LONG_ELEMENT_FIT: f64 = 0.13;
 
 /// What the error model knows of an element: its bending and tension constants and the
 /// order of its bending error, relative frequency error ½ (C_B (kh)^p · bending share +
@@ -571,6 +574,46 @@ fn wavenumber(model: &Model, f_hz: f64) -> f64 {
     )
 }
 
+/// The quintic's correction of a layer term for the layer's own decay at ω² = `lambda`
+/// (rad²/s²); 1 for the cubic, whose constant was calibrated with ℓ_b.
+///
+/// A layer term is written with the static width ℓ_b = √(EI/T), but at ω the evanescent
+/// part of a clamped or forced tensioned beam decays as e^{−a d} with
+/// a² = q + √(q² + mω²/EI), q = T/2EI, beside the travelling wavenumber b (a² − b² = 1/ℓ_b²),
+/// and carries 1/(1 + β²), β = b/a, of the curvature the term reads (at a clamp the
+/// travelling part has the rest; at a device its static value). Its error
+/// ∝ h^p ∫ (κ^(p/2))² then grows by (a ℓ_b)^(p−1)/(1 + β²)². Against the exact clamped roots
+/// (the bench, 30 to 120 quintic elements) this predicts the measured growth of the
+/// non-bulk error from mode 1 to 7 within 15 % and bounds it above; for the cubic
+/// (p = 4) the same factor is smaller than its calibrated margin, and its model is left as
+/// calibrated.
+fn layer_decay_factor(model: &Model, lambda: f64) -> f64 {
+    if model.mesh.element == Kind::Cubic {
+        return 1.0;
+    }
+    let c = &model.conductor;
+    let (t, ei, m) = (c.tension_n, c.flexural_rigidity_nm2, c.mass_per_length_kg_m);
+    if !(t > 0.0 && ei > 0.0 && lambda > 0.0) {
+        return 1.0;
+    }
+    let q = t / (2.0 * ei);
+    let s = (q * q + m * lambda / ei).sqrt();
+    let (a2, b2) = (s + q, m * lambda / ei / (s + q));
+    let beta2 = b2 / a2;
+    let order = Rates::of_model(model).order;
+    let v = (a2 * ei / t).powf(0.5 * f64::from(order - 1)) / (1.0 + beta2).powi(2);
+    if v.is_finite() {
+        v.max(1.0)
+    } else {
+        1.0
+    }
+}
+
+/// ω² (rad²/s²) at `f_hz`.
+fn omega2(f_hz: f64) -> f64 {
+    (2.0 * std::f64::consts::PI * f_hz).powi(2)
+}
+
 /// T/(T + EI k²): the share of a mode's strain energy that a thin layer's reference takes.
 fn thin_share(model: &Model, k: f64) -> f64 {
     let c = &model.conductor;
@@ -632,12 +675,26 @@ impl ClampLayer {
             b / lb.powi(n) - f64::from(n) * a / lb.powi(n - 1),
         );
         let sum = p * p * moments[2] + 2.0 * p * q * moments[1] + q * q * moments[0];
-        let err = 0.5 * rates.bending * ei * sum / lambda;
+        let err = 0.5 * rates.bending * ei * sum / lambda * layer_decay_factor(model, lambda);
         if err.is_finite() {
             err.max(0.0)
         } else {
             0.0
         }
+    }
+}
+
+/// The share of its h → 0 limit that the quintic's (p = 8) layer error keeps on an element
+/// `t` layer widths long: the best cubic fit to e^{−d} over [0, t] misses
+/// (0.987, 0.966, 0.873, 0.610, 0.218, 0.025) of the limit C t⁸ ∫ e^{−2d} at
+/// t = (0.3, 0.5, 1, 2, 4, 8) (computed by Gauss–Legendre projection), which
+/// 1/(1 + 0.13 t²) bounds from above at every t; 1 for the cubic, whose model was calibrated
+/// without it.
+fn long_element_share(t: f64, order: i32) -> f64 {
+    if order == 4 {
+        1.0
+    } else {
+        1.0 / (1.0 + QUINTIC_LONG_ELEMENT_FIT * t * t)
     }
 }
 
@@ -656,7 +713,7 @@ fn clamp_moments(mesh: &Mesh, x0: f64, lb: f64, order: i32) -> [f64; 3] {
         if d1 > reach {
             continue;
         }
-        let h4 = (x2 - x1).powi(order) * (d2 - d1);
+        let h4 = (x2 - x1).powi(order) * (d2 - d1) * long_element_share((x2 - x1) / lb, order);
         for (xi, wg) in crate::frame::gauss4() {
             let d = d1 + xi * (d2 - d1);
             let w = h4 * wg * (-2.0 * d / lb).exp();
@@ -824,7 +881,12 @@ fn layer_term(model: &Model, f_hz: f64, weight: f64, sum: f64) -> f64 {
         return 0.0;
     };
     let thin = thin_share(model, wavenumber(model, f_hz));
-    0.5 * Rates::of_model(model).bending * (lb / model.conductor.length_m) * thin * weight * sum
+    0.5 * Rates::of_model(model).bending
+        * (lb / model.conductor.length_m)
+        * thin
+        * weight
+        * sum
+        * layer_decay_factor(model, omega2(f_hz))
 }
 
 /// Σ_e (h_e/ℓ_b)^p (e^{−2d₁/ℓ_b} − e^{−2d₂/ℓ_b}) over the elements within 20 ℓ_b of `x0`
@@ -851,7 +913,7 @@ fn layer_sum(mesh: &Mesh, x0: f64, lb: f64, order: i32) -> f64 {
             } else {
                 g(0.0, x0 - a) + g(0.0, b - x0)
             };
-            ((b - a) / lb).powi(order) * w
+            ((b - a) / lb).powi(order) * w * long_element_share((b - a) / lb, order)
         })
         .sum()
 }
@@ -892,6 +954,7 @@ pub fn device_layer_error(
     };
     let layer = if lb > 0.0 && model.mesh.align_to_devices {
         0.5 * Rates::of_model(model).bending * force_n * force_n * lb / (8.0 * t) * sum / lambda
+            * layer_decay_factor(model, lambda)
     } else {
         0.0
     };
@@ -956,7 +1019,12 @@ fn layer_element_length(model: &Model, layers: &[Layer], h: f64, tol: f64, f_hz:
         return h;
     }
     let rates = Rates::of_model(model);
-    let pre = 0.5 * rates.bending * (lb / c.length_m) * thin * sides;
+    let pre = 0.5
+        * rates.bending
+        * (lb / c.length_m)
+        * thin
+        * sides
+        * layer_decay_factor(model, omega2(f_hz));
     let budget = LAYER_SHARE * tol / ESTIMATE_SAFETY;
     let err = |hb: f64| pre * graded_side_error(hb, h, lb, rates.order);
     if err(h) <= budget {
@@ -1252,22 +1320,86 @@ mod bloch {
         (lambda / exact).sqrt() - 1.0
     }
 
+    /// The cubic's constants are the Bloch limits (½·C_B → 6.94·10⁻⁴, ½·C_S → 1.65·10⁻⁵):
+    /// the method reproduces what the cubic's model was calibrated on.
     #[test]
-    fn print_dispersion() {
-        for kh in [0.3, 0.5, 0.8, 1.0, 1.5, 2.0, 2.5, 3.0] {
-            let cb = relative_error(Kind::Cubic, kh, 1.0, 0.0);
-            let ct = relative_error(Kind::Cubic, kh, 0.0, 1.0);
-            let qb = relative_error(Kind::Quintic, kh, 1.0, 0.0);
-            let qt = relative_error(Kind::Quintic, kh, 0.0, 1.0);
-            let qm = relative_error(Kind::Quintic, kh, 1.0, kh * kh);
-            println!(
-                "{kh}: cubic {:.5e} {:.5e} quintic {:.5e} {:.5e} mixed {:.5e}",
-                cb / kh.powi(4),
-                ct / kh.powi(6),
-                qb / kh.powi(8),
-                qt / kh.powi(10),
-                qm
-            );
+    fn the_bloch_analysis_reproduces_the_cubic_constants() {
+        let kh = 0.3;
+        let b = relative_error(Kind::Cubic, kh, 1.0, 0.0) / kh.powi(4);
+        let t = relative_error(Kind::Cubic, kh, 0.0, 1.0) / kh.powi(6);
+        assert!(
+            (b / (0.5 * super::ERROR_CONSTANT_BENDING) - 1.0).abs() < 0.005,
+            "{b}"
+        );
+        assert!(
+            (t / (0.5 * super::ERROR_CONSTANT_TENSION) - 1.0).abs() < 0.04,
+            "{t}"
+        );
+    }
+
+    /// The quintic's model bounds its dispersion for every mix of bending and tension up to
+    /// kh = 2.5 (the automatic mesh stops at [`super::QUINTIC_MAX_KH`] = 2), and is tight as
+    /// kh → 0: within 2 % (bending) and 6 % (tension, still converging to its limit) at
+    /// kh = 0.5.
+    #[test]
+    fn the_quintic_error_model_bounds_its_bloch_dispersion() {
+        // EI k²/T from pure tension to pure bending (k = kh for h = 1)
+        let mixes = [(0.0, 1.0), (0.1, 1.0), (1.0, 1.0), (10.0, 1.0), (1.0, 0.0)];
+        let mut kh = 0.5;
+        while kh <= 2.5 + 1e-12 {
+            for (ratio, t) in mixes {
+                // EI k² = ratio · T (or EI = 1 for pure bending)
+                let ei = if t == 0.0 { 1.0 } else { ratio * t / (kh * kh) };
+                let actual = relative_error(Kind::Quintic, kh, ei, t);
+                let model = super::estimated_relative_error_of(Kind::Quintic, kh, 1.0, t, ei);
+                assert!(
+                    actual > 0.0 && actual <= model,
+                    "kh {kh}, EI {ei}, T {t}: actual {actual:e} > model {model:e}"
+                );
+                if kh == 0.5 && (t == 0.0 || ratio == 0.0) {
+                    let slack = if t == 0.0 { 1.02 } else { 1.06 };
+                    assert!(
+                        model <= slack * actual,
+                        "kh 0.5, EI {ei}: {model:e} vs {actual:e}"
+                    );
+                }
+            }
+            kh += 0.125;
+        }
+    }
+
+    /// The long-element share bounds the best cubic fit's error of e^{−d} over [0, t]
+    /// relative to the limit C t⁸ ∫₀ᵗ e^{−2d} (C = 1/25 401 600), and tends to 1 as t → 0.
+    #[test]
+    fn the_long_element_share_bounds_the_exact_fit_of_an_exponential() {
+        for t in [0.5, 0.75, 1.0, 2.0, 3.0, 4.0, 6.0, 8.0] {
+            // ∫ f² − Σ_k (2k+1)/t (∫ f P_k)² on [0, t], 32 pieces of five-point Gauss each
+            let (mut ff, mut c) = (0.0, [0.0f64; 4]);
+            for piece in 0..32 {
+                for (x, w) in crate::element::gauss5() {
+                    let d = t * (piece as f64 + x) / 32.0;
+                    let (f, wt, y) = ((-d).exp(), w * t / 32.0, 2.0 * d / t - 1.0);
+                    let p = [
+                        1.0,
+                        y,
+                        0.5 * (3.0 * y * y - 1.0),
+                        0.5 * (5.0 * y * y * y - 3.0 * y),
+                    ];
+                    ff += wt * f * f;
+                    for k in 0..4 {
+                        c[k] += wt * f * p[k];
+                    }
+                }
+            }
+            let fit: f64 = (0..4).map(|k| (2 * k + 1) as f64 / t * c[k] * c[k]).sum();
+            let limit =
+                super::QUINTIC_ERROR_CONSTANT_BENDING * t.powi(8) * 0.5 * (1.0 - (-2.0 * t).exp());
+            let share = (ff - fit) / limit;
+            let bound = super::long_element_share(t, 8);
+            assert!(share <= bound && share > 0.0, "t {t}: {share} > {bound}");
+            if t <= 1.0 {
+                assert!(bound - share < 0.02, "t {t}: {share} vs {bound}");
+            }
         }
     }
 }
