@@ -32,6 +32,21 @@
 //! prints is [`ESTIMATE_SAFETY`] × (ε_bulk at the longest element + every layer's ε_layer on
 //! the actual mesh), and the automatic mesh keeps that within the tolerance.
 //!
+//! ## The quintic element
+//!
+//! On quintic elements ([`crate::element::quintic`], `[mesh] element = "quintic"`) the same
+//! model holds with the element's own orders and constants ([`Rates`]): bulk
+//! ½ (C_B (kh)⁸ · bending + C_S (kh)¹⁰ · tension), C_B = 1/25 401 600 (a cubic's best fit to a
+//! smooth curvature) and C_S = 2.1·10⁻¹⁰, both bounding the element's Bloch dispersion up to
+//! kh = 2.5 (tests; the automatic mesh stops at [`QUINTIC_MAX_KH`]); each layer term with
+//! (h_e/ℓ_b)⁸ and the sixth derivative of the layer, times two corrections the cubic's
+//! calibration did without: the layer's own decay e^{−a d} at the mode's frequency instead of
+//! the static e^{−d/ℓ_b} (`layer_decay_factor`), and the share of the h → 0 limit that an
+//! element longer than ℓ_b keeps (`long_element_share`). The grading follows
+//! h_b e^{d/(4ℓ_b)}, which keeps (h/ℓ_b)⁸ e^{−2d/ℓ_b} level as e^{d/(2ℓ_b)} does for the
+//! cubic. Against exact solutions (tests/quintic.rs) the printed estimate is 1.3–1.7 times
+//! the actual error.
+//!
 //! ## The mesh
 //!
 //! Node spacing follows a size field h(x) = min(h, h_b · e^{d/(2ℓ_b)}), d the distance to the

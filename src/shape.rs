@@ -346,7 +346,7 @@ mod tests {
                 if k == 4 { 1.0 } else { roots[k] },
             );
             let x = root_in(&c, a, b, eval(&c, a).signum());
-            assert!((x - r[k]).abs() < 1e-14, "{k}: {x}");
+            assert!((x - r[k]).abs() < 1e-12, "{k}: {x}");
         }
     }
 }

@@ -135,7 +135,7 @@ fn bending_mode_converges_at_order_eight() {
     for w in errs.windows(2) {
         let order = (w[0] / w[1]).log2();
         assert!(
-            order >= 7.5 && order <= 8.5,
+            (7.5..=8.5).contains(&order),
             "errors {errs:?}: order {order}"
         );
     }
