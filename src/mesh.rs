@@ -44,7 +44,7 @@
 //! the static e^{−d/ℓ_b} (`layer_decay_factor`), and the share of the h → 0 limit that an
 //! element longer than ℓ_b keeps (`long_element_share`). The grading follows
 //! h_b e^{d/(4ℓ_b)}, which keeps (h/ℓ_b)⁸ e^{−2d/ℓ_b} level as e^{d/(2ℓ_b)} does for the
-//! cubic. Against exact solutions (tests/quintic.rs) the printed estimate is 1.3–1.7 times
+//! cubic. Against exact solutions (tests/quintic.rs) the printed estimate is 1.3–1.9 times
 //! the actual error.
 //!
 //! ## The mesh
@@ -599,9 +599,9 @@ fn wavenumber(model: &Model, f_hz: f64) -> f64 {
 /// travelling part has the rest; at a device its static value). Its error
 /// ∝ h^p ∫ (κ^(p/2))² then grows by (a ℓ_b)^(p−1)/(1 + β²)². Against the exact clamped roots
 /// (the bench, 30 to 120 quintic elements) this predicts the measured growth of the
-/// non-bulk error from mode 1 to 7 within 15 % and bounds it above; for the cubic
-/// (p = 4) the same factor is smaller than its calibrated margin, and its model is left as
-/// calibrated.
+/// non-bulk error from mode 1 to 7 (1× to 11×) and bounds it, at most 30 % above. The
+/// cubic's model, calibrated with ℓ_b against the same roots, is left as it was: its layer
+/// term decides only the low modes, where β is small.
 fn layer_decay_factor(model: &Model, lambda: f64) -> f64 {
     if model.mesh.element == Kind::Cubic {
         return 1.0;

@@ -91,22 +91,25 @@ fn drake_band_estimate_bounds_the_actual_error_within_two() {
     check_bound(&t, exact, "Drake --band 3:150");
 }
 
-/// The bench with the robot (an in-span mass carrying an absorber): against the exact
-/// dynamic-stiffness solution of the same model.
+/// The bench with the robot (`models/bench-final-robot.toml`: an in-span mass carrying an
+/// absorber), pinned as shipped and clamped: against the exact dynamic-stiffness solution of
+/// the same model.
 #[test]
 fn bench_with_robot_estimate_bounds_the_actual_error_within_two() {
-    for ends in [("pinned", "pinned"), ("clamped", "clamped")] {
-        let m = model(&format!(
-            "[conductor]\nlength = 7.32\nmass_per_length = 0.3493\ntension = 872.0\n\
-             diameter = 0.0144\nyoungs_modulus = 71e9\n\
-             [supports]\nleft = \"{}\"\nright = \"{}\"\n{QUINTIC}\
-             [[attachments]]\nname = \"robot\"\nposition = 2.0\nmass = 0.404\n\
-             absorber = {{ mass = 0.281, stiffness = 1000.0, damping = 0.0 }}\n",
-            ends.0, ends.1
-        ));
+    let mut m = Model::from_file(std::path::Path::new("models/bench-final-robot.toml")).unwrap();
+    m.mesh.element = spanfe::element::Kind::Quintic;
+    for clamped in [false, true] {
+        if clamped {
+            m.left = spanfe::model::Support::Clamped;
+            m.right = spanfe::model::Support::Clamped;
+        }
         let t = table(&m, Request::Lowest(12));
         let ex = exact::natural_frequencies_hz(&m, 12);
-        check_bound(&t, |n| ex[n - 1], &format!("bench + robot {ends:?}"));
+        check_bound(
+            &t,
+            |n| ex[n - 1],
+            &format!("bench + robot, clamped {clamped}"),
+        );
     }
 }
 
