@@ -288,4 +288,35 @@ mod tests {
         assert_eq!(st.u[4], Some(10));
         assert_eq!(st.absorber, vec![None, None]);
     }
+
+    #[test]
+    fn quintic_bubbles_follow_their_element_s_left_node_and_its_devices() {
+        let mut m = model("pinned", "clamped");
+        m.mesh.element = Kind::Quintic;
+        let mesh = Mesh::uniform(4.0, 4);
+        // θ₀ b b | w₁ θ₁ y b b | w₂ θ₂ b b | w₃ θ₃ b b | (clamped end holds both)
+        let d = number(&m, &mesh, Fields::Taut);
+        assert_eq!(d.len, 16);
+        assert_eq!(d.theta, vec![Some(0), Some(4), Some(9), Some(13), None]);
+        assert_eq!(d.absorber, vec![Some(5), None]);
+        assert_eq!(
+            d.interior,
+            vec![
+                [Some(1), Some(2)],
+                [Some(6), Some(7)],
+                [Some(10), Some(11)],
+                [Some(14), Some(15)]
+            ]
+        );
+        assert_eq!(d.conductor_len(), 15);
+        assert_eq!(
+            d.local_dofs(1),
+            [Some(3), Some(4), Some(8), Some(9), Some(6), Some(7)]
+        );
+        // half-bandwidth 5 on a bare element (w₁ … θ₂ span six consecutive unknowns)
+        let e = d.local_dofs(2).map(|x| x.unwrap());
+        assert_eq!(e.iter().max().unwrap() - e.iter().min().unwrap(), 5);
+        // the sagged numbering has no quintic bubbles whatever the key says
+        assert!(number(&m, &mesh, Fields::Sagged).interior.is_empty());
+    }
 }

@@ -1,6 +1,7 @@
 //! The one sparse pattern and the one symmetric scatter of element and device blocks.
 //!
-//! The pattern holds every element's block (4×4 on (w, θ) taut, 7×7 on (u, w, θ) and the
+//! The pattern holds every element's block (4×4 on (w, θ) taut, 6×6 on (w, θ) and the two
+//! bubbles of the taut quintic, 7×7 on (u, w, θ) and the
 //! axial bubble sagged, 6×6 on the static problem's (u, w, θ)), every absorber with its
 //! host element's transverse unknowns and every Stockbridge damper's arm tips with theirs,
 //! so that K, M and every
