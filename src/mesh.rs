@@ -146,9 +146,20 @@ impl Rates {
         }
     }
 
-    /// The rates of `model`'s element.
+    /// The rates of `model`'s element ([`element_of`]).
     pub fn of_model(model: &Model) -> Rates {
-        Rates::of(model.mesh.element)
+        Rates::of(element_of(model))
+    }
+}
+
+/// The element `model`'s transverse field is discretised with: its `[mesh] element` on the
+/// taut span; the cubic on the sagged one, whose frame element interpolates w as the cubic
+/// does (a `[gravity]` model refuses the quintic, but a model changed in code may carry both).
+pub fn element_of(model: &Model) -> Kind {
+    if model.gravity.is_some() {
+        Kind::Cubic
+    } else {
+        model.mesh.element
     }
 }
 
@@ -195,7 +206,7 @@ pub const ERROR_CONSTANT_SAG: f64 = 6.0e-3;
 pub fn bulk_error(model: &Model, k: f64, h: f64) -> f64 {
     let c = &model.conductor;
     let taut = estimated_relative_error_of(
-        model.mesh.element,
+        element_of(model),
         k,
         h,
         c.tension_n,
@@ -603,7 +614,7 @@ fn wavenumber(model: &Model, f_hz: f64) -> f64 {
 /// cubic's model, calibrated with ℓ_b against the same roots, is left as it was: its layer
 /// term decides only the low modes, where β is small.
 fn layer_decay_factor(model: &Model, lambda: f64) -> f64 {
-    if model.mesh.element == Kind::Cubic {
+    if element_of(model) == Kind::Cubic {
         return 1.0;
     }
     let c = &model.conductor;
@@ -1128,7 +1139,7 @@ pub fn choose(model: &Model, f_max_hz: f64) -> MeshChoice {
             // ε grows monotonically with h: bisect on the element count
             let err = |n: usize| bulk_error(model, k, length / n as f64);
             // the quintic's model is measured up to kh = QUINTIC_MAX_KH
-            let kh_max = match model.mesh.element {
+            let kh_max = match element_of(model) {
                 Kind::Cubic => f64::INFINITY,
                 Kind::Quintic => QUINTIC_MAX_KH,
             };
