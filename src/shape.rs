@@ -123,6 +123,7 @@ fn roots_inside(c: &Poly) -> ([f64; 4], usize) {
             let (r, n) = quadratic_roots(c[2], c[1], c[0]);
             return ([r[0], r[1], 0.0, 0.0], n);
         }
+        Some(n) if one_signed(c, n) => return ([0.0; 4], 0),
         Some(_) => roots_inside(&derivative(c)),
     };
     let mut ends = [0.0; 6];
@@ -141,6 +142,25 @@ fn roots_inside(c: &Poly) -> ([f64; 4], usize) {
         }
     }
     (roots, found)
+}
+
+/// True when the polynomial `c` of degree `n` (≤ 5) has Bernstein coefficients on [0, 1] of
+/// one strict sign: it then has no root there (it lies in their convex hull), which settles
+/// most elements of a smooth mode without the recursion of [`roots_inside`].
+fn one_signed(c: &Poly, n: usize) -> bool {
+    // b_i = Σ_{j ≤ i} C(i, j)/C(n, j) c_j
+    let binom = |a: usize, b: usize| -> f64 {
+        (0..b).fold(1.0, |acc, k| acc * (a - k) as f64 / (k + 1) as f64)
+    };
+    let mut sign = 0.0f64;
+    for i in 0..=n {
+        let b: f64 = (0..=i).map(|j| binom(i, j) / binom(n, j) * c[j]).sum();
+        if b == 0.0 || (sign != 0.0 && b.signum() != sign) {
+            return false;
+        }
+        sign = b.signum();
+    }
+    true
 }
 
 /// The roots of a ξ² + b ξ + cc strictly inside (0, 1), ascending: `(points, count)`.
@@ -348,5 +368,23 @@ mod tests {
             let x = root_in(&c, a, b, eval(&c, a).signum());
             assert!((x - r[k]).abs() < 1e-12, "{k}: {x}");
         }
+    }
+
+    #[test]
+    fn one_signed_bernstein_coefficients_mean_no_root() {
+        // (ξ − 1.5)(ξ + 0.5)(ξ − 2)²: no root in [0, 1], one-signed Bernstein form
+        let mut c: Poly = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        for x in [1.5, -0.5, 2.0, 2.0] {
+            let mut n = [0.0; 6];
+            for k in 0..6 {
+                n[k] = -x * c[k] + if k > 0 { c[k - 1] } else { 0.0 };
+            }
+            c = n;
+        }
+        assert!(one_signed(&c, 4));
+        assert_eq!(roots_inside(&c).1, 0);
+        // a root inside is never one-signed
+        let d = [-0.3, 1.0, 0.0, 0.0, 0.0, 0.0];
+        assert!(!one_signed(&d, 1));
     }
 }
