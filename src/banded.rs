@@ -754,11 +754,27 @@ fn mul6<S: Scalar>(data: &[S], x: &[S], y: &mut [S]) {
 fn mul7<S: Scalar>(data: &[S], x: &[S], y: &mut [S]) {
     let n = x.len();
     mul_any(7, &data[..56], &x[..7], &mut y[..7]);
-    let (mut y7, mut y6, mut y5, mut y4, mut y3, mut y2, mut y1) = (y[0], y[1], y[2], y[3], y[4], y[5], y[6]);
+    let (mut y7, mut y6, mut y5, mut y4, mut y3, mut y2, mut y1) =
+        (y[0], y[1], y[2], y[3], y[4], y[5], y[6]);
     for (i, r) in data.chunks_exact(8).enumerate().skip(7) {
-        let (x7, x6, x5, x4, x3, x2, x1) = (x[i - 7], x[i - 6], x[i - 5], x[i - 4], x[i - 3], x[i - 2], x[i - 1]);
+        let (x7, x6, x5, x4, x3, x2, x1) = (
+            x[i - 7],
+            x[i - 6],
+            x[i - 5],
+            x[i - 4],
+            x[i - 3],
+            x[i - 2],
+            x[i - 1],
+        );
         let xi = x[i];
-        let s = r[7] * xi + r[0] * x7 + r[1] * x6 + r[2] * x5 + r[3] * x4 + r[4] * x3 + r[5] * x2 + r[6] * x1;
+        let s = r[7] * xi
+            + r[0] * x7
+            + r[1] * x6
+            + r[2] * x5
+            + r[3] * x4
+            + r[4] * x3
+            + r[5] * x2
+            + r[6] * x1;
         y[i - 7] = y7 + r[0] * xi;
         y7 = y6 + r[1] * xi;
         y6 = y5 + r[2] * xi;
@@ -768,7 +784,15 @@ fn mul7<S: Scalar>(data: &[S], x: &[S], y: &mut [S]) {
         y2 = y1 + r[6] * xi;
         y1 = s;
     }
-    (y[n - 7], y[n - 6], y[n - 5], y[n - 4], y[n - 3], y[n - 2], y[n - 1]) = (y7, y6, y5, y4, y3, y2, y1);
+    (
+        y[n - 7],
+        y[n - 6],
+        y[n - 5],
+        y[n - 4],
+        y[n - 3],
+        y[n - 2],
+        y[n - 1],
+    ) = (y7, y6, y5, y4, y3, y2, y1);
 }
 
 /// Solves L D Lᵀ x = rhs in place (`x` holds rhs), factor of half-bandwidth `b`.
@@ -946,17 +970,32 @@ fn solve6<S: Scalar>(data: &[S], inv_d: &[S], x: &mut [S]) {
 fn solve7<S: Scalar>(data: &[S], inv_d: &[S], x: &mut [S]) {
     let n = x.len();
     forward_head(7, data, x);
-    let (mut x7, mut x6, mut x5, mut x4, mut x3, mut x2, mut x1) = (x[0], x[1], x[2], x[3], x[4], x[5], x[6]);
+    let (mut x7, mut x6, mut x5, mut x4, mut x3, mut x2, mut x1) =
+        (x[0], x[1], x[2], x[3], x[4], x[5], x[6]);
     for (i, r) in data.chunks_exact(8).enumerate().skip(7) {
-        let s = x[i] - r[0] * x7 - r[1] * x6 - r[2] * x5 - r[3] * x4 - r[4] * x3 - r[5] * x2 - r[6] * x1;
+        let s = x[i]
+            - r[0] * x7
+            - r[1] * x6
+            - r[2] * x5
+            - r[3] * x4
+            - r[4] * x3
+            - r[5] * x2
+            - r[6] * x1;
         x[i] = s;
         (x7, x6, x5, x4, x3, x2, x1) = (x6, x5, x4, x3, x2, x1, s);
     }
     for (xi, r) in x.iter_mut().zip(inv_d) {
         *xi = *xi * *r;
     }
-    let (mut a7, mut a6, mut a5, mut a4, mut a3, mut a2, mut a1) =
-        (x[n - 8], x[n - 7], x[n - 6], x[n - 5], x[n - 4], x[n - 3], x[n - 2]);
+    let (mut a7, mut a6, mut a5, mut a4, mut a3, mut a2, mut a1) = (
+        x[n - 8],
+        x[n - 7],
+        x[n - 6],
+        x[n - 5],
+        x[n - 4],
+        x[n - 3],
+        x[n - 2],
+    );
     let mut xi = x[n - 1];
     for i in (7..n).rev() {
         let r = &data[8 * i..8 * i + 7];

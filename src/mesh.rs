@@ -32,6 +32,21 @@
 //! prints is [`ESTIMATE_SAFETY`] × (ε_bulk at the longest element + every layer's ε_layer on
 //! the actual mesh), and the automatic mesh keeps that within the tolerance.
 //!
+//! ## The quintic element
+//!
+//! On quintic elements ([`crate::element::quintic`], `[mesh] element = "quintic"`) the same
+//! model holds with the element's own orders and constants ([`Rates`]): bulk
+//! ½ (C_B (kh)⁸ · bending + C_S (kh)¹⁰ · tension), C_B = 1/25 401 600 (a cubic's best fit to a
+//! smooth curvature) and C_S = 2.1·10⁻¹⁰, both bounding the element's Bloch dispersion up to
+//! kh = 2.5 (tests; the automatic mesh stops at [`QUINTIC_MAX_KH`]); each layer term with
+//! (h_e/ℓ_b)⁸ and the sixth derivative of the layer, times two corrections the cubic's
+//! calibration did without: the layer's own decay e^{−a d} at the mode's frequency instead of
+//! the static e^{−d/ℓ_b} (`layer_decay_factor`), and the share of the h → 0 limit that an
+//! element longer than ℓ_b keeps (`long_element_share`). The grading follows
+//! h_b e^{d/(4ℓ_b)}, which keeps (h/ℓ_b)⁸ e^{−2d/ℓ_b} level as e^{d/(2ℓ_b)} does for the
+//! cubic. Against exact solutions (tests/quintic.rs) the printed estimate is 1.3–1.9 times
+//! the actual error.
+//!
 //! ## The mesh
 //!
 //! Node spacing follows a size field h(x) = min(h, h_b · e^{d/(2ℓ_b)}), d the distance to the
@@ -58,6 +73,7 @@
 //! order in δ and dominates beside a damper.
 
 use crate::analytic;
+use crate::element::Kind;
 use crate::model::{Model, Support};
 
 /// Constant of the bending part of the error model (calibrated, see the tests).
@@ -84,10 +100,79 @@ pub const MIN_ELEMENTS: usize = 8;
 /// that would need more fails with [`MeshChoice::require_resolved`]'s message.
 pub const MAX_ELEMENTS: usize = crate::model::MeshSettings::MAX_ELEMENTS;
 
+/// Constant of the bending part of the quintic element's error model: the leading term of
+/// the best fit of a cubic to a smooth curvature over an element, ‖κ − P₃κ‖² ≈ C h⁸ ∫ (κ⁗)²
+/// with C = (4!)²/((8!)² · 9) = 1/25 401 600 (the cubic's 1/720 is the same fit by a line);
+/// the Bloch analysis of the element (tests) measures ½ C (kh)⁸ as kh → 0 and less beyond.
+pub const QUINTIC_ERROR_CONSTANT_BENDING: f64 = 1.0 / 25_401_600.0;
+/// Constant of the tension part of the quintic element's error model: the Bloch analysis
+/// (tests) measures ½ C (kh)¹⁰ with C → 2.08·10⁻¹⁰ as kh → 0, less beyond.
+pub const QUINTIC_ERROR_CONSTANT_TENSION: f64 = 2.1e-10;
+/// Largest kh the automatic mesh gives the quintic at its design frequency: up to it (and
+/// beyond, to 2.5) the Bloch analysis shows the error model bounding the element's
+/// dispersion; the Brillouin zone ends at π.
+pub const QUINTIC_MAX_KH: f64 = 2.0;
+/// Coefficient of the quintic's long-element share of a layer term, 1/(1 + c (h/ℓ_b)²) (see
+/// `long_element_share`).
+pub const QUINTIC_LONG_ELEMENT_FIT: f64 = 0.13;
+
+/// What the error model knows of an element: its bending and tension constants and the
+/// order of its bending error, relative frequency error ½ (C_B (kh)^p · bending share +
+/// C_S (kh)^(p+2) · tension share).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rates {
+    /// Bending constant C_B.
+    pub bending: f64,
+    /// Tension constant C_S.
+    pub tension: f64,
+    /// Order p of the bending error in h (4 cubic, 8 quintic); the tension's is p + 2.
+    pub order: i32,
+}
+
+impl Rates {
+    /// The rates of the taut span's element `kind`.
+    pub fn of(kind: Kind) -> Rates {
+        match kind {
+            Kind::Cubic => Rates {
+                bending: ERROR_CONSTANT_BENDING,
+                tension: ERROR_CONSTANT_TENSION,
+                order: 4,
+            },
+            Kind::Quintic => Rates {
+                bending: QUINTIC_ERROR_CONSTANT_BENDING,
+                tension: QUINTIC_ERROR_CONSTANT_TENSION,
+                order: 8,
+            },
+        }
+    }
+
+    /// The rates of `model`'s element ([`element_of`]).
+    pub fn of_model(model: &Model) -> Rates {
+        Rates::of(element_of(model))
+    }
+}
+
+/// The element `model`'s transverse field is discretised with: its `[mesh] element` on the
+/// taut span; the cubic on the sagged one, whose frame element interpolates w as the cubic
+/// does (a `[gravity]` model refuses the quintic, but a model changed in code may carry both).
+pub fn element_of(model: &Model) -> Kind {
+    if model.gravity.is_some() {
+        Kind::Cubic
+    } else {
+        model.mesh.element
+    }
+}
+
 /// Estimated relative frequency error of a wave of wavenumber `k` (rad/m) on uniform
-/// elements of length `h` (m), tension `t` (N), bending rigidity `ei` (N m²): the bulk term
-/// of the error model.
+/// cubic elements of length `h` (m), tension `t` (N), bending rigidity `ei` (N m²): the bulk
+/// term of the error model.
 pub fn estimated_relative_error(k: f64, h: f64, t: f64, ei: f64) -> f64 {
+    estimated_relative_error_of(Kind::Cubic, k, h, t, ei)
+}
+
+/// [`estimated_relative_error`] on elements of kind `kind`.
+pub fn estimated_relative_error_of(kind: Kind, k: f64, h: f64, t: f64, ei: f64) -> f64 {
+    let r = Rates::of(kind);
     let kh = k * h;
     let bend = ei * k.powi(4);
     let tens = t * k * k;
@@ -95,8 +180,7 @@ pub fn estimated_relative_error(k: f64, h: f64, t: f64, ei: f64) -> f64 {
     if total <= 0.0 {
         return 0.0;
     }
-    0.5 * (bend * ERROR_CONSTANT_BENDING * kh.powi(4) + tens * ERROR_CONSTANT_TENSION * kh.powi(6))
-        / total
+    0.5 * (bend * r.bending * kh.powi(r.order) + tens * r.tension * kh.powi(r.order + 2)) / total
 }
 
 /// Constant of the sag part of the sagged element's error model (calibrated, see
@@ -121,7 +205,13 @@ pub const ERROR_CONSTANT_SAG: f64 = 6.0e-3;
 /// bending (up to 5.9·10⁻³ on mode 1 at 5 % sag).
 pub fn bulk_error(model: &Model, k: f64, h: f64) -> f64 {
     let c = &model.conductor;
-    let taut = estimated_relative_error(k, h, c.tension_n, c.flexural_rigidity_nm2);
+    let taut = estimated_relative_error_of(
+        element_of(model),
+        k,
+        h,
+        c.tension_n,
+        c.flexural_rigidity_nm2,
+    );
     match &model.gravity {
         None => taut,
         Some(g) => {
@@ -279,6 +369,9 @@ pub struct SizeField {
     pub h_layer_m: f64,
     /// Boundary-layer width ℓ_b = √(EI/T) (m); 0 without a layer.
     pub layer_width_m: f64,
+    /// Order p of the element's bending error (4 cubic, 8 quintic): the layer's grading
+    /// h_b e^{2d/(p ℓ_b)} keeps (h/ℓ_b)^p e^{−2d/ℓ_b} level (module docs).
+    pub order: i32,
     /// Sources of grading, sorted by position.
     pub layers: Vec<Layer>,
 }
@@ -290,6 +383,7 @@ impl SizeField {
             h_m,
             h_layer_m: h_m,
             layer_width_m: 0.0,
+            order: 4,
             layers: Vec::new(),
         }
     }
@@ -305,8 +399,8 @@ impl SizeField {
         let graded = self.h_layer_m < self.h_m && !self.layers.is_empty();
         // exponential inside the layer while that grows no faster than the geometric ratio r
         // per element (a size growing by ln r per unit length, spaced at equal ∫ dx/h, gives
-        // ratio r; e^{d/2ℓ_b} does so while h ≤ 2ℓ_b ln r), linear at slope ln r beyond
-        let lb2 = 2.0 * self.layer_width_m;
+        // ratio r; e^{d/g}, g = pℓ_b/2, does so while h ≤ g ln r), linear at slope ln r beyond
+        let lb2 = 0.5 * f64::from(self.order) * self.layer_width_m;
         let slope = GRADING_RATIO.ln();
         let h_switch = (lb2 * slope).max(self.h_layer_m);
         let d_switch = lb2 * (h_switch / self.h_layer_m).ln();
@@ -360,7 +454,8 @@ fn shortest_element_bisected(h_local: f64, t: f64, ei: f64) -> f64 {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Remembered {
     ShortestElement,
-    LayerElementLength,
+    /// Keyed on the element's order too: the error it bisects depends on it.
+    LayerElementLength(i32),
 }
 
 /// Results kept per thread by [`remembered`].
@@ -559,6 +654,46 @@ fn wavenumber(model: &Model, f_hz: f64) -> f64 {
     )
 }
 
+/// The quintic's correction of a layer term for the layer's own decay at ω² = `lambda`
+/// (rad²/s²); 1 for the cubic, whose constant was calibrated with ℓ_b.
+///
+/// A layer term is written with the static width ℓ_b = √(EI/T), but at ω the evanescent
+/// part of a clamped or forced tensioned beam decays as e^{−a d} with
+/// a² = q + √(q² + mω²/EI), q = T/2EI, beside the travelling wavenumber b (a² − b² = 1/ℓ_b²),
+/// and carries 1/(1 + β²), β = b/a, of the curvature the term reads (at a clamp the
+/// travelling part has the rest; at a device its static value). Its error
+/// ∝ h^p ∫ (κ^(p/2))² then grows by (a ℓ_b)^(p−1)/(1 + β²)². Against the exact clamped roots
+/// (the bench, 30 to 120 quintic elements) this predicts the measured growth of the
+/// non-bulk error from mode 1 to 7 (1× to 11×) and bounds it, at most 30 % above. The
+/// cubic's model, calibrated with ℓ_b against the same roots, is left as it was: its layer
+/// term decides only the low modes, where β is small.
+fn layer_decay_factor(model: &Model, lambda: f64) -> f64 {
+    if element_of(model) == Kind::Cubic {
+        return 1.0;
+    }
+    let c = &model.conductor;
+    let (t, ei, m) = (c.tension_n, c.flexural_rigidity_nm2, c.mass_per_length_kg_m);
+    if !(t > 0.0 && ei > 0.0 && lambda > 0.0) {
+        return 1.0;
+    }
+    let q = t / (2.0 * ei);
+    let s = (q * q + m * lambda / ei).sqrt();
+    let (a2, b2) = (s + q, m * lambda / ei / (s + q));
+    let beta2 = b2 / a2;
+    let order = Rates::of_model(model).order;
+    let v = (a2 * ei / t).powf(0.5 * f64::from(order - 1)) / (1.0 + beta2).powi(2);
+    if v.is_finite() {
+        v.max(1.0)
+    } else {
+        1.0
+    }
+}
+
+/// ω² (rad²/s²) at `f_hz`.
+fn omega2(f_hz: f64) -> f64 {
+    (2.0 * std::f64::consts::PI * f_hz).powi(2)
+}
+
 /// T/(T + EI k²): the share of a mode's strain energy that a thin layer's reference takes.
 fn thin_share(model: &Model, k: f64) -> f64 {
     let c = &model.conductor;
@@ -594,10 +729,11 @@ pub struct ClampLayer {
 
 impl ClampLayer {
     /// The layer's relative frequency error on `mesh` for a mode of eigenvalue `lambda`
-    /// (rad²/s², the vector M-normalised so that its strain energy is λ/2): the cubic's
-    /// interpolation error of the layer's bending energy, ½ C_B EI Σ_e h_e⁴ ∫_e (v'')² / λ,
-    /// the module's bending constant C_B on each element's own length, over the elements
-    /// within 20 ℓ_b of the clamp. With A = 0 it is the a-priori clamp term with the mode's
+    /// (rad²/s², the vector M-normalised so that its strain energy is λ/2): the element's
+    /// interpolation error of the layer's bending energy, ½ C_B EI Σ_e h_e^p ∫_e (v⁽ᵖᐟ²⁾)² / λ
+    /// (the cubic: p = 4, v″; the quintic: p = 8, v⁗), the element's bending constant
+    /// C_B ([`Rates`]) on each element's own length, over the elements within 20 ℓ_b of the
+    /// clamp. With A = 0 it is the a-priori clamp term with the mode's
     /// own weight.
     /// `moments` are the mesh's at this clamp ([`LayerSums::moments_at`]).
     pub fn error(&self, model: &Model, moments: &[f64; 3], lambda: f64) -> f64 {
@@ -610,10 +746,16 @@ impl ClampLayer {
         let ei = model.conductor.flexural_rigidity_nm2;
         let a = -self.axial_force_n * self.static_curvature * lb / (2.0 * ei);
         let b = self.curvature;
-        // v'' = (p d + q) e^{−d/ℓ} with p = A/ℓ², q = B/ℓ² − 2A/ℓ
-        let (p, q) = (a / (lb * lb), b / (lb * lb) - 2.0 * a / lb);
+        // the n-th derivative of v, n = p/2 (v″ for the cubic, v⁗ for the quintic), is
+        // ±(p′ d + q) e^{−d/ℓ} with p′ = A/ℓⁿ, q = B/ℓⁿ − nA/ℓⁿ⁻¹
+        let rates = Rates::of_model(model);
+        let n = rates.order / 2;
+        let (p, q) = (
+            a / lb.powi(n),
+            b / lb.powi(n) - f64::from(n) * a / lb.powi(n - 1),
+        );
         let sum = p * p * moments[2] + 2.0 * p * q * moments[1] + q * q * moments[0];
-        let err = 0.5 * ERROR_CONSTANT_BENDING * ei * sum / lambda;
+        let err = 0.5 * rates.bending * ei * sum / lambda * layer_decay_factor(model, lambda);
         if err.is_finite() {
             err.max(0.0)
         } else {
@@ -622,10 +764,24 @@ impl ClampLayer {
     }
 }
 
-/// Σ_e h_e⁴ ∫_e d^k e^{−2d/ℓ_b} dd, k = 0, 1, 2, over the elements within 20 ℓ_b of the clamp
-/// at `x0` (d the distance from it; four-point Gauss per element): what every mode's
-/// [`ClampLayer::error`] needs of the mesh.
-fn clamp_moments(mesh: &Mesh, x0: f64, lb: f64) -> [f64; 3] {
+/// The share of its h → 0 limit that the quintic's (p = 8) layer error keeps on an element
+/// `t` layer widths long: the best cubic fit to e^{−d} over [0, t] misses
+/// (0.987, 0.966, 0.873, 0.610, 0.218, 0.025) of the limit C t⁸ ∫ e^{−2d} at
+/// t = (0.3, 0.5, 1, 2, 4, 8) (computed by Gauss–Legendre projection), which
+/// 1/(1 + 0.13 t²) bounds from above at every t; 1 for the cubic, whose model was calibrated
+/// without it.
+fn long_element_share(t: f64, order: i32) -> f64 {
+    if order == 4 {
+        1.0
+    } else {
+        1.0 / (1.0 + QUINTIC_LONG_ELEMENT_FIT * t * t)
+    }
+}
+
+/// Σ_e h_e^p ∫_e d^k e^{−2d/ℓ_b} dd, k = 0, 1, 2, over the elements within 20 ℓ_b of the
+/// clamp at `x0` (d the distance from it; four-point Gauss per element; p the element's
+/// [`Rates::order`]): what every mode's [`ClampLayer::error`] needs of the mesh.
+fn clamp_moments(mesh: &Mesh, x0: f64, lb: f64, order: i32) -> [f64; 3] {
     let reach = 20.0 * lb;
     let mut m = [0.0; 3];
     for e in 0..mesh.elements() {
@@ -637,7 +793,7 @@ fn clamp_moments(mesh: &Mesh, x0: f64, lb: f64) -> [f64; 3] {
         if d1 > reach {
             continue;
         }
-        let h4 = (x2 - x1).powi(4) * (d2 - d1);
+        let h4 = (x2 - x1).powi(order) * (d2 - d1) * long_element_share((x2 - x1) / lb, order);
         for (xi, wg) in crate::frame::gauss4() {
             let d = d1 + xi * (d2 - d1);
             let w = h4 * wg * (-2.0 * d / lb).exp();
@@ -654,6 +810,8 @@ fn clamp_moments(mesh: &Mesh, x0: f64, lb: f64) -> [f64; 3] {
 /// clamp's moments for [`ClampLayer::error`].
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct LayerSums {
+    /// The element's [`Rates::order`] the sums were formed for (0 in an empty table).
+    order: i32,
     sums: Vec<(f64, f64)>,
     moments: Vec<(f64, [f64; 3])>,
 }
@@ -680,11 +838,13 @@ impl LayerSums {
         xs.extend(&clamps);
         xs.sort_by(f64::total_cmp);
         xs.dedup();
+        let p = Rates::of_model(model).order;
         LayerSums {
-            sums: xs.iter().map(|&x| (x, layer_sum(mesh, x, lb))).collect(),
+            order: p,
+            sums: xs.iter().map(|&x| (x, layer_sum(mesh, x, lb, p))).collect(),
             moments: clamps
                 .iter()
-                .map(|&x| (x, clamp_moments(mesh, x, lb)))
+                .map(|&x| (x, clamp_moments(mesh, x, lb, p)))
                 .collect(),
         }
     }
@@ -695,7 +855,7 @@ impl LayerSums {
         self.moments
             .iter()
             .find(|m| m.0 == x)
-            .map_or_else(|| clamp_moments(mesh, x, lb), |m| m.1)
+            .map_or_else(|| clamp_moments(mesh, x, lb, self.order.max(4)), |m| m.1)
     }
 
     /// [`layer_sum`] at `x` (m), from the table or computed.
@@ -703,7 +863,7 @@ impl LayerSums {
         self.sums
             .iter()
             .find(|s| s.0 == x)
-            .map_or_else(|| layer_sum(mesh, x, lb), |s| s.1)
+            .map_or_else(|| layer_sum(mesh, x, lb, self.order.max(4)), |s| s.1)
     }
 }
 
@@ -788,24 +948,31 @@ pub fn layer_error_on_mesh(model: &Model, mesh: &Mesh, layers: &[Layer], f_hz: f
                 None => l.weight,
                 Some(md) => device_weight(model, md, f_hz),
             };
-            layer_term(model, f_hz, weight, layer_sum(mesh, l.x_m, lb))
+            let p = Rates::of_model(model).order;
+            layer_term(model, f_hz, weight, layer_sum(mesh, l.x_m, lb, p))
         })
         .sum()
 }
 
 /// One layer's term at `f_hz` with weight `weight` and [`layer_sum`] `sum`:
-/// ½ C_B (ℓ_b/L) T/(T + EI k²) · weight · sum.
+/// ½ C_B (ℓ_b/L) T/(T + EI k²) · weight · sum, C_B the element's ([`Rates`]).
 fn layer_term(model: &Model, f_hz: f64, weight: f64, sum: f64) -> f64 {
     let Some(lb) = layer_width(model) else {
         return 0.0;
     };
     let thin = thin_share(model, wavenumber(model, f_hz));
-    0.5 * ERROR_CONSTANT_BENDING * (lb / model.conductor.length_m) * thin * weight * sum
+    0.5 * Rates::of_model(model).bending
+        * (lb / model.conductor.length_m)
+        * thin
+        * weight
+        * sum
+        * layer_decay_factor(model, omega2(f_hz))
 }
 
-/// Σ_e (h_e/ℓ_b)⁴ (e^{−2d₁/ℓ_b} − e^{−2d₂/ℓ_b}) over the elements within 20 ℓ_b of `x0`
-/// (beyond, the energy density has decayed by e⁻⁴⁰), both sides.
-fn layer_sum(mesh: &Mesh, x0: f64, lb: f64) -> f64 {
+/// Σ_e (h_e/ℓ_b)^p (e^{−2d₁/ℓ_b} − e^{−2d₂/ℓ_b}) over the elements within 20 ℓ_b of `x0`
+/// (beyond, the energy density has decayed by e⁻⁴⁰), both sides; p the element's
+/// [`Rates::order`].
+fn layer_sum(mesh: &Mesh, x0: f64, lb: f64, order: i32) -> f64 {
     let reach = 20.0 * lb;
     let lo = mesh
         .x
@@ -831,7 +998,7 @@ fn layer_sum(mesh: &Mesh, x0: f64, lb: f64) -> f64 {
                 (1.0 - left) + (1.0 - right)
             };
             left = right;
-            ((b - a) / lb).powi(4) * w
+            ((b - a) / lb).powi(order) * w * long_element_share((b - a) / lb, order)
         })
         .sum()
 }
@@ -871,7 +1038,8 @@ pub fn device_layer_error(
         0.0
     };
     let layer = if lb > 0.0 && model.mesh.align_to_devices {
-        0.5 * ERROR_CONSTANT_BENDING * force_n * force_n * lb / (8.0 * t) * sum / lambda
+        0.5 * Rates::of_model(model).bending * force_n * force_n * lb / (8.0 * t) * sum / lambda
+            * layer_decay_factor(model, lambda)
     } else {
         0.0
     };
@@ -909,10 +1077,11 @@ pub fn off_node_moment_error(
 }
 
 /// Continuous estimate of one side's layer term for exponential grading from h_b up to h:
-/// (h_b/ℓ_b)⁴ (4 ln(h/h_b) + 1), times the prefactor of [`layer_error_on_mesh`].
-fn graded_side_error(hb: f64, h: f64, lb: f64) -> f64 {
+/// (h_b/ℓ_b)^p (p ln(h/h_b) + 1), p the element's [`Rates::order`], times the prefactor of
+/// [`layer_error_on_mesh`].
+fn graded_side_error(hb: f64, h: f64, lb: f64, order: i32) -> f64 {
     let hb = hb.min(h);
-    (hb / lb).powi(4) * (4.0 * (h / hb).ln() + 1.0)
+    (hb / lb).powi(order) * (f64::from(order) * (h / hb).ln() + 1.0)
 }
 
 /// The element length h_b at the layers' sources that keeps their sum within
@@ -934,9 +1103,15 @@ fn layer_element_length(model: &Model, layers: &[Layer], h: f64, tol: f64, f_hz:
     if sides <= 0.0 {
         return h;
     }
-    let pre = 0.5 * ERROR_CONSTANT_BENDING * (lb / c.length_m) * thin * sides;
+    let rates = Rates::of_model(model);
+    let pre = 0.5
+        * rates.bending
+        * (lb / c.length_m)
+        * thin
+        * sides
+        * layer_decay_factor(model, omega2(f_hz));
     let budget = LAYER_SHARE * tol / ESTIMATE_SAFETY;
-    let err = |hb: f64| pre * graded_side_error(hb, h, lb);
+    let err = |hb: f64| pre * graded_side_error(hb, h, lb, rates.order);
     if err(h) <= budget {
         return h;
     }
@@ -949,7 +1124,7 @@ fn layer_element_length(model: &Model, layers: &[Layer], h: f64, tol: f64, f_hz:
     }
     // err grows with h_b: the longest h_b within the budget (err depends on pre, h and ℓ_b)
     remembered(
-        Remembered::LayerElementLength,
+        Remembered::LayerElementLength(rates.order),
         [pre, h, lb, budget, floor],
         || bisect_log(floor, h, |hb| err(hb) > budget).0,
     )
@@ -971,6 +1146,7 @@ fn build(model: &Model, elements: usize, tol: f64, f_hz: f64, grade: bool) -> (M
             h_m: h,
             h_layer_m: layer_element_length(model, &layers, h, tol, f_hz),
             layer_width_m: lb,
+            order: Rates::of_model(model).order,
             layers: layers.clone(),
         },
         _ => SizeField::uniform(h),
@@ -1025,10 +1201,15 @@ pub fn choose(model: &Model, f_max_hz: f64) -> MeshChoice {
             let budget = (1.0 - LAYER_SHARE) * model.mesh.tolerance / ESTIMATE_SAFETY;
             // ε grows monotonically with h: bisect on the element count
             let err = |n: usize| bulk_error(model, k, length / n as f64);
+            // the quintic's model is measured up to kh = QUINTIC_MAX_KH
+            let kh_max = match element_of(model) {
+                Kind::Cubic => f64::INFINITY,
+                Kind::Quintic => QUINTIC_MAX_KH,
+            };
             // (an error that is not ≤ the budget, NaN included, asks for more elements)
             let coarse = |n: usize| {
                 let e = err(n);
-                e.is_nan() || e > budget
+                e.is_nan() || e > budget || k * length / n as f64 > kh_max
             };
             let (mut lo, mut hi) = (MIN_ELEMENTS, MIN_ELEMENTS);
             while coarse(hi) && hi < MAX_ELEMENTS {
@@ -1096,6 +1277,7 @@ mod tests {
             h_m: 0.1,
             h_layer_m: 0.001,
             layer_width_m: 0.05,
+            order: 4,
             layers: vec![Layer {
                 x_m: 0.0,
                 weight: 1.0,
@@ -1130,11 +1312,11 @@ mod tests {
             );
         }
         // the same arguments under another name are not the same result
-        let a = remembered(Remembered::LayerElementLength, [1.0; 5], || 2.0);
+        let a = remembered(Remembered::LayerElementLength(4), [1.0; 5], || 2.0);
         let b = remembered(Remembered::ShortestElement, [1.0; 5], || 3.0);
         assert_eq!((a, b), (2.0, 3.0));
         assert_eq!(
-            remembered(Remembered::LayerElementLength, [1.0; 5], || 4.0),
+            remembered(Remembered::LayerElementLength(4), [1.0; 5], || 4.0),
             2.0
         );
     }
@@ -1149,5 +1331,188 @@ mod tests {
         }
         // a string's elements may be far shorter than a beam's
         assert!(shortest_element(0.02, 872.0, 0.0) < 1e-2 * shortest_element(0.02, 872.0, 150.0));
+    }
+}
+
+#[cfg(test)]
+mod bloch {
+    //! The discrete dispersion of an element on an infinite periodic mesh: the exact
+    //! relative frequency error of a wave, which the error model's bulk constants must bound.
+    use crate::element::Kind;
+
+    /// Solves the dense system `a x = b` (n ≤ 8) by elimination with partial pivoting.
+    fn solve(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Vec<f64> {
+        let n = b.len();
+        for c in 0..n {
+            let p = (c..n)
+                .max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))
+                .unwrap();
+            a.swap(c, p);
+            b.swap(c, p);
+            for r in c + 1..n {
+                let f = a[r][c] / a[c][c];
+                for k in c..n {
+                    a[r][k] -= f * a[c][k];
+                }
+                b[r] -= f * b[c];
+            }
+        }
+        let mut x = vec![0.0; n];
+        for r in (0..n).rev() {
+            let s: f64 = (r + 1..n).map(|k| a[r][k] * x[k]).sum();
+            x[r] = (b[r] - s) / a[r][r];
+        }
+        x
+    }
+
+    /// The relative frequency error ω_h/ω − 1 of the lowest branch at wavenumber `kh` (h = 1,
+    /// m = 1) for bending rigidity `ei` and tension `t`: the cell's unknowns are the node's
+    /// (w, θ) and the element's bubbles, the right node's (w, θ) the left's times e^{ikh};
+    /// the Hermitian 4×4 (2×2 cubic) pencil is written as its real double and its lowest
+    /// eigenvalue found by inverse iteration (the next branch is the folded one, far above
+    /// for kh ≤ 3) with a Rayleigh quotient.
+    pub fn relative_error(kind: Kind, kh: f64, ei: f64, t: f64) -> f64 {
+        let (k6, m6) = (kind.stiffness(1.0, ei, t), kind.mass(1.0, 1.0));
+        let cell = 2 + kind.interior();
+        // local a = Σ_c T[a][c] z_c with complex T: local (w1, θ1, w2, θ2, b1, b2)
+        let (c, s) = (kh.cos(), kh.sin());
+        let tmap = |a: usize| -> (usize, f64, f64) {
+            match a {
+                0 => (0, 1.0, 0.0),
+                1 => (1, 1.0, 0.0),
+                2 => (0, c, s),
+                3 => (1, c, s),
+                _ => (a - 2, 1.0, 0.0),
+            }
+        };
+        let locals: Vec<usize> = (0..4).chain(4..4 + kind.interior()).collect();
+        // Tᴴ A T as (re, im), then its real double [[re, −im], [im, re]]
+        let reduce = |a6: &crate::element::Matrix6| -> Vec<Vec<f64>> {
+            let (mut re, mut im) = (vec![vec![0.0; cell]; cell], vec![vec![0.0; cell]; cell]);
+            for &a in &locals {
+                for &b in &locals {
+                    let (i, ar, ai) = tmap(a);
+                    let (j, br, bi) = tmap(b);
+                    // conj(Tai) A_ab Tbj
+                    let (pr, pi) = (ar * br + ai * bi, ar * bi - ai * br);
+                    re[i][j] += a6[a][b] * pr;
+                    im[i][j] += a6[a][b] * pi;
+                }
+            }
+            let n = 2 * cell;
+            let mut out = vec![vec![0.0; n]; n];
+            for i in 0..cell {
+                for j in 0..cell {
+                    out[i][j] = re[i][j];
+                    out[i + cell][j + cell] = re[i][j];
+                    out[i][j + cell] = -im[i][j];
+                    out[i + cell][j] = im[i][j];
+                }
+            }
+            out
+        };
+        let (kr, mr) = (reduce(&k6), reduce(&m6));
+        let n = 2 * cell;
+        let mul = |a: &Vec<Vec<f64>>, x: &[f64]| -> Vec<f64> {
+            a.iter()
+                .map(|r| r.iter().zip(x).map(|(p, q)| p * q).sum())
+                .collect()
+        };
+        let dot = |x: &[f64], y: &[f64]| -> f64 { x.iter().zip(y).map(|(p, q)| p * q).sum() };
+        // start from the exact wave's nodal values, w = 1, θ = ik (cos part and sin part)
+        let mut x = vec![0.0; n];
+        x[0] = 1.0;
+        x[cell + 1] = kh;
+        for _ in 0..200 {
+            let y = solve(kr.clone(), mul(&mr, &x));
+            let norm = dot(&y, &mul(&mr, &y)).sqrt();
+            x = y.iter().map(|v| v / norm).collect();
+        }
+        let lambda = dot(&x, &mul(&kr, &x)) / dot(&x, &mul(&mr, &x));
+        let exact = ei * kh.powi(4) + t * kh * kh;
+        (lambda / exact).sqrt() - 1.0
+    }
+
+    /// The cubic's constants are the Bloch limits (½·C_B → 6.94·10⁻⁴, ½·C_S → 1.65·10⁻⁵):
+    /// the method reproduces what the cubic's model was calibrated on.
+    #[test]
+    fn the_bloch_analysis_reproduces_the_cubic_constants() {
+        let kh = 0.3;
+        let b = relative_error(Kind::Cubic, kh, 1.0, 0.0) / kh.powi(4);
+        let t = relative_error(Kind::Cubic, kh, 0.0, 1.0) / kh.powi(6);
+        assert!(
+            (b / (0.5 * super::ERROR_CONSTANT_BENDING) - 1.0).abs() < 0.005,
+            "{b}"
+        );
+        assert!(
+            (t / (0.5 * super::ERROR_CONSTANT_TENSION) - 1.0).abs() < 0.04,
+            "{t}"
+        );
+    }
+
+    /// The quintic's model bounds its dispersion for every mix of bending and tension up to
+    /// kh = 2.5 (the automatic mesh stops at [`super::QUINTIC_MAX_KH`] = 2), and is tight as
+    /// kh → 0: within 2 % (bending) and 6 % (tension, still converging to its limit) at
+    /// kh = 0.5.
+    #[test]
+    fn the_quintic_error_model_bounds_its_bloch_dispersion() {
+        // EI k²/T from pure tension to pure bending (k = kh for h = 1)
+        let mixes = [(0.0, 1.0), (0.1, 1.0), (1.0, 1.0), (10.0, 1.0), (1.0, 0.0)];
+        let mut kh = 0.5;
+        while kh <= 2.5 + 1e-12 {
+            for (ratio, t) in mixes {
+                // EI k² = ratio · T (or EI = 1 for pure bending)
+                let ei = if t == 0.0 { 1.0 } else { ratio * t / (kh * kh) };
+                let actual = relative_error(Kind::Quintic, kh, ei, t);
+                let model = super::estimated_relative_error_of(Kind::Quintic, kh, 1.0, t, ei);
+                assert!(
+                    actual > 0.0 && actual <= model,
+                    "kh {kh}, EI {ei}, T {t}: actual {actual:e} > model {model:e}"
+                );
+                if kh == 0.5 && (t == 0.0 || ratio == 0.0) {
+                    let slack = if t == 0.0 { 1.02 } else { 1.06 };
+                    assert!(
+                        model <= slack * actual,
+                        "kh 0.5, EI {ei}: {model:e} vs {actual:e}"
+                    );
+                }
+            }
+            kh += 0.125;
+        }
+    }
+
+    /// The long-element share bounds the best cubic fit's error of e^{−d} over [0, t]
+    /// relative to the limit C t⁸ ∫₀ᵗ e^{−2d} (C = 1/25 401 600), and tends to 1 as t → 0.
+    #[test]
+    fn the_long_element_share_bounds_the_exact_fit_of_an_exponential() {
+        for t in [0.5, 0.75, 1.0, 2.0, 3.0, 4.0, 6.0, 8.0] {
+            // ∫ f² − Σ_k (2k+1)/t (∫ f P_k)² on [0, t], 32 pieces of five-point Gauss each
+            let (mut ff, mut c) = (0.0, [0.0f64; 4]);
+            for piece in 0..32 {
+                for (x, w) in crate::element::gauss5() {
+                    let d = t * (piece as f64 + x) / 32.0;
+                    let (f, wt, y) = ((-d).exp(), w * t / 32.0, 2.0 * d / t - 1.0);
+                    let p = [
+                        1.0,
+                        y,
+                        0.5 * (3.0 * y * y - 1.0),
+                        0.5 * (5.0 * y * y * y - 3.0 * y),
+                    ];
+                    ff += wt * f * f;
+                    for k in 0..4 {
+                        c[k] += wt * f * p[k];
+                    }
+                }
+            }
+            let fit: f64 = (0..4).map(|k| (2 * k + 1) as f64 / t * c[k] * c[k]).sum();
+            let limit =
+                super::QUINTIC_ERROR_CONSTANT_BENDING * t.powi(8) * 0.5 * (1.0 - (-2.0 * t).exp());
+            let share = (ff - fit) / limit;
+            let bound = super::long_element_share(t, 8);
+            assert!(share <= bound && share > 0.0, "t {t}: {share} > {bound}");
+            if t <= 1.0 {
+                assert!(bound - share < 0.02, "t {t}: {share} vs {bound}");
+            }
+        }
     }
 }

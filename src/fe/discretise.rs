@@ -1,7 +1,8 @@
 //! The one door from a model and a mesh to a system: the only place that reads
 //! `model.gravity`.
 //!
-//! Without `[gravity]` the span is taut: (w, θ) Hermite elements under the tension T.
+//! Without `[gravity]` the span is taut: (w, θ) Hermite elements under the tension T, cubic
+//! or quintic (`[mesh] element`; the quintic adds two interior bubbles per element).
 //! With it, the static sag under the conductor's and the devices' weight is solved first
 //! ([`crate::statics`]), then the system is linearised about that state: K is each
 //! element's tangent (bending, the tension of each element, and the axial stiffness EA
@@ -134,17 +135,28 @@ impl Frame {
     }
 }
 
-/// The taut span: Hermite bending and tension stiffness, consistent mass.
+/// The taut span: Hermite bending and tension stiffness, consistent mass, on the cubic or
+/// the quintic element (`[mesh] element`).
 fn taut(model: &Model, mesh: Mesh) -> System {
     let c = &model.conductor;
+    let (ei, t, mu) = (c.flexural_rigidity_nm2, c.tension_n, c.mass_per_length_kg_m);
     let dofs = dofs::number(model, &mesh, Fields::Taut);
     let mut f = Frame::new(model, &mesh, &dofs);
     for e in 0..mesh.elements() {
         let h = mesh.element_length(e);
-        let d = dofs.element_dofs(e);
-        let kb = element::stiffness(h, c.flexural_rigidity_nm2, c.tension_n);
-        let mb = element::mass(h, c.mass_per_length_kg_m);
-        scatter::add_blocks(&mut f.k, &mut f.m, &d, &kb, &mb);
+        match dofs.element {
+            element::Kind::Cubic => {
+                let d = dofs.element_dofs(e);
+                let (kb, mb) = (element::stiffness(h, ei, t), element::mass(h, mu));
+                scatter::add_blocks(&mut f.k, &mut f.m, &d, &kb, &mb);
+            }
+            element::Kind::Quintic => {
+                let d = dofs.local_dofs(e);
+                let kb = element::quintic::stiffness(h, ei, t);
+                let mb = element::quintic::mass(h, mu);
+                scatter::add_blocks(&mut f.k, &mut f.m, &d, &kb, &mb);
+            }
+        }
     }
     f.finish(model, mesh, dofs, c.tension_n, None)
 }

@@ -1,6 +1,7 @@
 //! The one sparse pattern and the one symmetric scatter of element and device blocks.
 //!
-//! The pattern holds every element's block (4×4 on (w, θ) taut, 7×7 on (u, w, θ) and the
+//! The pattern holds every element's block (4×4 on (w, θ) taut, 6×6 on (w, θ) and the two
+//! bubbles of the taut quintic, 7×7 on (u, w, θ) and the
 //! axial bubble sagged, 6×6 on the static problem's (u, w, θ)), every absorber with its
 //! host element's transverse unknowns and every Stockbridge damper's arm tips with theirs,
 //! so that K, M and every
@@ -33,10 +34,16 @@ pub fn pattern(
         }
     };
     // the blocks of [`DofMap::block_dofs`], as arrays (no vector per element)
-    let (taut, bubble) = (dofs.fields() == Fields::Taut, !dofs.bubble.is_empty());
+    let taut = dofs.fields() == Fields::Taut;
+    let bubble = if taut {
+        !dofs.interior.is_empty()
+    } else {
+        !dofs.bubble.is_empty()
+    };
     for e in 0..mesh.elements() {
         match (taut, bubble) {
-            (true, _) => block(&dofs.element_dofs(e)),
+            (true, false) => block(&dofs.element_dofs(e)),
+            (true, true) => block(&dofs.local_dofs(e)),
             (false, false) => block(&dofs.frame_dofs(e)),
             (false, true) => block(&dofs.frame_dofs_with_bubble(e)),
         }
