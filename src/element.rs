@@ -52,6 +52,15 @@ impl Kind {
         }
     }
 
+    /// How tables name the element: "Hermite" (the cubic, as tables have always said) or
+    /// "quintic Hermite".
+    pub fn label(self) -> &'static str {
+        match self {
+            Kind::Cubic => "Hermite",
+            Kind::Quintic => "quintic Hermite",
+        }
+    }
+
     /// The element named `name` (`"cubic"` or `"quintic"`), if any.
     pub fn from_name(name: &str) -> Option<Kind> {
         match name {

@@ -292,7 +292,29 @@ fn element_key_input_errors() {
         std::fs::write(&path, format!("{base}[mesh]\nelement = \"{name}\"\n")).unwrap();
         let (code, out, err) = spanfe(&["modes", path.to_str().unwrap(), "--count", "3"]);
         assert_eq!(code, 0, "{name}: {err}");
-        assert!(!out.is_empty());
+        // the table and the JSON say which element ran
+        let label = if name == "cubic" {
+            " Hermite elements"
+        } else {
+            " quintic Hermite elements"
+        };
+        let mesh_line = out.lines().find(|l| l.starts_with("mesh: ")).unwrap();
+        assert!(mesh_line.contains(label), "{name}: {mesh_line}");
+        let json = dir.join(format!("{name}.json"));
+        let (code, _, err) = spanfe(&[
+            "modes",
+            path.to_str().unwrap(),
+            "--count",
+            "3",
+            "--output",
+            json.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{name}: {err}");
+        let text = std::fs::read_to_string(&json).unwrap();
+        assert!(
+            text.contains(&format!("\"element\": \"{name}\"")),
+            "{name}: {text}"
+        );
     }
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -65,6 +65,11 @@ impl DampingDoc {
 /// The mesh of a harmonic job.
 #[derive(Debug, Clone, Serialize)]
 pub struct MeshDoc {
+    /// The element of the taut span, as `[mesh] element` names it (`cubic`, `quintic`).
+    pub element: &'static str,
+    /// How the table names it.
+    #[serde(skip)]
+    pub label: &'static str,
     /// Number of elements.
     pub elements: usize,
     /// Unknowns of the system.
@@ -80,6 +85,8 @@ pub struct MeshDoc {
 impl MeshDoc {
     fn new(choice: &MeshChoice, sys: &System) -> MeshDoc {
         MeshDoc {
+            element: sys.dofs.element.name(),
+            label: sys.dofs.element.label(),
             elements: choice.mesh.elements(),
             dofs: sys.len(),
             max_element_length_m: choice.mesh.max_element_length(),
@@ -137,8 +144,9 @@ fn header(
     out.push_str(&cx.summary);
     writeln!(
         out,
-        "mesh: {} Hermite elements ({}), {} unknowns, designed for {} Hz",
+        "mesh: {} {} elements ({}), {} unknowns, designed for {} Hz",
         mesh.elements,
+        mesh.label,
         if mesh.automatic {
             "automatic"
         } else {

@@ -40,6 +40,11 @@ pub struct ModesDoc {
 /// The mesh of a modal table.
 #[derive(Debug, Clone, Serialize)]
 pub struct MeshDoc {
+    /// The element of the taut span, as `[mesh] element` names it (`cubic`, `quintic`).
+    pub element: &'static str,
+    /// How the table names it.
+    #[serde(skip)]
+    pub label: &'static str,
     /// Number of elements.
     pub elements: usize,
     /// Longest element (m).
@@ -203,6 +208,8 @@ impl ModesDoc {
             source: model.source.clone(),
             dofs: t.dofs,
             mesh: MeshDoc {
+                element: model.mesh.element.name(),
+                label: model.mesh.element.label(),
                 elements: t.mesh.mesh.elements(),
                 max_element_length_m: t.mesh.mesh.max_element_length(),
                 automatic: !t.mesh.fixed_by_model,
@@ -318,8 +325,9 @@ impl Document for ModesDoc {
         let mut out = cx.summary.clone();
         writeln!(
             out,
-            "mesh: {} Hermite elements ({}), h ≤ {} m, {} unknowns; estimated frequency error ≤ {}",
+            "mesh: {} {} elements ({}), h ≤ {} m, {} unknowns; estimated frequency error ≤ {}",
             self.mesh.elements,
+            self.mesh.label,
             if self.mesh.automatic {
                 "automatic"
             } else {

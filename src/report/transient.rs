@@ -156,6 +156,11 @@ pub struct TransientDampingDoc {
 /// The mesh of the time response.
 #[derive(Debug, Clone, Serialize)]
 pub struct TransientMeshDoc {
+    /// The element of the taut span, as `[mesh] element` names it (`cubic`, `quintic`).
+    pub element: &'static str,
+    /// How the table names it.
+    #[serde(skip)]
+    pub label: &'static str,
     /// Elements.
     pub elements: usize,
     /// Unknowns.
@@ -325,6 +330,8 @@ impl<'a> TransientDoc<'a> {
                 ratio_at_forcing: d.ratio_at(f),
             },
             mesh: TransientMeshDoc {
+                element: sys.dofs.element.name(),
+                label: sys.dofs.element.label(),
                 elements: sys.mesh.elements(),
                 dofs: sys.len(),
                 max_element_length_m: sys.mesh.max_element_length(),
@@ -411,8 +418,9 @@ impl Document for TransientDoc<'_> {
         let f = self.rms_profile.frequency_hz;
         writeln!(
             out,
-            "mesh: {} Hermite elements, {} unknowns (moving devices apart), designed for {} Hz{}",
+            "mesh: {} {} elements, {} unknowns (moving devices apart), designed for {} Hz{}",
             self.mesh.elements,
+            self.mesh.label,
             self.mesh.dofs,
             fmt_sig(self.mesh.design_frequency_hz, 7),
             self.mesh
