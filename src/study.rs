@@ -53,7 +53,11 @@
 //! while its MAC is at least [`MAC_THRESHOLD`] (a true crossing: same shape, another
 //! place), `absorber_mode` when the best match is itself an absorber's own mode
 //! (the conductor mode has handed most of its energy to the absorber), and `low_mac` when
-//! its MAC is below [`MAC_THRESHOLD`] (a veering: the mode has mixed with another). The
+//! its MAC is below [`MAC_THRESHOLD`] (a veering: the mode has mixed with another), and
+//! `beyond_tolerance` when the matched mode's estimated frequency error exceeds the
+//! tolerance its mesh was chosen for (a device sharing a neighbour's node, as the modal
+//! table's "not within the tolerance" line says; the frequency is then certified present,
+//! not to that accuracy). The
 //! `rank{n}` column keeps the rank in the whole sorted spectrum. Because every
 //! configuration is matched against the same reference, each row depends only on its own
 //! configuration, so shards, resumed runs and thread counts all give the same rows.
@@ -1314,6 +1318,10 @@ pub fn run_one(study: &Study, refs: &References, index: usize) -> Result<Row, Er
         }
         if m < MAC_THRESHOLD {
             flags.push("low_mac");
+        }
+        // the same check as the modal table's "not within the tolerance" line, per mode
+        if table.rows[j].estimated_error > table.mesh.tolerance {
+            flags.push("beyond_tolerance");
         }
         cells.push(Cell::Num(f));
         cells.push(Cell::Num(f - f0));

@@ -838,3 +838,46 @@ fn the_absorbers_own_mode_is_not_a_crossing() {
     let f = table.rows[own].frequency_hz;
     assert!((f / fa - 1.0).abs() < 0.2, "{f} Hz vs {fa} Hz");
 }
+
+#[test]
+fn a_mode_whose_estimate_exceeds_the_tolerance_is_flagged_beyond_tolerance() {
+    // on the quintic's long elements a mass 1 cm from the midspan shaker shares the shaker's
+    // node: the modal table is not within its tolerance there, and the study row must say so
+    // for the modes concerned, while a mass well clear of the shaker is not flagged
+    let dir = scratch("beyond");
+    let text = format!(
+        "model = \"{}\"\n[device]\nname = \"mass\"\nposition = 1.0\nmass = 0.649\n\
+         [[axis]]\nkey = \"position\"\nvalues = [1.0, 3.67]\n\
+         [output]\nmodes = [1, 5, 11]\nmode = 5\n",
+        repo("studies/bench-final-shaker-quintic.toml")
+    );
+    let p = dir.join("study.toml");
+    std::fs::write(&p, text).unwrap();
+    let out = dir.join("rows.csv");
+    ok(&spanfe(&[
+        "study",
+        p.to_str().unwrap(),
+        "--output",
+        out.to_str().unwrap(),
+    ]));
+    let csv = std::fs::read_to_string(&out).unwrap();
+    let mut lines = csv.lines().filter(|l| !l.starts_with('#'));
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    assert_eq!(rows.len(), 2);
+    for n in [1, 5, 11] {
+        assert!(
+            !rows[0][col(&format!("flag{n}"))].contains("beyond_tolerance"),
+            "mode {n} at 1.0 m: {:?}",
+            rows[0]
+        );
+    }
+    // the estimate of mode 11 at 3.67 m is ~8e-4 against the tolerance 1e-6
+    assert!(
+        rows[1][col("flag11")].contains("beyond_tolerance"),
+        "mode 11 at 3.67 m: {:?}",
+        rows[1]
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -32,7 +32,10 @@
 //!
 //! *Dense path.* Systems of at most [`Settings::dense_limit`] unknowns are solved whole by
 //! a dense symmetric eigensolver ([`dense`]), which is also the cross-check of the sparse
-//! path in the tests.
+//! path in the tests, when the request holds at least a quarter of them (or the system has
+//! at most [`DENSE_ALWAYS`] unknowns): for a few modes of a hundred unknowns (a short span
+//! on the quintic element) the sliced Lanczos solve is several times cheaper than the dense
+//! n³ decomposition.
 
 pub mod certify;
 pub mod dense;
@@ -63,7 +66,8 @@ pub enum Request {
 /// Which eigensolver to use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Method {
-    /// Dense below [`Settings::dense_limit`] unknowns, sliced Lanczos above.
+    /// Dense up to [`Settings::dense_limit`] unknowns when the request holds at least a
+    /// quarter of them (always up to [`DENSE_ALWAYS`]), sliced Lanczos otherwise.
     Auto,
     /// Dense generalized eigen-decomposition of the whole system.
     Dense,
@@ -81,6 +85,10 @@ impl Method {
         }
     }
 }
+
+/// Systems of at most this many unknowns are solved densely under [`Method::Auto`]
+/// whatever the request.
+pub const DENSE_ALWAYS: usize = 40;
 
 /// Eigen-solve settings with documented defaults.
 #[derive(Debug, Clone, Copy)]
@@ -255,17 +263,19 @@ where
     F: Fn(&Mode) -> R + Sync,
 {
     let n = sys.len();
-    let method = match settings.method {
-        Method::Auto if n <= settings.dense_limit => Method::Dense,
-        Method::Auto => Method::Lanczos,
-        m => m,
-    };
     let (sigma_lo, sigma_hi) = match request {
         Request::Band { lo_hz, hi_hz } => (lambda_of_hz(lo_hz), lambda_of_hz(hi_hz)),
         Request::Lowest(count) => (0.0, shift_above_lowest(sys, count)?),
     };
     let (below_lo, s_lo) = count_below(sys, sigma_lo)?;
     let (below_hi, s_hi) = count_below(sys, sigma_hi)?;
+    let wanted = below_hi.saturating_sub(below_lo);
+    let method = match settings.method {
+        Method::Auto if n <= DENSE_ALWAYS => Method::Dense,
+        Method::Auto if n <= settings.dense_limit && 4 * wanted >= n => Method::Dense,
+        Method::Auto => Method::Lanczos,
+        m => m,
+    };
     let mut certificate = Certificate {
         value_bracket: None,
         value_check: None,
