@@ -46,11 +46,10 @@ fn check_bound(t: &ModalTable, exact: impl Fn(usize) -> f64, what: &str) -> (f64
     (worst, printed)
 }
 
-#[test]
-fn clamped_rig_estimates_bound_the_actual_error_within_two() {
-    let rig = span(12.0, 1.0, 3000.0, 60.0, "clamped", "clamped", QUINTIC);
-    let c = &rig.conductor;
-    let exact = |n: usize| {
+/// The exact clamped–clamped frequencies (Hz) of `m`'s conductor, by mode number.
+fn clamped_exact(m: &Model) -> impl Fn(usize) -> f64 + '_ {
+    let c = &m.conductor;
+    move |n| {
         analytic::clamped_beam_frequency_hz(
             n,
             c.length_m,
@@ -58,11 +57,17 @@ fn clamped_rig_estimates_bound_the_actual_error_within_two() {
             c.flexural_rigidity_nm2,
             c.mass_per_length_kg_m,
         )
-    };
+    }
+}
+
+#[test]
+fn clamped_rig_estimates_bound_the_actual_error_within_two() {
+    let rig = span(12.0, 1.0, 3000.0, 60.0, "clamped", "clamped", QUINTIC);
+    let exact = clamped_exact(&rig);
     for n in 1..=12 {
         check_bound(
             &table(&rig, Request::Lowest(n)),
-            exact,
+            &exact,
             &format!("rig --count {n}"),
         );
     }
@@ -71,16 +76,7 @@ fn clamped_rig_estimates_bound_the_actual_error_within_two() {
 #[test]
 fn drake_band_estimate_bounds_the_actual_error_within_two() {
     let drake = span(300.0, 1.628, 28000.0, 1500.0, "clamped", "clamped", QUINTIC);
-    let c = &drake.conductor;
-    let exact = |n: usize| {
-        analytic::clamped_beam_frequency_hz(
-            n,
-            c.length_m,
-            c.tension_n,
-            c.flexural_rigidity_nm2,
-            c.mass_per_length_kg_m,
-        )
-    };
+    let exact = clamped_exact(&drake);
     let t = table(
         &drake,
         Request::Band {
