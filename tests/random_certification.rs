@@ -8,8 +8,11 @@
 //! absorbers tuned exactly to a conductor mode and hung at one of its nodes (an exactly
 //! repeated eigenvalue), and devices a hair apart or a hair from a support; and 0–2 Stockbridge
 //! dampers (drawn from their own stream, so the other devices of a seed stay as they were),
-//! their arms tuned between 0.5 and 10 times the string's fundamental. Every run prints
-//! its figures; `cargo test --release --test random_certification -- --ignored` runs 10 000.
+//! their arms tuned between 0.5 and 10 times the string's fundamental. Every configuration
+//! the quintic element accepts (no Stockbridge damper) is certified again with
+//! `element = "quintic"`, to the same checks, and its figures are printed apart. Every run
+//! prints its figures; `cargo test --release --test random_certification -- --ignored` runs
+//! 10 000.
 
 use spanfe::exact;
 use spanfe::modal::{Request, Settings};
@@ -205,7 +208,23 @@ fn model_text(
     s
 }
 
-/// Figures of a run.
+/// The element a configuration is certified with (`[mesh] element`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Element {
+    Cubic,
+    Quintic,
+}
+
+impl Element {
+    fn name(self) -> &'static str {
+        match self {
+            Element::Cubic => "cubic",
+            Element::Quintic => "quintic",
+        }
+    }
+}
+
+/// Figures of a run with one element.
 #[derive(Debug, Default)]
 struct Figures {
     configurations: usize,
@@ -224,9 +243,13 @@ struct Figures {
 }
 
 /// Solves every mode of configuration `seed` below a cut between its exact 8th and 9th
-/// frequencies and compares with the exact solution.
-fn certify(seed: u64, figures: &mut Figures) {
+/// frequencies and compares with the exact solution, the span meshed with `element`.
+fn certify(seed: u64, element: Element, figures: &mut Figures) {
     let (text, what) = configuration(seed);
+    let text = text.replace(
+        "[mesh]\n",
+        &format!("[mesh]\nelement = \"{}\"\n", element.name()),
+    );
     let model = Model::from_toml_str(&text, &format!("seed {seed}")).unwrap();
     let dampers = !model.stockbridges.is_empty();
     figures.with_dampers += usize::from(dampers);
@@ -234,7 +257,8 @@ fn certify(seed: u64, figures: &mut Figures) {
     let hi = (exact8[7] * exact8[8]).sqrt();
     let mut fail = |msg: String| {
         figures.failures.push(format!(
-            "seed {seed} ({what}{}): {msg}",
+            "{} seed {seed} ({what}{}): {msg}",
+            element.name(),
             if dampers { ", Stockbridge dampers" } else { "" }
         ))
     };
@@ -341,13 +365,18 @@ fn certify(seed: u64, figures: &mut Figures) {
     }
 }
 
-fn run(seeds: std::ops::Range<u64>) -> Figures {
-    let mut figures = Figures::default();
-    for seed in seeds {
-        certify(seed, &mut figures);
-    }
+/// Whether configuration `seed` is one the quintic accepts: no Stockbridge damper (the
+/// generator has no `[gravity]` and keeps devices on the nodes).
+fn quintic_accepts(seed: u64) -> bool {
+    let (text, _) = configuration(seed);
+    let model = Model::from_toml_str(&text, &format!("seed {seed}")).unwrap();
+    model.stockbridges.is_empty()
+}
+
+fn report(element: Element, figures: &Figures) {
     eprintln!(
-        "{} configurations ({} with Stockbridge dampers, worst relative error there {:.2e}; {} not within the tolerance, and saying so), {} modes: {} missed, {} extra, worst relative error {:.2e}, worst actual/estimate {:.2}, {} failure(s)",
+        "{}: {} configurations ({} with Stockbridge dampers, worst relative error there {:.2e}; {} not within the tolerance, and saying so), {} modes: {} missed, {} extra, worst relative error {:.2e}, worst actual/estimate {:.2}, {} failure(s)",
+        element.name(),
         figures.configurations,
         figures.with_dampers,
         figures.damper_worst_error,
@@ -359,22 +388,52 @@ fn run(seeds: std::ops::Range<u64>) -> Figures {
         figures.worst_ratio,
         figures.failures.len()
     );
-    figures
+}
+
+/// Certifies every seed with the cubic, and those of them the quintic accepts with the
+/// quintic too, on every `quintic_every`-th seed (1: all).
+fn run(seeds: std::ops::Range<u64>, quintic_every: u64) -> (Figures, Figures) {
+    let mut cubic = Figures::default();
+    let mut quintic = Figures::default();
+    for seed in seeds {
+        certify(seed, Element::Cubic, &mut cubic);
+        if seed % quintic_every == 0 && quintic_accepts(seed) {
+            certify(seed, Element::Quintic, &mut quintic);
+        }
+    }
+    report(Element::Cubic, &cubic);
+    report(Element::Quintic, &quintic);
+    (cubic, quintic)
+}
+
+/// Both elements' failures, the first `most` of them.
+fn failures(cubic: &Figures, quintic: &Figures, most: usize) -> String {
+    let all: Vec<&String> = cubic.failures.iter().chain(&quintic.failures).collect();
+    all[..all.len().min(most)]
+        .iter()
+        .map(|s| s.as_str())
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 #[test]
 fn three_hundred_random_configurations_certify() {
-    let f = run(0..300);
-    assert!(f.failures.is_empty(), "{}", f.failures.join("\n"));
+    let (c, q) = run(0..300, 1);
+    assert!(q.configurations > 0);
+    assert!(
+        c.failures.is_empty() && q.failures.is_empty(),
+        "{}",
+        failures(&c, &q, usize::MAX)
+    );
 }
 
 #[test]
 #[ignore = "10 000 configurations: a few minutes; the README reports its figures"]
 fn ten_thousand_random_configurations_certify() {
-    let f = run(0..10_000);
+    let (c, q) = run(0..10_000, 1);
     assert!(
-        f.failures.is_empty(),
+        c.failures.is_empty() && q.failures.is_empty(),
         "{}",
-        f.failures[..f.failures.len().min(50)].join("\n")
+        failures(&c, &q, 50)
     );
 }
