@@ -42,7 +42,9 @@
 //! (h_e/ℓ_b)⁸ and the sixth derivative of the layer, times two corrections the cubic's
 //! calibration did without: the layer's own decay e^{−a d} at the mode's frequency instead of
 //! the static e^{−d/ℓ_b} (`layer_decay_factor`), and the share of the h → 0 limit that an
-//! element longer than ℓ_b keeps (`long_element_share`). The grading follows
+//! element longer than ℓ_b keeps (`long_element_share`); and devices whose layers overlap
+//! (a hair apart, or within a few ℓ_b) add their terms with the correlation of their
+//! curvatures rather than as strangers (`overlapping_layers`). The grading follows
 //! h_b e^{d/(4ℓ_b)}, which keeps (h/ℓ_b)⁸ e^{−2d/ℓ_b} level as e^{d/(2ℓ_b)} does for the
 //! cubic. Against exact solutions (tests/quintic.rs) the printed estimate is 1.3–1.9 times
 //! the actual error.
@@ -600,13 +602,16 @@ impl MeshChoice {
                 prior.max(read)
             })
             .sum();
-        let (layers, off_node) = device_forces
+        let terms: Vec<(f64, f64, f64)> = device_forces
             .iter()
             .map(|&(x, f)| {
                 let sum = sums.layer_sum(&self.mesh, x, lb);
-                device_layer_error(model, &self.mesh, x, f, lambda, sum)
+                let (layer, off) = device_layer_error(model, &self.mesh, x, f, lambda, sum);
+                (x, layer, off)
             })
-            .fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
+            .collect();
+        let layers = overlapping_layers(model, &terms);
+        let off_node: f64 = terms.iter().map(|t| t.2).sum();
         let off_node = off_node
             + device_moments
                 .iter()
@@ -1047,6 +1052,37 @@ pub fn device_layer_error(
     (finite(layer), finite(off_node))
 }
 
+/// The devices' layer terms `terms` ((position m, layer term, off-node term) each) added up
+/// with their overlap: two devices within a few ℓ_b of each other bend the same elements,
+/// and the error of the sum of their curvatures is not the sum of their errors (at one
+/// point, equal forces make four times one device's error, not two). With the curvatures
+/// e^{−|x − xᵢ|/ℓ_b}, the correlation of two layers d apart is ρ = (1 + d/ℓ_b) e^{−d/ℓ_b},
+/// and Σᵢ εᵢ + Σ_{i≠j} ρᵢⱼ √(εᵢ εⱼ) bounds the combined term whatever the forces' signs
+/// (the static ℓ_b decays slower than a mode's own layer, so ρ is if anything too large).
+/// The quintic's; the cubic's calibration (2.5× the estimate, tests/random_certification.rs)
+/// took its layers apart, as they were, and keeps the plain sum.
+fn overlapping_layers(model: &Model, terms: &[(f64, f64, f64)]) -> f64 {
+    let plain: f64 = terms.iter().map(|t| t.1).sum();
+    let Some(lb) = layer_width(model) else {
+        return plain;
+    };
+    if Rates::of_model(model).order == 4 {
+        return plain;
+    }
+    let mut cross = 0.0;
+    for (i, a) in terms.iter().enumerate() {
+        for b in &terms[i + 1..] {
+            let d = (a.0 - b.0).abs() / lb;
+            cross += 2.0 * (1.0 + d) * (-d).exp() * (a.1 * b.1).sqrt();
+        }
+    }
+    if cross.is_finite() {
+        plain + cross
+    } else {
+        plain
+    }
+}
+
 /// The error of a moment of amplitude `moment_nm` (N m) applied at `x_m` inside an element
 /// (a Stockbridge damper's clamp off the nodes) in a mode of eigenvalue `lambda` (rad²/s²),
 /// M-normalised: the moment makes the curvature jump by C/EI there, which an element's
@@ -1249,6 +1285,46 @@ pub fn choose(model: &Model, f_max_hz: f64) -> MeshChoice {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Two devices' layer terms add with the correlation of their curvatures: coherently at
+    /// one point ((√ε₁ + √ε₂)²), apart far away, and in between as ∫ e^{−|x|} e^{−|x−d|} dx /
+    /// ∫ e^{−2|x|} dx computed here by the midpoint rule; the cubic keeps the plain sum.
+    #[test]
+    fn overlapping_device_layers_add_with_their_correlation() {
+        let text = |element: &str| {
+            format!(
+                "[conductor]\nlength = 10\nmass_per_length = 1\ntension = 100\n\
+                 flexural_rigidity = 1\n[supports]\nleft = \"pinned\"\nright = \"pinned\"\n\
+                 [mesh]\nelement = \"{element}\"\n"
+            )
+        };
+        let quintic = Model::from_toml_str(&text("quintic"), "q").unwrap();
+        let cubic = Model::from_toml_str(&text("cubic"), "c").unwrap();
+        let lb = 0.1; // √(EI/T)
+        let (e1, e2): (f64, f64) = (4.0e-9, 1.0e-9);
+        let at = |d: f64| [(3.0, e1, 0.0), (3.0 + d, e2, 0.0)];
+        let coherent = (e1.sqrt() + e2.sqrt()).powi(2);
+        assert!((overlapping_layers(&quintic, &at(0.0)) / coherent - 1.0).abs() < 1e-14);
+        assert!((overlapping_layers(&quintic, &at(60.0 * lb)) / (e1 + e2) - 1.0).abs() < 1e-14);
+        assert_eq!(overlapping_layers(&cubic, &at(0.0)), e1 + e2);
+        for d in [0.3, 1.0, 2.5] {
+            let n = 400_000;
+            let (lo, hi) = (-30.0, 30.0 + d);
+            let dx = (hi - lo) / n as f64;
+            let (mut cross, mut own) = (0.0, 0.0);
+            for i in 0..n {
+                let x = lo + (i as f64 + 0.5) * dx;
+                cross += (-(x.abs()) - (x - d).abs()).exp() * dx;
+                own += (-2.0 * x.abs()).exp() * dx;
+            }
+            let want = e1 + e2 + 2.0 * cross / own * (e1 * e2).sqrt();
+            let got = overlapping_layers(&quintic, &at(d * lb));
+            assert!(
+                (got / want - 1.0).abs() < 1e-8,
+                "d = {d} ℓ_b: {got:e}, {want:e}"
+            );
+        }
+    }
 
     #[test]
     fn breakpoints_become_nodes_and_pieces_stay_uniform() {

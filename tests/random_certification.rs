@@ -216,6 +216,16 @@ enum Element {
 }
 
 impl Element {
+    /// How far the actual error may exceed a mode's printed estimate: the cubic's estimate
+    /// has fallen short beside devices by up to 2.02× (below); the quintic's claims to bound
+    /// the error, and is held to it.
+    fn estimate_factor(self) -> f64 {
+        match self {
+            Element::Cubic => 2.5,
+            Element::Quintic => 1.0,
+        }
+    }
+
     fn name(self) -> &'static str {
         match self {
             Element::Cubic => "cubic",
@@ -297,9 +307,10 @@ fn certify(seed: u64, element: Element, figures: &mut Figures) {
     for (r, e) in table.rows.iter().zip(&want) {
         let err = (r.frequency_hz / e - 1.0).abs();
         figures.worst_error = figures.worst_error.max(err);
-        // within the tolerance, and within 2.5 times the printed estimate (on clamped spans it
-        // is an upper bound, tests/placement.rs; beside devices it has fallen short by up to
-        // 2.02× over 10 000 configurations), round-off of the count aside; with Stockbridge
+        // within the tolerance, and within the element's factor times the printed estimate
+        // (the cubic's 2.5: on clamped spans it is an upper bound, tests/placement.rs; beside
+        // devices it has fallen short by up to 2.02× over 10 000 configurations; the
+        // quintic's 1: an upper bound everywhere), round-off of the count aside; with Stockbridge
         // dampers too (the mesh is refined until the estimate read off each mode, which
         // sees an arm's resonant push, is within the tolerance)
         figures.worst_ratio = figures.worst_ratio.max(err / (r.estimated_error + 1e-10));
@@ -313,12 +324,13 @@ fn certify(seed: u64, element: Element, figures: &mut Figures) {
         } else {
             f64::INFINITY
         };
-        if err > tolerance || err > 2.5 * r.estimated_error + 1e-10 {
+        if err > tolerance || err > element.estimate_factor() * r.estimated_error + 1e-10 {
             fail(format!(
-                "mode {} at {} Hz, exact {e} Hz: error {err:.2e} (estimate {:.2e}, mesh {} elements)",
+                "mode {} at {} Hz, exact {e} Hz: error {err:.2e} (estimate {:.2e}, ratio {:.2}, mesh {} elements)",
                 r.n,
                 r.frequency_hz,
                 r.estimated_error,
+                err / r.estimated_error,
                 table.mesh.mesh.elements()
             ));
         }
@@ -434,6 +446,6 @@ fn ten_thousand_random_configurations_certify() {
     assert!(
         c.failures.is_empty() && q.failures.is_empty(),
         "{}",
-        failures(&c, &q, 50)
+        failures(&c, &q, 400)
     );
 }
