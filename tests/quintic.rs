@@ -314,3 +314,44 @@ fn element_key_input_errors() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn the_element_option_overrides_the_file_and_is_checked_against_the_model() {
+    // --element quintic on a shipped cubic model: the same mesh as the key in the file
+    let (code, out, err) = spanfe(&[
+        "modes",
+        "models/bench-final.toml",
+        "--count",
+        "5",
+        "--element",
+        "quintic",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let mesh_line = out.lines().find(|l| l.starts_with("mesh: ")).unwrap();
+    assert!(
+        mesh_line.contains("quintic Hermite elements"),
+        "{mesh_line}"
+    );
+    // a name that is no element, and the quintic on a sagged model: one line, exit 2
+    for (args, why) in [
+        (
+            vec!["modes", "models/bench-final.toml", "--element", "quartic"],
+            "expected cubic or quintic",
+        ),
+        (
+            vec![
+                "modes",
+                "models/bench-final-gravity.toml",
+                "--element",
+                "quintic",
+            ],
+            "[gravity]",
+        ),
+    ] {
+        let (code, _, err) = spanfe(&args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        let line = err.trim();
+        assert_eq!(line.lines().count(), 1, "{line}");
+        assert!(line.contains("--element") && line.contains(why), "{line}");
+    }
+}

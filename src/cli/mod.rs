@@ -131,10 +131,15 @@ impl Args {
     pub(crate) fn load_model(&self, path: &Path) -> Result<Model, Error> {
         let mut model = Model::from_file(path)?;
         self.override_mesh(&mut model.mesh)?;
+        if self.get("element").is_some() {
+            crate::model::quintic_requirements(&model)
+                .map_err(|e| usage_error("--element", e.reason))?;
+        }
         Ok(model)
     }
 
-    /// Applies `--tolerance` and `--elements` to `mesh` (see [`Args::load_model`]).
+    /// Applies `--tolerance`, `--elements` and `--element` to `mesh` (see
+    /// [`Args::load_model`], which checks the element against the model).
     pub(crate) fn override_mesh(&self, mesh: &mut MeshSettings) -> Result<(), Error> {
         let tolerance = match self.get("tolerance") {
             None => None,
@@ -160,6 +165,14 @@ impl Args {
                 )
             }
         };
+        if let Some(s) = self.get("element") {
+            mesh.element = crate::element::Kind::from_name(s.trim()).ok_or_else(|| {
+                usage_error(
+                    "--element",
+                    format!("expected cubic or quintic (got '{s}')"),
+                )
+            })?;
+        }
         if let Some(t) = tolerance {
             mesh.tolerance = t;
             mesh.elements = None;

@@ -278,6 +278,11 @@ pub struct MeshControl {
     /// in [mesh])
     #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub elements: Option<String>,
+    /// The taut span's element, cubic or quintic; replaces [mesh] element (the quintic:
+    /// error ∝ h⁸, far fewer unknowns; not with [gravity], Stockbridge dampers or devices
+    /// off the nodes)
+    #[arg(long, value_name = "KIND", allow_hyphen_values = true)]
+    pub element: Option<String>,
 }
 
 /// `spanfe modes`.
