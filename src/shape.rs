@@ -148,13 +148,11 @@ fn roots_inside(c: &Poly) -> ([f64; 4], usize) {
 /// one strict sign: it then has no root there (it lies in their convex hull), which settles
 /// most elements of a smooth mode without the recursion of [`roots_inside`].
 fn one_signed(c: &Poly, n: usize) -> bool {
-    // b_i = Σ_{j ≤ i} C(i, j)/C(n, j) c_j
-    let binom = |a: usize, b: usize| -> f64 {
-        (0..b).fold(1.0, |acc, k| acc * (a - k) as f64 / (k + 1) as f64)
-    };
+    // b_i = Σ_{j ≤ i} C(i, j)/C(n, j) c_j, the weights tabulated once ([`BERNSTEIN`])
+    let w = &BERNSTEIN[n];
     let mut sign = 0.0f64;
-    for i in 0..=n {
-        let b: f64 = (0..=i).map(|j| binom(i, j) / binom(n, j) * c[j]).sum();
+    for (i, row) in w.iter().enumerate().take(n + 1) {
+        let b: f64 = row[..=i].iter().zip(c).map(|(a, cj)| a * cj).sum();
         if b == 0.0 || (sign != 0.0 && b.signum() != sign) {
             return false;
         }
@@ -162,6 +160,35 @@ fn one_signed(c: &Poly, n: usize) -> bool {
     }
     true
 }
+
+/// `BERNSTEIN[n][i][j]` = C(i, j)/C(n, j) for j ≤ i ≤ n ≤ 5 (0 elsewhere): the weights of
+/// the power coefficients in the Bernstein coefficients of a degree-n polynomial on [0, 1].
+const BERNSTEIN: [[[f64; 6]; 6]; 6] = {
+    const fn binom(a: usize, b: usize) -> f64 {
+        let mut acc = 1.0;
+        let mut k = 0;
+        while k < b {
+            acc = acc * (a - k) as f64 / (k + 1) as f64;
+            k += 1;
+        }
+        acc
+    }
+    let mut t = [[[0.0; 6]; 6]; 6];
+    let mut n = 0;
+    while n < 6 {
+        let mut i = 0;
+        while i <= n {
+            let mut j = 0;
+            while j <= i {
+                t[n][i][j] = binom(i, j) / binom(n, j);
+                j += 1;
+            }
+            i += 1;
+        }
+        n += 1;
+    }
+    t
+};
 
 /// The roots of a ξ² + b ξ + cc strictly inside (0, 1), ascending: `(points, count)`.
 fn quadratic_roots(a: f64, b: f64, cc: f64) -> ([f64; 4], usize) {
