@@ -43,6 +43,13 @@ pub enum Kind {
     Quintic,
 }
 
+/// Serialised as its [`Kind::name`] (`"cubic"`, `"quintic"`), as the key spells it.
+impl serde::Serialize for Kind {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
 impl Kind {
     /// The name the `[mesh] element` key spells.
     pub fn name(self) -> &'static str {

@@ -66,10 +66,7 @@ impl DampingDoc {
 #[derive(Debug, Clone, Serialize)]
 pub struct MeshDoc {
     /// The element of the taut span, as `[mesh] element` names it (`cubic`, `quintic`).
-    pub element: &'static str,
-    /// How the table names it.
-    #[serde(skip)]
-    pub label: &'static str,
+    pub element: crate::element::Kind,
     /// Number of elements.
     pub elements: usize,
     /// Unknowns of the system.
@@ -85,8 +82,7 @@ pub struct MeshDoc {
 impl MeshDoc {
     fn new(choice: &MeshChoice, sys: &System) -> MeshDoc {
         MeshDoc {
-            element: sys.dofs.element.name(),
-            label: sys.dofs.element.label(),
+            element: sys.dofs.element,
             elements: choice.mesh.elements(),
             dofs: sys.len(),
             max_element_length_m: choice.mesh.max_element_length(),
@@ -146,7 +142,7 @@ fn header(
         out,
         "mesh: {} {} elements ({}), {} unknowns, designed for {} Hz",
         mesh.elements,
-        mesh.label,
+        mesh.element.label(),
         if mesh.automatic {
             "automatic"
         } else {

@@ -41,10 +41,7 @@ pub struct ModesDoc {
 #[derive(Debug, Clone, Serialize)]
 pub struct MeshDoc {
     /// The element of the taut span, as `[mesh] element` names it (`cubic`, `quintic`).
-    pub element: &'static str,
-    /// How the table names it.
-    #[serde(skip)]
-    pub label: &'static str,
+    pub element: crate::element::Kind,
     /// Number of elements.
     pub elements: usize,
     /// Longest element (m).
@@ -208,8 +205,7 @@ impl ModesDoc {
             source: model.source.clone(),
             dofs: t.dofs,
             mesh: MeshDoc {
-                element: model.mesh.element.name(),
-                label: model.mesh.element.label(),
+                element: model.mesh.element,
                 elements: t.mesh.mesh.elements(),
                 max_element_length_m: t.mesh.mesh.max_element_length(),
                 automatic: !t.mesh.fixed_by_model,
@@ -327,7 +323,7 @@ impl Document for ModesDoc {
             out,
             "mesh: {} {} elements ({}), h ≤ {} m, {} unknowns; estimated frequency error ≤ {}",
             self.mesh.elements,
-            self.mesh.label,
+            self.mesh.element.label(),
             if self.mesh.automatic {
                 "automatic"
             } else {

@@ -157,10 +157,7 @@ pub struct TransientDampingDoc {
 #[derive(Debug, Clone, Serialize)]
 pub struct TransientMeshDoc {
     /// The element of the taut span, as `[mesh] element` names it (`cubic`, `quintic`).
-    pub element: &'static str,
-    /// How the table names it.
-    #[serde(skip)]
-    pub label: &'static str,
+    pub element: crate::element::Kind,
     /// Elements.
     pub elements: usize,
     /// Unknowns.
@@ -330,8 +327,7 @@ impl<'a> TransientDoc<'a> {
                 ratio_at_forcing: d.ratio_at(f),
             },
             mesh: TransientMeshDoc {
-                element: sys.dofs.element.name(),
-                label: sys.dofs.element.label(),
+                element: sys.dofs.element,
                 elements: sys.mesh.elements(),
                 dofs: sys.len(),
                 max_element_length_m: sys.mesh.max_element_length(),
@@ -420,7 +416,7 @@ impl Document for TransientDoc<'_> {
             out,
             "mesh: {} {} elements, {} unknowns (moving devices apart), designed for {} Hz{}",
             self.mesh.elements,
-            self.mesh.label,
+            self.mesh.element.label(),
             self.mesh.dofs,
             fmt_sig(self.mesh.design_frequency_hz, 7),
             self.mesh
