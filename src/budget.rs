@@ -145,10 +145,14 @@ fn fmt_count(x: f64) -> String {
 }
 
 /// Unknowns of `model` on the mesh of `choice`: (w, θ) at every node, (u, w, θ) with
-/// `[gravity]`, one per absorber (supports ignored: an estimate, on the high side).
+/// `[gravity]`, the quintic's two interior unknowns per element, one per absorber (supports
+/// ignored: an estimate, on the high side).
 pub fn unknowns(model: &Model, choice: &MeshChoice) -> usize {
     let per_node = if model.gravity.is_some() { 3 } else { 2 };
-    per_node * (choice.mesh.elements() + 1) + model.device_unknown_count()
+    let elements = choice.mesh.elements();
+    per_node * (elements + 1)
+        + mesh::element_of(model).interior() * elements
+        + model.device_unknown_count()
 }
 
 /// How many modes of the bare span lie below `f_hz` (Hz), from the pinned beam formula
@@ -327,7 +331,10 @@ mod tests {
         let small = modes(&m, Request::Lowest(12), Method::Auto).unwrap();
         assert!(small.check("--count", "ask for fewer").is_ok());
         assert!(small.unknowns > 100 && small.unknowns < 2000, "{small:?}");
-        let huge = modes(&m, Request::Lowest(2_000), Method::Auto).unwrap();
+        // on the cubic, whose 2000 modes need 10⁵ unknowns (the quintic's fewer pass)
+        let mut cubic = m.clone();
+        cubic.mesh.element = Some(crate::element::Kind::Cubic);
+        let huge = modes(&cubic, Request::Lowest(2_000), Method::Auto).unwrap();
         let e = huge.check("--count", "ask for fewer modes").unwrap_err();
         assert_eq!(e.exit_code(), 2);
         let s = e.to_string();

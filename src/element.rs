@@ -17,8 +17,9 @@
 //! "P-delta" form) keeps the element's frequency error of order h⁴ for every mix of
 //! tension and bending.
 //!
-//! The taut span may use the [`quintic`] element instead ([`Kind`], the `[mesh] element`
-//! key): the same nodal (w, θ) plus two interior bubble amplitudes per element. Whatever
+//! The taut span uses the [`quintic`] element by default ([`Kind`], the `[mesh] element`
+//! key, `"auto"` unless it says `"cubic"`; see [`crate::mesh::element_of`]): the same nodal
+//! (w, θ) plus two interior bubble amplitudes per element. Whatever
 //! reads a field along the span goes through [`Kind`]'s functions, which give both elements
 //! in the quintic's local order (w₁, θ₁, w₂, θ₂, b₁, b₂), the cubic's bubble entries zero.
 
@@ -36,7 +37,8 @@ pub type Matrix6 = [[f64; LOCAL]; LOCAL];
 /// The element of the taut span.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Kind {
-    /// Cubic Hermite: (w, θ) at the nodes (the default).
+    /// Cubic Hermite: (w, θ) at the nodes (the sagged span's, and where `[mesh] element =
+    /// "auto"` finds the quintic's estimate not derived; `Kind::default()`).
     #[default]
     Cubic,
     /// C¹ quintic: (w, θ) at the nodes and two interior bubbles per element ([`quintic`]).
@@ -65,6 +67,17 @@ impl Kind {
         match self {
             Kind::Cubic => "Hermite",
             Kind::Quintic => "quintic Hermite",
+        }
+    }
+
+    /// The choice a `[mesh] element` key (or `--element`) spells: `Some(None)` for `"auto"`
+    /// (the engine chooses, [`crate::mesh::element_of`]), `Some(Some(kind))` for `"cubic"` or
+    /// `"quintic"`, `None` for anything else.
+    pub fn from_choice(name: &str) -> Option<Option<Kind>> {
+        if name == "auto" {
+            Some(None)
+        } else {
+            Kind::from_name(name).map(Some)
         }
     }
 

@@ -881,6 +881,7 @@ mod tests {
         let at_resonance = worst_against_series(viscous, &d, f1());
         assert!(at_resonance < 1e-5, "at resonance: {at_resonance:.2e}");
         let (l, mass, t, ei) = (7.32, 0.3493, 872.0, bench_ei());
+        let mut seen: f64 = 0.0;
         for f in [5.0, 0.98 * f1(), 23.0, 41.0] {
             let m = bare(&d, f);
             let sys = discretise(&m, mesh_for(&m, f).mesh).unwrap();
@@ -904,12 +905,15 @@ mod tests {
                     "f = {f} Hz, x = {x}: {err:.2e} vs bound {:.2e}",
                     zeta * magnitudes
                 );
-                assert!(
-                    err > 1e-3 * zeta * magnitudes,
-                    "the laws differ: the test can tell"
-                );
+                seen = seen.max(err / (zeta * magnitudes));
             }
         }
+        // the laws differ by a visible part of the bound somewhere: the test can tell them
+        // apart (at some stations the modal terms' differences cancel)
+        assert!(
+            seen > 1e-2,
+            "the laws differ: the test can tell ({seen:.2e})"
+        );
         // a constant loss factor 2ζ, exact at resonance too, is worse off resonance
         let eq = worst_against_series(viscous, &d, 23.0);
         let lf = worst_against_series(viscous, &format!("loss_factor = {}", 2.0 * zeta), 23.0);

@@ -28,8 +28,9 @@
 //! - [`mesh`]: node positions, sized by the a-priori error model of the elements.
 //! - [`fe`]: the only door from a model and a mesh to a [`fe::System`] (sparse K, M and C on
 //!   one pattern, with the couplings of every device and force). [`fe::discretise()`] alone
-//!   reads `[gravity]`: cubic Hermite elements in (w, θ) ([`element`]; or the quintic with two
-//!   interior bubbles, `[mesh] element = "quintic"`) for the taut span, or
+//!   reads `[gravity]`: Hermite elements in (w, θ) for the taut span ([`element`]: by default
+//!   the quintic, with two interior bubbles per element, where its error estimate is derived,
+//!   else the cubic; `[mesh] element` chooses), or
 //!   the static sag found by [`statics`] (elements with axial and transverse motion and exact
 //!   stretch, [`frame`]) and the tangent about it. Below it, one numbering ([`fe::dofs`]), one
 //!   pattern and block scatter ([`fe::scatter`]) and one coupling through the shape functions

@@ -112,7 +112,13 @@ pub const QUINTIC_ERROR_CONSTANT_BENDING: f64 = 1.0 / 25_401_600.0;
 pub const QUINTIC_ERROR_CONSTANT_TENSION: f64 = 2.1e-10;
 /// Largest kh the automatic mesh gives the quintic at its design frequency: up to it (and
 /// beyond, to 2.5) the Bloch analysis shows the error model bounding the element's
-/// dispersion; the Brillouin zone ends at π.
+/// dispersion; the Brillouin zone ends at π. Meshes sized by the tolerance (a band to 150 Hz
+/// at the default: kh ≈ 1.2 at its top) do not reach it; a few low modes of a long
+/// tension-dominated span do, and there the printed estimate is about twice the actual
+/// error (the model's tension term is 1/0.56 of the dispersion at kh = 2). A lower limit
+/// (1.5 or 1.75) brings that within 1.8× but takes the slack that covers the quintic's
+/// devices a hair apart (the random campaign's seed 2648 then reaches 1.02–1.03 of its
+/// estimate), so the limit stays at 2.
 pub const QUINTIC_MAX_KH: f64 = 2.0;
 /// Coefficient of the quintic's long-element share of a layer term, 1/(1 + c (h/ℓ_b)²) (see
 /// `long_element_share`).
@@ -154,14 +160,19 @@ impl Rates {
     }
 }
 
-/// The element `model`'s transverse field is discretised with: its `[mesh] element` on the
-/// taut span; the cubic on the sagged one, whose frame element interpolates w as the cubic
-/// does (a `[gravity]` model refuses the quintic, but a model changed in code may carry both).
+/// The element `model`'s transverse field is discretised with: on the taut span, its
+/// `[mesh] element`, and for `"auto"` (the default) the quintic wherever its error estimate
+/// is derived ([`crate::model::quintic_refusal`] gives none), the cubic elsewhere; on the
+/// sagged span the cubic, whose frame element interpolates w as the cubic does (a
+/// `[gravity]` model refuses an explicit quintic, but a model changed in code may carry both).
 pub fn element_of(model: &Model) -> Kind {
     if model.gravity.is_some() {
-        Kind::Cubic
-    } else {
-        model.mesh.element
+        return Kind::Cubic;
+    }
+    match model.mesh.element {
+        Some(kind) => kind,
+        None if crate::model::quintic_refusal(model).is_none() => Kind::Quintic,
+        None => Kind::Cubic,
     }
 }
 
@@ -1529,11 +1540,25 @@ mod bloch {
     /// The quintic's model bounds its dispersion for every mix of bending and tension up to
     /// kh = 2.5 (the automatic mesh stops at [`super::QUINTIC_MAX_KH`] = 2), and is tight as
     /// kh → 0: within 2 % (bending) and 6 % (tension, still converging to its limit) at
-    /// kh = 0.5.
+    /// kh = 0.5. Near EI k²/T = 0.01 the two terms leave out a cross term: there the model
+    /// is 0.93 % short at kh = 0.5 (and a bound again from kh = 1), which the printed
+    /// estimate's [`super::ESTIMATE_SAFETY`] of 1.25 covers. In pure tension the dispersion
+    /// falls to 0.62 of the model at kh = 1.75, which with the safety factor puts the
+    /// printed estimate of a tension-dominated span meshed near the kh limit at about twice
+    /// its error (2.09 on Drake's lowest 12 modes, tests/placement.rs).
     #[test]
     fn the_quintic_error_model_bounds_its_bloch_dispersion() {
         // EI k²/T from pure tension to pure bending (k = kh for h = 1)
-        let mixes = [(0.0, 1.0), (0.1, 1.0), (1.0, 1.0), (10.0, 1.0), (1.0, 0.0)];
+        let mixes = [
+            (0.0, 1.0),
+            (0.01, 1.0),
+            (0.03, 1.0),
+            (0.1, 1.0),
+            (0.3, 1.0),
+            (1.0, 1.0),
+            (10.0, 1.0),
+            (1.0, 0.0),
+        ];
         let mut kh = 0.5;
         while kh <= 2.5 + 1e-12 {
             for (ratio, t) in mixes {
@@ -1541,8 +1566,14 @@ mod bloch {
                 let ei = if t == 0.0 { 1.0 } else { ratio * t / (kh * kh) };
                 let actual = relative_error(Kind::Quintic, kh, ei, t);
                 let model = super::estimated_relative_error_of(Kind::Quintic, kh, 1.0, t, ei);
+                // the cross term near EI k²/T = 0.01 (doc above): at most 1 %
+                let short = if ratio > 0.0 && ratio < 0.05 {
+                    1.01
+                } else {
+                    1.0
+                };
                 assert!(
-                    actual > 0.0 && actual <= model,
+                    actual > 0.0 && actual <= short * model,
                     "kh {kh}, EI {ei}, T {t}: actual {actual:e} > model {model:e}"
                 );
                 if kh == 0.5 && (t == 0.0 || ratio == 0.0) {

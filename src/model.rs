@@ -80,9 +80,12 @@ pub struct MeshSettings {
     /// Put a mesh node at every attachment and force position (default true). When false the
     /// devices couple through the element shape functions wherever they fall.
     pub align_to_devices: bool,
-    /// The element of the taut span (`element = "cubic" | "quintic"`, default cubic); a
-    /// sagged (`[gravity]`) span has its own element and refuses the quintic.
-    pub element: crate::element::Kind,
+    /// The element of the taut span as asked for (`element = "auto" | "cubic" |
+    /// "quintic"`): `None` is `"auto"`, the default, which takes the quintic wherever its
+    /// error estimate is derived and the cubic elsewhere ([`crate::mesh::element_of`] says
+    /// which one a model gets); a sagged (`[gravity]`) span has its own element and refuses
+    /// an explicit quintic.
+    pub element: Option<crate::element::Kind>,
 }
 
 impl MeshSettings {
@@ -126,7 +129,7 @@ impl Default for MeshSettings {
             elements: None,
             tolerance: Self::DEFAULT_TOLERANCE,
             align_to_devices: true,
-            element: crate::element::Kind::Cubic,
+            element: None,
         }
     }
 }
@@ -515,34 +518,42 @@ pub struct Prestressing {
     pub horizontal_tension_n: f64,
 }
 
-/// Checks that `model` may use the element its `[mesh] element` names: the quintic is for
-/// the taut span only, and its error estimate covers clamps and devices on the nodes, not
-/// (yet) Stockbridge clamps or devices off the nodes; each refusal is a `mesh.element` input
-/// error.
+/// Checks that `model` may use the element its `[mesh] element` names: an explicit
+/// `"quintic"` is refused (a `mesh.element` input error) where [`quintic_refusal`] gives a
+/// reason; `"auto"` takes the cubic there instead.
 pub fn quintic_requirements(model: &Model) -> Result<(), InputError> {
-    if model.mesh.element != crate::element::Kind::Quintic {
+    if model.mesh.element != Some(crate::element::Kind::Quintic) {
         return Ok(());
     }
-    let refuse = |why: &str| Err(InputError::new(&model.source, "mesh.element", why));
+    match quintic_refusal(model) {
+        Some(why) => Err(InputError::new(&model.source, "mesh.element", why)),
+        None => Ok(()),
+    }
+}
+
+/// Why `model` cannot use the quintic element, or `None` where it can: the quintic is for
+/// the taut span only, and its error estimate covers clamps and devices on the nodes, not
+/// (yet) Stockbridge clamps or devices off the nodes.
+pub fn quintic_refusal(model: &Model) -> Option<&'static str> {
     if model.gravity.is_some() {
-        return refuse(
+        return Some(
             "\"quintic\" is an element of the taut span: a [gravity] (sagged) span has its own \
              element; remove the key or [gravity]",
         );
     }
     if !model.stockbridges.is_empty() {
-        return refuse(
+        return Some(
             "\"quintic\" has no error estimate yet for a Stockbridge damper's clamp (its moment \
-             bends the conductor inside an element differently): use \"cubic\"",
+             bends the conductor inside an element differently): use \"cubic\" or \"auto\"",
         );
     }
     if !model.mesh.align_to_devices && !model.attachments.is_empty() {
-        return refuse(
+        return Some(
             "\"quintic\" has no error estimate yet for devices off the nodes: keep \
-             align_to_devices = true, or use \"cubic\"",
+             align_to_devices = true, or use \"cubic\" or \"auto\"",
         );
     }
-    Ok(())
+    None
 }
 
 /// Checks that `model` can be prestressed by gravity: a `[gravity]` table, an axial
@@ -787,13 +798,13 @@ fn read_mesh(t: &mut Fields<'_>) -> Result<MeshSettings, InputError> {
     };
     let align = t.boolean("align_to_devices")?.unwrap_or(true);
     let element = match t.string("element")? {
-        Some(name) => crate::element::Kind::from_name(&name).ok_or_else(|| {
+        Some(name) => crate::element::Kind::from_choice(&name).ok_or_else(|| {
             t.error(
                 "element",
-                &format!("unknown element \"{name}\": expected \"cubic\" or \"quintic\""),
+                &format!("unknown element \"{name}\": expected \"auto\", \"cubic\" or \"quintic\""),
             )
         })?,
-        None => crate::element::Kind::Cubic,
+        None => None,
     };
     Ok(MeshSettings {
         elements,

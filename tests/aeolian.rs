@@ -124,10 +124,13 @@ fn clamp_curvature_and_yb_follow_the_tensioned_beam_boundary_layer() {
     // Drake-like clamped span: boundary layer √(EI/T) = 0.23 m, x_b = 89 mm inside it
     let (l, mass, t, ei) = (60.0, 1.628, 28000.0, 1500.0);
     let mut errors = Vec::new();
+    // the uniform meshes on the cubic, whose h⁴ convergence they measure (the quintic's error
+    // is at the round-off of the clamp's curvature on all three); the automatic mesh on the
+    // default element
     for tol in [
-        "elements = 1500",
-        "elements = 3000",
-        "elements = 6000",
+        "elements = 1500\nelement = \"cubic\"",
+        "elements = 3000\nelement = \"cubic\"",
+        "elements = 6000\nelement = \"cubic\"",
         "tolerance = 1e-7",
     ] {
         let m = common::span(
@@ -669,7 +672,9 @@ fn a_stockbridge_in_the_harmonic_solve_balances_the_input_power() {
 }
 
 /// Drake data on a 60 m span clamped at both ends, with `[gravity] g = g` when `g > 0`,
-/// the wind from 1.5 to 4.5 m/s (Strouhal frequencies 10.7–32 Hz).
+/// the wind from 1.5 to 4.5 m/s (Strouhal frequencies 10.7–32 Hz), on the cubic element
+/// whatever g (the sagged span's transverse field is the cubic's, so the taut and sagged
+/// rows differ by the sag alone).
 fn drake_sagged(g: f64) -> spanfe::model::Model {
     let gravity = if g > 0.0 {
         format!("[gravity]\ng = {g}\n")
@@ -688,6 +693,8 @@ fn drake_sagged(g: f64) -> spanfe::model::Model {
         [supports]
         left = "clamped"
         right = "clamped"
+        [mesh]
+        element = "cubic"
         {gravity}
         [aeolian]
         wind_speeds = {{ from = 1.5, to = 4.5, step = 0.75 }}

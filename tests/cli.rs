@@ -163,12 +163,16 @@ fn asking_for_more_modes_than_unknowns_is_a_failed_solve() {
 
 #[test]
 fn a_mesh_the_engine_cannot_afford_is_a_failed_solve_not_a_coarse_answer() {
-    // a 30 km span up to 150 Hz at the default 1e-7 needs far more than MAX_ELEMENTS
+    // a 30 km span up to 150 Hz at the default 1e-7 needs far more than MAX_ELEMENTS cubic
+    // elements (the quintic's fewer are refused by the job's budget instead, exit 2)
     let long = GOOD.replace("length = 7.32", "length = 30000.0")
         + "[[forces]]\nposition = 100.0\namplitude = 1.0\nfrequency = 140.0\n";
     let p = temp_model("long.toml", &long);
     let p = p.to_str().unwrap();
-    for args in [vec!["modes", p, "--band", "100:150"], vec!["harmonic", p]] {
+    for args in [
+        vec!["modes", p, "--band", "100:150", "--element", "cubic"],
+        vec!["harmonic", p, "--element", "cubic"],
+    ] {
         let (code, _, err) = spanfe(&args);
         assert_eq!(code, 1, "{args:?}: {err}");
         assert!(err.contains("more than 200000 elements"), "{err}");

@@ -340,7 +340,7 @@ fn tolerance_and_elements_override_the_mesh_of_the_file() {
         ok(&spanfe(&a))
     };
     let by_file = run(&fixed, &[]);
-    assert!(by_file.contains("40 Hermite elements"), "{by_file}");
+    assert!(by_file.contains("40 quintic Hermite elements"), "{by_file}");
     assert_eq!(run(&plain, &["--elements", "40"]), by_file);
     let by_file = run(&loose, &[]);
     assert_eq!(run(&plain, &["--tolerance", "1e-4"]), by_file);

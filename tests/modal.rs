@@ -19,6 +19,9 @@ fn freqs(t: &ModalTable) -> Vec<f64> {
     t.rows.iter().map(|r| r.frequency_hz).collect()
 }
 
+/// The `[mesh]` line of a model on the cubic element.
+const CUBIC: &str = "[mesh]\nelement = \"cubic\"\n";
+
 /// Frequencies on a fixed uniform mesh of `elements`, without the automatic choice.
 fn on_mesh(m: &Model, elements: usize, count: usize) -> Vec<f64> {
     let sys = fe::discretise(m, Mesh::uniform(m.conductor.length_m, elements)).unwrap();
@@ -63,8 +66,8 @@ fn pinned_span_matches_the_tensioned_beam_formula_for_twenty_modes() {
 
 #[test]
 fn frequency_error_converges_at_fourth_order() {
-    // bending-dominated case (T small): the h⁴ term rules
-    let m = span(1.0, 1.0, 1.0, 1.0, "pinned", "pinned", "");
+    // the cubic element; bending-dominated case (T small): the h⁴ term rules
+    let m = span(1.0, 1.0, 1.0, 1.0, "pinned", "pinned", CUBIC);
     let exact = analytic::pinned_beam_frequency_hz(3, 1.0, 1.0, 1.0, 1.0);
     let errs: Vec<f64> = [4, 8, 16, 32]
         .iter()
@@ -75,7 +78,7 @@ fn frequency_error_converges_at_fourth_order() {
         assert!((order - 4.0).abs() < 0.25, "order {order} from {errs:?}");
     }
     // tension-dominated case: the h⁶ string term is faster still, never slower than h⁴
-    let m = span(1.0, 1.0, 1e4, 1e-2, "pinned", "pinned", "");
+    let m = span(1.0, 1.0, 1e4, 1e-2, "pinned", "pinned", CUBIC);
     let exact = analytic::pinned_beam_frequency_hz(3, 1.0, 1e4, 1e-2, 1.0);
     let e: Vec<f64> = [4, 8]
         .iter()
@@ -86,9 +89,10 @@ fn frequency_error_converges_at_fourth_order() {
 
 #[test]
 fn error_model_predicts_the_actual_error() {
-    // the automatic mesh is only as good as this estimate: within a factor 2 both ways
+    // the automatic mesh is only as good as this estimate: within a factor 2 both ways (the
+    // cubic's bulk model; the quintic's is checked in tests/quintic.rs)
     for (t, ei) in [(1e-6, 1.0), (1.0, 1e-9), (100.0, 1.0)] {
-        let m = span(1.0, 1.0, t, ei, "pinned", "pinned", "");
+        let m = span(1.0, 1.0, t, ei, "pinned", "pinned", CUBIC);
         for elements in [20, 40] {
             let f = on_mesh(&m, elements, 6);
             for (j, fj) in f.iter().enumerate().skip(2) {
@@ -312,7 +316,8 @@ fn dense_and_sparse_paths_agree() {
             "mode {} vectors differ by {diff:e}",
             d.n
         );
-        assert!(s.residual < 1e-11, "mode {} residual {}", s.n, s.residual);
+        // within the Lanczos tolerance (1e-10)
+        assert!(s.residual < 1e-10, "mode {} residual {}", s.n, s.residual);
     }
 }
 
@@ -407,8 +412,10 @@ fn nodes_and_loops_of_the_bare_span_are_the_sine_nodes() {
             );
         }
         assert!(r.loop_lengths_m.iter().all(|l| (l - loop_len).abs() < 2e-6));
-        // modal mass of sin(nπx/L) scaled to unit peak: mL/2
-        assert!(rel(r.modal_mass_kg, 0.3493 * 7.32 / 2.0) < 1e-6);
+        // modal mass of sin(nπx/L) scaled to unit peak: mL/2 (the peak converges as h⁶ on
+        // the quintic, whose mesh is sized for the frequencies' h⁸: 8e-6 at mode 11)
+        let mm = rel(r.modal_mass_kg, 0.3493 * 7.32 / 2.0);
+        assert!(mm < 1e-5, "mode {}: modal mass {mm:.1e}", r.n);
     }
 }
 

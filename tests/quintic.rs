@@ -93,7 +93,7 @@ fn drake_band_estimate_bounds_the_actual_error_within_two() {
 #[test]
 fn bench_with_robot_estimate_bounds_the_actual_error_within_two() {
     let mut m = Model::from_file(std::path::Path::new("models/bench-final-robot.toml")).unwrap();
-    m.mesh.element = spanfe::element::Kind::Quintic;
+    m.mesh.element = Some(spanfe::element::Kind::Quintic);
     for clamped in [false, true] {
         if clamped {
             m.left = spanfe::model::Support::Clamped;
@@ -336,7 +336,7 @@ fn the_element_option_overrides_the_file_and_is_checked_against_the_model() {
     for (args, why) in [
         (
             vec!["modes", "models/bench-final.toml", "--element", "quartic"],
-            "expected cubic or quintic",
+            "expected auto, cubic or quintic",
         ),
         (
             vec![

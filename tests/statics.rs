@@ -280,6 +280,8 @@ fn vanishing_sag_recovers_the_taut_frequencies_and_a_stiff_conductor_the_inexten
     let sagged = cable(l, m, h, 1.1563e7, ei, 1e-6, "pinned", extra);
     let mut taut = sagged.clone();
     taut.gravity = None;
+    // the sagged span's transverse field is the cubic's: compare like with like
+    taut.mesh.element = Some(spanfe::element::Kind::Cubic);
     let fs: Vec<f64> = in_plane_modes(&sagged, 6).iter().map(|p| p.0).collect();
     let ft: Vec<f64> = in_plane_modes(&taut, 6).iter().map(|p| p.0).collect();
     for (a, b) in fs.iter().zip(&ft) {

@@ -94,8 +94,19 @@ fn the_streamed_json_is_the_document() {
 /// estimate grows with the span as unknowns (and the rows' lists), not as modes × unknowns.
 #[test]
 fn the_estimate_of_a_table_without_vectors_is_flat_in_the_modes() {
-    let condor =
-        |length: f64| common::span(length, 1.522, 25000.0, 1500.0, "clamped", "clamped", "");
+    // on the cubic (10⁵ unknowns at 1200 m): the quintic's 1.8·10⁴ keep every vector
+    // within the limit
+    let condor = |length: f64| {
+        common::span(
+            length,
+            1.522,
+            25000.0,
+            1500.0,
+            "clamped",
+            "clamped",
+            "[mesh]\nelement = \"cubic\"\n",
+        )
+    };
     let band = Request::Band {
         lo_hz: 3.0,
         hi_hz: 150.0,

@@ -14,11 +14,17 @@ use spanfe::modal::{
 /// The final bench with a robot, two masses and an absorber, on a fixed coarse mesh (a
 /// system small enough for the dense solver to be the reference).
 fn small_system() -> System {
-    let m = bench(
+    system_of("auto")
+}
+
+/// The final bench with two masses and an absorber on 40 uniform elements of `element`.
+fn system_of(element: &str) -> System {
+    let m = bench(&format!(
         "[[attachments]]\nposition = 1.5\nmass = 0.383\n\
          [[attachments]]\nposition = 4.1\nmass = 0.132\n\
-         [[attachments]]\nposition = 6.0\nabsorber = { mass = 0.1, stiffness = 3000.0 }\n",
-    );
+         [[attachments]]\nposition = 6.0\nabsorber = {{ mass = 0.1, stiffness = 3000.0 }}\n\
+         [mesh]\nelement = \"{element}\"\n",
+    ));
     fe::discretise(&m, Mesh::uniform(m.conductor.length_m, 40)).unwrap()
 }
 
@@ -41,14 +47,23 @@ fn bounds_of(sys: &System, sp: &Spectrum) -> Vec<ResidualBound> {
 
 #[test]
 fn every_residual_bound_contains_the_dense_eigenvalue_and_is_tight() {
-    let sys = small_system();
+    // the first-order bound η is looser on the quintic (its interior unknowns' small masses
+    // weigh the residual's M⁻¹ norm up); the second-order one is as tight on both
+    // (η²/gap: 3.7e-9 of mode 1's λ on the quintic, still 30 times inside the default
+    // tolerance)
+    for (element, eta_max, tight_max) in [("cubic", 1e-6, 1e-9), ("quintic", 1e-4, 1e-8)] {
+        residual_bounds_hold(&system_of(element), eta_max, tight_max);
+    }
+}
+
+fn residual_bounds_hold(sys: &System, eta_max: f64, tight_max: f64) {
     let exact: Vec<f64> = dense::all_eigenpairs(&sys.k, &sys.m)
         .unwrap()
         .into_iter()
         .map(|p| p.0)
         .collect();
-    let sp = lanczos(&sys, Request::Lowest(20));
-    let vb = ValueBounds::new(&sys).unwrap();
+    let sp = lanczos(sys, Request::Lowest(20));
+    let vb = ValueBounds::new(sys).unwrap();
     for m in &sp.modes {
         let lam = exact[m.n - 1];
         let b = vb.bound(m.lambda, &m.vector);
@@ -64,8 +79,18 @@ fn every_residual_bound_contains_the_dense_eigenvalue_and_is_tight() {
         let c = exact[m.n];
         let tight = b.isolated(m.lambda, 0.5 * (a + lam), 0.5 * (lam + c));
         assert!((m.lambda - lam).abs() <= tight + slack, "mode {}", m.n);
-        assert!(b.eta <= 1e-6 * lam, "mode {}: η/λ = {:e}", m.n, b.eta / lam);
-        assert!(tight <= 1e-9 * lam, "mode {}: tight {:e}", m.n, tight / lam);
+        assert!(
+            b.eta <= eta_max * lam,
+            "mode {}: η/λ = {:e}",
+            m.n,
+            b.eta / lam
+        );
+        assert!(
+            tight <= tight_max * lam,
+            "mode {}: tight {:e}",
+            m.n,
+            tight / lam
+        );
         // and for a value moved off the eigenvalue the bound moves with it: it holds for any μ
         for moved in [1e-6, 1e-3, 0.3] {
             let mu = m.lambda * (1.0 + moved);
@@ -75,7 +100,7 @@ fn every_residual_bound_contains_the_dense_eigenvalue_and_is_tight() {
                 .map(|l| (l - mu).abs())
                 .fold(f64::INFINITY, f64::min);
             assert!(nearest <= b.eta + slack, "mode {} moved {moved:e}", m.n);
-            assert!(b.eta <= 1.01 * moved * m.lambda + 1e-6 * lam);
+            assert!(b.eta <= 1.01 * moved * m.lambda + eta_max * lam);
         }
     }
     let check = sp.certificate.value_check.unwrap();

@@ -166,10 +166,10 @@ impl Args {
             }
         };
         if let Some(s) = self.get("element") {
-            mesh.element = crate::element::Kind::from_name(s.trim()).ok_or_else(|| {
+            mesh.element = crate::element::Kind::from_choice(s.trim()).ok_or_else(|| {
                 usage_error(
                     "--element",
-                    format!("expected cubic or quintic (got '{s}')"),
+                    format!("expected auto, cubic or quintic (got '{s}')"),
                 )
             })?;
         }

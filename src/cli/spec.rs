@@ -278,9 +278,9 @@ pub struct MeshControl {
     /// in [mesh])
     #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub elements: Option<String>,
-    /// The taut span's element, cubic or quintic; replaces [mesh] element (the quintic:
-    /// error ∝ h⁸, far fewer unknowns; not with [gravity], Stockbridge dampers or devices
-    /// off the nodes)
+    /// The taut span's element, auto, cubic or quintic; replaces [mesh] element (auto, the
+    /// default: the quintic, error ∝ h⁸ and far fewer unknowns, except with [gravity],
+    /// Stockbridge dampers or devices off the nodes, which take the cubic)
     #[arg(long, value_name = "KIND", allow_hyphen_values = true)]
     pub element: Option<String>,
 }

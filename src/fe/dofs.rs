@@ -184,7 +184,7 @@ fn build(
     let kind = if sagged {
         Kind::Cubic
     } else {
-        model.mesh.element
+        crate::mesh::element_of(model)
     };
     let mut interior = vec![[None; 2]; if kind.interior() > 0 { nodes - 1 } else { 0 }];
     for i in 0..nodes {
@@ -252,7 +252,8 @@ mod tests {
                  flexural_rigidity = 1.0\naxial_rigidity = 1e6\n\
                  [supports]\nleft = \"{left}\"\nright = \"{right}\"\n\
                  [[attachments]]\nposition = 1.5\nabsorber = {{ mass = 0.1, stiffness = 10.0, damping = 0.0 }}\n\
-                 [[attachments]]\nposition = 2.5\nmass = 0.2\n"
+                 [[attachments]]\nposition = 2.5\nmass = 0.2\n\
+                 [mesh]\nelement = \"cubic\"\n"
             ),
             "t.toml",
         )
@@ -292,7 +293,7 @@ mod tests {
     #[test]
     fn quintic_bubbles_follow_their_element_s_left_node_and_its_devices() {
         let mut m = model("pinned", "clamped");
-        m.mesh.element = Kind::Quintic;
+        m.mesh.element = Some(Kind::Quintic);
         let mesh = Mesh::uniform(4.0, 4);
         // θ₀ b b | w₁ θ₁ y b b | w₂ θ₂ b b | w₃ θ₃ b b | (clamped end holds both)
         let d = number(&m, &mesh, Fields::Taut);

@@ -22,8 +22,9 @@
 //!     right = "pinned"
 //! "#, "example.toml").unwrap();
 //! let sys = fe::discretise(&model, Mesh::uniform(7.32, 50)).unwrap();
-//! // (w, θ) at 51 nodes, less w at both pinned ends
-//! assert_eq!(sys.len(), 100);
+//! // the quintic element (the default here): (w, θ) at 51 nodes, less w at both pinned
+//! // ends, and two interior unknowns in each of the 50 elements
+//! assert_eq!(sys.len(), 100 + 2 * 50);
 //! ```
 
 pub mod coupling;

@@ -205,7 +205,7 @@ impl ModesDoc {
             source: model.source.clone(),
             dofs: t.dofs,
             mesh: MeshDoc {
-                element: model.mesh.element,
+                element: crate::mesh::element_of(model),
                 elements: t.mesh.mesh.elements(),
                 max_element_length_m: t.mesh.mesh.max_element_length(),
                 automatic: !t.mesh.fixed_by_model,

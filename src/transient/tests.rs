@@ -127,7 +127,7 @@ fn average_acceleration_conserves_energy_to_round_off_over_1e5_steps() {
     let s = settings(100.0, 1e-3, Scheme::AVERAGE_ACCELERATION);
     let tr = Transient::new(&m, &s).unwrap();
     let n = tr.system().len();
-    assert!(n <= 10);
+    assert!(n <= 20);
     let u0: Vec<f64> = (0..n).map(|i| 1e-3 * (1.0 + i as f64).sin()).collect();
     let v0: Vec<f64> = (0..n).map(|i| 0.1 * (2.0 * i as f64).cos()).collect();
     let run = tr.run_from(&u0, &v0).unwrap();
