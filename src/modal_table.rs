@@ -197,6 +197,118 @@ pub fn analyse(
     request: Request,
     settings: &Settings,
 ) -> Result<ModalTable, SolveError> {
+    let s = solve_refined(model, request, settings, row, |r: &ModeRow| {
+        (r.estimated_error, r.placement_error)
+    })?;
+    Ok(ModalTable {
+        mesh: s.mesh,
+        dofs: s.dofs,
+        method: s.method,
+        slices: s.slices,
+        certificate: s.certificate,
+        request,
+        rows: s.rows,
+        system: s.system,
+        vectors: s.vectors,
+    })
+}
+
+/// One mode of a [`FrequencyTable`]: what [`ModeRow`] holds apart from the shape.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrequencyRow {
+    /// Rank in the whole spectrum (1 = lowest).
+    pub n: usize,
+    /// Natural frequency (Hz).
+    pub frequency_hz: f64,
+    /// Estimated relative discretisation error of the frequency, as
+    /// [`ModeRow::estimated_error`].
+    pub estimated_error: f64,
+    /// The part of `estimated_error` no finer mesh removes, as [`ModeRow::placement_error`].
+    pub placement_error: f64,
+    /// Normwise backward error of the computed pair (see [`modal::Mode::residual`]).
+    pub residual: f64,
+}
+
+/// A modal analysis whose rows hold the frequencies and their error estimates but not the
+/// shapes' features (nodes, antinodes, loops, amplitudes): for a caller that reads the
+/// shapes it needs from [`FrequencyTable::vectors`] itself, as a parameter study does for
+/// its one tracked mode. The mesh, the system, the vectors and every number the rows hold
+/// are those [`analyse`] gives.
+#[derive(Debug, Clone)]
+pub struct FrequencyTable {
+    /// The mesh used and why.
+    pub mesh: MeshChoice,
+    /// Number of unknowns of the system.
+    pub dofs: usize,
+    /// Inertia certificate of the modes returned.
+    pub certificate: Certificate,
+    /// Rows in ascending frequency.
+    pub rows: Vec<FrequencyRow>,
+    /// The discretised system.
+    pub system: System,
+    /// The modes' vectors, in row order (empty with [`Settings::keep_vectors`] off).
+    pub vectors: Vec<Vec<f64>>,
+}
+
+/// [`analyse`] without reading the shapes: the same meshes, solves and estimates.
+pub fn analyse_frequencies(
+    model: &Model,
+    request: Request,
+    settings: &Settings,
+) -> Result<FrequencyTable, SolveError> {
+    let s = solve_refined(
+        model,
+        request,
+        settings,
+        |model, sys, choice, sums, mode| {
+            let (estimated_error, placement_error) = estimate(model, sys, choice, sums, mode);
+            FrequencyRow {
+                n: mode.n,
+                frequency_hz: mode.frequency_hz(),
+                estimated_error,
+                placement_error,
+                residual: mode.residual,
+            }
+        },
+        |r: &FrequencyRow| (r.estimated_error, r.placement_error),
+    )?;
+    Ok(FrequencyTable {
+        mesh: s.mesh,
+        dofs: s.dofs,
+        certificate: s.certificate,
+        rows: s.rows,
+        system: s.system,
+        vectors: s.vectors,
+    })
+}
+
+/// What [`solve_refined`] ends with: the last mesh's solve, its rows read by the caller's
+/// reduction.
+struct Refined<R> {
+    mesh: MeshChoice,
+    dofs: usize,
+    method: Method,
+    slices: usize,
+    certificate: Certificate,
+    rows: Vec<R>,
+    system: System,
+    vectors: Vec<Vec<f64>>,
+}
+
+/// The refinement loop of [`analyse`], each mode reduced to a row by `read` inside its
+/// slice; `errors` gives a row's (estimated error, placement error).
+fn solve_refined<R, F, E>(
+    model: &Model,
+    request: Request,
+    settings: &Settings,
+    read: F,
+    errors: E,
+) -> Result<Refined<R>, SolveError>
+where
+    R: Send,
+    F: Fn(&Model, &System, &MeshChoice, &mesh::LayerSums, &modal::Mode) -> R + Sync,
+    E: Fn(&R) -> (f64, f64),
+{
     if let Some(n) = model.mesh.elements {
         certifiable(model, request, n)?;
     }
@@ -204,7 +316,7 @@ pub fn analyse(
     // the tolerance the mesh is chosen for: the model's, tightened when the computed modes'
     // own estimates (which see how hard each device pushes) exceed it
     let mut working = model.clone();
-    let mut best: Option<ModalTable> = None;
+    let mut best: Option<Refined<R>> = None;
     // the previous attempt's (working tolerance, worst estimate), to see how fast the
     // estimate falls with the working tolerance
     let mut previous: Option<(f64, f64)> = None;
@@ -221,7 +333,7 @@ pub fn analyse(
         // estimate needs of the mesh alone is summed once
         let sums = mesh::LayerSums::new(model, &system.mesh);
         let (spectrum, rows) = modal::solve_with(&system, request, settings, |m| {
-            row(model, &system, &choice, &sums, m)
+            read(model, &system, &choice, &sums, m)
         })?;
         let f_top = spectrum.modes.last().map_or(0.0, |m| m.frequency_hz());
         if !choice.fixed_by_model && f_top > design * 1.0001 {
@@ -232,13 +344,12 @@ pub fn analyse(
             true => spectrum.modes.into_iter().map(|m| m.vector).collect(),
             false => Vec::new(),
         };
-        let table = ModalTable {
+        let table = Refined {
             dofs: system.len(),
             mesh: choice,
             method: spectrum.method,
             slices: spectrum.slices,
             certificate: spectrum.certificate,
-            request,
             rows,
             system,
             vectors,
@@ -247,7 +358,10 @@ pub fn analyse(
         let worst = table
             .rows
             .iter()
-            .map(|r| r.estimated_error - r.placement_error)
+            .map(|r| {
+                let (estimated, placement) = errors(r);
+                estimated - placement
+            })
             .fold(0.0, f64::max);
         if table.mesh.fixed_by_model || worst <= model.mesh.tolerance {
             return Ok(table);
@@ -406,6 +520,27 @@ fn clamp_layers(model: &Model, sys: &System, phi: &[f64]) -> Vec<mesh::ClampLaye
     out
 }
 
+/// The (estimated, placement) relative error of `mode`'s frequency on the mesh `choice`
+/// ([`MeshChoice::estimated_error_of_mode`]), from the forces its devices exert and its
+/// curvature at the clamps.
+fn estimate(
+    model: &Model,
+    sys: &System,
+    choice: &MeshChoice,
+    sums: &mesh::LayerSums,
+    mode: &modal::Mode,
+) -> (f64, f64) {
+    let (forces, moments) = device_forces(model, sys, mode);
+    choice.estimated_error_of_mode(
+        model,
+        mode.frequency_hz(),
+        &forces,
+        &moments,
+        &clamp_layers(model, sys, &mode.vector),
+        sums,
+    )
+}
+
 fn row(
     model: &Model,
     sys: &System,
@@ -445,15 +580,7 @@ fn row(
                 }),
         )
         .collect();
-    let (forces, moments) = device_forces(model, sys, mode);
-    let (estimated_error, placement_error) = choice.estimated_error_of_mode(
-        model,
-        mode.frequency_hz(),
-        &forces,
-        &moments,
-        &clamp_layers(model, sys, &mode.vector),
-        sums,
-    );
+    let (estimated_error, placement_error) = estimate(model, sys, choice, sums, mode);
     // the taut formulas do not describe a sagged span's in-plane spectrum
     let (string_hz, beam_hz) = match model.gravity {
         Some(_) => (None, None),

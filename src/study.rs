@@ -99,8 +99,9 @@ use crate::error::{Error, InputError, SolveError};
 use crate::fe::{self, System};
 use crate::harmonic::{self, Harmonic};
 use crate::modal::{Request, Settings};
-use crate::modal_table::{self, ModalTable};
+use crate::modal_table::{self, FrequencyTable, ModalTable};
 use crate::model::{Absorber, Attachment, Model};
+use crate::shape;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -345,13 +346,23 @@ pub enum Cell {
 }
 
 impl Cell {
-    fn csv(&self) -> String {
+    /// Appends the cell as CSV to `out`; `scratch` is room for [`round_in`].
+    fn write_csv(&self, out: &mut String, scratch: &mut String) {
+        use std::fmt::Write;
         match self {
-            Cell::Int(i) => i.to_string(),
-            Cell::Num(x) => num(*x),
-            Cell::List(v) => v.iter().map(|x| num(*x)).collect::<Vec<_>>().join(";"),
-            Cell::Text(s) => s.clone(),
-            Cell::Empty => String::new(),
+            // writing to a String cannot fail
+            Cell::Int(i) => write!(out, "{i}").expect("a String takes any text"),
+            Cell::Num(x) => write_num(out, scratch, *x),
+            Cell::List(v) => {
+                for (k, x) in v.iter().enumerate() {
+                    if k > 0 {
+                        out.push(';');
+                    }
+                    write_num(out, scratch, *x);
+                }
+            }
+            Cell::Text(s) => out.push_str(s),
+            Cell::Empty => {}
         }
     }
 }
@@ -372,18 +383,28 @@ impl serde::Serialize for Cell {
 
 /// Rounds to 10 significant digits, so the last bits of the solvers do not reach the output.
 fn round(x: f64) -> f64 {
+    round_in(x, &mut String::new())
+}
+
+/// [`round`], its decimal digits written in `scratch` (a study's rows reuse one).
+fn round_in(x: f64, scratch: &mut String) -> f64 {
+    use std::fmt::Write;
     if x == 0.0 || !x.is_finite() {
         return x;
     }
-    format!("{x:.9e}").parse().unwrap_or(x)
+    scratch.clear();
+    write!(scratch, "{x:.9e}").expect("a String takes any text");
+    scratch.parse().unwrap_or(x)
 }
 
-fn num(x: f64) -> String {
-    let r = round(x);
+/// Appends `x` rounded by [`round`] to `out`, "0" for zero.
+fn write_num(out: &mut String, scratch: &mut String, x: f64) {
+    use std::fmt::Write;
+    let r = round_in(x, scratch);
     if r == 0.0 {
-        "0".to_string()
+        out.push('0');
     } else {
-        format!("{r}")
+        write!(out, "{r}").expect("a String takes any text");
     }
 }
 
@@ -1005,8 +1026,16 @@ fn sample_points(sys: &System) -> Vec<fe::PointCoupling> {
 
 /// Modal assurance criterion of two sampled shapes, (a·b)²/((a·a)(b·b)), in [0, 1].
 pub fn mac(a: &[f64], b: &[f64]) -> f64 {
-    let dot = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>();
-    let (ab, aa, bb) = (dot(a, b), dot(a, a), dot(b, b));
+    mac_of(dot(a, b), dot(a, a), dot(b, b))
+}
+
+/// x·y, summed in order.
+fn dot(x: &[f64], y: &[f64]) -> f64 {
+    x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>()
+}
+
+/// [`mac`] from the products a·b, a·a and b·b.
+fn mac_of(ab: f64, aa: f64, bb: f64) -> f64 {
     if aa <= 0.0 || bb <= 0.0 {
         return 0.0;
     }
@@ -1055,8 +1084,8 @@ fn arm_mode_share(sys: &System, u: &[f64], d: usize, side: usize, phi: [f64; 2])
 
 /// The modes of `table` (row indices, largest share first) with at least half the largest
 /// of the shares `share` gives them: the candidates for one device's own mode.
-fn candidates_by_share(table: &ModalTable, share: impl Fn(&[f64]) -> Option<f64>) -> Vec<usize> {
-    let mut shares: Vec<(usize, f64)> = table
+fn candidates_by_share(modes: &Solved, share: impl Fn(&[f64]) -> Option<f64>) -> Vec<usize> {
+    let mut shares: Vec<(usize, f64)> = modes
         .vectors
         .iter()
         .enumerate()
@@ -1081,7 +1110,38 @@ fn candidates_by_share(table: &ModalTable, share: impl Fn(&[f64]) -> Option<f64>
 /// kinetic energy in that absorber's mass, or in that arm mode's coordinate
 /// (`arm_mode_share`). Absorbers come first in model order, then the dampers'.
 pub fn absorber_candidates(model: &Model, table: &ModalTable) -> Vec<Vec<usize>> {
-    let top = table.rows.last().map_or(0.0, |r| r.frequency_hz);
+    candidates_in(model, &Solved::of_table(table))
+}
+
+/// The computed modes of a modal solve, as the device-mode tests read them: the system,
+/// the vectors in ascending frequency, and the highest frequency (Hz).
+struct Solved<'a> {
+    system: &'a System,
+    vectors: &'a [Vec<f64>],
+    top_hz: f64,
+}
+
+impl<'a> Solved<'a> {
+    fn of_table(table: &'a ModalTable) -> Self {
+        Solved {
+            system: &table.system,
+            vectors: &table.vectors,
+            top_hz: table.rows.last().map_or(0.0, |r| r.frequency_hz),
+        }
+    }
+
+    fn of_frequencies(table: &'a FrequencyTable) -> Self {
+        Solved {
+            system: &table.system,
+            vectors: &table.vectors,
+            top_hz: table.rows.last().map_or(0.0, |r| r.frequency_hz),
+        }
+    }
+}
+
+/// [`absorber_candidates`] of the modes `table`.
+fn candidates_in(model: &Model, table: &Solved) -> Vec<Vec<usize>> {
+    let top = table.top_hz;
     let lambda_top = (2.0 * std::f64::consts::PI * top).powi(2);
     let mut out = Vec::new();
     for (a, att) in model.attachments.iter().enumerate() {
@@ -1090,7 +1150,7 @@ pub fn absorber_candidates(model: &Model, table: &ModalTable) -> Vec<Vec<usize>>
             continue;
         }
         out.push(candidates_by_share(table, |u| {
-            one_absorber_share(&table.system, model, u, a)
+            one_absorber_share(table.system, model, u, a)
         }));
     }
     for (d, sb) in model.stockbridges.iter().enumerate() {
@@ -1100,7 +1160,7 @@ pub fn absorber_candidates(model: &Model, table: &ModalTable) -> Vec<Vec<usize>>
                     continue;
                 }
                 out.push(candidates_by_share(table, |u| {
-                    arm_mode_share(&table.system, u, d, side, phi)
+                    arm_mode_share(table.system, u, d, side, phi)
                 }));
             }
         }
@@ -1113,8 +1173,13 @@ pub fn absorber_candidates(model: &Model, table: &ModalTable) -> Vec<Vec<usize>>
 /// share of kinetic energy in it (a mode already taken by another passes to the next
 /// candidate).
 pub fn absorber_modes(model: &Model, table: &ModalTable) -> Vec<usize> {
+    own_modes(&absorber_candidates(model, table))
+}
+
+/// [`absorber_modes`] from the candidates of [`absorber_candidates`].
+fn own_modes(candidates: &[Vec<usize>]) -> Vec<usize> {
     let mut own = Vec::new();
-    for c in absorber_candidates(model, table) {
+    for c in candidates {
         if let Some(&j) = c.iter().find(|j| !own.contains(*j)) {
             own.push(j);
         }
@@ -1188,12 +1253,15 @@ pub struct Row {
 impl Row {
     /// The row as one CSV line (with its newline).
     pub fn csv(&self) -> String {
-        let mut s = self
-            .cells
-            .iter()
-            .map(Cell::csv)
-            .collect::<Vec<_>>()
-            .join(",");
+        // one line and one scratch buffer per row, not a string per cell and per number
+        let mut s = String::with_capacity(24 * self.cells.len());
+        let mut scratch = String::with_capacity(32);
+        for (k, c) in self.cells.iter().enumerate() {
+            if k > 0 {
+                s.push(',');
+            }
+            c.write_csv(&mut s, &mut scratch);
+        }
         s.push('\n');
         s
     }
@@ -1284,24 +1352,34 @@ pub fn run_one(study: &Study, refs: &References, index: usize) -> Result<Row, Er
         .get(&model.conductor.tension_n.to_bits())
         .ok_or_else(|| SolveError::new("internal: no bare reference for this tension"))?;
     let count = study.modes_to_solve(&model);
-    let table = modal_table::analyse(&model, Request::Lowest(count), &settings(count))?;
+    // the rows' frequencies and estimates only: the one shape read is the tracked mode's
+    let table = modal_table::analyse_frequencies(&model, Request::Lowest(count), &settings(count))?;
     let shapes = sample_shapes(&table.system, &table.vectors);
+    // each shape's squared norm once, for the MACs against every bare mode
+    let norms: Vec<f64> = shapes.iter().map(|s| dot(s, s)).collect();
     // match bare mode n to the configuration's mode of largest MAC
     let track = |n: usize| -> (usize, f64) {
         let reference_shape = &reference.shapes[n - 1];
+        let aa = dot(reference_shape, reference_shape);
         shapes
             .iter()
+            .zip(&norms)
             .enumerate()
-            .map(|(j, s)| (j, mac(reference_shape, s)))
+            .map(|(j, (s, &bb))| (j, mac_of(dot(reference_shape, s), aa, bb)))
             .fold((0, -1.0), |best, c| if c.1 > best.1 { c } else { best })
     };
-    let own = absorber_modes(&model, &table);
-    let candidates = absorber_candidates(&model, &table);
+    let candidates = candidates_in(&model, &Solved::of_frequencies(&table));
+    let own = own_modes(&candidates);
     let bare_ranks = conductor_ranks(&study.bare(index), &reference.table);
     let mut cells = vec![Cell::Int(index), Cell::Int(study.len())];
     cells.extend(study.values(index).into_iter().map(Cell::Num));
+    // the tracked mode's match, when it is also a reported one
+    let mut tracked = None;
     for &n in &study.output.modes {
         let (j, m) = track(n);
+        if n == study.output.mode {
+            tracked = Some((j, m));
+        }
         let f = table.rows[j].frequency_hz;
         let f0 = reference.table.rows[n - 1].frequency_hz;
         let mut flags = Vec::new();
@@ -1335,8 +1413,8 @@ pub fn run_one(study: &Study, refs: &References, index: usize) -> Result<Row, Er
     }
     // nodes and loops of the tracked mode
     let n = study.output.mode;
-    let (j, _) = track(n);
-    let row = &table.rows[j];
+    let (j, _) = tracked.unwrap_or_else(|| track(n));
+    let row = shape::features(&table.system, &table.vectors[j]);
     let bare_row = &reference.table.rows[n - 1];
     let same = row.nodes_m.len() == bare_row.nodes_m.len();
     let x = model.attachments[study.device].position_m;

@@ -71,7 +71,39 @@ pub fn pattern(
             }
         }
     }
-    Arc::new(Pattern::from_pairs(dofs.len, pairs))
+    recent_or_built(dofs.len, pairs)
+}
+
+/// Patterns this thread built last, with the (dimension, pairs) each was built from, most
+/// recent first.
+type Recent = Vec<(usize, Vec<(usize, usize)>, Arc<Pattern>)>;
+
+/// How many patterns each thread keeps: a study configuration discretises twice (the modal
+/// mesh and the harmonic one), and its neighbours mostly repeat both element counts.
+const RECENT_PATTERNS: usize = 4;
+
+thread_local! {
+    static RECENT: std::cell::RefCell<Recent> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// The pattern of `pairs` on `n` unknowns: one this thread built from the same pairs, or a
+/// new one. A pattern is a function of its pairs alone, so the result is the same either
+/// way; a study's configurations, whose meshes mostly share their element counts, then sort
+/// the pairs once per thread instead of once per configuration.
+fn recent_or_built(n: usize, pairs: Vec<(usize, usize)>) -> Arc<Pattern> {
+    RECENT.with(|cell| {
+        let mut recent = cell.borrow_mut();
+        if let Some(at) = recent.iter().position(|(m, p, _)| *m == n && *p == pairs) {
+            let entry = recent.remove(at);
+            let pattern = entry.2.clone();
+            recent.insert(0, entry);
+            return pattern;
+        }
+        let pattern = Arc::new(Pattern::from_pairs(n, pairs.iter().copied()));
+        recent.truncate(RECENT_PATTERNS - 1);
+        recent.insert(0, (n, pairs, pattern.clone()));
+        pattern
+    })
 }
 
 /// Adds the symmetric blocks `blk_k` to `k` and `blk_m` to `m` (on one pattern) on the global
