@@ -71,6 +71,45 @@ pub fn clamped_beam_frequency_hz(
     if ei_nm2 <= 0.0 {
         return string_frequency_hz(n, length_m, tension_n, mass_per_length);
     }
+    let key = (
+        n,
+        [length_m, tension_n, ei_nm2, mass_per_length].map(f64::to_bits),
+    );
+    if let Some(f) = CLAMPED.with_borrow(|m| m.iter().find(|e| e.0 == key).map(|e| e.1)) {
+        return f;
+    }
+    let f = clamped_root_hz(n, length_m, tension_n, ei_nm2, mass_per_length);
+    CLAMPED.with_borrow_mut(|m| {
+        if m.len() == CLAMPED_KEPT {
+            m.remove(0);
+        }
+        m.push((key, f));
+    });
+    f
+}
+
+/// Clamped–clamped frequencies kept per thread by [`clamped_beam_frequency_hz`].
+const CLAMPED_KEPT: usize = 8;
+
+/// A mode number and the bits of (L, T, EI, m).
+type ClampedKey = (usize, [u64; 4]);
+
+thread_local! {
+    /// The last [`CLAMPED_KEPT`] frequencies this thread found: each is a pure function of its
+    /// key, and a study asks the same one for the mesh of every configuration (each root
+    /// costs some 60 bisection steps of four hyperbolic and circular functions).
+    static CLAMPED: std::cell::RefCell<Vec<(ClampedKey, f64)>> =
+        const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// [`clamped_beam_frequency_hz`] for EI > 0, by bisection of the frequency equation.
+fn clamped_root_hz(
+    n: usize,
+    length_m: f64,
+    tension_n: f64,
+    ei_nm2: f64,
+    mass_per_length: f64,
+) -> f64 {
     let r = tension_n / ei_nm2;
     // g alternates sign at β = jπ/L, so each (nπ/L, (n+1)π/L) brackets a root.
     let mut lo = n as f64 * PI / length_m;

@@ -330,15 +330,28 @@ pub struct BandLdl<S> {
 /// The unpivoted LDLᵀ of the n×n band `data` (half-bandwidth `b`, [`BandMatrix`] layout),
 /// in place; allocates nothing for b ≤ 16.
 fn factor_rows<S: Scalar>(n: usize, b: usize, data: &mut [S]) -> Result<f64, Breakdown> {
+    // the common half-bandwidths with b a constant, so that the short inner loops unroll:
+    // the same operations in the same order, so the same bits
+    match b {
+        3 => factor_rows_with(n, 3, data, &mut [S::zero(); 3]),
+        4 => factor_rows_with(n, 4, data, &mut [S::zero(); 4]),
+        5 => factor_rows_with(n, 5, data, &mut [S::zero(); 5]),
+        6 => factor_rows_with(n, 6, data, &mut [S::zero(); 6]),
+        7 => factor_rows_with(n, 7, data, &mut [S::zero(); 7]),
+        b if b <= 16 => factor_rows_with(n, b, data, &mut [S::zero(); 16][..b]),
+        b => factor_rows_with(n, b, data, &mut vec![S::zero(); b]),
+    }
+}
+
+/// [`factor_rows`] with `t` (length b) as room for one row's partial sums.
+#[inline(always)]
+fn factor_rows_with<S: Scalar>(
+    n: usize,
+    b: usize,
+    data: &mut [S],
+    t: &mut [S],
+) -> Result<f64, Breakdown> {
     let w = b + 1;
-    let mut stack = [S::zero(); 16];
-    let mut heap = Vec::new();
-    let t: &mut [S] = if b <= stack.len() {
-        &mut stack[..b]
-    } else {
-        heap.resize(b, S::zero());
-        &mut heap[..]
-    };
     let (mut amax, mut smax) = (0.0f64, 0.0f64);
     for i in 0..n {
         let lo = i.saturating_sub(b);

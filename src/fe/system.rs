@@ -54,6 +54,67 @@ pub struct System {
     pub prestress: Option<Arc<Prestress>>,
 }
 
+/// The quintic shape functions' derivatives at the Gauss points of every element of one
+/// mesh: what [`System::stiffness_energy`] weighs a mode's local values with. They depend
+/// on the element lengths alone, and a modal solve asks the energy of every mode it finds
+/// on one system, so each thread keeps the tables of the last mesh it saw.
+#[derive(Debug)]
+struct QuinticTables {
+    /// The mesh's node positions (m): the key.
+    x: Vec<f64>,
+    /// Four-point Gauss points and weights on [0, 1] (curvature).
+    g4: [(f64, f64); 4],
+    /// Five-point Gauss points and weights on [0, 1] (slope).
+    g5: [(f64, f64); 5],
+    /// Per element, d²N/dx² at each point of `g4` (1/m², 1/m).
+    dxx: Vec<[[f64; element::LOCAL]; 4]>,
+    /// Per element, dN/dx at each point of `g5` (1/m, 1).
+    dx: Vec<[[f64; element::LOCAL]; 5]>,
+}
+
+thread_local! {
+    static QUINTIC_TABLES: std::cell::RefCell<Option<std::rc::Rc<QuinticTables>>> =
+        const { std::cell::RefCell::new(None) };
+}
+
+impl QuinticTables {
+    /// The tables of `sys`'s mesh (quintic elements): this thread's last, when they are of
+    /// the same node positions (bit for bit), or new ones.
+    fn of(sys: &System) -> std::rc::Rc<QuinticTables> {
+        let x = &sys.mesh.x;
+        if let Some(t) = QUINTIC_TABLES.with_borrow(|t| {
+            t.as_ref()
+                .filter(|t| {
+                    t.x.len() == x.len()
+                        && t.x.iter().zip(x).all(|(a, b)| a.to_bits() == b.to_bits())
+                })
+                .cloned()
+        }) {
+            return t;
+        }
+        let kind = element::Kind::Quintic;
+        let (g4, g5) = (crate::frame::gauss4(), element::gauss5());
+        let lengths = (0..sys.mesh.elements()).map(|e| sys.mesh.element_length(e));
+        let (dxx, dx) = lengths
+            .map(|h| {
+                (
+                    g4.map(|(xi, _)| kind.shape_dxx(xi, h)),
+                    g5.map(|(xi, _)| kind.shape_dx(xi, h)),
+                )
+            })
+            .unzip();
+        let t = std::rc::Rc::new(QuinticTables {
+            x: x.clone(),
+            g4,
+            g5,
+            dxx,
+            dx,
+        });
+        QUINTIC_TABLES.with_borrow_mut(|slot| *slot = Some(t.clone()));
+        t
+    }
+}
+
 /// What the sagged system's stiffness energy needs: every element's linearisation about
 /// the static state.
 #[derive(Debug, Clone, PartialEq)]
@@ -169,25 +230,27 @@ impl System {
     /// four-point Gauss (exact for degree 7) and the quartic slope squared by five-point
     /// Gauss (degree 9), each from the element's own derivatives of its local values.
     fn quintic_energy(&self, u: &[f64]) -> f64 {
-        let kind = self.dofs.element;
-        let dot = |a: [f64; element::LOCAL], b: &[f64; element::LOCAL]| -> f64 {
+        let dot = |a: &[f64; element::LOCAL], b: &[f64; element::LOCAL]| -> f64 {
             a.iter().zip(b).map(|(x, y)| x * y).sum()
         };
+        let tables = QuinticTables::of(self);
         let mut e = 0.0;
         for el in 0..self.mesh.elements() {
             let h = self.mesh.element_length(el);
             let v = self.local_values(u, el);
             if self.ei_nm2 != 0.0 {
-                let s: f64 = crate::frame::gauss4()
+                let s: f64 = tables.dxx[el]
                     .iter()
-                    .map(|&(xi, wt)| wt * dot(kind.shape_dxx(xi, h), &v).powi(2))
+                    .zip(&tables.g4)
+                    .map(|(n, &(_, wt))| wt * dot(n, &v).powi(2))
                     .sum();
                 e += self.ei_nm2 * h * s;
             }
             if self.tension_n != 0.0 {
-                let s: f64 = element::gauss5()
+                let s: f64 = tables.dx[el]
                     .iter()
-                    .map(|&(xi, wt)| wt * dot(kind.shape_dx(xi, h), &v).powi(2))
+                    .zip(&tables.g5)
+                    .map(|(n, &(_, wt))| wt * dot(n, &v).powi(2))
                     .sum();
                 e += self.tension_n * h * s;
             }
