@@ -691,9 +691,26 @@ impl<'a> Harmonic<'a> {
                 }
             })
             .collect();
+        // the stations ascend: each one's element is found by walking on from the last
+        // one's (a station on a node is located as `Mesh::locate` places it)
+        let (mesh, dofs) = (&self.sys.mesh, &self.sys.dofs);
+        let mut e = 0;
         let station_values = stations_m
             .iter()
-            .map(|&x| self.sys.displacement_at(&u, x))
+            .map(|&x| {
+                while e + 1 < mesh.elements() && mesh.x[e + 1] < x {
+                    e += 1;
+                }
+                let at = if mesh.x[e + 1] == x || mesh.x[e] >= x {
+                    mesh.locate(x)
+                } else {
+                    (
+                        e,
+                        ((x - mesh.x[e]) / mesh.element_length(e)).clamp(0.0, 1.0),
+                    )
+                };
+                PointCoupling::located(mesh, dofs, x, at).displacement(&u)
+            })
             .collect();
         let attachments = self
             .sys

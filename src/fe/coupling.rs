@@ -53,7 +53,11 @@ pub struct PointCoupling {
 impl PointCoupling {
     /// The point at `x` (m) of the conductor meshed by `mesh` and numbered by `dofs`.
     pub fn at(mesh: &Mesh, dofs: &DofMap, x: f64) -> PointCoupling {
-        let (e, xi) = mesh.locate(x);
+        Self::located(mesh, dofs, x, mesh.locate(x))
+    }
+
+    /// The point at `x` (m), already located: `(e, xi)` is [`Mesh::locate`] of `x`.
+    pub fn located(mesh: &Mesh, dofs: &DofMap, x: f64, (e, xi): (usize, f64)) -> PointCoupling {
         PointCoupling {
             x_m: x,
             element: e,

@@ -120,14 +120,30 @@ pub fn add_blocks<const N: usize>(
     for a in 0..N {
         for b in 0..=a {
             if let (Some(i), Some(j)) = (d[a], d[b]) {
-                let at = pattern
-                    .sym_positions(i, j)
-                    .expect("entry outside the sparse pattern");
+                let at = (position(&pattern, i, j), position(&pattern, j, i));
                 k.add_at(at, blk_k[a][b]);
                 m.add_at(at, blk_m[a][b]);
             }
         }
     }
+}
+
+/// [`Pattern::position`] of (i, j), which must be in the pattern: read directly where
+/// column j holds consecutive rows from its first one on (every column of a conductor's
+/// band), searched otherwise.
+///
+/// # Panics
+/// If (i, j) is not in the pattern (built from the same connectivity, so a bug).
+fn position(pattern: &Pattern, i: usize, j: usize) -> usize {
+    let rows = pattern.column_rows(j);
+    if let Some(k) = rows.first().and_then(|&first| i.checked_sub(first)) {
+        if rows.get(k) == Some(&i) {
+            return pattern.col_ptr()[j] + k;
+        }
+    }
+    pattern
+        .position(i, j)
+        .expect("entry outside the sparse pattern")
 }
 
 /// Adds the symmetric block `blk` on the global unknowns `d` (`None`: held, skipped) to
