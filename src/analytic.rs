@@ -148,6 +148,21 @@ mod tests {
     use super::*;
 
     #[test]
+    fn remembered_clamped_frequencies_are_the_bisected_ones() {
+        // more keys than are kept, asked twice in turn: every answer is its own root
+        let keys: Vec<(usize, f64)> = (1..=12).map(|n| (n, 800.0 + 10.0 * n as f64)).collect();
+        for _ in 0..2 {
+            for &(n, t) in &keys {
+                for nn in [n, n + 1] {
+                    let got = clamped_beam_frequency_hz(nn, 7.32, t, 149.9, 0.3493);
+                    let want = clamped_root_hz(nn, 7.32, t, 149.9, 0.3493);
+                    assert_eq!(got.to_bits(), want.to_bits(), "n = {nn}, T = {t}");
+                }
+            }
+        }
+    }
+
+    #[test]
     fn pure_beam_clamped_roots_match_the_tabulated_values() {
         // classical values of βL for cos βL cosh βL = 1
         let want = [

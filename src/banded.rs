@@ -187,13 +187,20 @@ impl<S: Scalar> BandMatrix<S> {
         let n = pattern.dim();
         let b = pattern.half_bandwidth();
         let mut band = Self::zeros(n, b);
-        band.fill_from_terms(pattern, terms);
+        // already zero: only the pattern's entries are written
+        band.write_terms(pattern, terms);
         band
     }
 
     /// Overwrites the values with Σ cᵢ Aᵢ (same pattern, same band): no allocation.
     pub fn fill_from_terms(&mut self, pattern: &Pattern, terms: &[(&SymCsc, S)]) {
         self.data.iter_mut().for_each(|v| *v = S::zero());
+        self.write_terms(pattern, terms);
+    }
+
+    /// Writes Σ cᵢ Aᵢ at the pattern's entries of the lower band (the others are left as
+    /// they are).
+    fn write_terms(&mut self, pattern: &Pattern, terms: &[(&SymCsc, S)]) {
         let (cp, ri) = (pattern.col_ptr(), pattern.row_idx());
         let (n, b) = (self.n, self.b);
         // each column's rows are sorted: its lower part (i ≥ j) is a suffix
@@ -203,14 +210,17 @@ impl<S: Scalar> BandMatrix<S> {
             // the same order as the general loop
             [(a, ca), (m, cm)] => {
                 let (av, mv) = (&a.values()[..ri.len()], &m.values()[..ri.len()]);
+                let data = &mut self.data[..n * (b + 1)];
                 for j in 0..n {
-                    for k in lower(j) {
-                        let i = ri[k];
+                    let range = lower(j);
+                    let (rows, av, mv) = (&ri[range.clone()], &av[range.clone()], &mv[range]);
+                    for ((&i, &x), &y) in rows.iter().zip(av).zip(mv) {
                         debug_assert!(i >= j && i - j <= b);
                         let mut v = S::zero();
-                        v += *ca * S::from_real(av[k]);
-                        v += *cm * S::from_real(mv[k]);
-                        self.data[i * (b + 1) + b - (i - j)] = v;
+                        v += *ca * S::from_real(x);
+                        v += *cm * S::from_real(y);
+                        // entry (i, j) of row i: i (b + 1) + b − (i − j)
+                        data[(i + 1) * b + j] = v;
                     }
                 }
             }
@@ -1119,7 +1129,15 @@ mod tests {
                 b,
                 data: a.data.iter().map(|&v| C64::new(v, 0.1 * v)).collect(),
             };
+            // the factorisation too, against its loop with b not known in advance
+            let mut general = a.data.clone();
+            let growth = factor_rows_with(n, b, &mut general, &mut vec![0.0; b]).unwrap();
             let f = BandLdl::factor(a).unwrap();
+            assert_eq!(
+                (&f.data, f.growth),
+                (&general, growth),
+                "factor b={b} n={n}"
+            );
             let (mut s3, mut s) = (x.clone(), x.clone());
             f.solve_in_place(&mut s3);
             solve_any(b, &f.data, &f.inv_d, &mut s);
@@ -1127,7 +1145,14 @@ mod tests {
             // and complex, as the harmonic solves use them
             let z: Vec<C64> = x.iter().map(|&v| C64::new(v, 0.5 - v)).collect();
             let (mut z3, mut zg) = (z.clone(), z.clone());
+            let mut general = za.data.clone();
+            let growth = factor_rows_with(n, b, &mut general, &mut vec![C64::zero(); b]).unwrap();
             let fz = BandLdl::factor(za).unwrap();
+            assert_eq!(
+                (&fz.data, fz.growth),
+                (&general, growth),
+                "complex factor b={b} n={n}"
+            );
             fz.solve_in_place(&mut z3);
             solve_any(b, &fz.data, &fz.inv_d, &mut zg);
             assert_eq!(z3, zg, "complex solve b={b} n={n}");

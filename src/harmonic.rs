@@ -103,7 +103,7 @@
 use crate::analytic;
 use crate::banded::{BandLdl, BandMatrix, Scalar, C64};
 use crate::error::{InputError, SolveError};
-use crate::fe::{PointCoupling, System};
+use crate::fe::{AscendingLocator, PointCoupling, System};
 use crate::mesh::{self, MeshChoice};
 use crate::model::Model;
 use crate::sparse::SymCsc;
@@ -691,26 +691,12 @@ impl<'a> Harmonic<'a> {
                 }
             })
             .collect();
-        // the stations ascend: each one's element is found by walking on from the last
-        // one's (a station on a node is located as `Mesh::locate` places it)
+        // the stations ascend
         let (mesh, dofs) = (&self.sys.mesh, &self.sys.dofs);
-        let mut e = 0;
+        let mut walk = AscendingLocator::default();
         let station_values = stations_m
             .iter()
-            .map(|&x| {
-                while e + 1 < mesh.elements() && mesh.x[e + 1] < x {
-                    e += 1;
-                }
-                let at = if mesh.x[e + 1] == x || mesh.x[e] >= x {
-                    mesh.locate(x)
-                } else {
-                    (
-                        e,
-                        ((x - mesh.x[e]) / mesh.element_length(e)).clamp(0.0, 1.0),
-                    )
-                };
-                PointCoupling::located(mesh, dofs, x, at).displacement(&u)
-            })
+            .map(|&x| PointCoupling::located(mesh, dofs, x, walk.locate(mesh, x)).displacement(&u))
             .collect();
         let attachments = self
             .sys

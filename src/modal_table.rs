@@ -604,3 +604,57 @@ fn row(
         axial_energy_fraction: sys.axial_energy_fraction(&mode.vector),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frequency_tables_are_the_modal_tables_without_the_shapes() {
+        // a device on the cubic and the quintic, and an absorber near a mode (the meshes
+        // refine there): every number the lean rows hold is the full rows' own
+        for (element, device) in [
+            ("cubic", "mass = 0.4"),
+            ("quintic", "mass = 0.4"),
+            (
+                "quintic",
+                "absorber = { mass = 0.3, stiffness = 1500.0, damping = 0.2 }",
+            ),
+        ] {
+            let model = Model::from_toml_str(
+                &format!(
+                    "[conductor]\nlength = 7.32\nmass_per_length = 0.3493\ntension = 872.0\n\
+                     diameter = 0.0144\nyoungs_modulus = 71e9\n\
+                     [supports]\nleft = \"pinned\"\nright = \"clamped\"\n\
+                     [mesh]\nelement = \"{element}\"\n\
+                     [[attachments]]\nposition = 1.7\n{device}\n"
+                ),
+                "t.toml",
+            )
+            .unwrap();
+            let (request, settings) = (Request::Lowest(8), Settings::default());
+            let full = analyse(&model, request, &settings).unwrap();
+            let lean = analyse_frequencies(&model, request, &settings).unwrap();
+            assert_eq!(lean.mesh.mesh.x, full.mesh.mesh.x, "{element} {device}");
+            assert_eq!((lean.dofs, lean.certificate), (full.dofs, full.certificate));
+            assert_eq!(lean.vectors, full.vectors);
+            assert_eq!(lean.rows.len(), full.rows.len());
+            for (a, b) in lean.rows.iter().zip(&full.rows) {
+                let bits = |x: f64| x.to_bits();
+                assert_eq!(a.n, b.n);
+                assert_eq!(bits(a.frequency_hz), bits(b.frequency_hz));
+                assert_eq!(bits(a.estimated_error), bits(b.estimated_error));
+                assert_eq!(bits(a.placement_error), bits(b.placement_error));
+                assert_eq!(bits(a.residual), bits(b.residual));
+            }
+            // and the shape the full table read is the one a caller reads from the vectors
+            for (j, row) in full.rows.iter().enumerate() {
+                let f = shape::features(&lean.system, &lean.vectors[j]);
+                assert_eq!(
+                    (&f.nodes_m, &f.loop_lengths_m),
+                    (&row.nodes_m, &row.loop_lengths_m)
+                );
+            }
+        }
+    }
+}

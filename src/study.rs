@@ -1019,8 +1019,13 @@ pub fn sample_shapes(sys: &System, vectors: &[Vec<f64>]) -> Vec<Vec<f64>> {
 /// The [`MAC_SAMPLES`] interior sample points, evenly spaced, as points of the conductor.
 fn sample_points(sys: &System) -> Vec<fe::PointCoupling> {
     let l = sys.mesh.length();
+    // the points ascend
+    let mut walk = fe::AscendingLocator::default();
     (1..=MAC_SAMPLES)
-        .map(|j| sys.coupling_at(l * j as f64 / (MAC_SAMPLES + 1) as f64))
+        .map(|j| {
+            let x = l * j as f64 / (MAC_SAMPLES + 1) as f64;
+            fe::PointCoupling::located(&sys.mesh, &sys.dofs, x, walk.locate(&sys.mesh, x))
+        })
         .collect()
 }
 
@@ -1551,7 +1556,51 @@ pub struct ProvenanceDoc<'a> {
 
 #[cfg(test)]
 mod tests {
-    use super::Provenance;
+    use super::{Cell, Provenance, Row};
+
+    #[test]
+    fn a_row_is_written_as_its_cells_joined_each_number_to_ten_digits() {
+        let row = Row {
+            index: 7,
+            cells: vec![
+                Cell::Int(7),
+                Cell::Num(0.0),
+                Cell::Num(-0.0),
+                Cell::Num(1.234_567_890_123_45),
+                Cell::Num(-9.876_543_210_987e-7),
+                Cell::Num(1e-320),
+                Cell::Num(3.0),
+                Cell::List(vec![0.5, 2.000_000_000_04, -1e21]),
+                Cell::List(Vec::new()),
+                Cell::Text("low_mac+order_change".into()),
+                Cell::Empty,
+            ],
+        };
+        // each number by the rule itself: to ten significant digits through its decimal
+        // form, then the shortest text that reads back as that
+        let ten = |x: f64| -> String {
+            let r: f64 = format!("{x:.9e}").parse().unwrap();
+            if r == 0.0 {
+                "0".into()
+            } else {
+                format!("{r}")
+            }
+        };
+        let want = format!(
+            "7,0,0,{},{},{},3,{};{};{},,low_mac+order_change,\n",
+            ten(1.234_567_890_123_45),
+            ten(-9.876_543_210_987e-7),
+            ten(1e-320),
+            ten(0.5),
+            ten(2.000_000_000_04),
+            ten(-1e21),
+        );
+        assert_eq!(row.csv(), want);
+        assert!(
+            want.starts_with("7,0,0,1.23456789,-0.0000009876543211,"),
+            "{want}"
+        );
+    }
 
     fn sample() -> Provenance {
         Provenance {

@@ -102,6 +102,35 @@ impl PointCoupling {
     }
 }
 
+/// [`Mesh::locate`] for points taken in ascending order: each point's element is found by
+/// walking on from the last one's, not by a search from the start (a point on a node is
+/// handed to [`Mesh::locate`], so ties go where it puts them). The same `(e, ξ)` as
+/// [`Mesh::locate`] for every point, when the points ascend.
+#[derive(Debug, Clone, Default)]
+pub struct AscendingLocator {
+    element: usize,
+}
+
+impl AscendingLocator {
+    /// The element of `mesh` holding `x` (m) and the local coordinate there, as
+    /// [`Mesh::locate`]; `x` must not lie left of the last point asked.
+    pub fn locate(&mut self, mesh: &Mesh, x: f64) -> (usize, f64) {
+        let e = &mut self.element;
+        while *e + 1 < mesh.elements() && mesh.x[*e + 1] < x {
+            *e += 1;
+        }
+        if mesh.x[*e + 1] == x || mesh.x[*e] >= x {
+            let (found, xi) = mesh.locate(x);
+            *e = found;
+            return (found, xi);
+        }
+        (
+            *e,
+            ((x - mesh.x[*e]) / mesh.element_length(*e)).clamp(0.0, 1.0),
+        )
+    }
+}
+
 /// A Stockbridge damper's clamp: the conductor's displacement and slope there, each
 /// through the host element's shape functions.
 #[derive(Debug, Clone, PartialEq)]
@@ -354,6 +383,22 @@ mod tests {
 
     fn rel(a: f64, b: f64) -> f64 {
         (a / b - 1.0).abs()
+    }
+
+    #[test]
+    fn the_ascending_locator_finds_what_locate_finds() {
+        // a graded mesh, points on and between its nodes, at both supports and past them
+        let mesh = Mesh::with_breakpoints(7.32, &[1.3, 1.31, 5.0], 9);
+        let mut xs: Vec<f64> = mesh.x.clone();
+        xs.extend((0..=400).map(|i| 7.32 * i as f64 / 400.0));
+        xs.extend([-0.1, 8.0, 1.3 + 1e-15]);
+        xs.sort_by(f64::total_cmp);
+        let mut walk = super::AscendingLocator::default();
+        for &x in &xs {
+            let (e, xi) = walk.locate(&mesh, x);
+            let (e0, xi0) = mesh.locate(x);
+            assert_eq!((e, xi.to_bits()), (e0, xi0.to_bits()), "x = {x}");
+        }
     }
 
     #[test]

@@ -33,7 +33,7 @@ pub mod scatter;
 pub mod statics;
 pub mod system;
 
-pub use coupling::PointCoupling;
+pub use coupling::{AscendingLocator, PointCoupling};
 pub use discretise::{discretise, discretise_with_state, static_state};
 pub use dofs::{DofMap, Fields};
 pub use system::{Prestress, System};

@@ -157,3 +157,59 @@ pub fn add_block<const N: usize>(mat: &mut SymCsc, d: &[Option<usize>; N], blk: 
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::fe::discretise;
+    use crate::mesh::Mesh;
+    use crate::model::Model;
+    use crate::sparse::Pattern;
+    use std::sync::Arc;
+
+    fn bench(element: &str, absorber: bool) -> Model {
+        let device = if absorber {
+            "[[attachments]]\nposition = 2.0\nabsorber = { mass = 0.3, stiffness = 900.0 }\n"
+        } else {
+            "[[attachments]]\nposition = 2.0\nmass = 0.4\n"
+        };
+        Model::from_toml_str(
+            &format!(
+                "[conductor]\nlength = 7.32\nmass_per_length = 0.3493\ntension = 872.0\n\
+                 diameter = 0.0144\nyoungs_modulus = 71e9\n\
+                 [supports]\nleft = \"pinned\"\nright = \"clamped\"\n\
+                 [mesh]\nelement = \"{element}\"\n{device}"
+            ),
+            "t.toml",
+        )
+        .unwrap()
+    }
+
+    /// The pattern built from the system's own pairs, without the thread's recent ones.
+    fn fresh(sys: &crate::fe::System) -> Pattern {
+        let p = sys.k.pattern();
+        let pairs = (0..p.dim()).flat_map(|j| p.column_rows(j).iter().map(move |&i| (i, j)));
+        Pattern::from_pairs(p.dim(), pairs)
+    }
+
+    #[test]
+    fn a_repeated_structure_shares_its_pattern_and_another_does_not() {
+        for element in ["cubic", "quintic"] {
+            let (plain, absorbed) = (bench(element, false), bench(element, true));
+            let a = discretise(&plain, Mesh::uniform(7.32, 12)).unwrap();
+            let b = discretise(&absorbed, Mesh::uniform(7.32, 12)).unwrap();
+            let c = discretise(&plain, Mesh::uniform(7.32, 13)).unwrap();
+            let again = discretise(&plain, Mesh::uniform(7.32, 12)).unwrap();
+            assert!(Arc::ptr_eq(a.k.pattern(), again.k.pattern()), "{element}");
+            for (s, other) in [(&a, &b), (&a, &c), (&b, &c)] {
+                assert!(!Arc::ptr_eq(s.k.pattern(), other.k.pattern()));
+                assert_ne!(**s.k.pattern(), **other.k.pattern());
+            }
+            // each is the pattern its pairs build, and the matrices on it are the same
+            for s in [&a, &b, &c, &again] {
+                assert_eq!(**s.k.pattern(), fresh(s), "{element}");
+            }
+            assert_eq!(a.k.values(), again.k.values());
+            assert_eq!(a.m.values(), again.m.values());
+        }
+    }
+}

@@ -353,3 +353,69 @@ impl System {
         (total > 0.0).then(|| axial / total)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::element::{self, Kind};
+    use crate::fe::discretise;
+    use crate::mesh::Mesh;
+    use crate::model::Model;
+
+    fn quintic_bench() -> Model {
+        Model::from_toml_str(
+            "[conductor]\nlength = 7.32\nmass_per_length = 0.3493\ntension = 872.0\n\
+             diameter = 0.0144\nyoungs_modulus = 71e9\n\
+             [supports]\nleft = \"pinned\"\nright = \"clamped\"\n\
+             [mesh]\nelement = \"quintic\"\n",
+            "t.toml",
+        )
+        .unwrap()
+    }
+
+    /// The quintic energy formed with the shape functions evaluated afresh for every
+    /// element, as the tables hold them.
+    fn untabulated(sys: &super::System, u: &[f64]) -> f64 {
+        let dot = |a: [f64; element::LOCAL], b: &[f64; element::LOCAL]| -> f64 {
+            a.iter().zip(b).map(|(x, y)| x * y).sum()
+        };
+        let mut e = 0.0;
+        for el in 0..sys.mesh.elements() {
+            let h = sys.mesh.element_length(el);
+            let v = sys.local_values(u, el);
+            let s: f64 = crate::frame::gauss4()
+                .iter()
+                .map(|&(xi, wt)| wt * dot(Kind::Quintic.shape_dxx(xi, h), &v).powi(2))
+                .sum();
+            e += sys.ei_nm2 * h * s;
+            let s: f64 = element::gauss5()
+                .iter()
+                .map(|&(xi, wt)| wt * dot(Kind::Quintic.shape_dx(xi, h), &v).powi(2))
+                .sum();
+            e += sys.tension_n * h * s;
+        }
+        e
+    }
+
+    #[test]
+    fn tabulated_quintic_energy_is_the_untabulated_one_on_every_mesh() {
+        let m = quintic_bench();
+        let meshes = [
+            Mesh::uniform(7.32, 9),
+            Mesh::with_breakpoints(7.32, &[1.3, 5.5], 11),
+            Mesh::uniform(7.32, 9),
+        ];
+        for mesh in meshes {
+            let sys = discretise(&m, mesh).unwrap();
+            for seed in 0..3 {
+                let u: Vec<f64> = (0..sys.len())
+                    .map(|i| ((i * 7 + 3 + seed) as f64).sin())
+                    .collect();
+                let e = sys.stiffness_energy(&u);
+                assert_eq!(e.to_bits(), untabulated(&sys, &u).to_bits());
+                // and it is uᵀKu (the quadratures are exact for the element's polynomials)
+                let form = sys.k.bilinear(&u, &u);
+                assert!((e / form - 1.0).abs() < 1e-9, "{e} vs {form}");
+            }
+        }
+    }
+}
