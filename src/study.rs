@@ -400,11 +400,70 @@ fn round_in(x: f64, scratch: &mut String) -> f64 {
 /// Appends `x` rounded by [`round`] to `out`, "0" for zero.
 fn write_num(out: &mut String, scratch: &mut String, x: f64) {
     use std::fmt::Write;
+    if (SHORT_FROM..SHORT_TO).contains(&x.abs()) {
+        // the shortest text of the rounded double is its ten digits themselves, trailing
+        // zeros dropped: there a double's spacing is a millionth of the digits' (no shorter
+        // decimal reads back as it, and no tie can fall between two doubles), so the parse
+        // and the second formatting can be left out; `Display` writes it without exponent
+        scratch.clear();
+        write!(scratch, "{x:.9e}").expect("a String takes any text");
+        write_positional(out, scratch);
+        return;
+    }
     let r = round_in(x, scratch);
     if r == 0.0 {
         out.push('0');
     } else {
         write!(out, "{r}").expect("a String takes any text");
+    }
+}
+
+/// Magnitudes from which [`write_num`] writes the ten digits directly: far above the
+/// subnormals (whose spacing is coarser than ten digits)…
+const SHORT_FROM: f64 = 1e-300;
+/// …and below which no ten-digit decimal is a midpoint of two doubles (that takes 54
+/// significant bits, which ten decimal digits times 10ᵏ reach only from about 10¹⁶ on).
+const SHORT_TO: f64 = 1e15;
+
+/// Appends the number written as `d.ddddddddde±k` (`{:e}` with nine decimals) in the
+/// positional form `Display` gives a double, trailing zeros of its digits dropped.
+fn write_positional(out: &mut String, scientific: &str) {
+    let (mantissa, exponent) = scientific
+        .split_once('e')
+        .expect("the exponential form has an exponent");
+    let exponent: i32 = exponent.parse().expect("the exponent is an integer");
+    let (negative, mantissa) = match mantissa.strip_prefix('-') {
+        Some(m) => (true, m),
+        None => (false, mantissa),
+    };
+    // the digits without the point: the first one stands for 10^exponent
+    let mut digits = [b'0'; 16];
+    let mut len = 0;
+    for b in mantissa.bytes().filter(|b| b.is_ascii_digit()) {
+        digits[len] = b;
+        len += 1;
+    }
+    while len > 1 && digits[len - 1] == b'0' {
+        len -= 1;
+    }
+    let digits = std::str::from_utf8(&digits[..len]).expect("ASCII digits");
+    if negative {
+        out.push('-');
+    }
+    if exponent >= 0 {
+        let whole = exponent as usize + 1;
+        if len <= whole {
+            out.push_str(digits);
+            out.extend(std::iter::repeat_n('0', whole - len));
+        } else {
+            out.push_str(&digits[..whole]);
+            out.push('.');
+            out.push_str(&digits[whole..]);
+        }
+    } else {
+        out.push_str("0.");
+        out.extend(std::iter::repeat_n('0', (-exponent - 1) as usize));
+        out.push_str(digits);
     }
 }
 
@@ -1600,6 +1659,53 @@ mod tests {
             want.starts_with("7,0,0,1.23456789,-0.0000009876543211,"),
             "{want}"
         );
+    }
+
+    #[test]
+    fn numbers_written_directly_are_the_rule_s_text_at_every_magnitude() {
+        // the rule: ten significant digits through the decimal form, then the shortest
+        // text of that double; against it, numbers of every magnitude, digits that round
+        // up into the next decade, and the edges of the direct path
+        let rule = |x: f64| -> String {
+            let r: f64 = format!("{x:.9e}").parse().unwrap();
+            if r == 0.0 {
+                "0".into()
+            } else {
+                format!("{r}")
+            }
+        };
+        let mut xs = vec![
+            super::SHORT_FROM,
+            super::SHORT_TO,
+            1e-301,
+            2e15,
+            9.999_999_999_6,
+            9.999_999_999_4e-5,
+            0.1,
+            1.0,
+            123_456_789_012.0,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        for _ in 0..200_000 {
+            // xorshift: a mantissa in [1, 10) and an exponent over the whole direct range
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let mantissa = 1.0 + 9.0 * (state >> 11) as f64 / (1u64 << 53) as f64;
+            let exponent = (state % 330) as i32 - 310;
+            let sign = if state & 1 == 0 { 1.0 } else { -1.0 };
+            xs.push(sign * mantissa * 10f64.powi(exponent));
+        }
+        let (mut out, mut scratch) = (String::new(), String::new());
+        for x in xs {
+            out.clear();
+            super::write_num(&mut out, &mut scratch, x);
+            assert_eq!(out, rule(x), "{x:e}");
+        }
     }
 
     fn sample() -> Provenance {
