@@ -103,9 +103,10 @@ impl PointCoupling {
 }
 
 /// [`Mesh::locate`] for points taken in ascending order: each point's element is found by
-/// walking on from the last one's, not by a search from the start (a point on a node is
-/// handed to [`Mesh::locate`], so ties go where it puts them). The same `(e, ξ)` as
-/// [`Mesh::locate`] for every point, when the points ascend.
+/// walking on from the last one's, not by a search from the start (a point on a node, or
+/// left of the last one's element, is handed to [`Mesh::locate`], so ties go where it puts
+/// them). The same `(e, ξ)` as [`Mesh::locate`] for every point, in any order; fast when
+/// they ascend.
 #[derive(Debug, Clone, Default)]
 pub struct AscendingLocator {
     element: usize,
@@ -113,7 +114,7 @@ pub struct AscendingLocator {
 
 impl AscendingLocator {
     /// The element of `mesh` holding `x` (m) and the local coordinate there, as
-    /// [`Mesh::locate`]; `x` must not lie left of the last point asked.
+    /// [`Mesh::locate`].
     pub fn locate(&mut self, mesh: &Mesh, x: f64) -> (usize, f64) {
         let e = &mut self.element;
         while *e + 1 < mesh.elements() && mesh.x[*e + 1] < x {
@@ -393,11 +394,15 @@ mod tests {
         xs.extend((0..=400).map(|i| 7.32 * i as f64 / 400.0));
         xs.extend([-0.1, 8.0, 1.3 + 1e-15]);
         xs.sort_by(f64::total_cmp);
-        let mut walk = super::AscendingLocator::default();
-        for &x in &xs {
-            let (e, xi) = walk.locate(&mesh, x);
-            let (e0, xi0) = mesh.locate(x);
-            assert_eq!((e, xi.to_bits()), (e0, xi0.to_bits()), "x = {x}");
+        // ascending, then in an order that steps back now and then
+        let shuffled: Vec<f64> = (0..xs.len()).map(|i| xs[(i * 37) % xs.len()]).collect();
+        for order in [&xs, &shuffled] {
+            let mut walk = super::AscendingLocator::default();
+            for &x in order {
+                let (e, xi) = walk.locate(&mesh, x);
+                let (e0, xi0) = mesh.locate(x);
+                assert_eq!((e, xi.to_bits()), (e0, xi0.to_bits()), "x = {x}");
+            }
         }
     }
 
