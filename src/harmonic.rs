@@ -103,7 +103,7 @@
 use crate::analytic;
 use crate::banded::{BandLdl, BandMatrix, Scalar, C64};
 use crate::error::{InputError, SolveError};
-use crate::fe::{PointCoupling, System};
+use crate::fe::{AscendingLocator, PointCoupling, System};
 use crate::mesh::{self, MeshChoice};
 use crate::model::Model;
 use crate::sparse::SymCsc;
@@ -691,9 +691,12 @@ impl<'a> Harmonic<'a> {
                 }
             })
             .collect();
+        // the stations ascend
+        let (mesh, dofs) = (&self.sys.mesh, &self.sys.dofs);
+        let mut walk = AscendingLocator::default();
         let station_values = stations_m
             .iter()
-            .map(|&x| self.sys.displacement_at(&u, x))
+            .map(|&x| PointCoupling::located(mesh, dofs, x, walk.locate(mesh, x)).displacement(&u))
             .collect();
         let attachments = self
             .sys

@@ -99,8 +99,9 @@ use crate::error::{Error, InputError, SolveError};
 use crate::fe::{self, System};
 use crate::harmonic::{self, Harmonic};
 use crate::modal::{Request, Settings};
-use crate::modal_table::{self, ModalTable};
+use crate::modal_table::{self, FrequencyTable, ModalTable};
 use crate::model::{Absorber, Attachment, Model};
+use crate::shape;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -345,13 +346,23 @@ pub enum Cell {
 }
 
 impl Cell {
-    fn csv(&self) -> String {
+    /// Appends the cell as CSV to `out`; `scratch` is room for [`round_in`].
+    fn write_csv(&self, out: &mut String, scratch: &mut String) {
+        use std::fmt::Write;
         match self {
-            Cell::Int(i) => i.to_string(),
-            Cell::Num(x) => num(*x),
-            Cell::List(v) => v.iter().map(|x| num(*x)).collect::<Vec<_>>().join(";"),
-            Cell::Text(s) => s.clone(),
-            Cell::Empty => String::new(),
+            // writing to a String cannot fail
+            Cell::Int(i) => write!(out, "{i}").expect("a String takes any text"),
+            Cell::Num(x) => write_num(out, scratch, *x),
+            Cell::List(v) => {
+                for (k, x) in v.iter().enumerate() {
+                    if k > 0 {
+                        out.push(';');
+                    }
+                    write_num(out, scratch, *x);
+                }
+            }
+            Cell::Text(s) => out.push_str(s),
+            Cell::Empty => {}
         }
     }
 }
@@ -372,18 +383,87 @@ impl serde::Serialize for Cell {
 
 /// Rounds to 10 significant digits, so the last bits of the solvers do not reach the output.
 fn round(x: f64) -> f64 {
+    round_in(x, &mut String::new())
+}
+
+/// [`round`], its decimal digits written in `scratch` (a study's rows reuse one).
+fn round_in(x: f64, scratch: &mut String) -> f64 {
+    use std::fmt::Write;
     if x == 0.0 || !x.is_finite() {
         return x;
     }
-    format!("{x:.9e}").parse().unwrap_or(x)
+    scratch.clear();
+    write!(scratch, "{x:.9e}").expect("a String takes any text");
+    scratch.parse().unwrap_or(x)
 }
 
-fn num(x: f64) -> String {
-    let r = round(x);
+/// Appends `x` rounded by [`round`] to `out`, "0" for zero.
+fn write_num(out: &mut String, scratch: &mut String, x: f64) {
+    use std::fmt::Write;
+    if (SHORT_FROM..SHORT_TO).contains(&x.abs()) {
+        // the shortest text of the rounded double is its ten digits themselves, trailing
+        // zeros dropped: there a double's spacing is a millionth of the digits' (no shorter
+        // decimal reads back as it, and no tie can fall between two doubles), so the parse
+        // and the second formatting can be left out; `Display` writes it without exponent
+        scratch.clear();
+        write!(scratch, "{x:.9e}").expect("a String takes any text");
+        write_positional(out, scratch);
+        return;
+    }
+    let r = round_in(x, scratch);
     if r == 0.0 {
-        "0".to_string()
+        out.push('0');
     } else {
-        format!("{r}")
+        write!(out, "{r}").expect("a String takes any text");
+    }
+}
+
+/// Magnitudes from which [`write_num`] writes the ten digits directly: far above the
+/// subnormals (whose spacing is coarser than ten digits)…
+const SHORT_FROM: f64 = 1e-300;
+/// …and below which no ten-digit decimal is a midpoint of two doubles (that takes 54
+/// significant bits, which ten decimal digits times 10ᵏ reach only from about 10¹⁶ on).
+const SHORT_TO: f64 = 1e15;
+
+/// Appends the number written as `d.ddddddddde±k` (`{:e}` with nine decimals) in the
+/// positional form `Display` gives a double, trailing zeros of its digits dropped.
+fn write_positional(out: &mut String, scientific: &str) {
+    let (mantissa, exponent) = scientific
+        .split_once('e')
+        .expect("the exponential form has an exponent");
+    let exponent: i32 = exponent.parse().expect("the exponent is an integer");
+    let (negative, mantissa) = match mantissa.strip_prefix('-') {
+        Some(m) => (true, m),
+        None => (false, mantissa),
+    };
+    // the digits without the point: the first one stands for 10^exponent
+    let mut digits = [b'0'; 16];
+    let mut len = 0;
+    for b in mantissa.bytes().filter(|b| b.is_ascii_digit()) {
+        digits[len] = b;
+        len += 1;
+    }
+    while len > 1 && digits[len - 1] == b'0' {
+        len -= 1;
+    }
+    let digits = std::str::from_utf8(&digits[..len]).expect("ASCII digits");
+    if negative {
+        out.push('-');
+    }
+    if exponent >= 0 {
+        let whole = exponent as usize + 1;
+        if len <= whole {
+            out.push_str(digits);
+            out.extend(std::iter::repeat_n('0', whole - len));
+        } else {
+            out.push_str(&digits[..whole]);
+            out.push('.');
+            out.push_str(&digits[whole..]);
+        }
+    } else {
+        out.push_str("0.");
+        out.extend(std::iter::repeat_n('0', (-exponent - 1) as usize));
+        out.push_str(digits);
     }
 }
 
@@ -998,15 +1078,28 @@ pub fn sample_shapes(sys: &System, vectors: &[Vec<f64>]) -> Vec<Vec<f64>> {
 /// The [`MAC_SAMPLES`] interior sample points, evenly spaced, as points of the conductor.
 fn sample_points(sys: &System) -> Vec<fe::PointCoupling> {
     let l = sys.mesh.length();
+    // the points ascend
+    let mut walk = fe::AscendingLocator::default();
     (1..=MAC_SAMPLES)
-        .map(|j| sys.coupling_at(l * j as f64 / (MAC_SAMPLES + 1) as f64))
+        .map(|j| {
+            let x = l * j as f64 / (MAC_SAMPLES + 1) as f64;
+            fe::PointCoupling::located(&sys.mesh, &sys.dofs, x, walk.locate(&sys.mesh, x))
+        })
         .collect()
 }
 
 /// Modal assurance criterion of two sampled shapes, (a·b)²/((a·a)(b·b)), in [0, 1].
 pub fn mac(a: &[f64], b: &[f64]) -> f64 {
-    let dot = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>();
-    let (ab, aa, bb) = (dot(a, b), dot(a, a), dot(b, b));
+    mac_of(dot(a, b), dot(a, a), dot(b, b))
+}
+
+/// x·y, summed in order.
+fn dot(x: &[f64], y: &[f64]) -> f64 {
+    x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>()
+}
+
+/// [`mac`] from the products a·b, a·a and b·b.
+fn mac_of(ab: f64, aa: f64, bb: f64) -> f64 {
     if aa <= 0.0 || bb <= 0.0 {
         return 0.0;
     }
@@ -1055,8 +1148,8 @@ fn arm_mode_share(sys: &System, u: &[f64], d: usize, side: usize, phi: [f64; 2])
 
 /// The modes of `table` (row indices, largest share first) with at least half the largest
 /// of the shares `share` gives them: the candidates for one device's own mode.
-fn candidates_by_share(table: &ModalTable, share: impl Fn(&[f64]) -> Option<f64>) -> Vec<usize> {
-    let mut shares: Vec<(usize, f64)> = table
+fn candidates_by_share(modes: &Solved, share: impl Fn(&[f64]) -> Option<f64>) -> Vec<usize> {
+    let mut shares: Vec<(usize, f64)> = modes
         .vectors
         .iter()
         .enumerate()
@@ -1081,7 +1174,38 @@ fn candidates_by_share(table: &ModalTable, share: impl Fn(&[f64]) -> Option<f64>
 /// kinetic energy in that absorber's mass, or in that arm mode's coordinate
 /// (`arm_mode_share`). Absorbers come first in model order, then the dampers'.
 pub fn absorber_candidates(model: &Model, table: &ModalTable) -> Vec<Vec<usize>> {
-    let top = table.rows.last().map_or(0.0, |r| r.frequency_hz);
+    candidates_in(model, &Solved::of_table(table))
+}
+
+/// The computed modes of a modal solve, as the device-mode tests read them: the system,
+/// the vectors in ascending frequency, and the highest frequency (Hz).
+struct Solved<'a> {
+    system: &'a System,
+    vectors: &'a [Vec<f64>],
+    top_hz: f64,
+}
+
+impl<'a> Solved<'a> {
+    fn of_table(table: &'a ModalTable) -> Self {
+        Solved {
+            system: &table.system,
+            vectors: &table.vectors,
+            top_hz: table.rows.last().map_or(0.0, |r| r.frequency_hz),
+        }
+    }
+
+    fn of_frequencies(table: &'a FrequencyTable) -> Self {
+        Solved {
+            system: &table.system,
+            vectors: &table.vectors,
+            top_hz: table.rows.last().map_or(0.0, |r| r.frequency_hz),
+        }
+    }
+}
+
+/// [`absorber_candidates`] of the modes `table`.
+fn candidates_in(model: &Model, table: &Solved) -> Vec<Vec<usize>> {
+    let top = table.top_hz;
     let lambda_top = (2.0 * std::f64::consts::PI * top).powi(2);
     let mut out = Vec::new();
     for (a, att) in model.attachments.iter().enumerate() {
@@ -1090,7 +1214,7 @@ pub fn absorber_candidates(model: &Model, table: &ModalTable) -> Vec<Vec<usize>>
             continue;
         }
         out.push(candidates_by_share(table, |u| {
-            one_absorber_share(&table.system, model, u, a)
+            one_absorber_share(table.system, model, u, a)
         }));
     }
     for (d, sb) in model.stockbridges.iter().enumerate() {
@@ -1100,7 +1224,7 @@ pub fn absorber_candidates(model: &Model, table: &ModalTable) -> Vec<Vec<usize>>
                     continue;
                 }
                 out.push(candidates_by_share(table, |u| {
-                    arm_mode_share(&table.system, u, d, side, phi)
+                    arm_mode_share(table.system, u, d, side, phi)
                 }));
             }
         }
@@ -1113,8 +1237,13 @@ pub fn absorber_candidates(model: &Model, table: &ModalTable) -> Vec<Vec<usize>>
 /// share of kinetic energy in it (a mode already taken by another passes to the next
 /// candidate).
 pub fn absorber_modes(model: &Model, table: &ModalTable) -> Vec<usize> {
+    own_modes(&absorber_candidates(model, table))
+}
+
+/// [`absorber_modes`] from the candidates of [`absorber_candidates`].
+fn own_modes(candidates: &[Vec<usize>]) -> Vec<usize> {
     let mut own = Vec::new();
-    for c in absorber_candidates(model, table) {
+    for c in candidates {
         if let Some(&j) = c.iter().find(|j| !own.contains(*j)) {
             own.push(j);
         }
@@ -1188,12 +1317,15 @@ pub struct Row {
 impl Row {
     /// The row as one CSV line (with its newline).
     pub fn csv(&self) -> String {
-        let mut s = self
-            .cells
-            .iter()
-            .map(Cell::csv)
-            .collect::<Vec<_>>()
-            .join(",");
+        // one line and one scratch buffer per row, not a string per cell and per number
+        let mut s = String::with_capacity(24 * self.cells.len());
+        let mut scratch = String::with_capacity(32);
+        for (k, c) in self.cells.iter().enumerate() {
+            if k > 0 {
+                s.push(',');
+            }
+            c.write_csv(&mut s, &mut scratch);
+        }
         s.push('\n');
         s
     }
@@ -1284,24 +1416,34 @@ pub fn run_one(study: &Study, refs: &References, index: usize) -> Result<Row, Er
         .get(&model.conductor.tension_n.to_bits())
         .ok_or_else(|| SolveError::new("internal: no bare reference for this tension"))?;
     let count = study.modes_to_solve(&model);
-    let table = modal_table::analyse(&model, Request::Lowest(count), &settings(count))?;
+    // the rows' frequencies and estimates only: the one shape read is the tracked mode's
+    let table = modal_table::analyse_frequencies(&model, Request::Lowest(count), &settings(count))?;
     let shapes = sample_shapes(&table.system, &table.vectors);
+    // each shape's squared norm once, for the MACs against every bare mode
+    let norms: Vec<f64> = shapes.iter().map(|s| dot(s, s)).collect();
     // match bare mode n to the configuration's mode of largest MAC
     let track = |n: usize| -> (usize, f64) {
         let reference_shape = &reference.shapes[n - 1];
+        let aa = dot(reference_shape, reference_shape);
         shapes
             .iter()
+            .zip(&norms)
             .enumerate()
-            .map(|(j, s)| (j, mac(reference_shape, s)))
+            .map(|(j, (s, &bb))| (j, mac_of(dot(reference_shape, s), aa, bb)))
             .fold((0, -1.0), |best, c| if c.1 > best.1 { c } else { best })
     };
-    let own = absorber_modes(&model, &table);
-    let candidates = absorber_candidates(&model, &table);
+    let candidates = candidates_in(&model, &Solved::of_frequencies(&table));
+    let own = own_modes(&candidates);
     let bare_ranks = conductor_ranks(&study.bare(index), &reference.table);
     let mut cells = vec![Cell::Int(index), Cell::Int(study.len())];
     cells.extend(study.values(index).into_iter().map(Cell::Num));
+    // the tracked mode's match, when it is also a reported one
+    let mut tracked = None;
     for &n in &study.output.modes {
         let (j, m) = track(n);
+        if n == study.output.mode {
+            tracked = Some((j, m));
+        }
         let f = table.rows[j].frequency_hz;
         let f0 = reference.table.rows[n - 1].frequency_hz;
         let mut flags = Vec::new();
@@ -1335,8 +1477,8 @@ pub fn run_one(study: &Study, refs: &References, index: usize) -> Result<Row, Er
     }
     // nodes and loops of the tracked mode
     let n = study.output.mode;
-    let (j, _) = track(n);
-    let row = &table.rows[j];
+    let (j, _) = tracked.unwrap_or_else(|| track(n));
+    let row = shape::features(&table.system, &table.vectors[j]);
     let bare_row = &reference.table.rows[n - 1];
     let same = row.nodes_m.len() == bare_row.nodes_m.len();
     let x = model.attachments[study.device].position_m;
@@ -1473,7 +1615,98 @@ pub struct ProvenanceDoc<'a> {
 
 #[cfg(test)]
 mod tests {
-    use super::Provenance;
+    use super::{Cell, Provenance, Row};
+
+    #[test]
+    fn a_row_is_written_as_its_cells_joined_each_number_to_ten_digits() {
+        let row = Row {
+            index: 7,
+            cells: vec![
+                Cell::Int(7),
+                Cell::Num(0.0),
+                Cell::Num(-0.0),
+                Cell::Num(1.234_567_890_123_45),
+                Cell::Num(-9.876_543_210_987e-7),
+                Cell::Num(1e-320),
+                Cell::Num(3.0),
+                Cell::List(vec![0.5, 2.000_000_000_04, -1e21]),
+                Cell::List(Vec::new()),
+                Cell::Text("low_mac+order_change".into()),
+                Cell::Empty,
+            ],
+        };
+        // each number by the rule itself: to ten significant digits through its decimal
+        // form, then the shortest text that reads back as that
+        let ten = |x: f64| -> String {
+            let r: f64 = format!("{x:.9e}").parse().unwrap();
+            if r == 0.0 {
+                "0".into()
+            } else {
+                format!("{r}")
+            }
+        };
+        let want = format!(
+            "7,0,0,{},{},{},3,{};{};{},,low_mac+order_change,\n",
+            ten(1.234_567_890_123_45),
+            ten(-9.876_543_210_987e-7),
+            ten(1e-320),
+            ten(0.5),
+            ten(2.000_000_000_04),
+            ten(-1e21),
+        );
+        assert_eq!(row.csv(), want);
+        assert!(
+            want.starts_with("7,0,0,1.23456789,-0.0000009876543211,"),
+            "{want}"
+        );
+    }
+
+    #[test]
+    fn numbers_written_directly_are_the_rule_s_text_at_every_magnitude() {
+        // the rule: ten significant digits through the decimal form, then the shortest
+        // text of that double; against it, numbers of every magnitude, digits that round
+        // up into the next decade, and the edges of the direct path
+        let rule = |x: f64| -> String {
+            let r: f64 = format!("{x:.9e}").parse().unwrap();
+            if r == 0.0 {
+                "0".into()
+            } else {
+                format!("{r}")
+            }
+        };
+        let mut xs = vec![
+            super::SHORT_FROM,
+            super::SHORT_TO,
+            1e-301,
+            2e15,
+            9.999_999_999_6,
+            9.999_999_999_4e-5,
+            0.1,
+            1.0,
+            123_456_789_012.0,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        for _ in 0..200_000 {
+            // xorshift: a mantissa in [1, 10) and an exponent over the whole direct range
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let mantissa = 1.0 + 9.0 * (state >> 11) as f64 / (1u64 << 53) as f64;
+            let exponent = (state % 330) as i32 - 310;
+            let sign = if state & 1 == 0 { 1.0 } else { -1.0 };
+            xs.push(sign * mantissa * 10f64.powi(exponent));
+        }
+        let (mut out, mut scratch) = (String::new(), String::new());
+        for x in xs {
+            out.clear();
+            super::write_num(&mut out, &mut scratch, x);
+            assert_eq!(out, rule(x), "{x:e}");
+        }
+    }
 
     fn sample() -> Provenance {
         Provenance {

@@ -71,7 +71,39 @@ pub fn pattern(
             }
         }
     }
-    Arc::new(Pattern::from_pairs(dofs.len, pairs))
+    recent_or_built(dofs.len, pairs)
+}
+
+/// Patterns this thread built last, with the (dimension, pairs) each was built from, most
+/// recent first.
+type Recent = Vec<(usize, Vec<(usize, usize)>, Arc<Pattern>)>;
+
+/// How many patterns each thread keeps: a study configuration discretises twice (the modal
+/// mesh and the harmonic one), and its neighbours mostly repeat both element counts.
+const RECENT_PATTERNS: usize = 4;
+
+thread_local! {
+    static RECENT: std::cell::RefCell<Recent> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// The pattern of `pairs` on `n` unknowns: one this thread built from the same pairs, or a
+/// new one. A pattern is a function of its pairs alone, so the result is the same either
+/// way; a study's configurations, whose meshes mostly share their element counts, then sort
+/// the pairs once per thread instead of once per configuration.
+fn recent_or_built(n: usize, pairs: Vec<(usize, usize)>) -> Arc<Pattern> {
+    RECENT.with(|cell| {
+        let mut recent = cell.borrow_mut();
+        if let Some(at) = recent.iter().position(|(m, p, _)| *m == n && *p == pairs) {
+            let entry = recent.remove(at);
+            let pattern = entry.2.clone();
+            recent.insert(0, entry);
+            return pattern;
+        }
+        let pattern = Arc::new(Pattern::from_pairs(n, pairs.iter().copied()));
+        recent.truncate(RECENT_PATTERNS - 1);
+        recent.insert(0, (n, pairs, pattern.clone()));
+        pattern
+    })
 }
 
 /// Adds the symmetric blocks `blk_k` to `k` and `blk_m` to `m` (on one pattern) on the global
@@ -88,14 +120,30 @@ pub fn add_blocks<const N: usize>(
     for a in 0..N {
         for b in 0..=a {
             if let (Some(i), Some(j)) = (d[a], d[b]) {
-                let at = pattern
-                    .sym_positions(i, j)
-                    .expect("entry outside the sparse pattern");
+                let at = (position(&pattern, i, j), position(&pattern, j, i));
                 k.add_at(at, blk_k[a][b]);
                 m.add_at(at, blk_m[a][b]);
             }
         }
     }
+}
+
+/// [`Pattern::position`] of (i, j), which must be in the pattern: read directly where
+/// column j holds consecutive rows from its first one on (every column of a conductor's
+/// band), searched otherwise.
+///
+/// # Panics
+/// If (i, j) is not in the pattern (built from the same connectivity, so a bug).
+fn position(pattern: &Pattern, i: usize, j: usize) -> usize {
+    let rows = pattern.column_rows(j);
+    if let Some(k) = rows.first().and_then(|&first| i.checked_sub(first)) {
+        if rows.get(k) == Some(&i) {
+            return pattern.col_ptr()[j] + k;
+        }
+    }
+    pattern
+        .position(i, j)
+        .expect("entry outside the sparse pattern")
 }
 
 /// Adds the symmetric block `blk` on the global unknowns `d` (`None`: held, skipped) to
@@ -106,6 +154,62 @@ pub fn add_block<const N: usize>(mat: &mut SymCsc, d: &[Option<usize>; N], blk: 
             if let (Some(i), Some(j)) = (d[a], d[b]) {
                 mat.add_sym(i, j, blk[a][b]);
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::fe::discretise;
+    use crate::mesh::Mesh;
+    use crate::model::Model;
+    use crate::sparse::Pattern;
+    use std::sync::Arc;
+
+    fn bench(element: &str, absorber: bool) -> Model {
+        let device = if absorber {
+            "[[attachments]]\nposition = 2.0\nabsorber = { mass = 0.3, stiffness = 900.0 }\n"
+        } else {
+            "[[attachments]]\nposition = 2.0\nmass = 0.4\n"
+        };
+        Model::from_toml_str(
+            &format!(
+                "[conductor]\nlength = 7.32\nmass_per_length = 0.3493\ntension = 872.0\n\
+                 diameter = 0.0144\nyoungs_modulus = 71e9\n\
+                 [supports]\nleft = \"pinned\"\nright = \"clamped\"\n\
+                 [mesh]\nelement = \"{element}\"\n{device}"
+            ),
+            "t.toml",
+        )
+        .unwrap()
+    }
+
+    /// The pattern built from the system's own pairs, without the thread's recent ones.
+    fn fresh(sys: &crate::fe::System) -> Pattern {
+        let p = sys.k.pattern();
+        let pairs = (0..p.dim()).flat_map(|j| p.column_rows(j).iter().map(move |&i| (i, j)));
+        Pattern::from_pairs(p.dim(), pairs)
+    }
+
+    #[test]
+    fn a_repeated_structure_shares_its_pattern_and_another_does_not() {
+        for element in ["cubic", "quintic"] {
+            let (plain, absorbed) = (bench(element, false), bench(element, true));
+            let a = discretise(&plain, Mesh::uniform(7.32, 12)).unwrap();
+            let b = discretise(&absorbed, Mesh::uniform(7.32, 12)).unwrap();
+            let c = discretise(&plain, Mesh::uniform(7.32, 13)).unwrap();
+            let again = discretise(&plain, Mesh::uniform(7.32, 12)).unwrap();
+            assert!(Arc::ptr_eq(a.k.pattern(), again.k.pattern()), "{element}");
+            for (s, other) in [(&a, &b), (&a, &c), (&b, &c)] {
+                assert!(!Arc::ptr_eq(s.k.pattern(), other.k.pattern()));
+                assert_ne!(**s.k.pattern(), **other.k.pattern());
+            }
+            // each is the pattern its pairs build, and the matrices on it are the same
+            for s in [&a, &b, &c, &again] {
+                assert_eq!(**s.k.pattern(), fresh(s), "{element}");
+            }
+            assert_eq!(a.k.values(), again.k.values());
+            assert_eq!(a.m.values(), again.m.values());
         }
     }
 }
