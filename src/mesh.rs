@@ -94,6 +94,12 @@ pub const MAX_STIFFNESS_RATIO: f64 = 1e4;
 /// against the exact clamped roots the unscaled model is 0.86–1.3 times the actual error
 /// (tests/placement.rs), so the printed estimate is 1.07–1.63 times it.
 pub const ESTIMATE_SAFETY: f64 = 1.25;
+/// Share of the tolerance an attachment that shares a neighbour's node (a hair from another
+/// device or force, see the module docs) may cost in the automatic mesh, bounded before the
+/// modes are known; beyond it the bulk is refined until the attachment has a node of its own
+/// ([`separating_elements`]). The a-priori bound is many times the term read off the modes
+/// (60× on the bench), so what is printed stays well within the tolerance.
+pub const OFF_NODE_SHARE: f64 = 0.05;
 /// Largest ratio of consecutive element lengths in a graded zone.
 pub const GRADING_RATIO: f64 = 1.5;
 /// Fewest elements the automatic choice uses.
@@ -1032,13 +1038,14 @@ pub fn device_layer_error(
         return (0.0, 0.0);
     }
     let lb = layer_width(model).unwrap_or(0.0);
-    // a device off the nodes (merged with a neighbour, or not aligned): the slope jump sits
-    // δ from the node where the discrete kink is, which costs T Δθ² δ of energy for a string,
-    // and only the O(δ²) shear-jump error once ℓ_b ≫ δ smooths the kink: T Δθ² δ²/(δ + ℓ_b)
+    // a device off the nodes (merged with a neighbour, or not aligned): its force sits δ
+    // from the nearest node, and the element cannot follow the jump it makes in the field
+    // there ([`off_node_length`])
     let (e, xi) = mesh.locate(x_m);
-    let delta = (xi.min(1.0 - xi) * mesh.element_length(e)).max(0.0);
+    let h = mesh.element_length(e);
+    let delta = (xi.min(1.0 - xi) * h).max(0.0);
     let off_node = if delta > 0.0 {
-        0.5 * force_n * force_n / t * delta * delta / (delta + lb) / lambda
+        0.5 * force_n * force_n / t * off_node_length(delta, lb, h) / lambda
     } else {
         0.0
     };
@@ -1050,6 +1057,45 @@ pub fn device_layer_error(
     };
     let finite = |v: f64| if v.is_finite() { v } else { 0.0 };
     (finite(layer), finite(off_node))
+}
+
+/// The length ℓ (m) for which F²ℓ/T bounds the energy error of a force F on a conductor of
+/// tension T applied `delta` (m) from the nearest node, inside an element `h` (m) long, with
+/// the layer width `lb` = √(EI/T) (m): the smaller of two bounds.
+///
+/// - The kink: a string's slope jumps by F/T at the force, and elements whose slope is
+///   continuous at nodes miss T (F/T)² δ of energy; with bending the jump is smoothed over
+///   ℓ_b, leaving δ²/(δ + ℓ_b) (the bound that holds for δ ≳ ℓ_b).
+/// - The shear jump: with bending, w, w′ and w″ are continuous at the force and only w‴
+///   jumps, by F/EI; the exact field beyond the force is the smooth one plus
+///   g(s) = (F/T)(s − ℓ_b sinh(s/ℓ_b)), s the distance past the force, and the element can
+///   carry g's continuation across the δ to the node, where it misses EI∫g″² + T∫g′² =
+///   (F²/T) ℓ_b (v + ½ sinh 2v − 2 sinh v), v = δ/ℓ_b (→ δ³/3ℓ_b² as δ → 0); the mismatch
+///   the continuation leaves at the node (slope Fδ²/2EI) costs at most a further 3δ/h + δh/ℓ_b²
+///   of that on the neighbouring element.
+///
+/// Against the exact solution (tests/close_pairs.rs) the shear-jump bound is 1.5–4 times
+/// the error a mass δ = 5–10 mm from a node adds, where the kink bound was 100–250 times.
+pub fn off_node_length(delta: f64, lb: f64, h: f64) -> f64 {
+    let kink = delta * delta / (delta + lb);
+    if !(lb > 0.0 && delta > 0.0) {
+        return kink;
+    }
+    let v = delta / lb;
+    // the series below v = 0.1 (v³/3 + 7v⁵/60 + 31v⁷/2520 + 127v⁹/181440, next term
+    // 2.6·10⁻⁵ v¹¹), where the closed form loses digits to cancellation
+    let g = if v < 0.1 {
+        let v2 = v * v;
+        v * v2 * (1.0 / 3.0 + v2 * (7.0 / 60.0 + v2 * (31.0 / 2520.0 + v2 * 127.0 / 181_440.0)))
+    } else {
+        v + 0.5 * (2.0 * v).sinh() - 2.0 * v.sinh()
+    };
+    let jump = lb * g * (1.0 + 3.0 * delta / h + delta * h / (lb * lb));
+    if jump.is_finite() {
+        kink.min(jump)
+    } else {
+        kink
+    }
 }
 
 /// The devices' layer terms `terms` ((position m, layer term, off-node term) each) added up
@@ -1191,6 +1237,78 @@ fn build(model: &Model, elements: usize, tol: f64, f_hz: f64, grade: bool) -> (M
     (Mesh::between(&cuts, field.sizer()), layers)
 }
 
+/// The bulk element count, more than `elements` (the count `mesh` was built with), at which
+/// the automatic mesh gives its own node to enough of the attachments that share a
+/// neighbour's node on `mesh` ([`required_nodes`]) for the off-node term of the rest to be
+/// within [`OFF_NODE_SHARE`] of the tolerance `tol` at `f_hz` (Hz); `elements` when it
+/// already is.
+///
+/// The term is bounded before any mode is known: an attachment's force on the conductor in
+/// a mode of eigenvalue λ is λ (m_d w + m_a y) (its in-span mass m_d at the conductor's w, its
+/// absorber m_a at y), and the mode's M-normalisation gives m_d w² + m_a y² ≤ 1, so
+/// F²/λ ≤ (m_d + m_a) λ, largest at the design frequency. An attachment sharing a support's
+/// node is left there: the mode hardly moves so near a support, which the bound cannot see.
+/// Separating the devices costs elements only where a merge would cost accuracy: a bulk
+/// length h whose [`shortest_element`] is the devices' gap, so every element keeps its
+/// stiffness scale within [`MAX_STIFFNESS_RATIO`] of the bulk element's.
+fn separating_elements(model: &Model, mesh: &Mesh, elements: usize, tol: f64, f_hz: f64) -> usize {
+    if !model.mesh.align_to_devices || elements >= MAX_ELEMENTS {
+        return elements;
+    }
+    let c = &model.conductor;
+    let lb = layer_width(model).unwrap_or(0.0);
+    let lambda = omega2(f_hz);
+    // (term, gap) of each attachment off the nodes
+    let mut merged: Vec<(f64, f64)> = model
+        .attachments
+        .iter()
+        .filter_map(|a| {
+            let mass = a.mass_kg + a.absorber.as_ref().map_or(0.0, |b| b.mass_kg);
+            let (e, xi) = mesh.locate(a.position_m);
+            let h = mesh.element_length(e);
+            let delta = xi.min(1.0 - xi) * h;
+            let node = if xi < 0.5 { e } else { e + 1 };
+            if delta.is_nan() || delta <= 0.0 || node == 0 || node == mesh.elements() {
+                return None;
+            }
+            let term = 0.5 * mass * lambda / c.tension_n * off_node_length(delta, lb, h);
+            term.is_finite().then_some((term, delta))
+        })
+        .collect();
+    let budget = OFF_NODE_SHARE * tol / ESTIMATE_SAFETY;
+    let mut total: f64 = merged.iter().map(|m| m.0).sum();
+    if total <= budget {
+        return elements;
+    }
+    // the widest gaps cost the most and need the least refinement: separate them first
+    merged.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let mut gap = f64::INFINITY;
+    for (term, delta) in merged {
+        if total <= budget {
+            break;
+        }
+        total -= term;
+        gap = delta;
+    }
+    // shortest_element(h) is close to proportional to h: step the count up to the gap
+    let (length, t, ei) = (c.length_m, c.tension_n, c.flexural_rigidity_nm2);
+    let shortest = |n: usize| shortest_element((length / n as f64).min(length), t, ei);
+    let mut n = elements;
+    for _ in 0..64 {
+        let s = shortest(n);
+        if s <= gap || n >= MAX_ELEMENTS {
+            break;
+        }
+        let next = (n as f64 * s / gap).ceil();
+        n = if next.is_finite() && next > n as f64 {
+            (next as usize).min(MAX_ELEMENTS)
+        } else {
+            n + 1
+        };
+    }
+    n
+}
+
 /// A mesh of `model` of about `elements` equal elements, a node at every device and force
 /// that is not too close to another (no grading): what `[mesh] elements` asks for.
 pub fn fixed(model: &Model, elements: usize) -> Mesh {
@@ -1265,7 +1383,21 @@ pub fn choose(model: &Model, f_max_hz: f64) -> MeshChoice {
         }
     };
     let automatic = model.mesh.elements.is_none();
-    let (mesh, layers) = build(model, elements, model.mesh.tolerance, f_design, automatic);
+    let tol = model.mesh.tolerance;
+    let (mut mesh, mut layers) = build(model, elements, tol, f_design, automatic);
+    if automatic {
+        // a device sharing a neighbour's node whose cost would exceed its share: a finer
+        // bulk lets it have its own (rarely more than one pass)
+        let mut n = elements;
+        for _ in 0..4 {
+            let more = separating_elements(model, &mesh, n, tol, f_design);
+            if more <= n {
+                break;
+            }
+            n = more;
+            (mesh, layers) = build(model, n, tol, f_design, true);
+        }
+    }
     // the estimate of a fixed mesh still counts the clamps' and devices' layers
     let layers = if automatic {
         layers

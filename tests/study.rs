@@ -841,16 +841,19 @@ fn the_absorbers_own_mode_is_not_a_crossing() {
 
 #[test]
 fn a_mode_whose_estimate_exceeds_the_tolerance_is_flagged_beyond_tolerance() {
-    // on the quintic's long elements a mass 1 cm from the midspan shaker shares the shaker's
-    // node: the modal table is not within its tolerance there, and the study row must say so
-    // for the modes concerned, while a mass well clear of the shaker is not flagged
+    // on the quintic's 28 elements fixed by the model (the automatic mesh would give the
+    // mass a node of its own) a mass 1 cm from the midspan shaker shares the shaker's node:
+    // the modal table is not within its tolerance there, and the study row must say so for
+    // the modes concerned, while a mass well clear of the shaker is not flagged
     let dir = scratch("beyond");
-    let text = format!(
-        "model = \"{}\"\n[device]\nname = \"mass\"\nposition = 1.0\nmass = 0.649\n\
+    let model = std::fs::read_to_string(repo("studies/bench-final-shaker-quintic.toml"))
+        .unwrap()
+        .replace("[mesh]\n", "[mesh]\nelements = 28\n");
+    assert!(model.contains("elements = 28"));
+    std::fs::write(dir.join("model.toml"), model).unwrap();
+    let text = "model = \"model.toml\"\n[device]\nname = \"mass\"\nposition = 1.0\nmass = 0.649\n\
          [[axis]]\nkey = \"position\"\nvalues = [1.0, 3.67]\n\
-         [output]\nmodes = [1, 5, 11]\nmode = 5\n",
-        repo("studies/bench-final-shaker-quintic.toml")
-    );
+         [output]\nmodes = [1, 5, 11]\nmode = 5\n";
     let p = dir.join("study.toml");
     std::fs::write(&p, text).unwrap();
     let out = dir.join("rows.csv");
@@ -873,7 +876,7 @@ fn a_mode_whose_estimate_exceeds_the_tolerance_is_flagged_beyond_tolerance() {
             rows[0]
         );
     }
-    // the estimate of mode 11 at 3.67 m is ~8e-4 against the tolerance 1e-6
+    // the estimate of mode 11 at 3.67 m is above the tolerance 1e-6
     assert!(
         rows[1][col("flag11")].contains("beyond_tolerance"),
         "mode 11 at 3.67 m: {:?}",
