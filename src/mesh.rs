@@ -100,6 +100,14 @@ pub const ESTIMATE_SAFETY: f64 = 1.25;
 /// ([`separating_elements`]). The a-priori bound is many times the term read off the modes
 /// (60× on the bench), so what is printed stays well within the tolerance.
 pub const OFF_NODE_SHARE: f64 = 0.05;
+/// The off-node term below which no device is separated whatever the tolerance asks: the
+/// frequencies' own certified brackets (±10⁻¹¹ relative on the bench) resolve no finer, and
+/// a mesh refined for less (a tolerance of 10⁻¹⁸ asked a gap of 6 nm of a random
+/// configuration with Stockbridge dampers, 2·10⁵ elements) loses to round-off what it gains.
+pub const OFF_NODE_FLOOR: f64 = 1e-11;
+/// Most a separation multiplies the bulk element count by ([`separating_elements`]); a pair
+/// that would need more keeps sharing its node, and its estimate says what that costs.
+pub const MAX_SEPARATION_FACTOR: usize = 100;
 /// Largest ratio of consecutive element lengths in a graded zone.
 pub const GRADING_RATIO: f64 = 1.5;
 /// Fewest elements the automatic choice uses.
@@ -1250,7 +1258,9 @@ fn build(model: &Model, elements: usize, tol: f64, f_hz: f64, grade: bool) -> (M
 /// node is left there: the mode hardly moves so near a support, which the bound cannot see.
 /// Separating the devices costs elements only where a merge would cost accuracy: a bulk
 /// length h whose [`shortest_element`] is the devices' gap, so every element keeps its
-/// stiffness scale within [`MAX_STIFFNESS_RATIO`] of the bulk element's.
+/// stiffness scale within [`MAX_STIFFNESS_RATIO`] of the bulk element's. Terms below
+/// [`OFF_NODE_FLOOR`] are not worth it, nor is a count above [`MAX_SEPARATION_FACTOR`]
+/// times `elements`.
 fn separating_elements(model: &Model, mesh: &Mesh, elements: usize, tol: f64, f_hz: f64) -> usize {
     if !model.mesh.align_to_devices || elements >= MAX_ELEMENTS {
         return elements;
@@ -1275,7 +1285,7 @@ fn separating_elements(model: &Model, mesh: &Mesh, elements: usize, tol: f64, f_
             term.is_finite().then_some((term, delta))
         })
         .collect();
-    let budget = OFF_NODE_SHARE * tol / ESTIMATE_SAFETY;
+    let budget = (OFF_NODE_SHARE * tol / ESTIMATE_SAFETY).max(OFF_NODE_FLOOR);
     let mut total: f64 = merged.iter().map(|m| m.0).sum();
     if total <= budget {
         return elements;
@@ -1293,20 +1303,27 @@ fn separating_elements(model: &Model, mesh: &Mesh, elements: usize, tol: f64, f_
     // shortest_element(h) is close to proportional to h: step the count up to the gap
     let (length, t, ei) = (c.length_m, c.tension_n, c.flexural_rigidity_nm2);
     let shortest = |n: usize| shortest_element((length / n as f64).min(length), t, ei);
+    let most = elements
+        .saturating_mul(MAX_SEPARATION_FACTOR)
+        .min(MAX_ELEMENTS);
     let mut n = elements;
     for _ in 0..64 {
         let s = shortest(n);
-        if s <= gap || n >= MAX_ELEMENTS {
+        if s <= gap {
+            return n;
+        }
+        if n >= most {
             break;
         }
         let next = (n as f64 * s / gap).ceil();
         n = if next.is_finite() && next > n as f64 {
-            (next as usize).min(MAX_ELEMENTS)
+            (next as usize).min(most)
         } else {
             n + 1
         };
     }
-    n
+    // too fine to be worth it: the merge stays, and the estimate says what it costs
+    elements
 }
 
 /// A mesh of `model` of about `elements` equal elements, a node at every device and force
