@@ -69,10 +69,20 @@
 //! nodes always does), so the result is continuous in the device's position, and two devices
 //! at x and x + δ become one device at x as δ → 0. A device that near a support couples to the
 //! support's element at ξ ≈ 0, where the support holds it. What such a device costs is stated
-//! (the placement part of the estimate): a force's slope jump a few δ from the kink's node
-//! ([`device_layer_error`]), and a Stockbridge clamp's moment, whose curvature jump an
+//! (the placement part of the estimate): a force's jump in the field δ from the node
+//! ([`device_layer_error`], [`off_node_length`]: with bending only w‴ jumps, and the cost
+//! falls as δ³/ℓ_b²), and a Stockbridge clamp's moment, whose curvature jump an
 //! element's linear w'' cannot follow inside it ([`off_node_moment_error`]), which is first
 //! order in δ and dominates beside a damper.
+//!
+//! The automatic mesh does not let an attachment share a neighbour's node when that would
+//! cost more than [`OFF_NODE_SHARE`] of the tolerance (bounded before the modes are known,
+//! from the device's mass and the design frequency): it shortens the bulk until the gap is
+//! an element the stiffness ratio allows ([`separating_elements`]). On the quintic's long
+//! elements this is what keeps a mass 5 mm or 1 cm from the bench's shaker within the
+//! tolerance (28 → 69 or 35 elements), and the cubic's a mass 1 mm from it (234 → 341); a
+//! merge that costs nothing (0.2 mm there) leaves the mesh as it was. An attachment beside a
+//! support keeps sharing the support's node.
 
 use crate::analytic;
 use crate::element::Kind;
