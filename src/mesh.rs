@@ -107,17 +107,27 @@ pub const ESTIMATE_SAFETY: f64 = 1.25;
 /// Share of the tolerance an attachment that shares a neighbour's node (a hair from another
 /// device or force, see the module docs) may cost in the automatic mesh, bounded before the
 /// modes are known; beyond it the bulk is refined until the attachment has a node of its own
-/// ([`separating_elements`]). The a-priori bound is many times the term read off the modes
-/// (60× on the bench), so what is printed stays well within the tolerance.
+/// ([`separating_elements`]). The a-priori bound lets the highest mode move the device with
+/// all its energy, many times the term read off the modes, so what is printed stays well
+/// within the tolerance.
 pub const OFF_NODE_SHARE: f64 = 0.05;
-/// The off-node term below which no device is separated whatever the tolerance asks: the
-/// frequencies' own certified brackets (±10⁻¹¹ relative on the bench) resolve no finer, and
-/// a mesh refined for less (a tolerance of 10⁻¹⁸ asked a gap of 6 nm of a random
-/// configuration with Stockbridge dampers, 2·10⁵ elements) loses to round-off what it gains.
-pub const OFF_NODE_FLOOR: f64 = 1e-11;
+/// The a-priori off-node term below which no device is separated whatever the tolerance
+/// asks (a hundredth of the default tolerance; the term read off the modes is smaller
+/// still). A finer bulk costs round-off over the whole span (the Hermite stiffness grows as
+/// h⁻³), and a tolerance tightened far below the model's (the automatic mesh does that
+/// beside Stockbridge dampers, to 10⁻¹⁵ and below) would otherwise ask for it: over the
+/// 10 000 random configurations of tests/random_certification.rs, a floor of 10⁻¹¹ let
+/// devices a hair apart beside dampers reach 10⁵ elements and errors of 10⁻⁸ against
+/// estimates of 10⁻¹²; at 10⁻⁹ (with [`MAX_SEPARATION_FACTOR`]) every configuration
+/// certifies.
+pub const OFF_NODE_FLOOR: f64 = 1e-9;
 /// Most a separation multiplies the bulk element count by ([`separating_elements`]); a pair
-/// that would need more keeps sharing its node, and its estimate says what that costs.
-pub const MAX_SEPARATION_FACTOR: usize = 100;
+/// that would need more keeps sharing its node, and its estimate says what that costs. The
+/// gaps that need more are those many times narrower than the bulk's shortest element,
+/// whose merge costs little ([`off_node_length`] falls as δ³). Over the 10 000 random
+/// configurations, 16 leaves 2 quintic tables of 4460 beyond their tolerance (and saying
+/// so; 64 without separation), 4 left 11.
+pub const MAX_SEPARATION_FACTOR: usize = 16;
 /// Largest ratio of consecutive element lengths in a graded zone.
 pub const GRADING_RATIO: f64 = 1.5;
 /// Fewest elements the automatic choice uses.
