@@ -1102,8 +1102,9 @@ pub fn device_layer_error(
 ///   the continuation leaves at the node (slope Fδ²/2EI) costs at most a further 3δ/h + δh/ℓ_b²
 ///   of that on the neighbouring element.
 ///
-/// Against the exact solution (tests/close_pairs.rs) the shear-jump bound is 1.5–4 times
-/// the error a mass δ = 5–10 mm from a node adds, where the kink bound was 100–250 times.
+/// Against the exact solution (tests/close_pairs.rs), 0.649 kg sharing the bench shaker's
+/// node 5 mm and 1 cm away on the quintic's 28 elements prints 1.8 and 2.4 times the actual
+/// error, where the kink bound alone printed 370 and 250 times.
 pub fn off_node_length(delta: f64, lb: f64, h: f64) -> f64 {
     let kink = delta * delta / (delta + lb);
     if !(lb > 0.0 && delta > 0.0) {
