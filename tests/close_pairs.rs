@@ -2,7 +2,7 @@
 //! bench, on the cubic and on the quintic (whose longer elements used to give the mass the
 //! force's node), against the exact dynamic-stiffness solution; the bound of what a force
 //! off the nodes costs ([`mesh::off_node_length`]) against its own integral; and the
-//! quintic speed study, whose rows beside the shaker used to be flagged beyond the tolerance.
+//! speed study on the quintic, whose rows beside the shaker used to be flagged beyond the tolerance.
 
 mod common;
 use common::{bench, rel, spanfe};
@@ -12,7 +12,7 @@ use spanfe::modal::{Request, Settings};
 use spanfe::modal_table::{self, ModalTable};
 use spanfe::model::Model;
 
-/// The tolerance of the quintic speed study's model.
+/// The tolerance of the speed study's model.
 const TOLERANCE: f64 = 1e-6;
 
 /// The bench with the shaker force at 3.66 m and a mass `kg` at 3.66 m + `gap`, on
@@ -137,13 +137,14 @@ fn the_off_node_length_is_the_energy_of_the_missed_jump() {
     assert_eq!(mesh::off_node_length(0.01, 0.0, h), 0.01);
 }
 
-/// The quintic speed study (4335 configurations, the mass every 5 mm along the span beside
-/// the shaker at 3.66 m): no mode of any row is beyond the tolerance.
+/// The speed study (`studies/bench-final-speed.toml`, on the default element, the quintic
+/// here: 4335 configurations, the mass every 5 mm along the span beside the shaker at
+/// 3.66 m): no mode of any row is beyond the tolerance.
 #[test]
 fn the_quintic_speed_study_has_no_row_beyond_the_tolerance() {
     let (code, out, err) = spanfe(&[
         "study",
-        "studies/bench-final-speed-quintic.toml",
+        "studies/bench-final-speed.toml",
         "--format",
         "csv",
     ]);

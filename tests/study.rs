@@ -846,7 +846,7 @@ fn a_mode_whose_estimate_exceeds_the_tolerance_is_flagged_beyond_tolerance() {
     // the modal table is not within its tolerance there, and the study row must say so for
     // the modes concerned, while a mass well clear of the shaker is not flagged
     let dir = scratch("beyond");
-    let model = std::fs::read_to_string(repo("studies/bench-final-shaker-quintic.toml"))
+    let model = std::fs::read_to_string(repo("studies/bench-final-shaker.toml"))
         .unwrap()
         .replace("[mesh]\n", "[mesh]\nelements = 28\n");
     assert!(model.contains("elements = 28"));
