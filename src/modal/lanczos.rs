@@ -274,19 +274,15 @@ pub fn slice(
             beta.push(bj);
             basis.push_scaled(&r, &mr, 1.0 / bj);
         }
-        let (_, good) = accepted.expect("the loop only ends by accepting");
+        let (te, good) = accepted.expect("the loop only ends by accepting");
         if good.is_empty() {
             continue;
         }
-        // Ritz vectors X = Q S for the converged in-slice θ, one matrix product
+        // Ritz vectors X = Q S for the converged in-slice θ, one matrix product; the columns
+        // of S by inverse iteration on T (O(steps) each, where the QL rotations accumulated
+        // over every row would cost O(steps³))
         let steps = alpha.len();
-        let all_rows: Vec<usize> = (0..steps).collect();
-        let full = tridiag::eigen(&alpha, &beta, &all_rows)
-            .ok_or_else(|| SolveError::no_convergence("tridiagonal QL failed"))?;
-        let s_cols: Vec<f64> = good
-            .iter()
-            .flat_map(|&i| full.rows.iter().map(move |row| row[i]))
-            .collect();
+        let s_cols: Vec<f64> = tridiag::vectors(&alpha, &beta, &te.values, &good).concat();
         let mut x_all = vec![0.0; n * good.len()];
         matmul(
             MatMut::from_column_major_slice_mut(&mut x_all, n, good.len()),
@@ -302,7 +298,7 @@ pub fn slice(
             let inv = 1.0 / dot(&x, &mr).sqrt();
             x.iter_mut().for_each(|v| *v *= inv);
             mr.iter_mut().for_each(|v| *v *= inv);
-            let lambda = sigma + 1.0 / full.values[i];
+            let lambda = sigma + 1.0 / te.values[i];
             locked.push(&x, &mr);
             found.push(Pair { lambda, vector: x });
         }
