@@ -148,6 +148,63 @@ impl Basis {
     }
 }
 
+/// When to look for converged Ritz pairs next.
+///
+/// A check costs a QL sweep of the tridiagonal, O(steps²), which for a system of a hundred
+/// unknowns is the cost of a Lanczos step or two. The residual ratio β|s|/(tol·|θ|) of the
+/// slowest pair the slice still needs falls nearly geometrically with the steps (by 0.6–1
+/// decades a step on the bench and the Drake span), so two checks give its rate and the
+/// step where it reaches 1, and the next check goes there instead of every two or three
+/// steps.
+struct Schedule {
+    /// The step of the next check.
+    next: usize,
+    /// The step and log₁₀ of the worst needed ratio at the last check.
+    last: Option<(usize, f64)>,
+}
+
+impl Schedule {
+    fn new(first: usize) -> Self {
+        Self {
+            next: first,
+            last: None,
+        }
+    }
+
+    /// Plans the next check after an unsuccessful one at `steps`; `worst` is log₁₀ of the
+    /// largest residual ratio among the pairs needed (`None` while fewer Ritz values than
+    /// needed lie in the slice). Without a rate to go by, it looks again after an eighth of
+    /// the steps so far (at least 2); with one, at the predicted step, at most half the
+    /// steps so far ahead (a rate from two checks is no promise for many steps).
+    fn plan(&mut self, steps: usize, worst: Option<f64>) {
+        let fallback = (steps / 8).max(2);
+        let ahead = match (self.last, worst) {
+            (Some((s0, w0)), Some(w)) if w0 > w && w.is_finite() && steps > s0 => {
+                let rate = (w0 - w) / (steps - s0) as f64;
+                let predicted = (w.max(0.0) / rate).ceil();
+                if predicted.is_finite() {
+                    (predicted as usize).clamp(1, (steps / 2).max(2))
+                } else {
+                    fallback
+                }
+            }
+            _ => fallback,
+        };
+        self.last = worst.map(|w| (steps, w));
+        self.next = steps + ahead;
+    }
+}
+
+/// log₁₀ of the `needed`-th smallest of the residual `ratios`, or `None` if there are fewer.
+fn worst_needed(ratios: impl Iterator<Item = f64>, needed: usize) -> Option<f64> {
+    let mut r: Vec<f64> = ratios.collect();
+    if needed == 0 || r.len() < needed {
+        return None;
+    }
+    r.sort_by(f64::total_cmp);
+    Some(r[needed - 1].log10())
+}
+
 /// Relative distance from a slice edge within which a computed eigenvalue may belong to
 /// either side (the inertia count decides).
 const EDGE_FUZZ: f64 = 1e-10;
@@ -212,7 +269,7 @@ pub fn slice(
         let mut alpha: Vec<f64> = Vec::new();
         let mut beta: Vec<f64> = Vec::new();
         // a slice's pairs take about 3 steps each to converge: look from 2 per pair on
-        let mut next_check = (2 * remaining + 4).min(max_steps).max(1);
+        let mut schedule = Schedule::new((2 * remaining + 4).min(max_steps).max(1));
         let accepted: Option<(tridiag::TridiagEigen, Vec<usize>)>;
         loop {
             let j = basis.len() - 1;
@@ -241,7 +298,7 @@ pub fn slice(
             let steps = j + 1;
             let exhausted = steps >= max_steps
                 || bj <= 1e-13 * aj.abs().max(beta.last().copied().unwrap_or(0.0));
-            if steps >= next_check || exhausted {
+            if steps >= schedule.next || exhausted {
                 let te = tridiag::eigen(&alpha, &beta, &[j])
                     .ok_or_else(|| SolveError::no_convergence("tridiagonal QL failed"))?;
                 let converged = |i: &usize| {
@@ -269,7 +326,10 @@ pub fn slice(
                     accepted = Some((te, good));
                     break;
                 }
-                next_check = steps + (steps / 8).max(2);
+                let ratios = (0..te.values.len())
+                    .filter(|&i| in_slice(lambda_of(i)))
+                    .map(|i| (bj * te.rows[0][i]).abs() / (settings.tol * te.values[i].abs()));
+                schedule.plan(steps, worst_needed(ratios, remaining));
             }
             beta.push(bj);
             basis.push_scaled(&r, &mr, 1.0 / bj);
@@ -337,4 +397,37 @@ pub fn slice(
     }
     found.sort_by(|p, q| p.lambda.total_cmp(&q.lambda));
     Ok(found)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_schedule_goes_to_the_step_a_steady_rate_predicts() {
+        let mut s = Schedule::new(10);
+        assert_eq!(s.next, 10);
+        // no rate yet: two steps on
+        s.plan(10, Some(6.0));
+        assert_eq!(s.next, 12);
+        // 6 → 4 decades over 2 steps: 1 a step, 4 to go
+        s.plan(12, Some(4.0));
+        assert_eq!(s.next, 16);
+        // a prediction beyond half the steps so far is cut there
+        s.plan(16, Some(3.9));
+        assert_eq!(s.next, 24);
+        // no progress, or too few Ritz values in the slice: back to the fallback
+        s.plan(24, Some(5.0));
+        assert_eq!(s.next, 27);
+        s.plan(27, None);
+        assert_eq!(s.next, 30);
+    }
+
+    #[test]
+    fn the_worst_needed_ratio_is_the_needed_th_smallest() {
+        let r = [1e-3, 1e2, 1e-8, 1e5];
+        assert_eq!(worst_needed(r.into_iter(), 3), Some(2.0));
+        assert_eq!(worst_needed(r.into_iter(), 1), Some(-8.0));
+        assert_eq!(worst_needed(r.into_iter(), 5), None);
+    }
 }
