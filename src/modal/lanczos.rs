@@ -2,15 +2,12 @@
 //!
 //! With the shift σ inside the slice and A = (K − σM)⁻¹ M, which is self-adjoint in the M
 //! inner product, the eigenvalues λ near σ become the extreme θ = 1/(λ − σ) of A, which
-//! Lanczos finds first. The basis is kept M-orthogonal to 10⁻¹⁰ by partial
-//! reorthogonalisation: the loss of orthogonality is estimated by its own recurrence and a
-//! new vector is reorthogonalised (classical Gram–Schmidt as two matrix–vector products,
-//! repeated where the first pass removed most of the vector) only when the estimate calls
-//! for it, so there are no ghost copies; the Ritz vectors are then made M-orthogonal to
-//! round-off. Converged vectors of earlier runs are *locked*: a restart from a fresh random
-//! vector, kept M-orthogonal to them, finds the remaining copies of a repeated eigenvalue.
-//! The slice's exact eigenvalue count (from Sylvester's inertia at a and b) says when to
-//! stop.
+//! Lanczos finds first. The basis is kept M-orthogonal by full reorthogonalisation
+//! (classical Gram–Schmidt as two matrix–vector products, repeated where the first pass
+//! removed most of the vector), so there are no ghost copies, and converged
+//! vectors of earlier runs are *locked*: a restart from a fresh random vector, kept
+//! M-orthogonal to them, finds the remaining copies of a repeated eigenvalue. The slice's
+//! exact eigenvalue count (from Sylvester's inertia at a and b) says when to stop.
 
 use super::tridiag;
 use crate::banded::{BandLdl, BandMatrix};
@@ -208,92 +205,6 @@ fn worst_needed(ratios: impl Iterator<Item = f64>, needed: usize) -> Option<f64>
     Some(r[needed - 1].log10())
 }
 
-/// Estimated loss of M-orthogonality of a Lanczos run's basis: Simon's partial
-/// reorthogonalisation.
-///
-/// The products ωⱼₖ = qⱼᵀMqₖ obey the three-term recurrence of the vectors themselves
-/// (driven by round-off of order ε‖T‖), so they can be tracked in O(j) a step without
-/// touching the vectors. The new vector is reorthogonalised against the whole basis only
-/// when some |ωⱼ₊₁,ₖ| would exceed [`Orthogonality::LEVEL`], and then the next one is too
-/// (it inherits the loss through the recurrence); otherwise the explicit subtraction of
-/// the two previous vectors is all. With the basis kept orthogonal to that level, well
-/// inside Simon's semi-orthogonality √ε ≈ 1.5·10⁻⁸, T is the projection of the operator to
-/// working precision: its Ritz values and residual estimates are those of a fully
-/// reorthogonalised run, and no ghost copy can appear. On the slices of the Drake span
-/// (4 626 unknowns on the quintic) and of the final bench's study (112) this
-/// reorthogonalises about 40 % of the steps, and the runs take the same number of steps
-/// as with full reorthogonalisation.
-struct Orthogonality {
-    /// Square root of the number of unknowns: the local round-off of q_{j+1} against qⱼ.
-    sqrt_n: f64,
-    /// ω_{j−1,k} and ω_{j,k} for the basis so far.
-    previous: Vec<f64>,
-    current: Vec<f64>,
-    /// The buffer the next estimates are written to.
-    spare: Vec<f64>,
-    /// Reorthogonalise the next vector whatever the estimate.
-    force: bool,
-    /// Running estimate of ‖T‖.
-    norm: f64,
-}
-
-impl Orthogonality {
-    /// Level of |qⱼᵀMqₖ| (j ≠ k) above which a vector is reorthogonalised.
-    const LEVEL: f64 = 1e-10;
-
-    fn new(n: usize, max_steps: usize) -> Self {
-        let mut current = Vec::with_capacity(max_steps + 1);
-        current.push(1.0);
-        Self {
-            sqrt_n: (n as f64).sqrt(),
-            previous: Vec::with_capacity(max_steps + 1),
-            current,
-            spare: Vec::with_capacity(max_steps + 1),
-            force: false,
-            norm: 0.0,
-        }
-    }
-
-    /// Advances the estimates to the new vector q_{j+1} = r/β (`alpha` = α₀..αⱼ, `beta` =
-    /// β₀..β_{j−1}, `b` = ‖r‖_M before any reorthogonalisation); true if r must be
-    /// reorthogonalised against the basis, in which case the estimates are reset to ε.
-    fn step(&mut self, alpha: &[f64], beta: &[f64], b: f64) -> bool {
-        let j = alpha.len() - 1;
-        let aj = alpha[j];
-        let b_prev = if j > 0 { beta[j - 1] } else { 0.0 };
-        self.norm = self.norm.max(aj.abs() + b + b_prev);
-        let noise = 2.0 * f64::EPSILON * self.norm;
-        let (w, w_prev) = (&self.current, &self.previous);
-        let next = &mut self.spare;
-        next.clear();
-        next.resize(j + 2, 0.0);
-        let mut lost = false;
-        for k in 0..j {
-            // β ω_{j+1,k} = β_k ω_{j,k+1} + (α_k − α_j) ω_{j,k} + β_{k−1} ω_{j,k−1}
-            //              − β_{j−1} ω_{j−1,k}, plus round-off of either sign
-            let mut v = beta[k] * w[k + 1] + (alpha[k] - aj) * w[k] - b_prev * w_prev[k];
-            if k > 0 {
-                v += beta[k - 1] * w[k - 1];
-            }
-            v = (v + noise.copysign(v)) / b;
-            // a NaN (b = 0) reorthogonalises too
-            lost |= v.is_nan() || v.abs() > Self::LEVEL;
-            next[k] = v;
-        }
-        next[j] = f64::EPSILON * self.norm * self.sqrt_n / b;
-        next[j + 1] = 1.0;
-        let reorthogonalise = lost || self.force;
-        if reorthogonalise {
-            next[..=j].iter_mut().for_each(|v| *v = f64::EPSILON);
-            self.force = !self.force;
-        }
-        // rotate the buffers: current → previous, next → current
-        std::mem::swap(&mut self.previous, &mut self.current);
-        std::mem::swap(&mut self.current, &mut self.spare);
-        reorthogonalise
-    }
-}
-
 /// Relative distance from a slice edge within which a computed eigenvalue may belong to
 /// either side (the inertia count decides).
 const EDGE_FUZZ: f64 = 1e-10;
@@ -360,7 +271,6 @@ pub fn slice(
         // a slice's pairs take about 3 steps each to converge: look from 2 per pair on
         let mut schedule = Schedule::new((2 * remaining + 4).min(max_steps).max(1));
         let accepted: Option<(tridiag::TridiagEigen, Vec<usize>)>;
-        let mut omega = Orthogonality::new(n, max_steps);
         loop {
             let j = basis.len() - 1;
             // r = (K − σM)⁻¹ M q_j
@@ -372,18 +282,12 @@ pub fn slice(
             if j > 0 {
                 axpy(-beta[j - 1], basis.col(j - 1), &mut r);
             }
-            // reorthogonalise against the run's basis only when the estimated loss of
-            // orthogonality calls for it ([`Orthogonality`]); against the locked vectors always
-            let mut removed = locked.orthogonalise_once(&mut r, &mut h);
+            // full reorthogonalisation; a second pass only where the first removed much of
+            // r (‖r‖ fell below 1/√2 of its size before: "twice is enough", Kahan–Parlett)
+            let removed = basis.orthogonalise_once(&mut r, &mut h)
+                + locked.orthogonalise_once(&mut r, &mut h);
             m.mul_vec(&r, &mut mr);
             let mut rr = dot(&r, &mr).max(0.0);
-            if omega.step(&alpha, &beta, rr.sqrt()) {
-                removed += basis.orthogonalise_once(&mut r, &mut h);
-                m.mul_vec(&r, &mut mr);
-                rr = dot(&r, &mr).max(0.0);
-            }
-            // a second pass where the first removed much of r (‖r‖ fell below 1/√2 of its
-            // size before: "twice is enough", Kahan–Parlett)
             if rr < removed {
                 basis.orthogonalise_once(&mut r, &mut h);
                 locked.orthogonalise_once(&mut r, &mut h);
@@ -450,11 +354,6 @@ pub fn slice(
         );
         for (column, &i) in x_all.chunks_exact(n).zip(&good) {
             let mut x = column.to_vec();
-            // the basis is only semi-orthogonal, so two Ritz vectors of close values may
-            // be M-orthogonal to no better than its level: make each orthogonal to round-off
-            // to the vectors locked before it (it moves by that level, well within its own
-            // accuracy)
-            locked.orthogonalise(&mut x, &mut h);
             m.mul_vec(&x, &mut mr);
             let inv = 1.0 / dot(&x, &mr).sqrt();
             x.iter_mut().for_each(|v| *v *= inv);
@@ -575,71 +474,6 @@ mod tests {
             }
         }
         assert!(worst_orth <= 1e-12, "M-orthonormality {worst_orth:e}");
-    }
-
-    #[test]
-    fn partial_reorthogonalisation_keeps_the_basis_orthogonal_to_its_level() {
-        // plain Lanczos on A = diag(θ) with the shift-invert spectrum θ = 1/(λ − σ) of a
-        // chain about a shift inside it (fast convergence at both ends, so orthogonality is
-        // lost quickly), reorthogonalised only where the estimate says: the true
-        // max |qᵢᵀqⱼ| must stay within a small factor of the level
-        let n = 600;
-        let sigma = 0.0123;
-        let theta: Vec<f64> = (1..=n)
-            .map(|j| 1.0 / (2.0 - 2.0 * (j as f64 * PI / (n + 1) as f64).cos() - sigma))
-            .collect();
-        let steps = 80;
-        // (max |qᵢᵀqⱼ|, steps reorthogonalised), with the estimate or with none at all
-        let run = |partial: bool| {
-            let mut rng = Rng(12345);
-            let mut q: Vec<Vec<f64>> = Vec::new();
-            let mut v: Vec<f64> = (0..n).map(|_| rng.next()).collect();
-            let nv = dot(&v, &v).sqrt();
-            v.iter_mut().for_each(|x| *x /= nv);
-            q.push(v);
-            let (mut alpha, mut beta): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
-            let mut omega = Orthogonality::new(n, steps);
-            let (mut reorthogonalised, mut worst) = (0, 0.0f64);
-            for j in 0..steps {
-                let mut r: Vec<f64> = q[j].iter().zip(&theta).map(|(x, t)| x * t).collect();
-                let aj = dot(&q[j], &r);
-                alpha.push(aj);
-                axpy(-aj, &q[j], &mut r);
-                if j > 0 {
-                    axpy(-beta[j - 1], &q[j - 1], &mut r);
-                }
-                if omega.step(&alpha, &beta, dot(&r, &r).sqrt()) && partial {
-                    reorthogonalised += 1;
-                    for _ in 0..2 {
-                        for qi in &q {
-                            let h = dot(qi, &r);
-                            axpy(-h, qi, &mut r);
-                        }
-                    }
-                }
-                let bj = dot(&r, &r).sqrt();
-                beta.push(bj);
-                r.iter_mut().for_each(|x| *x /= bj);
-                for qi in &q {
-                    worst = worst.max(dot(qi, &r).abs());
-                }
-                q.push(r);
-            }
-            (worst, reorthogonalised)
-        };
-        let (lost, _) = run(false);
-        assert!(
-            lost > 1e-3,
-            "without reorthogonalisation the basis is lost ({lost:e})"
-        );
-        let (worst, reorthogonalised) = run(true);
-        assert!(worst <= 10.0 * Orthogonality::LEVEL, "lost to {worst:e}");
-        // and it is partial: a fair share of the steps go without
-        assert!(
-            reorthogonalised < steps * 3 / 4,
-            "{reorthogonalised} of {steps} steps reorthogonalised"
-        );
-        assert!(reorthogonalised > 0, "orthogonality is lost without any");
     }
 
     #[test]
