@@ -148,6 +148,63 @@ impl Basis {
     }
 }
 
+/// When to look for converged Ritz pairs next.
+///
+/// A check costs a QL sweep of the tridiagonal, O(steps²), which for a system of a hundred
+/// unknowns is the cost of a Lanczos step or two. The residual ratio β|s|/(tol·|θ|) of the
+/// slowest pair the slice still needs falls nearly geometrically with the steps (by 0.6–1
+/// decades a step on the bench and the Drake span), so two checks give its rate and the
+/// step where it reaches 1, and the next check goes there instead of every two or three
+/// steps.
+struct Schedule {
+    /// The step of the next check.
+    next: usize,
+    /// The step and log₁₀ of the worst needed ratio at the last check.
+    last: Option<(usize, f64)>,
+}
+
+impl Schedule {
+    fn new(first: usize) -> Self {
+        Self {
+            next: first,
+            last: None,
+        }
+    }
+
+    /// Plans the next check after an unsuccessful one at `steps`; `worst` is log₁₀ of the
+    /// largest residual ratio among the pairs needed (`None` while fewer Ritz values than
+    /// needed lie in the slice). Without a rate to go by, it looks again after an eighth of
+    /// the steps so far (at least 2); with one, at the predicted step, at most half the
+    /// steps so far ahead (a rate from two checks is no promise for many steps).
+    fn plan(&mut self, steps: usize, worst: Option<f64>) {
+        let fallback = (steps / 8).max(2);
+        let ahead = match (self.last, worst) {
+            (Some((s0, w0)), Some(w)) if w0 > w && w.is_finite() && steps > s0 => {
+                let rate = (w0 - w) / (steps - s0) as f64;
+                let predicted = (w.max(0.0) / rate).ceil();
+                if predicted.is_finite() {
+                    (predicted as usize).clamp(1, (steps / 2).max(2))
+                } else {
+                    fallback
+                }
+            }
+            _ => fallback,
+        };
+        self.last = worst.map(|w| (steps, w));
+        self.next = steps + ahead;
+    }
+}
+
+/// log₁₀ of the `needed`-th smallest of the residual `ratios`, or `None` if there are fewer.
+fn worst_needed(ratios: impl Iterator<Item = f64>, needed: usize) -> Option<f64> {
+    let mut r: Vec<f64> = ratios.collect();
+    if needed == 0 || r.len() < needed {
+        return None;
+    }
+    r.sort_by(f64::total_cmp);
+    Some(r[needed - 1].log10())
+}
+
 /// Relative distance from a slice edge within which a computed eigenvalue may belong to
 /// either side (the inertia count decides).
 const EDGE_FUZZ: f64 = 1e-10;
@@ -212,7 +269,7 @@ pub fn slice(
         let mut alpha: Vec<f64> = Vec::new();
         let mut beta: Vec<f64> = Vec::new();
         // a slice's pairs take about 3 steps each to converge: look from 2 per pair on
-        let mut next_check = (2 * remaining + 4).min(max_steps).max(1);
+        let mut schedule = Schedule::new((2 * remaining + 4).min(max_steps).max(1));
         let accepted: Option<(tridiag::TridiagEigen, Vec<usize>)>;
         loop {
             let j = basis.len() - 1;
@@ -241,7 +298,7 @@ pub fn slice(
             let steps = j + 1;
             let exhausted = steps >= max_steps
                 || bj <= 1e-13 * aj.abs().max(beta.last().copied().unwrap_or(0.0));
-            if steps >= next_check || exhausted {
+            if steps >= schedule.next || exhausted {
                 let te = tridiag::eigen(&alpha, &beta, &[j])
                     .ok_or_else(|| SolveError::no_convergence("tridiagonal QL failed"))?;
                 let converged = |i: &usize| {
@@ -269,24 +326,23 @@ pub fn slice(
                     accepted = Some((te, good));
                     break;
                 }
-                next_check = steps + (steps / 8).max(2);
+                let ratios = (0..te.values.len())
+                    .filter(|&i| in_slice(lambda_of(i)))
+                    .map(|i| (bj * te.rows[0][i]).abs() / (settings.tol * te.values[i].abs()));
+                schedule.plan(steps, worst_needed(ratios, remaining));
             }
             beta.push(bj);
             basis.push_scaled(&r, &mr, 1.0 / bj);
         }
-        let (_, good) = accepted.expect("the loop only ends by accepting");
+        let (te, good) = accepted.expect("the loop only ends by accepting");
         if good.is_empty() {
             continue;
         }
-        // Ritz vectors X = Q S for the converged in-slice θ, one matrix product
+        // Ritz vectors X = Q S for the converged in-slice θ, one matrix product; the columns
+        // of S by inverse iteration on T (O(steps) each, where the QL rotations accumulated
+        // over every row would cost O(steps³))
         let steps = alpha.len();
-        let all_rows: Vec<usize> = (0..steps).collect();
-        let full = tridiag::eigen(&alpha, &beta, &all_rows)
-            .ok_or_else(|| SolveError::no_convergence("tridiagonal QL failed"))?;
-        let s_cols: Vec<f64> = good
-            .iter()
-            .flat_map(|&i| full.rows.iter().map(move |row| row[i]))
-            .collect();
+        let s_cols: Vec<f64> = tridiag::vectors(&alpha, &beta, &te.values, &good).concat();
         let mut x_all = vec![0.0; n * good.len()];
         matmul(
             MatMut::from_column_major_slice_mut(&mut x_all, n, good.len()),
@@ -302,7 +358,7 @@ pub fn slice(
             let inv = 1.0 / dot(&x, &mr).sqrt();
             x.iter_mut().for_each(|v| *v *= inv);
             mr.iter_mut().for_each(|v| *v *= inv);
-            let lambda = sigma + 1.0 / full.values[i];
+            let lambda = sigma + 1.0 / te.values[i];
             locked.push(&x, &mr);
             found.push(Pair { lambda, vector: x });
         }
@@ -341,4 +397,110 @@ pub fn slice(
     }
     found.sort_by(|p, q| p.lambda.total_cmp(&q.lambda));
     Ok(found)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    /// Two identical uncoupled chains tridiag(−1, 2, −1) of `len` nodes, interleaved (so
+    /// the band is 2 wide), with M = `mass`·I: every eigenvalue 2 − 2cos(jπ/(len + 1)),
+    /// over `mass`, twice.
+    fn twin_chains(len: usize, mass: f64) -> (BandMatrix<f64>, BandMatrix<f64>) {
+        let n = 2 * len;
+        let mut k = BandMatrix::zeros(n, 2);
+        let mut m = BandMatrix::zeros(n, 2);
+        for i in 0..n {
+            k.set(i, i, 2.0);
+            m.set(i, i, mass);
+            if i + 2 < n {
+                k.set(i + 2, i, -1.0);
+            }
+        }
+        (k, m)
+    }
+
+    fn shifted(k: &BandMatrix<f64>, m: &BandMatrix<f64>, sigma: f64) -> BandLdl<f64> {
+        let n = k.dim();
+        let mut a = BandMatrix::zeros(n, 2);
+        for i in 0..n {
+            for j in i.saturating_sub(2)..=i {
+                a.set(i, j, k.get(i, j) - sigma * m.get(i, j));
+            }
+        }
+        BandLdl::factor(a).unwrap()
+    }
+
+    #[test]
+    fn a_slice_of_double_eigenvalues_is_exact_and_m_orthogonal() {
+        let (len, mass) = (1500, 3.0);
+        let (k, m) = twin_chains(len, mass);
+        let n = k.dim();
+        let exact = |j: usize| (2.0 - 2.0 * (j as f64 * PI / (len + 1) as f64).cos()) / mass;
+        // a slice between eigenvalues 40 and 41 and between 46 and 47: 6 pairs, 12 values
+        let (a, b) = (0.5 * (exact(40) + exact(41)), 0.5 * (exact(46) + exact(47)));
+        let below = |s: f64| shifted(&k, &m, s).negative_pivots();
+        let expected = below(b) - below(a);
+        assert_eq!(expected, 12, "the inertia count");
+        let sigma = 0.5 * (a + b);
+        let f = shifted(&k, &m, sigma);
+        let pairs = slice(&m, &f, sigma, (a, b), expected, &LanczosSettings::default()).unwrap();
+        assert_eq!(pairs.len(), expected);
+        let mut worst_orth = 0.0f64;
+        let mut kv = vec![0.0; n];
+        let mut mv = vec![0.0; n];
+        for (i, p) in pairs.iter().enumerate() {
+            let want = exact(41 + i / 2);
+            assert!(
+                (p.lambda - want).abs() <= 1e-12 * want,
+                "{i}: {} vs {want}",
+                p.lambda
+            );
+            // residual ‖Kφ − λMφ‖∞ relative to ‖K‖∞‖φ‖∞
+            k.mul_vec(&p.vector, &mut kv);
+            m.mul_vec(&p.vector, &mut mv);
+            let res = kv
+                .iter()
+                .zip(&mv)
+                .map(|(x, y)| (x - p.lambda * y).abs())
+                .fold(0.0, f64::max);
+            let size = p.vector.iter().fold(0.0f64, |s, x| s.max(x.abs()));
+            assert!(res <= 1e-9 * 4.0 * size, "{i}: residual {res:e}");
+            for q in &pairs {
+                let d = dot(&q.vector, &mv);
+                let delta = if std::ptr::eq(p, q) { 1.0 } else { 0.0 };
+                worst_orth = worst_orth.max((d - delta).abs());
+            }
+        }
+        assert!(worst_orth <= 1e-12, "M-orthonormality {worst_orth:e}");
+    }
+
+    #[test]
+    fn the_schedule_goes_to_the_step_a_steady_rate_predicts() {
+        let mut s = Schedule::new(10);
+        assert_eq!(s.next, 10);
+        // no rate yet: two steps on
+        s.plan(10, Some(6.0));
+        assert_eq!(s.next, 12);
+        // 6 → 4 decades over 2 steps: 1 a step, 4 to go
+        s.plan(12, Some(4.0));
+        assert_eq!(s.next, 16);
+        // a prediction beyond half the steps so far is cut there
+        s.plan(16, Some(3.9));
+        assert_eq!(s.next, 24);
+        // no progress, or too few Ritz values in the slice: back to the fallback
+        s.plan(24, Some(5.0));
+        assert_eq!(s.next, 27);
+        s.plan(27, None);
+        assert_eq!(s.next, 30);
+    }
+
+    #[test]
+    fn the_worst_needed_ratio_is_the_needed_th_smallest() {
+        let r = [1e-3, 1e2, 1e-8, 1e5];
+        assert_eq!(worst_needed(r.into_iter(), 3), Some(2.0));
+        assert_eq!(worst_needed(r.into_iter(), 1), Some(-8.0));
+        assert_eq!(worst_needed(r.into_iter(), 5), None);
+    }
 }
