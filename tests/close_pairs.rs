@@ -142,12 +142,7 @@ fn the_off_node_length_is_the_energy_of_the_missed_jump() {
 /// 3.66 m): no mode of any row is beyond the tolerance.
 #[test]
 fn the_quintic_speed_study_has_no_row_beyond_the_tolerance() {
-    let (code, out, err) = spanfe(&[
-        "study",
-        "studies/bench-final-speed.toml",
-        "--format",
-        "csv",
-    ]);
+    let (code, out, err) = spanfe(&["study", "studies/bench-final-speed.toml", "--format", "csv"]);
     assert_eq!(code, 0, "{err}");
     let rows: Vec<&str> = out.lines().filter(|l| !l.starts_with('#')).collect();
     assert_eq!(rows.len(), 1 + 4335);

@@ -515,8 +515,17 @@ fn sliced_modes<R: Send, F: Fn(&Mode) -> R + Sync>(
         return Ok((Vec::new(), 0));
     }
     let per = settings.modes_per_slice.max(1);
-    // cut uniformly in frequency (a taut span's modes are nearly evenly spaced there)
-    let pieces = total.div_ceil(per);
+    // cut uniformly in frequency (a taut span's modes are nearly evenly spaced there) into
+    // slices of at most `per` modes, except that a request of up to 1.5 slices' worth (the
+    // lowest 12 with their two spares) is one Lanczos run rather than a full slice and a
+    // nearly empty one that repeats the factorisation and the first steps (its modes far
+    // from the one shift have looser first-order residual bounds: ±5e-10 instead of ±3e-11
+    // on the final bench's lowest 12, the second-order brackets the values are held to)
+    let pieces = if 2 * total <= 3 * per {
+        1
+    } else {
+        total.div_ceil(per)
+    };
     let (f_lo, f_hi) = (cert.sigma_lo.max(0.0).sqrt(), cert.sigma_hi.sqrt());
     let interior: Vec<f64> = (1..pieces)
         .map(|i| (f_lo + (f_hi - f_lo) * i as f64 / pieces as f64).powi(2))
