@@ -43,9 +43,10 @@ fn dropping_the_vectors_changes_no_row() {
         ),
         (
             shipped("bench-final-gravity.toml"),
+            // (to 300 Hz: more than one slice's worth of modes)
             Request::Band {
                 lo_hz: 3.0,
-                hi_hz: 150.0,
+                hi_hz: 300.0,
             },
         ),
     ];

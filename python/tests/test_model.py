@@ -138,8 +138,9 @@ def test_reprs_summarise():
 
 
 def test_ctrl_c_stops_a_long_sweep():
-    # SIGINT arrives 0.2 s into a sweep of 312 chunks: the sweep checks for it between
-    # chunks and raises KeyboardInterrupt long before it would have finished
+    # SIGINT arrives about 20 chunks into a sweep of 312: the sweep checks for it between
+    # chunks and raises KeyboardInterrupt long before it would have finished (the delay
+    # follows the measured chunk time, so a faster engine still sees the signal mid-sweep)
     import _thread
     import time
 
@@ -147,11 +148,12 @@ def test_ctrl_c_stops_a_long_sweep():
     t0 = time.perf_counter()
     robot.sweep(10.0, 10.0 + 639 * 0.001, 0.001)           # 640 frequencies: 10 chunks
     per_chunk = (time.perf_counter() - t0) / 10
-    timer = threading.Timer(0.2, _thread.interrupt_main)
+    delay = 20 * per_chunk
+    timer = threading.Timer(delay, _thread.interrupt_main)
     timer.start()
     t0 = time.perf_counter()
     with pytest.raises(KeyboardInterrupt):
         robot.sweep(10.0, 10.0 + 19967 * 0.001, 0.001)     # 19 968 frequencies: 312 chunks
     elapsed = time.perf_counter() - t0
     timer.join()
-    assert elapsed < 0.2 + 100 * per_chunk
+    assert elapsed < delay + 100 * per_chunk
