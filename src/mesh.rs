@@ -78,7 +78,7 @@
 //! The automatic mesh does not let an attachment share a neighbour's node when that would
 //! cost more than [`OFF_NODE_SHARE`] of the tolerance (bounded before the modes are known,
 //! from the device's mass and the design frequency): it shortens the bulk until the gap is
-//! an element the stiffness ratio allows ([`separating_elements`]). On the quintic's long
+//! an element the stiffness ratio allows (`separating_elements`). On the quintic's long
 //! elements this is what keeps a mass 5 mm or 1 cm from the bench's shaker within the
 //! tolerance (28 → 69 or 35 elements), and the cubic's a mass 1 mm from it (234 → 341); a
 //! merge that costs nothing (0.2 mm there) leaves the mesh as it was. An attachment beside a
@@ -107,7 +107,7 @@ pub const ESTIMATE_SAFETY: f64 = 1.25;
 /// Share of the tolerance an attachment that shares a neighbour's node (a hair from another
 /// device or force, see the module docs) may cost in the automatic mesh, bounded before the
 /// modes are known; beyond it the bulk is refined until the attachment has a node of its own
-/// ([`separating_elements`]). The a-priori bound lets the highest mode move the device with
+/// (`separating_elements`). The a-priori bound lets the highest mode move the device with
 /// all its energy, many times the term read off the modes, so what is printed stays well
 /// within the tolerance.
 pub const OFF_NODE_SHARE: f64 = 0.05;
@@ -121,7 +121,7 @@ pub const OFF_NODE_SHARE: f64 = 0.05;
 /// estimates of 10⁻¹²; at 10⁻⁹ (with [`MAX_SEPARATION_FACTOR`]) every configuration
 /// certifies.
 pub const OFF_NODE_FLOOR: f64 = 1e-9;
-/// Most a separation multiplies the bulk element count by ([`separating_elements`]); a pair
+/// Most a separation multiplies the bulk element count by (`separating_elements`); a pair
 /// that would need more keeps sharing its node, and its estimate says what that costs. The
 /// gaps that need more are those many times narrower than the bulk's shortest element,
 /// whose merge costs little ([`off_node_length`] falls as δ³). Over the 10 000 random
