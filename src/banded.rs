@@ -609,14 +609,7 @@ fn blocked_solve<const B: usize>(data: &[f64], inv_d: &[f64], blocks: &[f64], x:
             }
             y[t] = v;
         }
-        let g = &blk[g_at..g_at + B * B];
-        for t in 0..B {
-            let mut p = [0.0f64; B];
-            for k in 0..B {
-                p[k] = g[t * B + k] * prev[k];
-            }
-            y[t] -= pairwise(p);
-        }
+        subtract_block_product(&mut y, &blk[g_at..g_at + B * B], &prev);
         xb.copy_from_slice(&y);
         for k in 0..B {
             prev[k] = y[B - 1 - k];
@@ -656,16 +649,22 @@ fn blocked_solve<const B: usize>(data: &[f64], inv_d: &[f64], blocks: &[f64], x:
             }
             y[t] = v;
         }
-        let h = &blk[h_at..h_at + B * B];
-        for t in 0..B {
-            let mut p = [0.0f64; B];
-            for k in 0..B {
-                p[k] = h[t * B + k] * next[k];
-            }
-            y[t] -= pairwise(p);
-        }
+        subtract_block_product(&mut y, &blk[h_at..h_at + B * B], &next);
         xb.copy_from_slice(&y);
         next = y;
+    }
+}
+
+/// y ← y − G v for the B×B block `g` (row-major) of a [`blocked_solve`] sweep, each row's
+/// products summed pairwise (the order both sweeps' tests hold bit for bit).
+#[inline(always)]
+fn subtract_block_product<const B: usize>(y: &mut [f64; B], g: &[f64], v: &[f64; B]) {
+    for t in 0..B {
+        let mut p = [0.0f64; B];
+        for k in 0..B {
+            p[k] = g[t * B + k] * v[k];
+        }
+        y[t] -= pairwise(p);
     }
 }
 
