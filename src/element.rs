@@ -288,10 +288,12 @@ mod tests {
         o
     }
 
-    fn assert_close(a: Matrix4, b: Matrix4) {
+    /// Entry by entry within 1e-13 of `a`'s largest entry (the element matrices' tests, here
+    /// and in [`super::quintic`]).
+    pub(crate) fn assert_close<const N: usize>(a: [[f64; N]; N], b: [[f64; N]; N]) {
         let scale = a.iter().flatten().fold(0.0f64, |s, x| s.max(x.abs()));
-        for i in 0..4 {
-            for j in 0..4 {
+        for i in 0..N {
+            for j in 0..N {
                 assert!(
                     (a[i][j] - b[i][j]).abs() <= 1e-13 * scale,
                     "{i},{j}: {} vs {}",

@@ -47,3 +47,32 @@ pub fn spanfe(args: &[&str]) -> (i32, String, String) {
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
 }
+
+/// Checks every row of `t` against `exact` (Hz, by mode number): each mode's actual error is
+/// within its printed estimate (round-off aside), and the table's printed estimate is at
+/// least the worst actual error and at most `factor` times it. Returns (worst actual,
+/// printed).
+pub fn estimates_bound(
+    t: &spanfe::modal_table::ModalTable,
+    exact: impl Fn(usize) -> f64,
+    what: &str,
+    factor: f64,
+) -> (f64, f64) {
+    let mut worst: f64 = 0.0;
+    for r in &t.rows {
+        let actual = rel(r.frequency_hz, exact(r.n));
+        worst = worst.max(actual);
+        assert!(
+            actual <= r.estimated_error + 1e-11,
+            "{what}: mode {} actual {actual:e} > estimate {:e}",
+            r.n,
+            r.estimated_error
+        );
+    }
+    let printed = t.estimated_error();
+    assert!(
+        printed >= worst && printed <= factor * worst,
+        "{what}: printed {printed:e}, worst actual {worst:e}"
+    );
+    (worst, printed)
+}

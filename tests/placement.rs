@@ -179,33 +179,17 @@ fn clamped_estimates_bound_the_actual_error_within_two() {
 fn clamped_estimates_on(element: &str) {
     let mesh = format!("[mesh]\nelement = \"{element}\"\n");
     let check = |m: &Model, t: &ModalTable, what: &str, factor: f64| {
-        let what = format!("{element}: {what}");
         let c = &m.conductor;
-        let mut worst_actual: f64 = 0.0;
-        for r in &t.rows {
-            let exact = analytic::clamped_beam_frequency_hz(
-                r.n,
+        let exact = |n| {
+            analytic::clamped_beam_frequency_hz(
+                n,
                 c.length_m,
                 c.tension_n,
                 c.flexural_rigidity_nm2,
                 c.mass_per_length_kg_m,
-            );
-            let actual = rel(r.frequency_hz, exact);
-            worst_actual = worst_actual.max(actual);
-            // per mode: an upper bound (round-off aside)
-            assert!(
-                actual <= r.estimated_error + 1e-11,
-                "{what}: mode {} actual {actual:e} > estimate {:e}",
-                r.n,
-                r.estimated_error
-            );
-        }
-        // for the table: the printed estimate is within 2× of the worst actual error
-        let printed = t.estimated_error();
-        assert!(
-            printed >= worst_actual && printed <= factor * worst_actual,
-            "{what}: printed {printed:e}, worst actual {worst_actual:e}"
-        );
+            )
+        };
+        common::estimates_bound(t, exact, &format!("{element}: {what}"), factor);
     };
     let rig = span(12.0, 1.0, 3000.0, 60.0, "clamped", "clamped", &mesh);
     for n in [1, 2, 3, 6, 12] {

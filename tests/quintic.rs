@@ -25,24 +25,9 @@ fn table(m: &Model, request: Request) -> ModalTable {
 /// mode's estimate, and the table's printed estimate is within 2× of the worst actual error.
 /// Returns (worst actual, printed).
 fn check_bound(t: &ModalTable, exact: impl Fn(usize) -> f64, what: &str) -> (f64, f64) {
-    let mut worst: f64 = 0.0;
-    for r in &t.rows {
-        let actual = rel(r.frequency_hz, exact(r.n));
-        worst = worst.max(actual);
-        assert!(
-            actual <= r.estimated_error + 1e-11,
-            "{what}: mode {} actual {actual:e} > estimate {:e}",
-            r.n,
-            r.estimated_error
-        );
-    }
-    let printed = t.estimated_error();
+    let (worst, printed) = common::estimates_bound(t, exact, what, 2.0);
     // at the default tolerance
     assert!(worst <= 1e-7, "{what}: worst actual {worst:e}");
-    assert!(
-        printed >= worst && printed <= 2.0 * worst,
-        "{what}: printed {printed:e}, worst actual {worst:e}"
-    );
     (worst, printed)
 }
 

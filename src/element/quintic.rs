@@ -153,6 +153,7 @@ pub fn stiffness(h: f64, ei: f64, t: f64) -> Matrix6 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::element::tests::assert_close;
 
     /// n-point Gauss–Legendre on [0, 1] (Newton on Pₙ from Chebyshev guesses): exact for
     /// polynomials of degree ≤ 2n − 1.
@@ -192,20 +193,6 @@ mod tests {
             }
         }
         out
-    }
-
-    fn assert_close(a: Matrix6, b: Matrix6) {
-        let scale = a.iter().flatten().fold(0.0f64, |s, x| s.max(x.abs()));
-        for i in 0..LOCAL {
-            for j in 0..LOCAL {
-                assert!(
-                    (a[i][j] - b[i][j]).abs() <= 1e-13 * scale,
-                    "{i},{j}: {} vs {}",
-                    a[i][j],
-                    b[i][j]
-                );
-            }
-        }
     }
 
     #[test]
