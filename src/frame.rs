@@ -537,8 +537,9 @@ fn perturbation(h: f64, dq: &Vector6, dalpha: f64) -> [[f64; 4]; 4] {
     let da = (dq[3] - dq[0]) / h;
     let chord = (dq[4] - dq[1]) / h;
     let (t1, t2) = (dq[2], dq[5]);
+    let gp = gauss4();
     std::array::from_fn(|g| {
-        let xi = gauss4()[g].0;
+        let xi = gp[g].0;
         let x2 = xi * xi;
         let db =
             6.0 * (xi - x2) * chord + (1.0 - 4.0 * xi + 3.0 * x2) * t1 + (3.0 * x2 - 2.0 * xi) * t2;
@@ -624,6 +625,32 @@ impl Linearisation {
                 + self.flexural_rigidity_nm2 * bending)
     }
 
+    /// The tangent quadratic form of one perturbation, [`Linearisation::bilinear`] with
+    /// x = y, using the structure of [`turning_rate`]: its gradient has only the a and b'
+    /// components and its Hessian only the (a, a) and (a, b') entries. This is the form
+    /// every mode's Rayleigh quotient is summed from, element by element.
+    fn quadratic(&self, x: &[[f64; 4]; 4]) -> f64 {
+        let (mut x0, mut x1) = (0.0, 0.0);
+        let mut geometric = 0.0;
+        let mut bending = 0.0;
+        for (g, ((xi, wg), p)) in gauss4().into_iter().zip(&self.points).enumerate() {
+            let p1 = 2.0 * xi - 1.0;
+            let [da, db, _, dbp] = x[g];
+            let sx = p.tx * da + p.ty * db;
+            x0 += wg * sx;
+            x1 += 3.0 * wg * p1 * sx;
+            let nx = -p.ty * da + p.tx * db;
+            geometric += wg * p.n * nx * nx * p.inv_s;
+            let lx = p.g[0] * da + p.g[3] * dbp;
+            let quad = da * (p.hess[0][0] * da + 2.0 * p.hess[0][3] * dbp);
+            bending += wg * (lx * lx + p.chi * quad);
+        }
+        self.h
+            * (self.axial_stiffness_n * (x0 * x0 + x1 * x1 / 3.0)
+                + geometric
+                + self.flexural_rigidity_nm2 * bending)
+    }
+
     /// dqᵀ K_T dq of the condensed tangent, evaluated from the slopes and curvatures of
     /// `dq` rather than from K_T's entries (which cancel for a smooth dq): the axial
     /// stiffness on the linear stretch, the tension on the normal slope, bending on the
@@ -632,9 +659,9 @@ impl Linearisation {
         let x = perturbation(self.h, dq, 0.0);
         let e = perturbation(self.h, &[0.0; 6], 1.0);
         let (bxx, bxe, bee) = (
-            self.bilinear(&x, &x),
+            self.quadratic(&x),
             self.bilinear(&x, &e),
-            self.bilinear(&e, &e),
+            self.quadratic(&e),
         );
         bxx - bxe * bxe / bee
     }
@@ -653,7 +680,7 @@ impl Linearisation {
     /// the cancellation-free form of [`Linearisation::energy`].
     pub fn energy_with_bubble(&self, dq: &Vector6, dalpha: f64) -> f64 {
         let x = perturbation(self.h, dq, dalpha);
-        self.bilinear(&x, &x)
+        self.quadratic(&x)
     }
 
     /// The element's mass (kg, kg m, kg m²) for mass `mu` (kg/m) per reference length:
@@ -856,6 +883,28 @@ mod tests {
         let quad: f64 = (0..6).map(|i| d[i] * dot(&k[i], &d)).sum();
         let e = tangent_energy(h, &q, &sec, &d);
         assert!((quad - e).abs() < 1e-12 * quad.abs(), "{quad} vs {e}");
+    }
+
+    #[test]
+    fn quadratic_form_is_the_bilinear_form_on_the_diagonal() {
+        // `quadratic` relies on the zeros of the turning rate's gradient and Hessian
+        let (_, g, hmat) = turning_rate(1.02, 0.17, -0.3, 0.41);
+        assert_eq!((g[1], g[2]), (0.0, 0.0));
+        for (i, row) in hmat.iter().enumerate() {
+            for (j, v) in row.iter().enumerate() {
+                if !matches!((i, j), (0, 0) | (0, 3) | (3, 0)) {
+                    assert_eq!(*v, 0.0, "({i}, {j})");
+                }
+            }
+        }
+        let (h, q, sec) = sample_state();
+        let lin = Linearisation::new(h, &q, &sec);
+        for seed in 0..5 {
+            let dq: Vector6 = std::array::from_fn(|i| ((i * 5 + seed * 3 + 1) as f64).sin());
+            let x = perturbation(h, &dq, 0.3 * (seed as f64 - 2.0) * 1e-3);
+            let (a, b) = (lin.quadratic(&x), lin.bilinear(&x, &x));
+            assert!((a - b).abs() <= 1e-13 * b.abs(), "{a} vs {b}");
+        }
     }
 
     #[test]
