@@ -103,6 +103,8 @@
 
 use crate::element;
 
+pub mod quintic;
+
 /// A vector over the element's unknowns (u₁, w₁, θ₁, u₂, w₂, θ₂).
 pub type Vector6 = [f64; 6];
 /// A 6×6 element matrix in the local order (u₁, w₁, θ₁, u₂, w₂, θ₂).
@@ -161,7 +163,7 @@ impl Section {
 }
 
 /// s − 1 = (2u' + u'² + b²)/(s + 1) for a = 1 + u', without the cancellation of s − 1.
-fn stretch_minus_one(up: f64, b: f64, s: f64) -> f64 {
+pub(crate) fn stretch_minus_one(up: f64, b: f64, s: f64) -> f64 {
     (up * (2.0 + up) + b * b) / (s + 1.0)
 }
 
