@@ -281,6 +281,11 @@ impl<S: Scalar> BandMatrix<S> {
             5 if self.n > 5 => mul5(&self.data, x, y),
             6 if self.n > 6 => mul6(&self.data, x, y),
             7 if self.n > 7 => mul7(&self.data, x, y),
+            8 if self.n > 8 => mul_fixed::<S, 8>(&self.data, x, y),
+            9 if self.n > 9 => mul_fixed::<S, 9>(&self.data, x, y),
+            10 if self.n > 10 => mul_fixed::<S, 10>(&self.data, x, y),
+            11 if self.n > 11 => mul_fixed::<S, 11>(&self.data, x, y),
+            12 if self.n > 12 => mul_fixed::<S, 12>(&self.data, x, y),
             b => mul_any(b, &self.data, x, y),
         }
     }
@@ -348,6 +353,11 @@ fn factor_rows<S: Scalar>(n: usize, b: usize, data: &mut [S]) -> Result<f64, Bre
         5 => factor_rows_with(n, 5, data, &mut [S::zero(); 5]),
         6 => factor_rows_with(n, 6, data, &mut [S::zero(); 6]),
         7 => factor_rows_with(n, 7, data, &mut [S::zero(); 7]),
+        8 => factor_rows_with(n, 8, data, &mut [S::zero(); 8]),
+        9 => factor_rows_with(n, 9, data, &mut [S::zero(); 9]),
+        10 => factor_rows_with(n, 10, data, &mut [S::zero(); 10]),
+        11 => factor_rows_with(n, 11, data, &mut [S::zero(); 11]),
+        12 => factor_rows_with(n, 12, data, &mut [S::zero(); 12]),
         b if b <= 16 => factor_rows_with(n, b, data, &mut [S::zero(); 16][..b]),
         b => factor_rows_with(n, b, data, &mut vec![S::zero(); b]),
     }
@@ -450,6 +460,11 @@ impl<S: Scalar> BandLdl<S> {
             5 if self.n > 5 => solve5(&self.data, &self.inv_d, x),
             6 if self.n > 6 => solve6(&self.data, &self.inv_d, x),
             7 if self.n > 7 => solve7(&self.data, &self.inv_d, x),
+            8 if self.n > 8 => solve_fixed::<S, 8>(&self.data, &self.inv_d, x),
+            9 if self.n > 9 => solve_fixed::<S, 9>(&self.data, &self.inv_d, x),
+            10 if self.n > 10 => solve_fixed::<S, 10>(&self.data, &self.inv_d, x),
+            11 if self.n > 11 => solve_fixed::<S, 11>(&self.data, &self.inv_d, x),
+            12 if self.n > 12 => solve_fixed::<S, 12>(&self.data, &self.inv_d, x),
             b => solve_any(b, &self.data, &self.inv_d, x),
         }
     }
@@ -1037,6 +1052,72 @@ fn solve7<S: Scalar>(data: &[S], inv_d: &[S], x: &mut [S]) {
     backward_tail(7, data, x);
 }
 
+/// `mul_any` for a constant half-bandwidth B (8 to 12: the sagged quintic's band, with
+/// devices), n > B: the operations of `mul7` in the same order, the partial sums of the B
+/// rows still open kept in an array the compiler holds in registers.
+fn mul_fixed<S: Scalar, const B: usize>(data: &[S], x: &[S], y: &mut [S]) {
+    let n = x.len();
+    let w = B + 1;
+    mul_any(B, &data[..B * w], &x[..B], &mut y[..B]);
+    // open[k]: the partial y[i − B + k]
+    let mut open: [S; B] = std::array::from_fn(|k| y[k]);
+    for (i, r) in data.chunks_exact(w).enumerate().skip(B) {
+        let xi = x[i];
+        let mut s = r[B] * xi;
+        for k in 0..B {
+            s += r[k] * x[i - B + k];
+        }
+        y[i - B] = open[0] + r[0] * xi;
+        for k in 1..B {
+            open[k - 1] = open[k] + r[k] * xi;
+        }
+        open[B - 1] = s;
+    }
+    y[n - B..].copy_from_slice(&open);
+}
+
+/// `solve_any` for a constant half-bandwidth B (8 to 12), n > B: the operations of
+/// `solve7` in the same order.
+fn solve_fixed<S: Scalar, const B: usize>(data: &[S], inv_d: &[S], x: &mut [S]) {
+    let n = x.len();
+    let w = B + 1;
+    forward_head(B, data, x);
+    // open[k]: x[i − B + k], the solved values row i reaches back to
+    let mut open: [S; B] = std::array::from_fn(|k| x[k]);
+    for (i, r) in data.chunks_exact(w).enumerate().skip(B) {
+        let mut s = x[i];
+        for k in 0..B {
+            s -= r[k] * open[k];
+        }
+        x[i] = s;
+        for k in 1..B {
+            open[k - 1] = open[k];
+        }
+        open[B - 1] = s;
+    }
+    for (xi, r) in x.iter_mut().zip(inv_d) {
+        *xi = *xi * *r;
+    }
+    // acc[k]: the partial x[i − k] (acc[0] the next one finished)
+    let mut acc = [S::zero(); 16];
+    for k in 0..=B {
+        acc[k] = x[n - 1 - k];
+    }
+    for i in (B..n).rev() {
+        let r = &data[w * i..w * i + B];
+        let xi = acc[0];
+        x[i] = xi;
+        for k in 1..=B {
+            acc[k - 1] = acc[k] - r[B - k] * xi;
+        }
+        acc[B] = if i > B { x[i - B - 1] } else { S::zero() };
+    }
+    for k in 0..B {
+        x[B - 1 - k] = acc[k];
+    }
+    backward_tail(B, data, x);
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1109,12 +1190,11 @@ mod tests {
     }
 
     #[test]
-    fn the_bandwidth_3_to_7_kernels_equal_the_general_ones_bit_for_bit() {
-        // b = 3 to 7 take their own loops; they must do the same operations in the same
+    fn the_bandwidth_3_to_12_kernels_equal_the_general_ones_bit_for_bit() {
+        // b = 3 to 12 take their own loops; they must do the same operations in the same
         // order as the general ones, at every size from just above b up
-        for (b, n) in [3, 4, 5, 6, 7]
-            .into_iter()
-            .flat_map(|b| [4, 5, 6, 7, 8, 9, 10, 11, 12, 31].map(|n| (b, n)))
+        for (b, n) in (3..=12)
+            .flat_map(|b| [4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 25, 31].map(|n| (b, n)))
             .filter(|&(b, n)| n > b)
         {
             let a = random_band(n, b, 11 + n as u64, 2.9);

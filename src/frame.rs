@@ -758,6 +758,33 @@ pub fn mass(h: f64, mu: f64) -> Matrix6 {
     m
 }
 
+/// The axial field u of a sagged element of kind `kind` at ξ ∈ [0, 1] on an element of
+/// reference length `h` (m): the values and the X-derivatives (1/m) of its functions,
+/// multiplying (u₁, u₂, α₁, α₂, α₃). The cubic frame element's u is quadratic,
+/// (1 − ξ)u₁ + ξu₂ + 4ξ(1 − ξ)α (its α₂ and α₃ do not exist and weigh 0); the quintic's is
+/// quartic, [`quintic::axial_shape`], with u' = (u₂ − u₁)/h + Σₖ αₖPₖ(2ξ − 1)/h.
+pub fn axial_field(kind: element::Kind, xi: f64, h: f64) -> ([f64; 5], [f64; 5]) {
+    match kind {
+        element::Kind::Cubic => (
+            [1.0 - xi, xi, 4.0 * xi * (1.0 - xi), 0.0, 0.0],
+            [-1.0 / h, 1.0 / h, 4.0 * (1.0 - 2.0 * xi) / h, 0.0, 0.0],
+        ),
+        element::Kind::Quintic => {
+            let x = 2.0 * xi - 1.0;
+            (
+                quintic::axial_shape(xi),
+                [
+                    -1.0 / h,
+                    1.0 / h,
+                    x / h,
+                    0.5 * (3.0 * x * x - 1.0) / h,
+                    0.5 * x * (5.0 * x * x - 3.0) / h,
+                ],
+            )
+        }
+    }
+}
+
 /// Consistent load of a uniform downward weight `q` (N/m) per reference length (N, N m).
 pub fn uniform_load(h: f64, q: f64) -> Vector6 {
     [

@@ -200,9 +200,6 @@ impl Rates {
 /// sagged span the cubic, whose frame element interpolates w as the cubic does (a
 /// `[gravity]` model refuses an explicit quintic, but a model changed in code may carry both).
 pub fn element_of(model: &Model) -> Kind {
-    if model.gravity.is_some() {
-        return Kind::Cubic;
-    }
     match model.mesh.element {
         Some(kind) => kind,
         None if crate::model::quintic_refusal(model).is_none() => Kind::Quintic,

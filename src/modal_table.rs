@@ -498,15 +498,20 @@ fn clamp_layers(model: &Model, sys: &System, phi: &[f64]) -> Vec<mesh::ClampLaye
             sys.field_at(phi, e, if left { 0.0 } else { 1.0 }).2
         };
         // the dynamic axial force EA u' at the level clamp (the slope is zero there), u
-        // the element's quadratic field, and the static curvature at the clamp
+        // the element's axial field with its bubbles, and the static curvature at the clamp
         let (axial_force_n, static_curvature) = match (&sys.prestress, sys.dofs.u.is_empty()) {
             (Some(p), false) => {
                 let at = |d: Option<usize>| d.map_or(0.0, |d| phi[d]);
-                let (u1, u2) = (at(sys.dofs.u[e]), at(sys.dofs.u[e + 1]));
-                let alpha = at(sys.dofs.bubble.get(e).copied().flatten());
-                let du = (u2 - u1) / h + if left { 4.0 } else { -4.0 } * alpha / h;
-                let lin = &p.elements[e];
-                (lin.axial_stiffness_n * du, lin.end_turning_rate(left))
+                let xi = if left { 0.0 } else { 1.0 };
+                let slope = crate::frame::axial_field(sys.dofs.element, xi, h).1;
+                let du: f64 = sys
+                    .dofs
+                    .axial_element_dofs(e)
+                    .iter()
+                    .zip(slope)
+                    .map(|(d, n)| at(*d) * n)
+                    .sum();
+                (p.axial_stiffness_n(e) * du, p.end_turning_rate(e, left))
             }
             _ => (0.0, 0.0),
         };

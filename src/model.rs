@@ -535,12 +535,6 @@ pub fn quintic_requirements(model: &Model) -> Result<(), InputError> {
 /// the taut span only, and its error estimate covers clamps and devices on the nodes, not
 /// (yet) Stockbridge clamps or devices off the nodes.
 pub fn quintic_refusal(model: &Model) -> Option<&'static str> {
-    if model.gravity.is_some() {
-        return Some(
-            "\"quintic\" is an element of the taut span: a [gravity] (sagged) span has its own \
-             element; remove the key or [gravity]",
-        );
-    }
     if !model.stockbridges.is_empty() {
         return Some(
             "\"quintic\" has no error estimate yet for a Stockbridge damper's clamp (its moment \

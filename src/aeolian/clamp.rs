@@ -42,18 +42,32 @@ pub fn support_curvature(
 ) -> f64 {
     let e = if left { 0 } else { sys.mesh.elements() - 1 };
     if let Some(p) = &sys.prestress {
-        let lin = &p.elements[e];
-        let z = sys
-            .dofs
-            .frame_dofs_with_bubble(e)
-            .map(|d| d.map_or(0.0, |i| u[i]));
-        let mm = lin.mass_with_bubble(p.mass_per_reference_length_kg_m);
-        // θ₁ and θ₂ in the local order (u₁, w₁, θ₁, u₂, w₂, θ₂, α)
+        let at = |d: Option<usize>| d.map_or(0.0, |i| u[i]);
+        let mu = p.mass_per_reference_length_kg_m;
+        // θ₁ and θ₂ are rows 2 and 5 of both frame elements' local order
         let row = if left { 2 } else { 5 };
-        let r: f64 = (0..7)
-            .map(|j| (lin.tangent[row][j] - omega2 * mm[row][j]) * z[j])
-            .sum();
-        let ei = lin.flexural_rigidity_nm2;
+        let dynamic_row = |k: &[f64], m: &[f64], z: &[f64]| -> f64 {
+            (0..z.len()).map(|j| (k[j] - omega2 * m[j]) * z[j]).sum()
+        };
+        let (r, ei) = match p.elements.get(e) {
+            Some(lin) => {
+                let z = sys.dofs.frame_dofs_with_bubble(e).map(at);
+                let mm = lin.mass_with_bubble(mu);
+                (
+                    dynamic_row(&lin.tangent[row], &mm[row], &z),
+                    lin.flexural_rigidity_nm2,
+                )
+            }
+            None => {
+                let lin = &p.quintic[e];
+                let z = sys.dofs.frame_dofs_quintic(e).map(at);
+                let mm = lin.mass(mu);
+                (
+                    dynamic_row(&lin.tangent[row], &mm[row], &z),
+                    lin.flexural_rigidity_nm2,
+                )
+            }
+        };
         return if left { -r / ei } else { r / ei };
     }
     // the support element's own matrices (cubic or quintic) on its local values; θ₁ and θ₂

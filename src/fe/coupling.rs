@@ -326,12 +326,11 @@ pub fn add_devices(
             }
         }
         if axial && att.mass_kg + md > 0.0 {
-            // u at the clamp: the element's quadratic axial field, bubble included
-            let bubble = dofs.bubble.get(pc.element).copied().flatten();
-            let d = [dofs.u[pc.element], dofs.u[pc.element + 1], bubble];
-            let n = [1.0 - pc.xi, pc.xi, 4.0 * pc.xi * (1.0 - pc.xi)];
+            // u at the clamp: the element's axial field, bubbles included
+            let d = dofs.axial_element_dofs(pc.element);
+            let n = crate::frame::axial_field(dofs.element, pc.xi, 1.0).0;
             let s = att.mass_kg + md;
-            for a in 0..3 {
+            for a in 0..5 {
                 for b in 0..=a {
                     if let (Some(i), Some(j)) = (d[a], d[b]) {
                         m.add_sym(i, j, s * n[a] * n[b]);
@@ -422,7 +421,7 @@ mod tests {
             if !sys.dofs.u.is_empty() {
                 let (a, b) = (sys.dofs.u[pc.element], sys.dofs.u[pc.element + 1]);
                 let at = |d: Option<usize>| d.map_or(0.0, |d| v[d]);
-                let alpha = at(sys.dofs.bubble[pc.element]);
+                let alpha = at(sys.dofs.bubble[pc.element][0]);
                 let u = (1.0 - pc.xi) * at(a) + pc.xi * at(b) + 4.0 * pc.xi * (1.0 - pc.xi) * alpha;
                 kinetic += (0.404 + 0.281) * u * u;
             }

@@ -167,27 +167,36 @@ fn sagged(model: &Model, mesh: Mesh, state: &StaticState) -> System {
     let mut f = Frame::new(model, &mesh, &dofs);
     let sec = state.section;
     let mu = state.mass_per_reference_length_kg_m;
-    let mut elements = Vec::with_capacity(mesh.elements());
+    let mut elements = Vec::new();
+    let mut quintic = Vec::new();
     for e in 0..mesh.elements() {
         let h = mesh.element_length(e);
         let (a, b) = (state.nodes[e], state.nodes[e + 1]);
         let q = [a[0], a[1], a[2], b[0], b[1], b[2]];
-        let d = dofs.frame_dofs_with_bubble(e);
-        // the tangent and the consistent mass with the axial bubble as an unknown (see
-        // `dofs::number`): quadratic u in both, so neither longitudinal waves nor the
-        // stretching of transverse modes lose the h⁴ convergence
-        let lin = frame::Linearisation::new(h, &q, &sec);
-        scatter::add_blocks(
-            &mut f.k,
-            &mut f.m,
-            &d,
-            &lin.tangent,
-            &lin.mass_with_bubble(mu),
-        );
-        elements.push(lin);
+        match dofs.element {
+            element::Kind::Cubic => {
+                // the tangent and the consistent mass with the axial bubble as an unknown
+                // (see `dofs::number`): quadratic u in both, so neither longitudinal waves
+                // nor the stretching of transverse modes lose the h⁴ convergence
+                let lin = frame::Linearisation::new(h, &q, &sec);
+                let d = dofs.frame_dofs_with_bubble(e);
+                let mb = lin.mass_with_bubble(mu);
+                scatter::add_blocks(&mut f.k, &mut f.m, &d, &lin.tangent, &mb);
+                elements.push(lin);
+            }
+            element::Kind::Quintic => {
+                // every interior unknown kept, in the mass as in the stiffness
+                let lin = frame::quintic::Linearisation::new(h, &q, &state.element_interior[e], &sec);
+                let d = dofs.frame_dofs_quintic(e);
+                let mb = lin.mass(mu);
+                scatter::add_blocks(&mut f.k, &mut f.m, &d, &lin.tangent, &mb);
+                quintic.push(lin);
+            }
+        }
     }
     let prestress = Arc::new(Prestress {
         elements,
+        quintic,
         section: sec,
         mass_per_reference_length_kg_m: mu,
     });

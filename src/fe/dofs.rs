@@ -6,11 +6,12 @@
 //! host element starts at that node, in model order, then the arm tips of every Stockbridge
 //! damper hosted there (per damper: the left arm's tip w and θ, then the right arm's; a tip
 //! whose rotation carries no inertia has no θ unknown), and on the sagged dynamic system the
-//! axial bubble α of the element that starts there, or on a taut span of quintic elements
-//! ([`crate::element::quintic`]) the two interior bubbles (b₁, b₂) of that element. Keeping
+//! axial bubble α of the element that starts there (the quintic frame element's three
+//! α₁, α₂, α₃), and on quintic elements ([`crate::element::quintic`],
+//! [`crate::frame::quintic`]) the two interior bubbles (b₁, b₂) of that element's w. Keeping
 //! each device and bubble next to its host element keeps the matrices banded: the
-//! half-bandwidth is 3 (taut cubic), 5 (taut quintic), 6 (sagged; 5 in the static problem,
-//! which condenses the bubbles), a few more with devices.
+//! half-bandwidth is 3 (taut cubic), 5 (taut quintic), 6 (sagged cubic; 5 in the static
+//! problem, which condenses the bubbles), 10 (sagged quintic), a few more with devices.
 
 use crate::element::{self, Kind};
 use crate::mesh::Mesh;
@@ -40,18 +41,20 @@ pub struct DofMap {
     /// Global index of the axial displacement u at each node (`None` where held); empty
     /// for the taut span, which has no axial unknowns.
     pub u: Vec<Option<usize>>,
-    /// Global index of each element's axial bubble amplitude α (m) on the sagged dynamic
-    /// numbering (see [`number`]); empty for the taut span and the static problem, where
-    /// the bubble is condensed.
-    pub bubble: Vec<Option<usize>>,
+    /// Global indices of each element's axial bubble amplitudes (m) on the sagged dynamic
+    /// numbering (see [`number`]): the cubic frame element's one α
+    /// ([`crate::frame`], `[Some(α), None, None]`) or the quintic's three
+    /// ([`crate::frame::quintic`]); empty for the taut span and the static problem, where
+    /// the bubbles are condensed.
+    pub bubble: Vec<[Option<usize>; 3]>,
     /// Global indices of each Stockbridge damper's arm tips, in model order: (left tip w,
     /// left tip θ, right tip w, right tip θ), θ `None` for a tip without rotary inertia;
     /// all `None` in the static numbering (a damper hangs from its clamp as a weight).
     pub stockbridge: Vec<[Option<usize>; 4]>,
-    /// The element of the taut span's transverse field (cubic on a sagged numbering).
+    /// The element of the transverse field w.
     pub element: Kind,
-    /// Global indices of each element's interior bubbles (b₁, b₂) of the quintic; empty
-    /// for the cubic and the sagged span.
+    /// Global indices of each element's interior bubbles (b₁, b₂) of the quintic's w (taut,
+    /// or sagged dynamic); empty for the cubic and the static problem (which condenses them).
     pub interior: Vec<[Option<usize>; 2]>,
 }
 
@@ -100,25 +103,59 @@ impl DofMap {
     }
 
     /// The global DOFs of element `e`'s (u₁, w₁, θ₁, u₂, w₂, θ₂, α) on the sagged dynamic
-    /// numbering, the local order of [`crate::frame::Vector7`].
+    /// numbering of cubic frame elements, the local order of [`crate::frame::Vector7`].
     ///
     /// # Panics
     /// On a numbering without bubbles.
     pub fn frame_dofs_with_bubble(&self, e: usize) -> [Option<usize>; 7] {
         let d = self.frame_dofs(e);
-        [d[0], d[1], d[2], d[3], d[4], d[5], self.bubble[e]]
+        [d[0], d[1], d[2], d[3], d[4], d[5], self.bubble[e][0]]
+    }
+
+    /// The global DOFs of element `e`'s (u₁, w₁, θ₁, u₂, w₂, θ₂, α₁, α₂, α₃, b₁, b₂) on the
+    /// sagged dynamic numbering of quintic frame elements, the local order of
+    /// [`crate::frame::quintic`].
+    ///
+    /// # Panics
+    /// On a numbering without the quintic's bubbles.
+    pub fn frame_dofs_quintic(&self, e: usize) -> [Option<usize>; 11] {
+        let d = self.frame_dofs(e);
+        let [a1, a2, a3] = self.bubble[e];
+        let [b1, b2] = self.interior[e];
+        [d[0], d[1], d[2], d[3], d[4], d[5], a1, a2, a3, b1, b2]
     }
 
     /// The element's DOFs of the element blocks the system assembles: (w₁, θ₁, w₂, θ₂)
-    /// taut cubic, (w₁, θ₁, w₂, θ₂, b₁, b₂) taut quintic, (u₁, w₁, θ₁, u₂, w₂, θ₂, α) on the sagged dynamic numbering,
-    /// (u₁, w₁, θ₁, u₂, w₂, θ₂) on the static one.
+    /// taut cubic, (w₁, θ₁, w₂, θ₂, b₁, b₂) taut quintic, (u₁, w₁, θ₁, u₂, w₂, θ₂, α) on
+    /// the sagged dynamic numbering of cubic frame elements and
+    /// (u₁, w₁, θ₁, u₂, w₂, θ₂, α₁, α₂, α₃, b₁, b₂) of quintic ones, (u₁, w₁, θ₁, u₂, w₂, θ₂)
+    /// on the static one.
     pub fn block_dofs(&self, e: usize) -> Vec<Option<usize>> {
         match self.fields() {
             Fields::Taut if self.interior.is_empty() => self.element_dofs(e).to_vec(),
             Fields::Taut => self.local_dofs(e).to_vec(),
             Fields::Sagged if self.bubble.is_empty() => self.frame_dofs(e).to_vec(),
-            Fields::Sagged => self.frame_dofs_with_bubble(e).to_vec(),
+            Fields::Sagged if self.element == Kind::Cubic => self.frame_dofs_with_bubble(e).to_vec(),
+            Fields::Sagged => self.frame_dofs_quintic(e).to_vec(),
         }
+    }
+
+    /// The global DOFs of element `e`'s axial field (u₁, u₂, α₁, α₂, α₃) on a sagged
+    /// numbering, in the order of [`crate::frame::axial_field`] (the bubbles `None` where
+    /// the numbering has none, or the element fewer than three).
+    pub fn axial_element_dofs(&self, e: usize) -> [Option<usize>; 5] {
+        let [a1, a2, a3] = self.bubble.get(e).copied().unwrap_or([None; 3]);
+        [self.u[e], self.u[e + 1], a1, a2, a3]
+    }
+
+    /// The global DOFs of the axial field's unknowns (nodal u and the axial bubbles), each
+    /// once: what a mode's axial kinetic energy is formed over.
+    pub fn axial_dofs(&self) -> impl Iterator<Item = usize> + '_ {
+        self.u
+            .iter()
+            .flatten()
+            .chain(self.bubble.iter().flatten().flatten())
+            .copied()
     }
 
     /// Number of conductor unknowns (excluding absorbers and Stockbridge arms; the
@@ -179,14 +216,16 @@ fn build(
     let mut absorber = vec![None; model.attachments.len()];
     // the dynamic sagged numbering carries the bubbles (see `number`)
     let bubbles = sagged && absorbers;
-    let mut bubble = vec![None; if bubbles { nodes - 1 } else { 0 }];
+    let mut bubble = vec![[None; 3]; if bubbles { nodes - 1 } else { 0 }];
     let mut stockbridge = vec![[None; 4]; model.stockbridges.len()];
-    let kind = if sagged {
-        Kind::Cubic
-    } else {
-        crate::mesh::element_of(model)
+    let kind = crate::mesh::element_of(model);
+    // the static problem condenses every interior unknown
+    let interiors = kind.interior() > 0 && (!sagged || absorbers);
+    let mut interior = vec![[None; 2]; if interiors { nodes - 1 } else { 0 }];
+    let axial_bubbles = match kind {
+        Kind::Cubic => 1,
+        Kind::Quintic => 3,
     };
-    let mut interior = vec![[None; 2]; if kind.interior() > 0 { nodes - 1 } else { 0 }];
     for i in 0..nodes {
         let end = if i == 0 {
             Some(model.left)
@@ -222,7 +261,9 @@ fn build(
             }
         }
         if bubbles && i < last {
-            bubble[i] = Some(take());
+            for slot in bubble[i].iter_mut().take(axial_bubbles) {
+                *slot = Some(take());
+            }
         }
         if !interior.is_empty() && i < last {
             interior[i] = [Some(take()), Some(take())];
@@ -277,7 +318,11 @@ mod tests {
         assert_eq!(s.len, 15);
         assert_eq!(s.u, vec![None, Some(2), Some(7), Some(11), None]);
         assert_eq!(s.absorber, vec![Some(5), None]);
-        assert_eq!(s.bubble, vec![Some(1), Some(6), Some(10), Some(14)]);
+        assert_eq!(
+            s.bubble.iter().map(|b| b[0]).collect::<Vec<_>>(),
+            vec![Some(1), Some(6), Some(10), Some(14)]
+        );
+        assert!(s.bubble.iter().all(|b| b[1..] == [None, None]));
         assert_eq!(
             s.frame_dofs(0),
             [None, None, Some(0), Some(2), Some(3), Some(4)]
@@ -317,7 +362,34 @@ mod tests {
         // half-bandwidth 5 on a bare element (w₁ … θ₂ span six consecutive unknowns)
         let e = d.local_dofs(2).map(|x| x.unwrap());
         assert_eq!(e.iter().max().unwrap() - e.iter().min().unwrap(), 5);
-        // the sagged numbering has no quintic bubbles whatever the key says
-        assert!(number(&m, &mesh, Fields::Sagged).interior.is_empty());
+        // the sagged quintic: u w θ per node, then per element α₁ α₂ α₃ b₁ b₂ after its
+        // left node's devices; the static numbering condenses them all
+        m.gravity = Some(crate::model::Gravity { g_m_s2: 9.81 });
+        let s = number(&m, &mesh, Fields::Sagged);
+        // θ₀ α α α b b | u₁ w₁ θ₁ y α α α b b | u₂ w₂ θ₂ α α α b b | u₃ w₃ θ₃ α α α b b |
+        assert_eq!(s.len, 4 * 5 + 3 * 3 + 1 + 1);
+        assert_eq!(s.element, Kind::Quintic);
+        assert_eq!(s.bubble[1], [Some(10), Some(11), Some(12)]);
+        assert_eq!(s.interior[1], [Some(13), Some(14)]);
+        assert_eq!(
+            s.frame_dofs_quintic(1),
+            [
+                Some(6),
+                Some(7),
+                Some(8),
+                Some(15),
+                Some(16),
+                Some(17),
+                Some(10),
+                Some(11),
+                Some(12),
+                Some(13),
+                Some(14)
+            ]
+        );
+        assert_eq!(s.axial_dofs().count(), 3 + 4 * 3);
+        let st = number_static(&m, &mesh);
+        assert!(st.interior.is_empty() && st.bubble.is_empty());
+        assert_eq!(st.len, 3 * 3 + 1 + 1);
     }
 }

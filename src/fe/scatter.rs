@@ -2,7 +2,8 @@
 //!
 //! The pattern holds every element's block (4×4 on (w, θ) taut, 6×6 on (w, θ) and the two
 //! bubbles of the taut quintic, 7×7 on (u, w, θ) and the
-//! axial bubble sagged, 6×6 on the static problem's (u, w, θ)), every absorber with its
+//! axial bubble sagged, 11×11 on (u, w, θ), the three axial and two transverse bubbles of
+//! the sagged quintic, 6×6 on the static problem's (u, w, θ)), every absorber with its
 //! host element's transverse unknowns and every Stockbridge damper's arm tips with theirs,
 //! so that K, M and every
 //! damping matrix share it. Blocks are scattered element by element, in mesh order, then the
@@ -24,8 +25,9 @@ pub fn pattern(
     attachments: &[PointCoupling],
     clamps: &[ClampCoupling],
 ) -> Arc<Pattern> {
-    // at most 7 × 7 per element (the sagged block), reserved once
-    let mut pairs = Vec::with_capacity(49 * mesh.elements());
+    // one element block's worth per element, reserved once
+    let width = dofs.block_dofs(0).len();
+    let mut pairs = Vec::with_capacity(width * width * mesh.elements());
     let mut block = |d: &[Option<usize>]| {
         for a in d.iter().flatten() {
             for b in d.iter().flatten() {
@@ -45,7 +47,10 @@ pub fn pattern(
             (true, false) => block(&dofs.element_dofs(e)),
             (true, true) => block(&dofs.local_dofs(e)),
             (false, false) => block(&dofs.frame_dofs(e)),
-            (false, true) => block(&dofs.frame_dofs_with_bubble(e)),
+            (false, true) if dofs.element == crate::element::Kind::Cubic => {
+                block(&dofs.frame_dofs_with_bubble(e))
+            }
+            (false, true) => block(&dofs.frame_dofs_quintic(e)),
         }
     }
     for (a, pc) in attachments.iter().enumerate() {

@@ -197,8 +197,13 @@ pub struct StaticState {
     pub element_tension_n: Vec<f64>,
     /// Mean stretch s̄ of each element (current over reference length).
     pub element_stretch: Vec<f64>,
-    /// Amplitude α (m) of each element's axial bubble 4ξ(1 − ξ)α in u.
-    pub element_bubble_m: Vec<f64>,
+    /// The element the state was solved on ([`crate::frame`] or [`crate::frame::quintic`]).
+    pub element: element::Kind,
+    /// Each element's interior unknowns at equilibrium (m), in the quintic frame element's
+    /// order (α₁, α₂, α₃, β₁, β₂): the axial bubbles of u ([`frame::axial_field`]) and, on
+    /// the quintic, the two bubbles of w ([`element::quintic`]). The cubic frame element
+    /// has one axial bubble 4ξ(1 − ξ)α₁ and no others (zeros).
+    pub element_interior: Vec<[f64; 5]>,
     /// Reactions of the left and right supports.
     pub reactions: [Reaction; 2],
     /// Each attachment's place and weight, in model order.
@@ -331,6 +336,9 @@ pub fn static_mesh(model: &Model) -> MeshChoice {
 struct Problem<'a> {
     mesh: &'a Mesh,
     dofs: DofMap,
+    /// The frame element: the cubic's α, or the quintic's five interior unknowns,
+    /// condensed element by element.
+    kind: element::Kind,
     pattern: Arc<Pattern>,
     ea: f64,
     ei: f64,
@@ -347,6 +355,24 @@ struct Problem<'a> {
     row_weight: Vec<f64>,
 }
 
+/// What the static solve reads of one element, its interior condensed.
+struct ElementState {
+    /// Internal nodal force ∂Ũ/∂q (N, N m).
+    force: Vector6,
+    /// ∂force/∂ρ at fixed nodal values (N), the interior following.
+    force_rho: Vector6,
+    /// The condensed tangent, when asked for.
+    tangent: Option<frame::Matrix6>,
+    /// Mean axial force (N).
+    axial_force_n: f64,
+    /// Mean stretch s̄.
+    mean_stretch: f64,
+    /// The interior at equilibrium, in the order of [`StaticState::element_interior`].
+    interior: [f64; 5],
+    /// The quintic's condensation dz_I = G dq, with the tangent.
+    condensation: Option<[Vector6; 5]>,
+}
+
 /// Residual, its derivatives and scales at one state. The constraint is the right end's
 /// horizontal displacement u_R (m), which must vanish; ρ moves it, linearly through
 /// `residual_rho`.
@@ -356,6 +382,11 @@ struct Evaluation {
     tangent: Option<SymCsc>,
     constraint: f64,
     max_axial_force: f64,
+    /// Each quintic element's interior at equilibrium (empty on the cubic).
+    interiors: Vec<[f64; 5]>,
+    /// With the tangent, each quintic element's condensation dz_I = G dq (empty on the
+    /// cubic).
+    condensation: Vec<[Vector6; 5]>,
 }
 
 impl Problem<'_> {
@@ -394,10 +425,64 @@ impl Problem<'_> {
         f
     }
 
-    /// Residual and derivatives at nodal state `nodal`, excess `delta`, load factor `lambda`.
-    fn evaluate(&self, nodal: &[[f64; 3]], delta: f64, lambda: f64, tangent: bool) -> Evaluation {
-        let n = self.dofs.len;
+    /// Element `e` at nodal state `nodal`, excess `delta`, load factor `lambda`, its interior
+    /// condensed: at equilibrium alone for the cubic's α (no load acts on it), under the
+    /// weight on the quintic's w bubbles.
+    fn element(
+        &self,
+        nodal: &[[f64; 3]],
+        e: usize,
+        delta: f64,
+        lambda: f64,
+        tangent: bool,
+        start: Option<&[f64; 5]>,
+    ) -> ElementState {
+        let h = self.mesh.element_length(e);
+        let q = self.local(nodal, e);
         let sec = self.section(delta);
+        match self.kind {
+            element::Kind::Cubic => {
+                let r = frame::evaluate(h, &q, &sec, tangent);
+                ElementState {
+                    force: r.force,
+                    force_rho: r.force_rho,
+                    tangent: r.tangent,
+                    axial_force_n: r.axial_force_n,
+                    mean_stretch: r.mean_stretch,
+                    interior: [r.bubble_m, 0.0, 0.0, 0.0, 0.0],
+                    condensation: None,
+                }
+            }
+            element::Kind::Quintic => {
+                let load_rho = lambda * self.m0 * self.g;
+                let load = load_rho * (1.0 + delta);
+                let r = frame::quintic::evaluate(h, &q, &sec, load, load_rho, tangent, start);
+                ElementState {
+                    force: r.force,
+                    force_rho: r.force_rho,
+                    tangent: r.tangent,
+                    axial_force_n: r.axial_force_n,
+                    mean_stretch: r.mean_stretch,
+                    interior: r.interior,
+                    condensation: r.condensation,
+                }
+            }
+        }
+    }
+
+    /// Residual and derivatives at nodal state `nodal`, excess `delta`, load factor `lambda`.
+    fn evaluate(
+        &self,
+        nodal: &[[f64; 3]],
+        starts: Option<&[[f64; 5]]>,
+        delta: f64,
+        lambda: f64,
+        tangent: bool,
+    ) -> Evaluation {
+        let quintic = self.kind == element::Kind::Quintic;
+        let mut interiors = Vec::with_capacity(if quintic { self.mesh.elements() } else { 0 });
+        let mut condensation = Vec::new();
+        let n = self.dofs.len;
         let ext = self.external(delta, lambda);
         let mut r = vec![0.0; n];
         let mut b = vec![0.0; n];
@@ -406,8 +491,12 @@ impl Problem<'_> {
         let mut max_axial = 0.0f64;
         for e in 0..self.mesh.elements() {
             let h = self.mesh.element_length(e);
-            let resp = frame::evaluate(h, &self.local(nodal, e), &sec, tangent);
+            let resp = self.element(nodal, e, delta, lambda, tangent, starts.map(|s| &s[e]));
             max_axial = max_axial.max(resp.axial_force_n.abs());
+            if quintic {
+                interiors.push(resp.interior);
+                condensation.extend(resp.condensation);
+            }
             let load_rho = frame::uniform_load(h, q_rho);
             let d = frame_dofs(&self.dofs, e);
             for i in 0..6 {
@@ -438,6 +527,8 @@ impl Problem<'_> {
             tangent: k,
             constraint: nodal[self.mesh.x.len() - 1][0],
             max_axial_force: max_axial,
+            interiors,
+            condensation,
         }
     }
 }
@@ -494,6 +585,7 @@ pub fn solve(
     let pattern = scatter::pattern(&dofs, &mesh, &[], &[]);
     let problem = Problem {
         mesh: &mesh,
+        kind: dofs.element,
         dofs,
         pattern,
         ea,
@@ -601,18 +693,18 @@ pub fn solve(
     let ext = problem.external(delta, 1.0);
     let mut tension = Vec::with_capacity(mesh.elements());
     let mut stretch = Vec::with_capacity(mesh.elements());
-    let mut bubbles = Vec::with_capacity(mesh.elements());
+    let mut interiors = Vec::with_capacity(mesh.elements());
     let mut ends = [[0.0; 3]; 2];
     for e in 0..mesh.elements() {
-        let resp = frame::evaluate(
-            mesh.element_length(e),
-            &problem.local(&nodal, e),
-            &sec,
-            false,
-        );
+        let resp = problem.element(&nodal, e, delta, 1.0, false, None);
+        if resp.interior.iter().any(|v| !v.is_finite()) {
+            return Err(SolveError::no_convergence(format!(
+                "static equilibrium under gravity: the interior of element {e} has no equilibrium at the converged nodal state"
+            )));
+        }
         tension.push(resp.axial_force_n);
         stretch.push(resp.mean_stretch);
-        bubbles.push(resp.bubble_m);
+        interiors.push(resp.interior);
         if e == 0 {
             ends[0] = [resp.force[0], resp.force[1], resp.force[2]];
         }
@@ -641,7 +733,8 @@ pub fn solve(
         horizontal_tension_n: reactions[0].horizontal_n,
         element_tension_n: tension,
         element_stretch: stretch,
-        element_bubble_m: bubbles,
+        element: problem.kind,
+        element_interior: interiors,
         reactions,
         devices: problem.devices.clone(),
         total_weight_n,
@@ -668,7 +761,7 @@ fn predict(
     delta: &mut f64,
     lambda: f64,
 ) -> Result<(), SolveError> {
-    let ev = p.evaluate(nodal, *delta, lambda, true);
+    let ev = p.evaluate(nodal, None, *delta, lambda, true);
     let k = ev.tangent.as_ref().expect("tangent requested");
     let f = BandLdl::factor(BandMatrix::from_terms(&p.pattern, &[(k, 1.0)])).map_err(|b| {
         SolveError::breakdown(b, format!(
@@ -678,7 +771,7 @@ fn predict(
     })?;
     let mut dq: Vec<f64> = ev.residual.iter().map(|v| -v).collect();
     f.solve_in_place(&mut dq);
-    let mut trial = updated(p, nodal, &dq, 1.0, false);
+    let mut trial = updated(p, nodal, None, &dq, 1.0, false).0;
     // slopes of the predicted sag at each element's Gauss points
     let gp = frame::gauss4();
     let slopes: Vec<[f64; 4]> = (0..p.mesh.elements())
@@ -772,8 +865,10 @@ fn newton(
         p.norm2_sq(&ev.residual) / load_scale.powi(2) + (ev.constraint / u_scale).powi(2)
     };
     let mut previous: Option<f64> = None;
+    // the interior of the state, predicted along the last step: the next evaluation's start
+    let mut starts: Option<Vec<[f64; 5]>> = None;
     for it in 0..=settings.max_iterations {
-        let ev = p.evaluate(nodal, *delta, lambda, true);
+        let ev = p.evaluate(nodal, starts.as_deref(), *delta, lambda, true);
         let (rr, rg) = scaled(&ev);
         let floor = round_off_floor(p, nodal, ev.max_axial_force);
         // converged: below the tolerance, or at the round-off floor where Newton has
@@ -845,13 +940,13 @@ fn newton(
         let mut alpha = 1.0;
         let mut accepted = None;
         for _ in 0..12 {
-            let trial_nodal = updated(p, nodal, &dq, alpha, true);
+            let (trial_nodal, predicted) = updated(p, nodal, Some(&ev), &dq, alpha, true);
             let trial_delta = *delta + alpha * drho;
             if trial_delta > -1.0 {
-                let tv = p.evaluate(&trial_nodal, trial_delta, lambda, false);
+                let tv = p.evaluate(&trial_nodal, predicted.as_deref(), trial_delta, lambda, false);
                 let phi = merit(&tv);
                 if phi.is_finite() && phi <= (1.0 - 1e-4 * alpha) * phi0 {
-                    accepted = Some((trial_nodal, trial_delta));
+                    accepted = Some((trial_nodal, trial_delta, tv.interiors));
                     break;
                 }
             }
@@ -863,9 +958,10 @@ fn newton(
         });
         *iterations += 1;
         match accepted {
-            Some((n, r)) => {
+            Some((n, r, z)) => {
                 nodal.copy_from_slice(&n);
                 *delta = r;
+                starts = (!z.is_empty()).then_some(z);
             }
             // no decrease possible at the round-off floor: that is convergence
             None if at_floor => return Ok(()),
@@ -896,7 +992,11 @@ fn round_off_floor(p: &Problem<'_>, nodal: &[[f64; 3]], max_axial: f64) -> f64 {
 
 /// The state after a step α·dq. With `consistent`, u is not moved linearly but rebuilt
 /// from the left support so that every element's mean stretch is the step's linear
-/// prediction s̄ + α ∇s̄·dq exactly.
+/// prediction s̄ + α ∇s̄·dq exactly. On the quintic the prediction is the condensed
+/// element's: its interior follows the step as dz_I = α G dq (the condensation of `at`, the
+/// evaluation at the state the step starts from, with its tangent), the mean stretch is
+/// that of the whole element with its interior, and u' is rebuilt with the interior held
+/// at that prediction, which is returned as the next evaluation's start.
 ///
 /// A transverse step δw lengthens an element to second order, by ½δw'²; with EA/H ≈ 10⁴
 /// to 10⁷ that alone changes the tension by EA·½δw'², many times H for the shape
@@ -906,10 +1006,11 @@ fn round_off_floor(p: &Problem<'_>, nodal: &[[f64; 3]], max_axial: f64) -> f64 {
 fn updated(
     p: &Problem<'_>,
     nodal: &[[f64; 3]],
+    at: Option<&Evaluation>,
     dq: &[f64],
     alpha: f64,
     consistent: bool,
-) -> Vec<[f64; 3]> {
+) -> (Vec<[f64; 3]>, Option<Vec<[f64; 5]>>) {
     let mut out = nodal.to_vec();
     for (i, n) in out.iter_mut().enumerate() {
         for (c, dof) in [p.dofs.u[i], p.dofs.w[i], p.dofs.theta[i]]
@@ -920,6 +1021,30 @@ fn updated(
                 n[c] += alpha * dq[d];
             }
         }
+    }
+    let quintic = at.filter(|ev| !ev.condensation.is_empty());
+    if consistent && quintic.is_some() {
+        let ev = quintic.expect("checked");
+        let mut predicted = Vec::with_capacity(p.mesh.elements());
+        let mut u = out[0][0];
+        for e in 0..p.mesh.elements() {
+            let h = p.mesh.element_length(e);
+            let z0 = ev.interiors[e];
+            let (s0, grad) = frame::quintic::mean_stretch(h, &p.local(nodal, e), &z0);
+            let d = frame_dofs(&p.dofs, e);
+            let step: Vector6 = d.map(|k| k.map_or(0.0, |k| alpha * dq[k]));
+            let g = &ev.condensation[e];
+            let dz: [f64; 5] =
+                std::array::from_fn(|i| g[i].iter().zip(&step).map(|(a, b)| a * b).sum());
+            let ds: f64 = (0..6).map(|i| grad[i] * step[i]).sum::<f64>()
+                + (0..5).map(|i| grad[6 + i] * dz[i]).sum::<f64>();
+            let z: [f64; 5] = std::array::from_fn(|i| z0[i] + dz[i]);
+            let up = frame::quintic::axial_strain_for_stretch(h, &p.local(&out, e), &z, s0 + ds);
+            u += h * up;
+            out[e + 1][0] = u;
+            predicted.push(z);
+        }
+        return (out, Some(predicted));
     }
     if consistent {
         let mut u = out[0][0];
@@ -935,7 +1060,7 @@ fn updated(
             out[e + 1][0] = u;
         }
     }
-    out
+    (out, None)
 }
 
 /// w(ξ) = c₀ + c₁ξ + c₂ξ² + c₃ξ³ of element `e` from its nodal (w, θ).
@@ -971,18 +1096,29 @@ impl StaticState {
             .collect()
     }
 
+    /// (u, 1 + u', w, w') at local coordinate `xi` of element `e`: the element's own fields,
+    /// interior included (m, 1, m, 1).
+    fn fields(&self, e: usize, xi: f64) -> (f64, f64, f64, f64) {
+        let h = self.mesh.element_length(e);
+        let (a, b) = (self.nodes[e], self.nodes[e + 1]);
+        let z = self.element_interior[e];
+        let v = [a[1], a[2], b[1], b[2], z[3], z[4]];
+        let dot = |n: [f64; element::LOCAL]| -> f64 { n.iter().zip(v).map(|(n, v)| n * v).sum() };
+        let (n, d) = frame::axial_field(self.element, xi, h);
+        let uv = [a[0], b[0], z[0], z[1], z[2]];
+        let at = |n: [f64; 5]| -> f64 { n.iter().zip(uv).map(|(n, v)| n * v).sum() };
+        (
+            at(n),
+            1.0 + at(d),
+            dot(self.element.shape(xi, h)),
+            dot(self.element.shape_dx(xi, h)),
+        )
+    }
+
     /// The point at local coordinate `xi` of element `e`.
     pub fn point(&self, e: usize, xi: f64) -> StaticPoint {
         let h = self.mesh.element_length(e);
-        let (a, b) = (self.nodes[e], self.nodes[e + 1]);
-        let n = element::shape(xi, h);
-        let d = element::shape_dx(xi, h);
-        let v = [a[1], a[2], b[1], b[2]];
-        let sag: f64 = n.iter().zip(v).map(|(n, v)| n * v).sum();
-        let dw: f64 = d.iter().zip(v).map(|(n, v)| n * v).sum();
-        let alpha = self.element_bubble_m[e];
-        let ux = 1.0 + (b[0] - a[0]) / h + 4.0 * (1.0 - 2.0 * xi) * alpha / h;
-        let u = a[0] + xi * (b[0] - a[0]) + 4.0 * xi * (1.0 - xi) * alpha;
+        let (u, ux, sag, dw) = self.fields(e, xi);
         StaticPoint {
             reference_position_m: self.mesh.x[e] + xi * h,
             x_m: self.mesh.x[e] + xi * h + u,
@@ -1042,7 +1178,7 @@ impl StaticState {
     }
 
     /// The point of the conductor at horizontal position `x` (m) from the left support
-    /// (x(ξ) = X + u is quadratic and increasing in each element: Newton from the chord).
+    /// (x(ξ) = X + u is a polynomial increasing in each element: Newton from the chord).
     pub fn at_horizontal(&self, x: f64) -> StaticPoint {
         let xs = self.node_positions_m();
         let ne = self.mesh.elements();
@@ -1051,11 +1187,12 @@ impl StaticState {
             Err(i) => i.saturating_sub(1).min(ne - 1),
         };
         let (x0, x1) = (xs[e], xs[e + 1]);
-        let alpha = self.element_bubble_m[e];
+        let (xe, h) = (self.mesh.x[e], self.mesh.element_length(e));
         let mut xi = ((x - x0) / (x1 - x0)).clamp(0.0, 1.0);
         for _ in 0..8 {
-            let f = x0 + xi * (x1 - x0) + 4.0 * xi * (1.0 - xi) * alpha - x;
-            let df = (x1 - x0) + 4.0 * (1.0 - 2.0 * xi) * alpha;
+            let (u, ux, _, _) = self.fields(e, xi);
+            let f = xe + xi * h + u - x;
+            let df = h * ux;
             let step = f / df;
             xi = (xi - step).clamp(0.0, 1.0);
             if step.abs() <= 1e-15 {
@@ -1074,20 +1211,25 @@ impl StaticState {
     pub fn max_sag(&self) -> StaticPoint {
         let mut best = self.point(0, 0.0);
         for e in 0..self.mesh.elements() {
-            let h = self.mesh.element_length(e);
-            let (a, b) = (self.nodes[e], self.nodes[e + 1]);
-            let c = cubic(a[1], a[2], b[1], b[2], h);
             let mut cand = vec![0.0, 1.0];
-            let (qa, qb, qc) = (3.0 * c[3], 2.0 * c[2], c[1]);
-            // a quadratic whose leading term is round-off beside the others is the line
-            if qa.abs() > 1e-14 * (qb.abs() + qc.abs()) {
-                let disc = qb * qb - 4.0 * qa * qc;
-                if disc >= 0.0 {
-                    cand.push((-qb + disc.sqrt()) / (2.0 * qa));
-                    cand.push((-qb - disc.sqrt()) / (2.0 * qa));
+            match self.element {
+                element::Kind::Cubic => {
+                    let h = self.mesh.element_length(e);
+                    let (a, b) = (self.nodes[e], self.nodes[e + 1]);
+                    let c = cubic(a[1], a[2], b[1], b[2], h);
+                    let (qa, qb, qc) = (3.0 * c[3], 2.0 * c[2], c[1]);
+                    // a quadratic whose leading term is round-off beside the others is the line
+                    if qa.abs() > 1e-14 * (qb.abs() + qc.abs()) {
+                        let disc = qb * qb - 4.0 * qa * qc;
+                        if disc >= 0.0 {
+                            cand.push((-qb + disc.sqrt()) / (2.0 * qa));
+                            cand.push((-qb - disc.sqrt()) / (2.0 * qa));
+                        }
+                    } else if qb != 0.0 {
+                        cand.push(-qc / qb);
+                    }
                 }
-            } else if qb != 0.0 {
-                cand.push(-qc / qb);
+                element::Kind::Quintic => cand.extend(self.slope_zeros(e)),
             }
             for xi in cand.into_iter().filter(|x| (0.0..=1.0).contains(x)) {
                 let p = self.point(e, xi);
@@ -1097,6 +1239,35 @@ impl StaticState {
             }
         }
         best
+    }
+
+    /// Where w' (a quartic on the quintic element) changes sign inside element `e`: its
+    /// sign is read at 16 equal steps (w' has at most four zeros, and the static slope
+    /// turns by only χh across an element) and each change is bisected to round-off.
+    fn slope_zeros(&self, e: usize) -> Vec<f64> {
+        let slope = |xi: f64| self.fields(e, xi).3;
+        let steps = 16;
+        let mut out = Vec::new();
+        for i in 0..steps {
+            let (mut lo, mut hi) = (i as f64 / steps as f64, (i + 1) as f64 / steps as f64);
+            let (slo, shi) = (slope(lo), slope(hi));
+            if slo == 0.0 {
+                out.push(lo);
+            }
+            if slo * shi >= 0.0 {
+                continue;
+            }
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if slope(mid) * slo > 0.0 {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            out.push(0.5 * (lo + hi));
+        }
+        out
     }
 
     /// The static point under attachment `i` (model order).

@@ -119,12 +119,34 @@ impl QuinticTables {
 /// the static state.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Prestress {
-    /// The tangent data of every element.
+    /// The tangent data of every cubic frame element ([`frame`]); empty on quintic ones.
     pub elements: Vec<frame::Linearisation>,
+    /// The tangent data of every quintic frame element ([`frame::quintic`]); empty on
+    /// cubic ones.
+    pub quintic: Vec<frame::quintic::Linearisation>,
     /// Section with the static stretch ratio.
     pub section: frame::Section,
     /// Mass per reference length the elements' mass was formed with (kg/m).
     pub mass_per_reference_length_kg_m: f64,
+}
+
+impl Prestress {
+    /// EA/ρ (N) of element `e`: the axial stiffness per unit of reference strain.
+    pub fn axial_stiffness_n(&self, e: usize) -> f64 {
+        match self.elements.get(e) {
+            Some(lin) => lin.axial_stiffness_n,
+            None => self.quintic[e].axial_stiffness_n,
+        }
+    }
+
+    /// The static turning rate (1/m) at element `e`'s left (`left`) or right end: the
+    /// cubic element's at its Gauss point nearest that end, the quintic's at the node.
+    pub fn end_turning_rate(&self, e: usize, left: bool) -> f64 {
+        match self.elements.get(e) {
+            Some(lin) => lin.end_turning_rate(left),
+            None => self.quintic[e].end_turning_rate(left),
+        }
+    }
 }
 
 impl System {
@@ -179,13 +201,17 @@ impl System {
     }
 
     fn sagged_energy(&self, p: &Prestress, v: &[f64]) -> f64 {
+        let at = |d: Option<usize>| d.map_or(0.0, |d| v[d]);
         let mut e = 0.0;
         for (el, lin) in p.elements.iter().enumerate() {
-            let dq = self.dofs.frame_dofs(el).map(|d| d.map_or(0.0, |d| v[d]));
-            e += match self.dofs.bubble.get(el).copied().flatten() {
+            let dq = self.dofs.frame_dofs(el).map(at);
+            e += match self.dofs.bubble.get(el).and_then(|b| b[0]) {
                 Some(b) => lin.energy_with_bubble(&dq, v[b]),
                 None => lin.energy(&dq),
             };
+        }
+        for (el, lin) in p.quintic.iter().enumerate() {
+            e += lin.energy(&self.dofs.frame_dofs_quintic(el).map(at));
         }
         e
     }
@@ -333,8 +359,8 @@ impl System {
             return None;
         }
         let mut pu = vec![0.0; phi.len()];
-        for d in self.dofs.u.iter().chain(&self.dofs.bubble).flatten() {
-            pu[*d] = phi[*d];
+        for d in self.dofs.axial_dofs() {
+            pu[d] = phi[d];
         }
         // both quadratic forms in one pass over M
         let (p, values) = (self.m.pattern(), self.m.values());
