@@ -1356,9 +1356,9 @@ mod catenary {
     }
 
     /// The equilibrium (u, w, θ) at the `n + 1` nodes of `n` equal elements for the given
-    /// unstretched length, by Newton from the parabola, with the quintic element
-    /// (`quintic`) or the cubic one ([`crate::frame::evaluate`]); and the iterations taken.
-    fn solve(cable: &Cable, n: usize, quintic: bool) -> (Vec<[f64; 3]>, usize) {
+    /// unstretched length, by Newton, with the quintic element (`quintic`, then also each
+    /// element's interior) or the cubic one ([`crate::frame::evaluate`]).
+    fn solve(cable: &Cable, n: usize, quintic: bool) -> (Vec<[f64; 3]>, Vec<Interior>) {
         let sec = cable.section();
         let rho = sec.stretch_ratio();
         let (h, q) = (cable.l / n as f64, cable.w0 * rho);
@@ -1416,12 +1416,8 @@ mod catenary {
             );
             let big = step.iter().fold(0.0f64, |m, s| m.max(s.abs()));
             if big <= 1e-13 * sag {
-                return (
-                    (0..=n)
-                        .map(|i| [x[3 * i], x[3 * i + 1], x[3 * i + 2]])
-                        .collect(),
-                    it,
-                );
+                let nodes = (0..=n).map(|i| [x[3 * i], x[3 * i + 1], x[3 * i + 2]]);
+                return (nodes.collect(), interiors.into_iter().flatten().collect());
             }
         }
         panic!("no convergence in 40 Newton iterations");
@@ -1429,6 +1425,131 @@ mod catenary {
 
     fn tests_solve(a: Vec<Vec<f64>>, b: Vec<f64>) -> Vec<f64> {
         super::tests::solve_dense(a, b)
+    }
+
+    /// Gravitational acceleration of the dynamic check (m/s²).
+    const G: f64 = 9.81;
+
+    /// The lowest `count` in-plane frequencies (Hz) of the cable about its static state on
+    /// `n` elements: the quintic's [`Linearisation::tangent`] and [`mass`] with the interior
+    /// kept, or the cubic's tangent and mass with its bubble, assembled densely and solved
+    /// by [`crate::modal::dense::all_eigenpairs`].
+    fn frequencies(cable: &Cable, n: usize, quintic: bool, count: usize) -> Vec<f64> {
+        use crate::sparse::{Pattern, SymCsc};
+        let (nodes, interiors) = solve(cable, n, quintic);
+        let sec = cable.section();
+        let h = cable.l / n as f64;
+        let mu = cable.w0 * sec.stretch_ratio() / G;
+        let per_element = if quintic { INTERIOR } else { 1 };
+        let dim = 3 * (n + 1) + per_element * n;
+        let mut k = vec![vec![0.0; dim]; dim];
+        let mut m = vec![vec![0.0; dim]; dim];
+        for e in 0..n {
+            let (a, b) = (nodes[e], nodes[e + 1]);
+            let qe = [a[0], a[1], a[2], b[0], b[1], b[2]];
+            let ids: Vec<usize> = (0..6 + per_element)
+                .map(|i| {
+                    if i < 6 {
+                        3 * e + i
+                    } else {
+                        3 * (n + 1) + per_element * e + i - 6
+                    }
+                })
+                .collect();
+            let rows = |x: &[f64]| x.to_vec();
+            let (ke, me): (Vec<Vec<f64>>, Vec<Vec<f64>>) = if quintic {
+                let lin = Linearisation::new(h, &qe, &interiors[e], &sec);
+                let mm = lin.mass(mu);
+                (
+                    lin.tangent.iter().map(|r| rows(r)).collect(),
+                    mm.iter().map(|r| rows(r)).collect(),
+                )
+            } else {
+                let lin = frame::Linearisation::new(h, &qe, &sec);
+                let mm = lin.mass_with_bubble(mu);
+                (
+                    lin.tangent.iter().map(|r| rows(r)).collect(),
+                    mm.iter().map(|r| rows(r)).collect(),
+                )
+            };
+            for (a, &i) in ids.iter().enumerate() {
+                for (b, &j) in ids.iter().enumerate() {
+                    k[i][j] += ke[a][b];
+                    m[i][j] += me[a][b];
+                }
+            }
+        }
+        let free: Vec<usize> = (0..dim)
+            .filter(|&d| ![0, 1, 3 * n, 3 * n + 1].contains(&d))
+            .collect();
+        let nf = free.len();
+        let pattern = std::sync::Arc::new(Pattern::from_pairs(
+            nf,
+            (0..nf).flat_map(|i| (0..=i).map(move |j| (i, j))),
+        ));
+        let (mut ks, mut ms) = (SymCsc::zeros(pattern.clone()), SymCsc::zeros(pattern));
+        for i in 0..nf {
+            for j in 0..=i {
+                ks.add_sym(i, j, k[free[i]][free[j]]);
+                ms.add_sym(i, j, m[free[i]][free[j]]);
+            }
+        }
+        let pairs = crate::modal::dense::all_eigenpairs(&ks, &ms).expect("eigenpairs");
+        pairs
+            .iter()
+            .take(count)
+            .map(|(l, _)| l.sqrt() / (2.0 * std::f64::consts::PI))
+            .collect()
+    }
+
+    #[test]
+    fn in_plane_frequencies_about_the_sag_converge_fast_and_agree_with_the_cubic() {
+        let cable = Cable {
+            l: 100.0,
+            w0: 15.0,
+            hor: 3750.0,
+            ea: 1.875e7,
+        };
+        let count = 4;
+        let meshes = [2, 4, 8, 16, 32];
+        let f: Vec<Vec<f64>> = meshes
+            .iter()
+            .map(|&n| frequencies(&cable, n, true, count))
+            .collect();
+        let reference = &f[meshes.len() - 1];
+        let (c1, c2) = (
+            frequencies(&cable, 64, false, count),
+            frequencies(&cable, 128, false, count),
+        );
+        for mode in 0..count {
+            let errors: Vec<f64> = f[..meshes.len() - 1]
+                .iter()
+                .map(|fi| (fi[mode] / reference[mode] - 1.0).abs())
+                .collect();
+            let errors_text: Vec<String> = errors.iter().map(|e| format!("{e:.2e}")).collect();
+            // the cubic's h⁴ error on 128 elements, estimated from 64 and 128
+            let cubic_err = (c1[mode] - c2[mode]).abs() / 15.0 / c2[mode];
+            let diff = (reference[mode] / c2[mode] - 1.0).abs();
+            println!(
+                "mode {}: {:.10} Hz, quintic errors on {meshes:?}: {errors_text:?}; cubic (128) \
+                 {:.10} Hz, its error ≈ {cubic_err:.1e}, difference {diff:.1e}",
+                mode + 1,
+                reference[mode],
+                c2[mode]
+            );
+            // measured: orders 6.6 to 9.2 from 4 elements on (the cubic's is 4)
+            for w in errors[1..].windows(2) {
+                let order = (w[0] / w[1]).log2();
+                assert!(order > 6.0, "mode {}: {errors:?}, order {order}", mode + 1);
+            }
+            assert!(errors[3] < 1e-10, "mode {}: {errors:?}", mode + 1);
+            // the independent cubic element agrees to within its own error
+            assert!(
+                diff < 2.0 * cubic_err + 1e-12,
+                "mode {}: quintic vs cubic {diff:.2e}, cubic error {cubic_err:.2e}",
+                mode + 1
+            );
+        }
     }
 
     #[test]
