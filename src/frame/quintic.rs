@@ -76,12 +76,35 @@
 //! K_qq − K_qI K_II⁻¹ K_Iq. The numbering and the band of a static solve stay those of the
 //! six nodal unknowns.
 //!
+//! The β are held by the tension and by bending alone (the membrane holds the α): with
+//! EI = 0 an element in compression has no interior equilibrium, and with EI > 0 only up to
+//! a compression of order 40 EI₀/h² (β₁'s bending stiffness 0.8 EI₀/h³ against the
+//! tension's 0.019 N/h). Beyond it [`evaluate`] returns NaN, so a static solve must keep its
+//! iterates in tension (the parabola with u = 0, for one, is shorter than the cable near
+//! midspan).
+//!
 //! ## Dynamics
 //!
 //! About a converged state, [`Linearisation`] gives the uncondensed 11 × 11 tangent and the
 //! consistent mass ([`mass`]), for a dynamic system that keeps the interior unknowns (a
 //! static condensation would leave them at rest in longitudinal and bubble motion, and the
 //! quartic u and quintic w would lose their accuracy).
+//!
+//! ## Accuracy
+//!
+//! Measured in this module's tests on a 100 m span with 5 % sag, EI = 0, EA/H = 5000:
+//!
+//! - the midspan sag against the elastic catenary is off by 5.8·10⁻⁸, 9.3·10⁻¹⁰,
+//!   1.8·10⁻¹¹ and 3.0·10⁻¹³ (relative) on 2, 4, 8 and 16 elements, order 6 (the cubic
+//!   frame element: 7.1·10⁻⁴ to 2.0·10⁻⁷ on the same meshes, order 4). In both elements the
+//!   order is two above that of the strain projection (h⁴ onto cubics, h² onto lines).
+//! - the lowest four in-plane frequencies about that sag converge at orders 6.6 to 9.2,
+//!   within 7·10⁻¹¹ on 16 elements, and agree with the cubic element on 128 elements to
+//!   within that element's own error (≈ 10⁻¹⁰).
+//!
+//! One [`evaluate`] with its tangent costs about 9 µs from the predictor and 6 µs from the
+//! element's previous interior (the cubic frame element's: 1.5 µs); a [`Linearisation`]
+//! 2.7 µs.
 
 use super::{stretch_minus_one, turning_rate, Matrix6, Section, Vector6};
 use crate::element::quintic as taut;
@@ -1282,6 +1305,53 @@ mod tests {
             bad > 1e3 * good.max(1e-16),
             "entries {bad} vs slopes {good}"
         );
+    }
+
+    #[test]
+    fn end_values_are_those_of_the_polynomial_fields() {
+        let (h, q, sec) = sample_state();
+        let r = evaluate(h, &q, &sec, LOAD.0, LOAD.1, false, None);
+        let lin = Linearisation::new(h, &q, &r.interior, &sec);
+        let z = with_interior(&q, &r.interior);
+        // w and u as polynomials in ξ, from the taut quintic's and the hand-written
+        // coefficients; their ξ-derivatives over h and h²
+        let wv = TRANSVERSE.map(|p| z[p]);
+        let w = taut::polynomial(&wv, h);
+        let d = |c: &[f64], xi: f64, order: usize| -> f64 {
+            (0..c.len())
+                .filter(|&m| m >= order)
+                .map(|m| {
+                    let falling: f64 = (0..order).map(|j| (m - j) as f64).product();
+                    c[m] * falling * xi.powi((m - order) as i32)
+                })
+                .sum()
+        };
+        let u_coef = |v: &Vector11| -> Vec<f64> {
+            (0..5)
+                .map(|m| (0..5).map(|k| v[AXIAL[k]] * AXIAL_COEF[k][m]).sum())
+                .collect()
+        };
+        let u = u_coef(&z);
+        for (xi, left) in [(0.0, true), (1.0, false)] {
+            let a = 1.0 + d(&u, xi, 1) / h;
+            let chi = d(&w, xi, 2) / (h * h) / a;
+            let got = lin.end_turning_rate(left);
+            assert!(
+                (got - chi).abs() < 1e-12 * chi.abs(),
+                "{left}: {got} vs {chi}"
+            );
+            let n_end = r.axial_force_ends_n[usize::from(!left)];
+            assert!((lin.axial_force_at_n(xi) - n_end).abs() < 1e-12 * n_end.abs());
+            let dz = direction11();
+            let strain = d(&u_coef(&dz), xi, 1) / h;
+            assert!((lin.end_axial_strain(&dz, left) - strain).abs() < 1e-14);
+        }
+        let mean: f64 = gauss6()
+            .iter()
+            .map(|(xi, wg)| wg * lin.axial_force_at_n(*xi))
+            .sum();
+        assert!((mean - r.axial_force_n).abs() < 1e-12 * r.axial_force_n);
+        assert_eq!(lin.axial_force_n, r.axial_force_n);
     }
 
     #[test]
