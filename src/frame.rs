@@ -99,6 +99,9 @@
 //! the same span's 7.68 Hz in-plane mode).
 //! [`mass`] is the straight-chord case.
 //!
+//! [`quintic`] is the same element on a quintic w and a quartic u, with a cubic membrane
+//! strain.
+//!
 //! Local order of the element's unknowns: (u₁, w₁, θ₁, u₂, w₂, θ₂).
 
 use crate::element;

@@ -51,7 +51,7 @@
 //! to stretch the conductor, so there is no membrane locking however large EA/N. Fewer
 //! conditions would also be free of locking but would give a cruder N: the axial force of a
 //! sagging conductor varies as H/cos φ along the span, which a cubic N per element follows to
-//! O(h⁴), matching the accuracy of the quintic w. Why the element keeps u'' out of χ is
+//! O(h⁴) (the linear N of [`crate::frame`] to O(h²)). Why the element keeps u'' out of χ is
 //! explained in [`crate::frame`]; u here is C⁰ as there.
 //!
 //! ## Quadrature
@@ -380,10 +380,9 @@ fn interior_block(k: &Matrix11) -> [[f64; INTERIOR]; INTERIOR] {
     std::array::from_fn(|i| std::array::from_fn(|j| k[FIRST_INTERIOR + i][FIRST_INTERIOR + j]))
 }
 
-/// The condensation G = −K_II⁻¹ K_Iq (dz_I = G dq), `None` where K_II is not positive
-/// definite.
-fn condensation_of(k: &Matrix11) -> Option<[Vector6; INTERIOR]> {
-    let chol = Cholesky5::new(&interior_block(k))?;
+/// The condensation G = −K_II⁻¹ K_Iq (dz_I = G dq) of the Hessian `k`, with `chol` the
+/// factor of its interior block.
+fn condensation_of(k: &Matrix11, chol: &Cholesky5) -> [Vector6; INTERIOR] {
     let mut g = [[0.0; 6]; INTERIOR];
     for j in 0..6 {
         let col: Interior = std::array::from_fn(|i| -k[FIRST_INTERIOR + i][j]);
@@ -392,7 +391,7 @@ fn condensation_of(k: &Matrix11) -> Option<[Vector6; INTERIOR]> {
             g[i][j] = x[i];
         }
     }
-    Some(g)
+    g
 }
 
 /// Nodal part of the consistent load (N, N m) of a uniform load `q` (N/m per reference
@@ -543,7 +542,7 @@ pub fn evaluate(
                         .sum::<f64>()
             });
             let tangent = tangent.then(|| {
-                let g = condensation_of(k).expect("K_II factored above");
+                let g = condensation_of(k, &chol);
                 std::array::from_fn(|i| {
                     std::array::from_fn(|j| {
                         k[i][j]
@@ -682,7 +681,10 @@ impl Linearisation {
         let z = with_interior(q, interior);
         let f = full(h, &z, sec, true);
         let tangent = f.hess.expect("Hessian asked for");
-        let condensation = condensation_of(&tangent).unwrap_or([[f64::NAN; 6]; INTERIOR]);
+        let condensation = Cholesky5::new(&interior_block(&tangent))
+            .map_or([[f64::NAN; 6]; INTERIOR], |chol| {
+                condensation_of(&tangent, &chol)
+            });
         let ea = sec.axial_rigidity_n;
         let e = f.eps;
         let chord = (z[3] - z[0]) / h;
@@ -1108,6 +1110,23 @@ mod tests {
                 );
             }
         }
+        // the linearisation's condensation: the interior follows dq with no force on it,
+        // and the tangent energy of that motion is the condensed one
+        let lin = Linearisation::new(h, &q, &r.interior, &sec);
+        let dq = direction();
+        let dz: Vector11 = std::array::from_fn(|i| {
+            if i < FIRST_INTERIOR {
+                dq[i]
+            } else {
+                dot6(&lin.condensation[i - FIRST_INTERIOR], &dq)
+            }
+        });
+        for i in FIRST_INTERIOR..LOCAL {
+            let row = dot(&lin.tangent[i], &dz);
+            assert!(row.abs() < 1e-10 * max_abs(&kt), "interior row {i}: {row}");
+        }
+        let condensed: f64 = (0..6).map(|i| dq[i] * dot6(&kt[i], &dq)).sum();
+        assert!((lin.energy(&dz) - condensed).abs() < 1e-10 * condensed.abs());
         // the condensed potential is stationary, and a minimum, in the interior
         let potential = |zi: &Interior| {
             full(h, &with_interior(&q, zi), &sec, false).energy
