@@ -51,7 +51,7 @@
 //! to stretch the conductor, so there is no membrane locking however large EA/N. Fewer
 //! conditions would also be free of locking but would give a cruder N: the axial force of a
 //! sagging conductor varies as H/cos φ along the span, which a cubic N per element follows to
-//! O(h⁴), matching the accuracy of the quintic w. Why the element keeps u'' out of χ is
+//! O(h⁴) (the linear N of [`crate::frame`] to O(h²)). Why the element keeps u'' out of χ is
 //! explained in [`crate::frame`]; u here is C⁰ as there.
 //!
 //! ## Quadrature
@@ -76,12 +76,35 @@
 //! K_qq − K_qI K_II⁻¹ K_Iq. The numbering and the band of a static solve stay those of the
 //! six nodal unknowns.
 //!
+//! The β are held by the tension and by bending alone (the membrane holds the α): with
+//! EI = 0 an element in compression has no interior equilibrium, and with EI > 0 only up to
+//! a compression of order 40 EI₀/h² (β₁'s bending stiffness 0.8 EI₀/h³ against the
+//! tension's 0.019 N/h). Beyond it [`evaluate`] returns NaN, so a static solve must keep its
+//! iterates in tension (the parabola with u = 0, for one, is shorter than the cable near
+//! midspan).
+//!
 //! ## Dynamics
 //!
 //! About a converged state, [`Linearisation`] gives the uncondensed 11 × 11 tangent and the
 //! consistent mass ([`mass`]), for a dynamic system that keeps the interior unknowns (a
 //! static condensation would leave them at rest in longitudinal and bubble motion, and the
 //! quartic u and quintic w would lose their accuracy).
+//!
+//! ## Accuracy
+//!
+//! Measured in this module's tests on a 100 m span with 5 % sag, EI = 0, EA/H = 5000:
+//!
+//! - the midspan sag against the elastic catenary is off by 5.8·10⁻⁸, 9.3·10⁻¹⁰,
+//!   1.8·10⁻¹¹ and 3.0·10⁻¹³ (relative) on 2, 4, 8 and 16 elements, order 6 (the cubic
+//!   frame element: 7.1·10⁻⁴ to 2.0·10⁻⁷ on the same meshes, order 4). In both elements the
+//!   order is two above that of the strain projection (h⁴ onto cubics, h² onto lines).
+//! - the lowest four in-plane frequencies about that sag converge at orders 6.6 to 9.2,
+//!   within 7·10⁻¹¹ on 16 elements, and agree with the cubic element on 128 elements to
+//!   within that element's own error (≈ 10⁻¹⁰).
+//!
+//! One [`evaluate`] with its tangent costs about 9 µs from the predictor and 6 µs from the
+//! element's previous interior (the cubic frame element's: 1.5 µs); a [`Linearisation`]
+//! 2.7 µs.
 
 use super::{stretch_minus_one, turning_rate, Matrix6, Section, Vector6};
 use crate::element::quintic as taut;
@@ -357,10 +380,9 @@ fn interior_block(k: &Matrix11) -> [[f64; INTERIOR]; INTERIOR] {
     std::array::from_fn(|i| std::array::from_fn(|j| k[FIRST_INTERIOR + i][FIRST_INTERIOR + j]))
 }
 
-/// The condensation G = −K_II⁻¹ K_Iq (dz_I = G dq), `None` where K_II is not positive
-/// definite.
-fn condensation_of(k: &Matrix11) -> Option<[Vector6; INTERIOR]> {
-    let chol = Cholesky5::new(&interior_block(k))?;
+/// The condensation G = −K_II⁻¹ K_Iq (dz_I = G dq) of the Hessian `k`, with `chol` the
+/// factor of its interior block.
+fn condensation_of(k: &Matrix11, chol: &Cholesky5) -> [Vector6; INTERIOR] {
     let mut g = [[0.0; 6]; INTERIOR];
     for j in 0..6 {
         let col: Interior = std::array::from_fn(|i| -k[FIRST_INTERIOR + i][j]);
@@ -369,7 +391,7 @@ fn condensation_of(k: &Matrix11) -> Option<[Vector6; INTERIOR]> {
             g[i][j] = x[i];
         }
     }
-    Some(g)
+    g
 }
 
 /// Nodal part of the consistent load (N, N m) of a uniform load `q` (N/m per reference
@@ -520,7 +542,7 @@ pub fn evaluate(
                         .sum::<f64>()
             });
             let tangent = tangent.then(|| {
-                let g = condensation_of(k).expect("K_II factored above");
+                let g = condensation_of(k, &chol);
                 std::array::from_fn(|i| {
                     std::array::from_fn(|j| {
                         k[i][j]
@@ -659,7 +681,10 @@ impl Linearisation {
         let z = with_interior(q, interior);
         let f = full(h, &z, sec, true);
         let tangent = f.hess.expect("Hessian asked for");
-        let condensation = condensation_of(&tangent).unwrap_or([[f64::NAN; 6]; INTERIOR]);
+        let condensation = Cholesky5::new(&interior_block(&tangent))
+            .map_or([[f64::NAN; 6]; INTERIOR], |chol| {
+                condensation_of(&tangent, &chol)
+            });
         let ea = sec.axial_rigidity_n;
         let e = f.eps;
         let chord = (z[3] - z[0]) / h;
@@ -1085,6 +1110,23 @@ mod tests {
                 );
             }
         }
+        // the linearisation's condensation: the interior follows dq with no force on it,
+        // and the tangent energy of that motion is the condensed one
+        let lin = Linearisation::new(h, &q, &r.interior, &sec);
+        let dq = direction();
+        let dz: Vector11 = std::array::from_fn(|i| {
+            if i < FIRST_INTERIOR {
+                dq[i]
+            } else {
+                dot6(&lin.condensation[i - FIRST_INTERIOR], &dq)
+            }
+        });
+        for i in FIRST_INTERIOR..LOCAL {
+            let row = dot(&lin.tangent[i], &dz);
+            assert!(row.abs() < 1e-10 * max_abs(&kt), "interior row {i}: {row}");
+        }
+        let condensed: f64 = (0..6).map(|i| dq[i] * dot6(&kt[i], &dq)).sum();
+        assert!((lin.energy(&dz) - condensed).abs() < 1e-10 * condensed.abs());
         // the condensed potential is stationary, and a minimum, in the interior
         let potential = |zi: &Interior| {
             full(h, &with_interior(&q, zi), &sec, false).energy
@@ -1285,6 +1327,53 @@ mod tests {
     }
 
     #[test]
+    fn end_values_are_those_of_the_polynomial_fields() {
+        let (h, q, sec) = sample_state();
+        let r = evaluate(h, &q, &sec, LOAD.0, LOAD.1, false, None);
+        let lin = Linearisation::new(h, &q, &r.interior, &sec);
+        let z = with_interior(&q, &r.interior);
+        // w and u as polynomials in ξ, from the taut quintic's and the hand-written
+        // coefficients; their ξ-derivatives over h and h²
+        let wv = TRANSVERSE.map(|p| z[p]);
+        let w = taut::polynomial(&wv, h);
+        let d = |c: &[f64], xi: f64, order: usize| -> f64 {
+            (0..c.len())
+                .filter(|&m| m >= order)
+                .map(|m| {
+                    let falling: f64 = (0..order).map(|j| (m - j) as f64).product();
+                    c[m] * falling * xi.powi((m - order) as i32)
+                })
+                .sum()
+        };
+        let u_coef = |v: &Vector11| -> Vec<f64> {
+            (0..5)
+                .map(|m| (0..5).map(|k| v[AXIAL[k]] * AXIAL_COEF[k][m]).sum())
+                .collect()
+        };
+        let u = u_coef(&z);
+        for (xi, left) in [(0.0, true), (1.0, false)] {
+            let a = 1.0 + d(&u, xi, 1) / h;
+            let chi = d(&w, xi, 2) / (h * h) / a;
+            let got = lin.end_turning_rate(left);
+            assert!(
+                (got - chi).abs() < 1e-12 * chi.abs(),
+                "{left}: {got} vs {chi}"
+            );
+            let n_end = r.axial_force_ends_n[usize::from(!left)];
+            assert!((lin.axial_force_at_n(xi) - n_end).abs() < 1e-12 * n_end.abs());
+            let dz = direction11();
+            let strain = d(&u_coef(&dz), xi, 1) / h;
+            assert!((lin.end_axial_strain(&dz, left) - strain).abs() < 1e-14);
+        }
+        let mean: f64 = gauss6()
+            .iter()
+            .map(|(xi, wg)| wg * lin.axial_force_at_n(*xi))
+            .sum();
+        assert!((mean - r.axial_force_n).abs() < 1e-12 * r.axial_force_n);
+        assert_eq!(lin.axial_force_n, r.axial_force_n);
+    }
+
+    #[test]
     fn consistent_loads_are_the_integrals_of_the_shape_functions() {
         let (h, q) = (0.7, 13.0);
         let (nodal, interior) = (uniform_load(h, q), interior_load(h, q));
@@ -1356,9 +1445,9 @@ mod catenary {
     }
 
     /// The equilibrium (u, w, θ) at the `n + 1` nodes of `n` equal elements for the given
-    /// unstretched length, by Newton from the parabola, with the quintic element
-    /// (`quintic`) or the cubic one ([`crate::frame::evaluate`]); and the iterations taken.
-    fn solve(cable: &Cable, n: usize, quintic: bool) -> (Vec<[f64; 3]>, usize) {
+    /// unstretched length, by Newton, with the quintic element (`quintic`, then also each
+    /// element's interior) or the cubic one ([`crate::frame::evaluate`]).
+    fn solve(cable: &Cable, n: usize, quintic: bool) -> (Vec<[f64; 3]>, Vec<Interior>) {
         let sec = cable.section();
         let rho = sec.stretch_ratio();
         let (h, q) = (cable.l / n as f64, cable.w0 * rho);
@@ -1416,12 +1505,8 @@ mod catenary {
             );
             let big = step.iter().fold(0.0f64, |m, s| m.max(s.abs()));
             if big <= 1e-13 * sag {
-                return (
-                    (0..=n)
-                        .map(|i| [x[3 * i], x[3 * i + 1], x[3 * i + 2]])
-                        .collect(),
-                    it,
-                );
+                let nodes = (0..=n).map(|i| [x[3 * i], x[3 * i + 1], x[3 * i + 2]]);
+                return (nodes.collect(), interiors.into_iter().flatten().collect());
             }
         }
         panic!("no convergence in 40 Newton iterations");
@@ -1429,6 +1514,131 @@ mod catenary {
 
     fn tests_solve(a: Vec<Vec<f64>>, b: Vec<f64>) -> Vec<f64> {
         super::tests::solve_dense(a, b)
+    }
+
+    /// Gravitational acceleration of the dynamic check (m/s²).
+    const G: f64 = 9.81;
+
+    /// The lowest `count` in-plane frequencies (Hz) of the cable about its static state on
+    /// `n` elements: the quintic's [`Linearisation::tangent`] and [`mass`] with the interior
+    /// kept, or the cubic's tangent and mass with its bubble, assembled densely and solved
+    /// by [`crate::modal::dense::all_eigenpairs`].
+    fn frequencies(cable: &Cable, n: usize, quintic: bool, count: usize) -> Vec<f64> {
+        use crate::sparse::{Pattern, SymCsc};
+        let (nodes, interiors) = solve(cable, n, quintic);
+        let sec = cable.section();
+        let h = cable.l / n as f64;
+        let mu = cable.w0 * sec.stretch_ratio() / G;
+        let per_element = if quintic { INTERIOR } else { 1 };
+        let dim = 3 * (n + 1) + per_element * n;
+        let mut k = vec![vec![0.0; dim]; dim];
+        let mut m = vec![vec![0.0; dim]; dim];
+        for e in 0..n {
+            let (a, b) = (nodes[e], nodes[e + 1]);
+            let qe = [a[0], a[1], a[2], b[0], b[1], b[2]];
+            let ids: Vec<usize> = (0..6 + per_element)
+                .map(|i| {
+                    if i < 6 {
+                        3 * e + i
+                    } else {
+                        3 * (n + 1) + per_element * e + i - 6
+                    }
+                })
+                .collect();
+            let rows = |x: &[f64]| x.to_vec();
+            let (ke, me): (Vec<Vec<f64>>, Vec<Vec<f64>>) = if quintic {
+                let lin = Linearisation::new(h, &qe, &interiors[e], &sec);
+                let mm = lin.mass(mu);
+                (
+                    lin.tangent.iter().map(|r| rows(r)).collect(),
+                    mm.iter().map(|r| rows(r)).collect(),
+                )
+            } else {
+                let lin = frame::Linearisation::new(h, &qe, &sec);
+                let mm = lin.mass_with_bubble(mu);
+                (
+                    lin.tangent.iter().map(|r| rows(r)).collect(),
+                    mm.iter().map(|r| rows(r)).collect(),
+                )
+            };
+            for (a, &i) in ids.iter().enumerate() {
+                for (b, &j) in ids.iter().enumerate() {
+                    k[i][j] += ke[a][b];
+                    m[i][j] += me[a][b];
+                }
+            }
+        }
+        let free: Vec<usize> = (0..dim)
+            .filter(|&d| ![0, 1, 3 * n, 3 * n + 1].contains(&d))
+            .collect();
+        let nf = free.len();
+        let pattern = std::sync::Arc::new(Pattern::from_pairs(
+            nf,
+            (0..nf).flat_map(|i| (0..=i).map(move |j| (i, j))),
+        ));
+        let (mut ks, mut ms) = (SymCsc::zeros(pattern.clone()), SymCsc::zeros(pattern));
+        for i in 0..nf {
+            for j in 0..=i {
+                ks.add_sym(i, j, k[free[i]][free[j]]);
+                ms.add_sym(i, j, m[free[i]][free[j]]);
+            }
+        }
+        let pairs = crate::modal::dense::all_eigenpairs(&ks, &ms).expect("eigenpairs");
+        pairs
+            .iter()
+            .take(count)
+            .map(|(l, _)| l.sqrt() / (2.0 * std::f64::consts::PI))
+            .collect()
+    }
+
+    #[test]
+    fn in_plane_frequencies_about_the_sag_converge_fast_and_agree_with_the_cubic() {
+        let cable = Cable {
+            l: 100.0,
+            w0: 15.0,
+            hor: 3750.0,
+            ea: 1.875e7,
+        };
+        let count = 4;
+        let meshes = [2, 4, 8, 16, 32];
+        let f: Vec<Vec<f64>> = meshes
+            .iter()
+            .map(|&n| frequencies(&cable, n, true, count))
+            .collect();
+        let reference = &f[meshes.len() - 1];
+        let (c1, c2) = (
+            frequencies(&cable, 64, false, count),
+            frequencies(&cable, 128, false, count),
+        );
+        for mode in 0..count {
+            let errors: Vec<f64> = f[..meshes.len() - 1]
+                .iter()
+                .map(|fi| (fi[mode] / reference[mode] - 1.0).abs())
+                .collect();
+            let errors_text: Vec<String> = errors.iter().map(|e| format!("{e:.2e}")).collect();
+            // the cubic's h⁴ error on 128 elements, estimated from 64 and 128
+            let cubic_err = (c1[mode] - c2[mode]).abs() / 15.0 / c2[mode];
+            let diff = (reference[mode] / c2[mode] - 1.0).abs();
+            println!(
+                "mode {}: {:.10} Hz, quintic errors on {meshes:?}: {errors_text:?}; cubic (128) \
+                 {:.10} Hz, its error ≈ {cubic_err:.1e}, difference {diff:.1e}",
+                mode + 1,
+                reference[mode],
+                c2[mode]
+            );
+            // measured: orders 6.6 to 9.2 from 4 elements on (the cubic's is 4)
+            for w in errors[1..].windows(2) {
+                let order = (w[0] / w[1]).log2();
+                assert!(order > 6.0, "mode {}: {errors:?}, order {order}", mode + 1);
+            }
+            assert!(errors[3] < 1e-10, "mode {}: {errors:?}", mode + 1);
+            // the independent cubic element agrees to within its own error
+            assert!(
+                diff < 2.0 * cubic_err + 1e-12,
+                "mode {}: quintic vs cubic {diff:.2e}, cubic error {cubic_err:.2e}",
+                mode + 1
+            );
+        }
     }
 
     #[test]
