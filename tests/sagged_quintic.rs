@@ -55,6 +55,14 @@ fn explore() {
                 }
             };
             let c = solve(&cable(l, m, h, ea, 0.0, "pinned", Kind::Cubic), n);
+            if n == 8 && r > 0.02 {
+                for rec in q.history.iter().take(40) {
+                    println!(
+                        "  λ {:.4} it {} res {:.2e} step {}",
+                        rec.load_factor, rec.iteration, rec.residual, rec.step_length
+                    );
+                }
+            }
             println!(
                 "r {r} n {n}: quintic {:.3e} cubic {:.3e}  iters {} {}",
                 rel(q.midspan_sag_m(), elastic),
@@ -70,11 +78,19 @@ fn explore() {
         for ends in ["pinned", "clamped"] {
             let reference = frequencies(&cable(l, m, h, ea, ei, ends, Kind::Cubic), 1280, 12);
             let refq = frequencies(&cable(l, m, h, ea, ei, ends, Kind::Quintic), 160, 12);
-            let d: f64 = reference.iter().zip(&refq).map(|(a, b)| rel(*a, *b)).fold(0.0, f64::max);
+            let d: f64 = reference
+                .iter()
+                .zip(&refq)
+                .map(|(a, b)| rel(*a, *b))
+                .fold(0.0, f64::max);
             println!("r {r} {ends}: cubic 1280 vs quintic 160: {d:.2e}");
             for n in [5, 10, 20, 40] {
                 let f = frequencies(&cable(l, m, h, ea, ei, ends, Kind::Quintic), n, 12);
-                let e: Vec<String> = f.iter().zip(&refq).map(|(a, b)| format!("{:.1e}", rel(*a, *b))).collect();
+                let e: Vec<String> = f
+                    .iter()
+                    .zip(&refq)
+                    .map(|(a, b)| format!("{:.1e}", rel(*a, *b)))
+                    .collect();
                 println!("  n {n}: {}", e.join(" "));
             }
         }

@@ -186,7 +186,8 @@ fn sagged(model: &Model, mesh: Mesh, state: &StaticState) -> System {
             }
             element::Kind::Quintic => {
                 // every interior unknown kept, in the mass as in the stiffness
-                let lin = frame::quintic::Linearisation::new(h, &q, &state.element_interior[e], &sec);
+                let lin =
+                    frame::quintic::Linearisation::new(h, &q, &state.element_interior[e], &sec);
                 let d = dofs.frame_dofs_quintic(e);
                 let mb = lin.mass(mu);
                 scatter::add_blocks(&mut f.k, &mut f.m, &d, &lin.tangent, &mb);

@@ -135,7 +135,9 @@ impl DofMap {
             Fields::Taut if self.interior.is_empty() => self.element_dofs(e).to_vec(),
             Fields::Taut => self.local_dofs(e).to_vec(),
             Fields::Sagged if self.bubble.is_empty() => self.frame_dofs(e).to_vec(),
-            Fields::Sagged if self.element == Kind::Cubic => self.frame_dofs_with_bubble(e).to_vec(),
+            Fields::Sagged if self.element == Kind::Cubic => {
+                self.frame_dofs_with_bubble(e).to_vec()
+            }
             Fields::Sagged => self.frame_dofs_quintic(e).to_vec(),
         }
     }

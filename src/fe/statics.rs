@@ -333,6 +333,7 @@ pub fn static_mesh(model: &Model) -> MeshChoice {
 }
 
 /// The static problem on one mesh.
+#[derive(Clone)]
 struct Problem<'a> {
     mesh: &'a Mesh,
     dofs: DofMap,
@@ -369,8 +370,6 @@ struct ElementState {
     mean_stretch: f64,
     /// The interior at equilibrium, in the order of [`StaticState::element_interior`].
     interior: [f64; 5],
-    /// The quintic's condensation dz_I = G dq, with the tangent.
-    condensation: Option<[Vector6; 5]>,
 }
 
 /// Residual, its derivatives and scales at one state. The constraint is the right end's
@@ -384,9 +383,6 @@ struct Evaluation {
     max_axial_force: f64,
     /// Each quintic element's interior at equilibrium (empty on the cubic).
     interiors: Vec<[f64; 5]>,
-    /// With the tangent, each quintic element's condensation dz_I = G dq (empty on the
-    /// cubic).
-    condensation: Vec<[Vector6; 5]>,
 }
 
 impl Problem<'_> {
@@ -450,7 +446,6 @@ impl Problem<'_> {
                     axial_force_n: r.axial_force_n,
                     mean_stretch: r.mean_stretch,
                     interior: [r.bubble_m, 0.0, 0.0, 0.0, 0.0],
-                    condensation: None,
                 }
             }
             element::Kind::Quintic => {
@@ -464,7 +459,6 @@ impl Problem<'_> {
                     axial_force_n: r.axial_force_n,
                     mean_stretch: r.mean_stretch,
                     interior: r.interior,
-                    condensation: r.condensation,
                 }
             }
         }
@@ -481,7 +475,6 @@ impl Problem<'_> {
     ) -> Evaluation {
         let quintic = self.kind == element::Kind::Quintic;
         let mut interiors = Vec::with_capacity(if quintic { self.mesh.elements() } else { 0 });
-        let mut condensation = Vec::new();
         let n = self.dofs.len;
         let ext = self.external(delta, lambda);
         let mut r = vec![0.0; n];
@@ -495,7 +488,6 @@ impl Problem<'_> {
             max_axial = max_axial.max(resp.axial_force_n.abs());
             if quintic {
                 interiors.push(resp.interior);
-                condensation.extend(resp.condensation);
             }
             let load_rho = frame::uniform_load(h, q_rho);
             let d = frame_dofs(&self.dofs, e);
@@ -528,7 +520,6 @@ impl Problem<'_> {
             constraint: nodal[self.mesh.x.len() - 1][0],
             max_axial_force: max_axial,
             interiors,
-            condensation,
         }
     }
 }
@@ -621,73 +612,53 @@ pub fn solve(
     let mut nodal = vec![[0.0; 3]; nodes];
     let mut delta = delta0;
     let mut history = Vec::new();
-    let (mut done, mut increment) = (0.0f64, 1.0f64);
-    let (mut steps, mut cuts, mut iterations) = (0usize, 0usize, 0usize);
-    while done < 1.0 {
-        let target = (done + increment).min(1.0);
-        let (saved_nodal, saved_delta) = (nodal.clone(), delta);
-        if done == 0.0 {
-            predict(&problem, &mut nodal, &mut delta, target)?;
-        }
-        match newton(
+    let mut iterations = 0usize;
+    let steps = match problem.kind {
+        element::Kind::Cubic => load_steps(
             &problem,
             &mut nodal,
             &mut delta,
-            target,
             load_scale,
             settings,
             &mut history,
             &mut iterations,
-        ) {
-            Ok(()) if iterations >= settings.max_total_iterations && target < 1.0 => {
-                return Err(SolveError::no_convergence(format!(
-                    "static equilibrium under gravity did not converge within {} Newton iterations in all: \
-                     stopped at {target:.4} of the weight after {} load steps",
-                    settings.max_total_iterations,
-                    steps + 1
-                )));
-            }
-            Ok(()) => {
-                done = target;
-                steps += 1;
-            }
-            Err(why) if iterations >= settings.max_total_iterations => {
-                return Err(SolveError::no_convergence(format!(
-                    "static equilibrium under gravity did not converge within {} Newton iterations in all: \
-                     stopped at {done:.4} of the weight after {steps} load steps; last failure: {why}",
-                    settings.max_total_iterations
-                )));
-            }
-            Err(why) => {
-                nodal = saved_nodal;
-                delta = saved_delta;
-                cuts += 1;
-                if cuts > settings.max_step_cuts {
-                    return Err(SolveError::no_convergence(format!(
-                        "static equilibrium under gravity did not converge: Newton–Raphson with a backtracking line search, \
-                         gravity applied in load steps halved {} times down to an increment of {:.3e} of the full weight, \
-                         stopped at {:.4} of the weight after {} iterations; last failure: {}; residuals of the last step: {}",
-                        settings.max_step_cuts,
-                        increment,
-                        done,
-                        iterations,
-                        why,
-                        history
-                            .iter()
-                            .rev()
-                            .take_while(|r| r.load_factor == target)
-                            .collect::<Vec<_>>()
-                            .iter()
-                            .rev()
-                            .map(|r| format!("{:.2e}", r.residual))
-                            .collect::<Vec<_>>()
-                            .join(" ")
-                    )));
-                }
-                increment *= 0.5;
-            }
+        )?,
+        element::Kind::Quintic => {
+            // the cubic frame element's equilibrium on the same mesh first (its Newton is
+            // robust from the straight chord, and its state is within its discretisation
+            // error of the quintic's), then the quintic's Newton from there at full weight
+            let cubic = Problem {
+                kind: element::Kind::Cubic,
+                ..problem.clone()
+            };
+            let steps = load_steps(
+                &cubic,
+                &mut nodal,
+                &mut delta,
+                load_scale,
+                settings,
+                &mut history,
+                &mut iterations,
+            )?;
+            newton(
+                &problem,
+                &mut nodal,
+                &mut delta,
+                1.0,
+                load_scale,
+                settings,
+                &mut history,
+                &mut iterations,
+            )
+            .map_err(|why| {
+                SolveError::no_convergence(format!(
+                    "static equilibrium under gravity did not converge on the quintic frame elements \
+                     from the cubic's equilibrium on the same mesh: {why}"
+                ))
+            })?;
+            steps
         }
-    }
+    };
     // the final state's bookkeeping
     let sec = problem.section(delta);
     let ext = problem.external(delta, 1.0);
@@ -747,6 +718,82 @@ pub fn solve(
     })
 }
 
+/// Applies the weight in load steps from the unloaded span (`nodal` zero, `delta` the
+/// straight chord's): each step by Newton from the last converged state, halved on
+/// failure. Returns the number of load steps that converged.
+#[allow(clippy::too_many_arguments)]
+fn load_steps(
+    problem: &Problem<'_>,
+    nodal: &mut [[f64; 3]],
+    delta: &mut f64,
+    load_scale: f64,
+    settings: &StaticSettings,
+    history: &mut Vec<NewtonRecord>,
+    iterations: &mut usize,
+) -> Result<usize, SolveError> {
+    let (mut done, mut increment) = (0.0f64, 1.0f64);
+    let (mut steps, mut cuts) = (0usize, 0usize);
+    while done < 1.0 {
+        let target = (done + increment).min(1.0);
+        let (saved_nodal, saved_delta) = (nodal.to_vec(), *delta);
+        if done == 0.0 {
+            predict(problem, nodal, delta, target)?;
+        }
+        match newton(
+            problem, nodal, delta, target, load_scale, settings, history, iterations,
+        ) {
+            Ok(()) if *iterations >= settings.max_total_iterations && target < 1.0 => {
+                return Err(SolveError::no_convergence(format!(
+                    "static equilibrium under gravity did not converge within {} Newton iterations in all: \
+                     stopped at {target:.4} of the weight after {} load steps",
+                    settings.max_total_iterations,
+                    steps + 1
+                )));
+            }
+            Ok(()) => {
+                done = target;
+                steps += 1;
+            }
+            Err(why) if *iterations >= settings.max_total_iterations => {
+                return Err(SolveError::no_convergence(format!(
+                    "static equilibrium under gravity did not converge within {} Newton iterations in all: \
+                     stopped at {done:.4} of the weight after {steps} load steps; last failure: {why}",
+                    settings.max_total_iterations
+                )));
+            }
+            Err(why) => {
+                nodal.copy_from_slice(&saved_nodal);
+                *delta = saved_delta;
+                cuts += 1;
+                if cuts > settings.max_step_cuts {
+                    return Err(SolveError::no_convergence(format!(
+                        "static equilibrium under gravity did not converge: Newton–Raphson with a backtracking line search, \
+                         gravity applied in load steps halved {} times down to an increment of {:.3e} of the full weight, \
+                         stopped at {:.4} of the weight after {} iterations; last failure: {}; residuals of the last step: {}",
+                        settings.max_step_cuts,
+                        increment,
+                        done,
+                        *iterations,
+                        why,
+                        history
+                            .iter()
+                            .rev()
+                            .take_while(|r| r.load_factor == target)
+                            .collect::<Vec<_>>()
+                            .iter()
+                            .rev()
+                            .map(|r| format!("{:.2e}", r.residual))
+                            .collect::<Vec<_>>()
+                            .join(" ")
+                    )));
+                }
+                increment *= 0.5;
+            }
+        }
+    }
+    Ok(steps)
+}
+
 /// The first guess from the straight chord at load factor `lambda`.
 ///
 /// On the straight chord the tangent cannot see that sagging lengthens the conductor
@@ -771,7 +818,7 @@ fn predict(
     })?;
     let mut dq: Vec<f64> = ev.residual.iter().map(|v| -v).collect();
     f.solve_in_place(&mut dq);
-    let mut trial = updated(p, nodal, None, &dq, 1.0, false).0;
+    let mut trial = updated(p, nodal, &dq, 1.0, false);
     // slopes of the predicted sag at each element's Gauss points
     let gp = frame::gauss4();
     let slopes: Vec<[f64; 4]> = (0..p.mesh.elements())
@@ -940,10 +987,12 @@ fn newton(
         let mut alpha = 1.0;
         let mut accepted = None;
         for _ in 0..12 {
-            let (trial_nodal, predicted) = updated(p, nodal, Some(&ev), &dq, alpha, true);
+            let trial_nodal = updated(p, nodal, &dq, alpha, true);
             let trial_delta = *delta + alpha * drho;
             if trial_delta > -1.0 {
-                let tv = p.evaluate(&trial_nodal, predicted.as_deref(), trial_delta, lambda, false);
+                // the interior of the state the step starts from is the trial's start
+                let start = (!ev.interiors.is_empty()).then_some(&ev.interiors[..]);
+                let tv = p.evaluate(&trial_nodal, start, trial_delta, lambda, false);
                 let phi = merit(&tv);
                 if phi.is_finite() && phi <= (1.0 - 1e-4 * alpha) * phi0 {
                     accepted = Some((trial_nodal, trial_delta, tv.interiors));
@@ -992,11 +1041,10 @@ fn round_off_floor(p: &Problem<'_>, nodal: &[[f64; 3]], max_axial: f64) -> f64 {
 
 /// The state after a step α·dq. With `consistent`, u is not moved linearly but rebuilt
 /// from the left support so that every element's mean stretch is the step's linear
-/// prediction s̄ + α ∇s̄·dq exactly. On the quintic the prediction is the condensed
-/// element's: its interior follows the step as dz_I = α G dq (the condensation of `at`, the
-/// evaluation at the state the step starts from, with its tangent), the mean stretch is
-/// that of the whole element with its interior, and u' is rebuilt with the interior held
-/// at that prediction, which is returned as the next evaluation's start.
+/// prediction s̄ + α ∇s̄·dq exactly. The stretch is that of the nodal Hermite field with
+/// the interior at rest, on either element: what the step must not do is stretch every
+/// element by ½δw'² times EA, and the interior (condensed in each evaluation) moves the
+/// mean stretch only at the next order.
 ///
 /// A transverse step δw lengthens an element to second order, by ½δw'²; with EA/H ≈ 10⁴
 /// to 10⁷ that alone changes the tension by EA·½δw'², many times H for the shape
@@ -1006,11 +1054,10 @@ fn round_off_floor(p: &Problem<'_>, nodal: &[[f64; 3]], max_axial: f64) -> f64 {
 fn updated(
     p: &Problem<'_>,
     nodal: &[[f64; 3]],
-    at: Option<&Evaluation>,
     dq: &[f64],
     alpha: f64,
     consistent: bool,
-) -> (Vec<[f64; 3]>, Option<Vec<[f64; 5]>>) {
+) -> Vec<[f64; 3]> {
     let mut out = nodal.to_vec();
     for (i, n) in out.iter_mut().enumerate() {
         for (c, dof) in [p.dofs.u[i], p.dofs.w[i], p.dofs.theta[i]]
@@ -1021,30 +1068,6 @@ fn updated(
                 n[c] += alpha * dq[d];
             }
         }
-    }
-    let quintic = at.filter(|ev| !ev.condensation.is_empty());
-    if consistent && quintic.is_some() {
-        let ev = quintic.expect("checked");
-        let mut predicted = Vec::with_capacity(p.mesh.elements());
-        let mut u = out[0][0];
-        for e in 0..p.mesh.elements() {
-            let h = p.mesh.element_length(e);
-            let z0 = ev.interiors[e];
-            let (s0, grad) = frame::quintic::mean_stretch(h, &p.local(nodal, e), &z0);
-            let d = frame_dofs(&p.dofs, e);
-            let step: Vector6 = d.map(|k| k.map_or(0.0, |k| alpha * dq[k]));
-            let g = &ev.condensation[e];
-            let dz: [f64; 5] =
-                std::array::from_fn(|i| g[i].iter().zip(&step).map(|(a, b)| a * b).sum());
-            let ds: f64 = (0..6).map(|i| grad[i] * step[i]).sum::<f64>()
-                + (0..5).map(|i| grad[6 + i] * dz[i]).sum::<f64>();
-            let z: [f64; 5] = std::array::from_fn(|i| z0[i] + dz[i]);
-            let up = frame::quintic::axial_strain_for_stretch(h, &p.local(&out, e), &z, s0 + ds);
-            u += h * up;
-            out[e + 1][0] = u;
-            predicted.push(z);
-        }
-        return (out, Some(predicted));
     }
     if consistent {
         let mut u = out[0][0];
@@ -1060,7 +1083,7 @@ fn updated(
             out[e + 1][0] = u;
         }
     }
-    (out, None)
+    out
 }
 
 /// w(ξ) = c₀ + c₁ξ + c₂ξ² + c₃ξ³ of element `e` from its nodal (w, θ).

@@ -477,13 +477,40 @@ fn at_interior_equilibrium(
     // round-off (a stress-free element has no energy scale of its own)
     let floor =
         1e-30 * (sec.axial_rigidity_n * h + sec.flexural_rigidity_nm2 / (sec.stretch_ratio() * h));
+    // Π(z_I) = U − l_I·z_I, which the interior minimises where the element is in tension
+    let potential = |z: &Interior| -> f64 {
+        let f = full(h, &with_interior(q, z), sec, false);
+        f.energy - z.iter().zip(load).map(|(a, b)| a * b).sum::<f64>()
+    };
     let mut converged = false;
+    let mut pi = potential(&zi);
     for _ in 0..MAX_NEWTON {
         let f = full(h, &with_interior(q, &zi), sec, true);
         let k = f.hess.as_ref().expect("Hessian asked for");
-        let kii = interior_block(k);
+        let mut kii = interior_block(k);
         let g: Interior = std::array::from_fn(|i| f.grad[FIRST_INTERIOR + i] - load[i]);
-        let Some(chol) = Cholesky5::new(&kii).filter(|_| g.iter().all(|x| x.is_finite())) else {
+        if !g.iter().all(|x| x.is_finite()) || !pi.is_finite() {
+            break;
+        }
+        // far from the equilibrium a part of the element can be in compression and K_II
+        // indefinite: the step is then taken on K_II + μ·diag(K_II) (Levenberg–Marquardt),
+        // μ raised until that is definite
+        let scale: [f64; INTERIOR] = std::array::from_fn(|i| kii[i][i].abs());
+        let mut mu = 0.0;
+        let chol = loop {
+            if let Some(c) = Cholesky5::new(&kii) {
+                break Some(c);
+            }
+            let next = if mu == 0.0 { 1e-8 } else { 10.0 * mu };
+            if next > 1e8 {
+                break None;
+            }
+            for i in 0..INTERIOR {
+                kii[i][i] += (next - mu) * scale[i].max(f64::MIN_POSITIVE);
+            }
+            mu = next;
+        };
+        let Some(chol) = chol else {
             break;
         };
         let step = chol.solve(&g);
@@ -491,11 +518,39 @@ fn at_interior_equilibrium(
         let kz: f64 = (0..INTERIOR)
             .map(|i| zi[i] * (0..INTERIOR).map(|j| kii[i][j] * zi[j]).sum::<f64>())
             .sum();
-        for i in 0..INTERIOR {
-            zi[i] -= step[i];
-        }
-        if decrement <= 1e-16 * (kz + f.energy) + floor {
+        if mu == 0.0 && decrement <= 1e-16 * (kz + f.energy) + floor {
+            // a full step this small is the last: the residual after it is round-off
+            for i in 0..INTERIOR {
+                zi[i] -= step[i];
+            }
             converged = true;
+            break;
+        }
+        if mu == 0.0 && decrement <= 1e-8 * (kz + f.energy) {
+            // in Newton's quadratic range, where Π changes by less than its round-off
+            for i in 0..INTERIOR {
+                zi[i] -= step[i];
+            }
+            pi = potential(&zi);
+            continue;
+        }
+        // backtrack until Π decreases (a full Newton step near the equilibrium)
+        let mut t = 1.0;
+        let mut accepted = false;
+        for _ in 0..40 {
+            let trial: Interior = std::array::from_fn(|i| zi[i] - t * step[i]);
+            let p = potential(&trial);
+            if p.is_finite() && p <= pi {
+                zi = trial;
+                pi = p;
+                accepted = true;
+                break;
+            }
+            t *= 0.5;
+        }
+        if !accepted {
+            // no decrease along a descent direction: Π is at its round-off floor
+            converged = mu == 0.0;
             break;
         }
     }
