@@ -194,11 +194,11 @@ impl Rates {
     }
 }
 
-/// The element `model`'s transverse field is discretised with: on the taut span, its
-/// `[mesh] element`, and for `"auto"` (the default) the quintic wherever its error estimate
-/// is derived ([`crate::model::quintic_refusal`] gives none), the cubic elsewhere; on the
-/// sagged span the cubic, whose frame element interpolates w as the cubic does (a
-/// `[gravity]` model refuses an explicit quintic, but a model changed in code may carry both).
+/// The element `model`'s transverse field is discretised with: its `[mesh] element`, and
+/// for `"auto"` (the default) the quintic wherever its error estimate is derived
+/// ([`crate::model::quintic_refusal`] gives none), the cubic elsewhere. On a `[gravity]`
+/// span the choice is that of the frame element, [`crate::frame`] (Hermite cubic w) or
+/// [`crate::frame::quintic`] (quintic w, quartic u).
 pub fn element_of(model: &Model) -> Kind {
     match model.mesh.element {
         Some(kind) => kind,
@@ -227,9 +227,13 @@ pub fn estimated_relative_error_of(kind: Kind, k: f64, h: f64, t: f64, ei: f64) 
     0.5 * (bend * r.bending * kh.powi(r.order) + tens * r.tension * kh.powi(r.order + 2)) / total
 }
 
-/// Constant of the sag part of the sagged element's error model (calibrated, see
-/// [`bulk_error`] and tests/statics.rs).
+/// Constant of the sag part of the sagged cubic frame element's error model (calibrated,
+/// see [`bulk_error`] and tests/statics.rs).
 pub const ERROR_CONSTANT_SAG: f64 = 6.0e-3;
+
+/// Constant of the sag part of the sagged quintic frame element's error model (calibrated,
+/// see [`bulk_error`] and tests/sagged_quintic.rs).
+pub const QUINTIC_ERROR_CONSTANT_SAG: f64 = 3.0e-5;
 
 /// Estimated relative error of an in-plane frequency of the sagged span `model` (which
 /// may have `[gravity]`) for a wave of wavenumber `k` (rad/m) on elements of length `h` (m).
@@ -247,6 +251,12 @@ pub const ERROR_CONSTANT_SAG: f64 = 6.0e-3;
 /// converged references from 0.1 % to 5 % sag, with EI = 0 (where the taut part falls as
 /// h⁶ and this term decides; measured 2.8·10⁻³ to 3.8·10⁻³ for modes 1 to 12) and with
 /// bending (up to 5.9·10⁻³ on mode 1 at 5 % sag).
+///
+/// On the quintic frame element ([`crate::frame::quintic`]) the axial force is cubic in each
+/// element and follows H/cos φ to O(h⁴), and the term is C_sag,5 (8d/L)² (kh)² (h/L)⁴ with
+/// C_sag,5 = 3·10⁻⁵: twice the largest constant measured against converged references
+/// (the quintic on 192 elements) from 0.1 % to 5 % sag with EI = 0, 2.7·10⁻⁶ to 1.5·10⁻⁵
+/// on the low modes where the term decides (tests/sagged_quintic.rs).
 pub fn bulk_error(model: &Model, k: f64, h: f64) -> f64 {
     let c = &model.conductor;
     let taut = estimated_relative_error_of(
@@ -261,7 +271,11 @@ pub fn bulk_error(model: &Model, k: f64, h: f64) -> f64 {
         Some(g) => {
             // slope of the parabola at the supports, 8d/L with d = m g L²/8H
             let slope = c.mass_per_length_kg_m * g.g_m_s2 * c.length_m / c.tension_n;
-            taut + ERROR_CONSTANT_SAG * slope * slope * (k * h).powi(2) * (h / c.length_m).powi(2)
+            let sag = match element_of(model) {
+                Kind::Cubic => ERROR_CONSTANT_SAG * (h / c.length_m).powi(2),
+                Kind::Quintic => QUINTIC_ERROR_CONSTANT_SAG * (h / c.length_m).powi(4),
+            };
+            taut + sag * slope * slope * (k * h).powi(2)
         }
     }
 }

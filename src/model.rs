@@ -531,9 +531,9 @@ pub fn quintic_requirements(model: &Model) -> Result<(), InputError> {
     }
 }
 
-/// Why `model` cannot use the quintic element, or `None` where it can: the quintic is for
-/// the taut span only, and its error estimate covers clamps and devices on the nodes, not
-/// (yet) Stockbridge clamps or devices off the nodes.
+/// Why `model` cannot use the quintic element, or `None` where it can: its error estimate
+/// (taut, and sagged with [`crate::frame::quintic`]) covers clamps and devices on the nodes,
+/// not (yet) Stockbridge clamps or devices off the nodes.
 pub fn quintic_refusal(model: &Model) -> Option<&'static str> {
     if !model.stockbridges.is_empty() {
         return Some(

@@ -241,7 +241,6 @@ fn element_key_input_errors() {
     let cases = [
         ("[mesh]\nelement = \"quartic\"\n", "unknown element \"quartic\""),
         ("[mesh]\nelement = 5\n", ""),
-        ("[mesh]\nelement = \"quintic\"\n[gravity]\ng = 9.81\n", "[gravity]"),
         (
             "[mesh]\nelement = \"quintic\"\nalign_to_devices = false\n\
              [[attachments]]\nposition = 2.0\nmass = 0.4\n",
@@ -317,26 +316,25 @@ fn the_element_option_overrides_the_file_and_is_checked_against_the_model() {
         mesh_line.contains("quintic Hermite elements"),
         "{mesh_line}"
     );
-    // a name that is no element, and the quintic on a sagged model: one line, exit 2
-    for (args, why) in [
-        (
-            vec!["modes", "models/bench-final.toml", "--element", "quartic"],
-            "expected auto, cubic or quintic",
-        ),
-        (
-            vec![
-                "modes",
-                "models/bench-final-gravity.toml",
-                "--element",
-                "quintic",
-            ],
-            "[gravity]",
-        ),
-    ] {
-        let (code, _, err) = spanfe(&args);
-        assert_eq!(code, 2, "{args:?}: {err}");
-        let line = err.trim();
-        assert_eq!(line.lines().count(), 1, "{line}");
-        assert!(line.contains("--element") && line.contains(why), "{line}");
-    }
+    // the quintic on a sagged model is its frame element (tests/sagged_quintic.rs)
+    let (code, out, err) = spanfe(&[
+        "modes",
+        "models/bench-final-gravity.toml",
+        "--count",
+        "5",
+        "--element",
+        "quintic",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let mesh_line = out.lines().find(|l| l.starts_with("mesh: ")).unwrap();
+    assert!(mesh_line.contains("quintic"), "{mesh_line}");
+    // a name that is no element: one line, exit 2
+    let (code, _, err) = spanfe(&["modes", "models/bench-final.toml", "--element", "quartic"]);
+    assert_eq!(code, 2, "{err}");
+    let line = err.trim();
+    assert_eq!(line.lines().count(), 1, "{line}");
+    assert!(
+        line.contains("--element") && line.contains("expected auto, cubic or quintic"),
+        "{line}"
+    );
 }

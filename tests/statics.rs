@@ -23,6 +23,10 @@ fn cable(l: f64, m: f64, h: f64, ea: f64, ei: f64, g: f64, ends: &str, extra: &s
     ))
 }
 
+/// The `[mesh]` line of a test that measures the cubic frame element itself (its orders and
+/// constants; the quintic's are in tests/sagged_quintic.rs).
+const CUBIC: &str = "[mesh]\nelement = \"cubic\"\n";
+
 fn solve(model: &Model, elements: usize) -> statics::StaticState {
     let mesh = Mesh::with_breakpoints(
         model.conductor.length_m,
@@ -39,7 +43,7 @@ fn midspan_sag_is_the_elastic_catenary_from_0_1_to_5_percent_sag() {
     println!("sag/span   FE sag [m]      vs elastic cat.  vs catenary  vs parabola");
     for r in [0.001, 0.002, 0.005, 0.01, 0.02, 0.05] {
         let h = m * g * l / (8.0 * r);
-        let state = solve(&cable(l, m, h, ea, 0.0, g, "pinned", ""), 400);
+        let state = solve(&cable(l, m, h, ea, 0.0, g, "pinned", CUBIC), 400);
         let fe = state.midspan_sag_m();
         let w0 = m * (1.0 + h / ea) * g; // weight per unstretched length
         let (elastic, l0) = closed_form::elastic_catenary(w0, l, h, ea);
@@ -65,9 +69,10 @@ fn midspan_sag_is_the_elastic_catenary_from_0_1_to_5_percent_sag() {
         let t_mid = state.at_horizontal(0.5 * l).tension_n;
         assert!(t_end > t_mid && rel(t_mid, h) < 1e-3 && t_end < h * 1.02);
     }
-    // fourth-order convergence to the exact curve (a linear axial force per element)
+    // fourth-order convergence to the exact curve (a linear axial force per element; the
+    // quintic frame element's, h⁶, is in tests/sagged_quintic.rs)
     let h = m * g * l / (8.0 * 0.05);
-    let model = cable(l, m, h, ea, 0.0, g, "pinned", "");
+    let model = cable(l, m, h, ea, 0.0, g, "pinned", CUBIC);
     let (elastic, _) = closed_form::elastic_catenary(m * (1.0 + h / ea) * g, l, h, ea);
     let errors: Vec<f64> = [25, 50, 100]
         .iter()
@@ -280,8 +285,8 @@ fn vanishing_sag_recovers_the_taut_frequencies_and_a_stiff_conductor_the_inexten
     let sagged = cable(l, m, h, 1.1563e7, ei, 1e-6, "pinned", extra);
     let mut taut = sagged.clone();
     taut.gravity = None;
-    // the sagged span's transverse field is the cubic's: compare like with like
-    taut.mesh.element = Some(spanfe::element::Kind::Cubic);
+    // the sagged span's transverse field is its frame element's: compare like with like
+    taut.mesh.element = Some(spanfe::mesh::element_of(&sagged));
     let fs: Vec<f64> = in_plane_modes(&sagged, 6).iter().map(|p| p.0).collect();
     let ft: Vec<f64> = in_plane_modes(&taut, 6).iter().map(|p| p.0).collect();
     for (a, b) in fs.iter().zip(&ft) {
@@ -368,9 +373,14 @@ fn the_sagged_system_has_no_rigid_body_mode_and_both_solvers_agree() {
         let mesh = Mesh::with_breakpoints(50.0, &[20.0], 30);
         let (sys, _) = spanfe::fe::discretise_with_state(&model, mesh).unwrap();
         assert!(!sys.dofs.u.is_empty());
-        // the band the numbering promises: (u, w, θ) per node and the element's axial
-        // bubble, plus the absorber
-        assert!(sys.k.pattern().half_bandwidth() <= 7);
+        // the band the numbering promises: (u, w, θ) per node and the element's interior
+        // (the cubic's axial bubble; the quintic's three axial and two transverse
+        // bubbles), plus the absorber
+        let band = match sys.dofs.element {
+            spanfe::element::Kind::Cubic => 7,
+            spanfe::element::Kind::Quintic => 11,
+        };
+        assert!(sys.k.pattern().half_bandwidth() <= band);
         let dense = modal::solve(
             &sys,
             Request::Lowest(8),
@@ -730,13 +740,14 @@ fn bench_at_sag(r: f64, ei: f64, extra: &str) -> Model {
 
 #[test]
 fn sagged_in_plane_frequencies_converge_at_fourth_order() {
+    // the cubic frame element (the quintic's orders: tests/sagged_quintic.rs)
     // observed order log₂(e_h/e_{h/2}) of the lowest 12 modes on 80 and 160 elements
     // against 1280; errors below 1e-11 are left out (the reference's own error is
     // ≈ 1e-14, the eigensolver's ≈ 1e-12)
     println!("EI [N m²]  sag     orders (modes 1–12)");
     for ei in [0.0, 149.857] {
         for r in [0.01, 0.05] {
-            let model = bench_at_sag(r, ei, "");
+            let model = bench_at_sag(r, ei, CUBIC);
             let reference = sagged_frequencies(&model, 1280, 12);
             let coarse = sagged_frequencies(&model, 80, 12);
             let fine = sagged_frequencies(&model, 160, 12);
@@ -780,38 +791,46 @@ fn sagged_in_plane_frequencies_converge_at_fourth_order() {
 fn sagged_error_estimate_bounds_the_actual_error_on_automatic_meshes() {
     // automatic mesh for the lowest 12 in-plane modes at the default tolerance 1e-7;
     // reference: 1280 uniform elements (errors ≲ 1e-11, from the order test's rates)
-    println!("EI [N m²]  sag      elements  printed est.  worst actual  worst actual/est.");
-    for ei in [0.0, 149.857] {
-        for r in [0.001, 0.01, 0.03, 0.05] {
-            let model = bench_at_sag(r, ei, "");
-            let table = modal_table::analyse(&model, Request::Lowest(12), &Settings::default())
-                .unwrap_or_else(|e| panic!("{e}"));
-            let reference = sagged_frequencies(&model, 1280, 12);
-            let mut worst: f64 = 0.0;
-            let mut worst_ratio: f64 = 0.0;
-            for (row, f) in table.rows.iter().zip(&reference) {
-                let actual = rel(row.frequency_hz, *f);
-                worst = worst.max(actual);
-                worst_ratio = worst_ratio.max(actual / row.estimated_error);
-                assert!(
-                    actual <= 2.0 * row.estimated_error,
-                    "EI {ei}, sag {r}, mode {}: actual {actual:.2e} vs estimate {:.2e}",
+    // the quintic's reference is its own on 320 elements (errors ≲ 1e-13); an error below
+    // 1e-12 is the eigensolver's and the reference's round-off, not the mesh's
+    println!(
+        "element  EI [N m²]  sag      elements  printed est.  worst actual  worst actual/est."
+    );
+    for (element, reference_elements) in [("cubic", 1280), ("quintic", 320)] {
+        for ei in [0.0, 149.857] {
+            for r in [0.001, 0.01, 0.03, 0.05] {
+                let model = bench_at_sag(r, ei, &format!("[mesh]\nelement = \"{element}\"\n"));
+                let table = modal_table::analyse(&model, Request::Lowest(12), &Settings::default())
+                    .unwrap_or_else(|e| panic!("{e}"));
+                let reference = sagged_frequencies(&model, reference_elements, 12);
+                let mut worst: f64 = 0.0;
+                let mut worst_ratio: f64 = 0.0;
+                for (row, f) in table.rows.iter().zip(&reference) {
+                    let actual = rel(row.frequency_hz, *f);
+                    worst = worst.max(actual);
+                    if actual > 1e-12 {
+                        worst_ratio = worst_ratio.max(actual / row.estimated_error);
+                    }
+                    assert!(
+                    actual <= 2.0 * row.estimated_error + 1e-12,
+                    "{element}, EI {ei}, sag {r}, mode {}: actual {actual:.2e} vs estimate {:.2e}",
                     row.n,
                     row.estimated_error
                 );
-            }
-            let printed = table.estimated_error();
-            println!(
-                "{ei:9}  {:5.1} %  {:8}  {printed:.2e}      {worst:.2e}      {worst_ratio:.2}",
+                }
+                let printed = table.estimated_error();
+                println!(
+                "{element:8} {ei:9}  {:5.1} %  {:8}  {printed:.2e}      {worst:.2e}      {worst_ratio:.2}",
                 100.0 * r,
                 table.mesh.mesh.elements()
             );
-            assert!(printed <= 1e-7 && worst <= 1e-7, "EI {ei}, sag {r}");
-            // and the estimate is not vacuous: within 10× of the worst actual error
-            assert!(
-                printed <= 10.0 * worst,
-                "EI {ei}, sag {r}: {printed:.2e} vs {worst:.2e}"
-            );
+                assert!(printed <= 1e-7 && worst <= 1e-7, "EI {ei}, sag {r}");
+                // and the estimate is not vacuous: within 10× of the worst actual error
+                assert!(
+                    printed <= 10.0 * worst,
+                    "{element}, EI {ei}, sag {r}: {printed:.2e} vs {worst:.2e}"
+                );
+            }
         }
     }
 }

@@ -407,7 +407,11 @@ mod tests {
 
     #[test]
     fn device_blocks_are_the_point_energies_through_the_shape_functions() {
-        for extra in ["", "[gravity]\ng = 9.81\n"] {
+        for extra in [
+            "",
+            "[gravity]\ng = 9.81\n[mesh]\nelement = \"cubic\"\n",
+            "[gravity]\ng = 9.81\n[mesh]\nelement = \"quintic\"\n",
+        ] {
             let m = robot(extra);
             let sys = discretise(&m, Mesh::uniform(7.32, 10)).unwrap();
             let v = vector(sys.len());
@@ -419,10 +423,21 @@ mod tests {
             // sagged span the whole device moving axially with its clamp
             let mut kinetic = 0.404 * w * w + 0.281 * y * y;
             if !sys.dofs.u.is_empty() {
-                let (a, b) = (sys.dofs.u[pc.element], sys.dofs.u[pc.element + 1]);
+                // u(ξ) of the element's axial field: quadratic on the cubic frame element,
+                // (1 − ξ)u₁ + ξu₂ + 4ξ(1 − ξ)α, quartic on the quintic
                 let at = |d: Option<usize>| d.map_or(0.0, |d| v[d]);
-                let alpha = at(sys.dofs.bubble[pc.element][0]);
-                let u = (1.0 - pc.xi) * at(a) + pc.xi * at(b) + 4.0 * pc.xi * (1.0 - pc.xi) * alpha;
+                let d = sys.dofs.axial_element_dofs(pc.element);
+                let u: f64 = match sys.dofs.element {
+                    crate::element::Kind::Cubic => {
+                        let (a, b, alpha) = (at(d[0]), at(d[1]), at(d[2]));
+                        (1.0 - pc.xi) * a + pc.xi * b + 4.0 * pc.xi * (1.0 - pc.xi) * alpha
+                    }
+                    crate::element::Kind::Quintic => crate::frame::quintic::axial_shape(pc.xi)
+                        .iter()
+                        .zip(d)
+                        .map(|(n, d)| n * at(d))
+                        .sum(),
+                };
                 kinetic += (0.404 + 0.281) * u * u;
             }
             let dm = sys.m.bilinear(&v, &v) - sys.m_conductor.bilinear(&v, &v);

@@ -4,7 +4,9 @@
 //! Without `[gravity]` the span is taut: (w, θ) Hermite elements under the tension T, cubic
 //! or quintic (`[mesh] element`; the quintic adds two interior bubbles per element).
 //! With it, the static sag under the conductor's and the devices' weight is solved first
-//! ([`crate::statics`]), then the system is linearised about that state: K is each
+//! ([`crate::statics`]) on the frame element of `[mesh] element` ([`crate::frame`], or
+//! [`crate::frame::quintic`] whose interior unknowns the dynamic system keeps), then the
+//! system is linearised about that state: K is each
 //! element's tangent (bending, the tension of each element, and the axial stiffness EA
 //! coupled to the transverse motion through the static slope, which is what raises the
 //! symmetric in-plane modes: Irvine's effect), M the conductor's mass in u and w, the

@@ -16,8 +16,9 @@
 //!
 //! ## The static problem
 //!
-//! The unknowns are the nodal (u, w, θ) of the [`crate::frame`] elements and the stretch
-//! ratio ρ = L₀/L (unstretched length over span), which plays the part of the support
+//! The unknowns are the nodal (u, w, θ) of the frame elements ([`crate::frame`], or
+//! [`crate::frame::quintic`], each element's interior condensed in every evaluation) and
+//! the stretch ratio ρ = L₀/L (unstretched length over span), which plays the part of the support
 //! pull. To hold H exactly, the solver frees u at the right support and pulls that end
 //! with H; ρ must then bring the end back onto its support, u_R = 0:
 //!
@@ -52,6 +53,12 @@
 //!   step, halved from the last converged state whenever Newton fails, up to
 //!   [`StaticSettings::max_step_cuts`] times.
 //!
+//! On the quintic the cubic frame element's equilibrium on the same mesh is solved first,
+//! and the quintic's Newton starts from it at full weight: the cubic's state is within its
+//! discretisation error of the quintic's, so a few iterations converge quadratically,
+//! where load-stepping the quintic from the straight chord met elements whose interior has
+//! no equilibrium (partly compressed early iterates) and crawled.
+//!
 //! Convergence is a relative residual below [`StaticSettings::tolerance`], or a stall at
 //! the round-off floor (see [`StaticSettings`]). Failure is a [`SolveError`] that lists
 //! what was tried and the residuals of the last step.
@@ -70,7 +77,7 @@
 //!
 //! [`sagged_mesh`] sizes the mesh with [`estimated_relative_error`], the taut element's
 //! error model plus the term the sag adds, calibrated against converged references
-//! (tests/statics.rs); [`static_mesh`] uses it for the `static` job.
+//! (tests/statics.rs, tests/sagged_quintic.rs); [`static_mesh`] uses it for the `static` job.
 //!
 //! ## The prestressed system
 //!
@@ -212,7 +219,8 @@ pub struct StaticState {
     pub total_weight_n: f64,
     /// Load steps that converged.
     pub load_steps: usize,
-    /// Newton iterations in all (evaluations that were followed by an update).
+    /// Newton iterations in all (evaluations that were followed by an update); on the
+    /// quintic, the cubic equilibrium's it starts from included.
     pub iterations: usize,
     /// Every evaluation, in order.
     pub history: Vec<NewtonRecord>,
