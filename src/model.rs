@@ -80,11 +80,10 @@ pub struct MeshSettings {
     /// Put a mesh node at every attachment and force position (default true). When false the
     /// devices couple through the element shape functions wherever they fall.
     pub align_to_devices: bool,
-    /// The element of the taut span as asked for (`element = "auto" | "cubic" |
-    /// "quintic"`): `None` is `"auto"`, the default, which takes the quintic wherever its
-    /// error estimate is derived and the cubic elsewhere ([`crate::mesh::element_of`] says
-    /// which one a model gets); a sagged (`[gravity]`) span has its own element and refuses
-    /// an explicit quintic.
+    /// The element as asked for (`element = "auto" | "cubic" | "quintic"`): `None` is
+    /// `"auto"`, the default, which takes the quintic wherever its error estimate is derived
+    /// and the cubic elsewhere ([`crate::mesh::element_of`] says which one a model gets); on a
+    /// sagged (`[gravity]`) span it is the frame element's transverse field.
     pub element: Option<crate::element::Kind>,
 }
 

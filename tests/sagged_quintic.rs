@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{rel, spanfe};
+use common::rel;
 use spanfe::element::Kind;
 use spanfe::mesh::Mesh;
 use spanfe::modal::{self, Request, Settings};

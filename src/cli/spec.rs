@@ -278,8 +278,8 @@ pub struct MeshControl {
     /// in [mesh])
     #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub elements: Option<String>,
-    /// The taut span's element, auto, cubic or quintic; replaces [mesh] element (auto, the
-    /// default: the quintic, error ∝ h⁸ and far fewer unknowns, except with [gravity],
+    /// The span's element, auto, cubic or quintic; replaces [mesh] element (auto, the
+    /// default: the quintic, error ∝ h⁸ and far fewer unknowns, taut or sagged, except with
     /// Stockbridge dampers or devices off the nodes, which take the cubic)
     #[arg(long, value_name = "KIND", allow_hyphen_values = true)]
     pub element: Option<String>,
