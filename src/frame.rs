@@ -1029,42 +1029,8 @@ mod tests {
         assert!(r.force.iter().all(|f| f.abs() < 1e-9));
         // stress-free straight element: the tangent has exactly three zero eigenvalues
         let k = evaluate(h, &[0.0; 6], &sec, true).tangent.unwrap();
-        let rank = numeric_rank(k);
+        let rank = crate::dense_test::rank(k.iter().map(|r| r.to_vec()).collect());
         assert_eq!(rank, 3);
-    }
-
-    fn numeric_rank(mut a: Matrix6) -> usize {
-        // Gaussian elimination with full pivoting
-        let scale = a.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
-        let mut rank = 0;
-        let mut used_r = [false; 6];
-        let mut used_c = [false; 6];
-        for _ in 0..6 {
-            let mut best = (0.0, 0, 0);
-            for i in (0..6).filter(|&i| !used_r[i]) {
-                for j in (0..6).filter(|&j| !used_c[j]) {
-                    if a[i][j].abs() > best.0 {
-                        best = (a[i][j].abs(), i, j);
-                    }
-                }
-            }
-            if best.0 <= 1e-10 * scale {
-                break;
-            }
-            let (_, p, c) = best;
-            used_r[p] = true;
-            used_c[c] = true;
-            rank += 1;
-            for i in 0..6 {
-                if i != p {
-                    let f = a[i][c] / a[p][c];
-                    for j in 0..6 {
-                        a[i][j] -= f * a[p][j];
-                    }
-                }
-            }
-        }
-        rank
     }
 
     #[test]

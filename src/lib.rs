@@ -93,6 +93,8 @@ pub mod analytic;
 pub mod banded;
 pub mod budget;
 pub mod cli;
+#[cfg(test)]
+mod dense_test;
 pub mod element;
 pub mod error;
 pub mod exact;

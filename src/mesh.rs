@@ -1608,30 +1608,7 @@ mod bloch {
     //! relative frequency error of a wave, which the error model's bulk constants must bound.
     use crate::element::Kind;
 
-    /// Solves the dense system `a x = b` (n ≤ 8) by elimination with partial pivoting.
-    fn solve(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Vec<f64> {
-        let n = b.len();
-        for c in 0..n {
-            let p = (c..n)
-                .max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))
-                .unwrap();
-            a.swap(c, p);
-            b.swap(c, p);
-            for r in c + 1..n {
-                let f = a[r][c] / a[c][c];
-                for k in c..n {
-                    a[r][k] -= f * a[c][k];
-                }
-                b[r] -= f * b[c];
-            }
-        }
-        let mut x = vec![0.0; n];
-        for r in (0..n).rev() {
-            let s: f64 = (r + 1..n).map(|k| a[r][k] * x[k]).sum();
-            x[r] = (b[r] - s) / a[r][r];
-        }
-        x
-    }
+    use crate::dense_test::solve;
 
     /// The relative frequency error ω_h/ω − 1 of the lowest branch at wavenumber `kh` (h = 1,
     /// m = 1) for bending rigidity `ei` and tension `t`: the cell's unknowns are the node's

@@ -76,3 +76,17 @@ pub fn estimates_bound(
     );
     (worst, printed)
 }
+
+/// The lowest `count` frequencies (Hz) of `model` on `elements` uniform elements (Lanczos),
+/// without the automatic mesh.
+pub fn uniform_frequencies(model: &Model, elements: usize, count: usize) -> Vec<f64> {
+    use spanfe::modal::{self, Request, Settings};
+    let mesh = spanfe::mesh::Mesh::uniform(model.conductor.length_m, elements);
+    let sys = spanfe::fe::discretise(model, mesh).unwrap();
+    modal::solve(&sys, Request::Lowest(count), &Settings::default())
+        .unwrap()
+        .modes
+        .iter()
+        .map(|m| m.frequency_hz())
+        .collect()
+}

@@ -6,7 +6,6 @@ mod common;
 use common::rel;
 use spanfe::element::Kind;
 use spanfe::mesh::Mesh;
-use spanfe::modal::{self, Request, Settings};
 use spanfe::model::Model;
 use spanfe::statics::{self, closed_form, StaticSettings};
 
@@ -27,14 +26,7 @@ fn solve(model: &Model, elements: usize) -> statics::StaticState {
 }
 
 fn frequencies(model: &Model, elements: usize, count: usize) -> Vec<f64> {
-    let mesh = Mesh::uniform(model.conductor.length_m, elements);
-    let sys = spanfe::fe::discretise(model, mesh).unwrap();
-    modal::solve(&sys, Request::Lowest(count), &Settings::default())
-        .unwrap()
-        .modes
-        .iter()
-        .map(|m| m.frequency_hz())
-        .collect()
+    common::uniform_frequencies(model, elements, count)
 }
 
 #[test]

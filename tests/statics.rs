@@ -713,14 +713,7 @@ fn sag_with_bending_is_the_exact_elastica_at_1_3_and_5_percent_sag() {
 
 /// The lowest `count` in-plane frequencies (Hz) of `model` on `elements` uniform elements.
 fn sagged_frequencies(model: &Model, elements: usize, count: usize) -> Vec<f64> {
-    let mesh = Mesh::uniform(model.conductor.length_m, elements);
-    let sys = spanfe::fe::discretise(model, mesh).unwrap();
-    modal::solve(&sys, Request::Lowest(count), &Settings::default())
-        .unwrap()
-        .modes
-        .iter()
-        .map(|m| m.frequency_hz())
-        .collect()
+    common::uniform_frequencies(model, elements, count)
 }
 
 /// The final bench's conductor at sag/span `r` (mgL/8H), with bending rigidity `ei`.

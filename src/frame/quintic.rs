@@ -917,66 +917,6 @@ mod tests {
         );
     }
 
-    /// Dense Gaussian elimination with partial pivoting: the solution of a x = b.
-    pub(super) fn solve_dense(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Vec<f64> {
-        let n = b.len();
-        for c in 0..n {
-            let p = (c..n)
-                .max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))
-                .unwrap();
-            a.swap(c, p);
-            b.swap(c, p);
-            for i in c + 1..n {
-                let f = a[i][c] / a[c][c];
-                for j in c..n {
-                    a[i][j] -= f * a[c][j];
-                }
-                b[i] -= f * b[c];
-            }
-        }
-        let mut x = vec![0.0; n];
-        for i in (0..n).rev() {
-            let s: f64 = (i + 1..n).map(|j| a[i][j] * x[j]).sum();
-            x[i] = (b[i] - s) / a[i][i];
-        }
-        x
-    }
-
-    /// Numerical rank by Gaussian elimination with full pivoting (pivots below 10⁻¹⁰ of
-    /// the largest entry count as zero).
-    fn numeric_rank(mut a: Vec<Vec<f64>>) -> usize {
-        let n = a.len();
-        let scale = a.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
-        let (mut used_r, mut used_c) = (vec![false; n], vec![false; n]);
-        let mut rank = 0;
-        for _ in 0..n {
-            let mut best = (0.0, 0, 0);
-            for i in (0..n).filter(|&i| !used_r[i]) {
-                for j in (0..n).filter(|&j| !used_c[j]) {
-                    if a[i][j].abs() > best.0 {
-                        best = (a[i][j].abs(), i, j);
-                    }
-                }
-            }
-            if best.0 <= 1e-10 * scale {
-                break;
-            }
-            let (_, p, c) = best;
-            used_r[p] = true;
-            used_c[c] = true;
-            rank += 1;
-            for i in 0..n {
-                if i != p {
-                    let f = a[i][c] / a[p][c];
-                    for j in 0..n {
-                        a[i][j] -= f * a[p][j];
-                    }
-                }
-            }
-        }
-        rank
-    }
-
     fn to_vecs<const N: usize>(a: &[[f64; N]; N]) -> Vec<Vec<f64>> {
         a.iter().map(|r| r.to_vec()).collect()
     }
@@ -1155,7 +1095,8 @@ mod tests {
             .collect();
         let kt = r.tangent.unwrap();
         for j in 0..6 {
-            let x = solve_dense(kii.clone(), (0..INTERIOR).map(|i| k[6 + i][j]).collect());
+            let x =
+                crate::dense_test::solve(kii.clone(), (0..INTERIOR).map(|i| k[6 + i][j]).collect());
             for i in 0..6 {
                 let schur = k[i][j] - (0..INTERIOR).map(|m| k[i][6 + m] * x[m]).sum::<f64>();
                 assert!(
@@ -1315,13 +1256,13 @@ mod tests {
         assert!(r.force.iter().all(|f| f.abs() < 1e-9), "{:?}", r.force);
         // stress-free straight element: two translations and the rotation, no more
         let lin = Linearisation::new(h, &[0.0; 6], &[0.0; INTERIOR], &sec);
-        assert_eq!(numeric_rank(to_vecs(&lin.tangent)), LOCAL - 3);
+        assert_eq!(crate::dense_test::rank(to_vecs(&lin.tangent)), LOCAL - 3);
         // stretched: the tension resists the rotation of the tangent (δzᵀKδz = N h/a per
         // unit rotation, balanced in the exact energy by the force on the second-order
         // shortening), the translations alone stay free
         let sec = with_excess(&sec, -0.004);
         let lin = Linearisation::new(h, &[0.0; 6], &[0.0; INTERIOR], &sec);
-        assert_eq!(numeric_rank(to_vecs(&lin.tangent)), LOCAL - 2);
+        assert_eq!(crate::dense_test::rank(to_vecs(&lin.tangent)), LOCAL - 2);
         let rot = [0.0, 0.0, 1.0, 0.0, h, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
         let n = lin.axial_force_n;
         assert!(n > 0.0);
@@ -1568,7 +1509,7 @@ mod catenary {
     }
 
     fn tests_solve(a: Vec<Vec<f64>>, b: Vec<f64>) -> Vec<f64> {
-        super::tests::solve_dense(a, b)
+        crate::dense_test::solve(a, b)
     }
 
     /// Gravitational acceleration of the dynamic check (m/s²).
