@@ -78,6 +78,8 @@ pub struct StaticSolverDoc {
 /// The mesh of the static solve.
 #[derive(Debug, Clone, Serialize)]
 pub struct StaticMeshDoc {
+    /// The frame element, `cubic` ([`crate::frame`]) or `quintic` ([`crate::frame::quintic`]).
+    pub element: &'static str,
     /// Number of elements.
     pub elements: usize,
     /// Longest element (m).
@@ -230,6 +232,7 @@ impl StaticDoc {
                 history: state.history.clone(),
             },
             mesh: StaticMeshDoc {
+                element: state.element.name(),
                 elements: choice.mesh.elements(),
                 max_element_length_m: choice.mesh.max_element_length(),
                 automatic: !choice.fixed_by_model,
@@ -298,8 +301,9 @@ impl Document for StaticDoc {
         .unwrap();
         writeln!(
             out,
-            "mesh: {} elements (u, w, θ per node; {}), h ≤ {} m",
+            "mesh: {} {} frame elements (u, w, θ per node; {}), h ≤ {} m",
             self.mesh.elements,
+            self.mesh.element,
             if self.mesh.automatic {
                 "automatic"
             } else {
