@@ -1,0 +1,498 @@
+//! Random sagged (`[gravity]`) configurations: the modal table at the default tolerance on
+//! both frame elements against a reference solved far tighter, for the count of a band or a
+//! request (no mode missed, none extra), every frequency (within the tolerance, and within
+//! twice its printed estimate, the static state's round-off floor aside) and the table's word
+//! on its own accuracy (`within_tolerance`).
+//!
+//! The generator is seeded: spans of 5–600 m, 0.3–3 kg/m, sag/span d/L = mgL/8H from 0.1 %
+//! to 5 % (H follows from it), EA/H from 300 to 10⁵ (so a longitudinal mode sometimes falls
+//! among the lowest twelve), EI zero, tiny (√(EI/H) from 10⁻⁵ L to 10⁻³ L) or in the range
+//! of real conductors (√(EI/H) from 10⁻³ L to 0.05 L), pinned and
+//! clamped ends in all four combinations, zero to two point masses and sometimes an absorber
+//! (alone or carried by a mass), all on the nodes (`align_to_devices` default). Each asks
+//! for its lowest N modes (N from 1 to 12) or for a band between two of its lowest thirteen.
+//!
+//! The reference is the quintic frame element at tolerance 10⁻¹¹ (its error falls as h⁶ or
+//! faster, tests/sagged_quintic.rs), an independent discretisation for the cubic's run; on
+//! every [`CROSS_EVERY`]-th configuration the cubic at 10⁻¹⁰ is solved too and must agree
+//! with it, an independent check of the reference itself. Every run prints its figures;
+//! `cargo test --release --test sagged_campaign -- --ignored` runs 1000 configurations.
+
+use spanfe::element::Kind;
+use spanfe::modal::{Request, Settings};
+use spanfe::modal_table::{self, FrequencyRow, ModalTable};
+use spanfe::model::Model;
+
+/// A small deterministic generator (xorshift64*), so every failure is reproducible by seed.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next()
+    }
+    fn log_uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        (lo.ln() + (hi.ln() - lo.ln()) * self.next()).exp()
+    }
+    fn below(&mut self, n: usize) -> usize {
+        ((self.next() * n as f64) as usize).min(n - 1)
+    }
+}
+
+/// Gravity (m/s²).
+const G: f64 = 9.81;
+/// The tolerance of the runs under test: the default of `[mesh] tolerance`.
+const TOLERANCE: f64 = 1e-7;
+/// The reference's tolerance (quintic frame element).
+const REFERENCE_TOLERANCE: f64 = 1e-11;
+/// The cross-check's tolerance (cubic frame element: its error falls as h⁴ only, so it is
+/// asked for less).
+const CROSS_TOLERANCE: f64 = 1e-10;
+/// Every how many configurations the reference is checked against the cubic.
+const CROSS_EVERY: u64 = 5;
+/// The static state's round-off: frequencies of one model on two fine meshes differ by up
+/// to about 2·10⁻¹⁰ on long spans whatever the mesh, so no error below this is the mesh's.
+const FLOOR: f64 = 1e-9;
+/// How far the actual error may exceed a mode's printed estimate (above [`FLOOR`]).
+const ESTIMATE_FACTOR: f64 = 2.0;
+/// Reference modes solved per configuration: requests and bands lie within the lowest 12,
+/// the 13th bounds a band's top edge.
+const REFERENCE_MODES: usize = 13;
+/// Relative gap two neighbouring reference modes must have for a band edge between them:
+/// far above the tolerance, so the edge cannot fall on the wrong side of either mode.
+const EDGE_GAP: f64 = 1e-5;
+
+/// How a configuration bends: the figures are kept apart for each.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Bending {
+    /// EI = 0: a cable, whose static shape and modes kink at a point mass (and at a clamp).
+    Cable,
+    /// √(EI/H) from 10⁻⁵ L to 10⁻³ L: a bending layer far thinner than a conductor's.
+    Tiny,
+    /// √(EI/H) from 10⁻³ L to 0.05 L: the range of real conductors.
+    Real,
+}
+
+impl Bending {
+    const ALL: [Bending; 3] = [Bending::Cable, Bending::Tiny, Bending::Real];
+
+    fn name(self) -> &'static str {
+        match self {
+            Bending::Cable => "EI = 0",
+            Bending::Tiny => "tiny EI",
+            Bending::Real => "real EI",
+        }
+    }
+}
+
+/// One random configuration: the model (cubic or quintic set by the caller), how it bends
+/// and a summary.
+fn configuration(seed: u64) -> (Model, Bending, String) {
+    let mut r = Rng(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1);
+    let length = r.log_uniform(5.0, 600.0);
+    let mass = r.log_uniform(0.3, 3.0);
+    let sag = r.log_uniform(1e-3, 0.05);
+    let tension = mass * G * length / (8.0 * sag);
+    let ea = r.log_uniform(300.0, 1e5) * tension;
+    // a cable (EI = 0), a tiny bending layer, or the range of real conductors
+    let bend = r.next();
+    let (ei, bending) = if bend < 0.15 {
+        (0.0, Bending::Cable)
+    } else if bend < 0.3 {
+        let ei = tension * (r.log_uniform(1e-5, 1e-3) * length).powi(2);
+        (ei, Bending::Tiny)
+    } else {
+        let ei = tension * (r.log_uniform(1e-3, 0.05) * length).powi(2);
+        (ei, Bending::Real)
+    };
+    let ends = ["pinned", "clamped"];
+    let (left, right) = (ends[r.below(2)], ends[r.below(2)]);
+    let span_mass = mass * length;
+    let f1 = (tension / mass).sqrt() / (2.0 * length);
+    let mut devices: Vec<String> = Vec::new();
+    for _ in 0..r.below(3) {
+        let x = r.uniform(0.05, 0.95) * length;
+        let md = r.log_uniform(0.01, 0.3) * span_mass;
+        devices.push(format!("position = {x}\nmass = {md}"));
+    }
+    if r.next() < 0.3 {
+        let x = r.uniform(0.05, 0.95) * length;
+        let ma = r.log_uniform(0.005, 0.1) * span_mass;
+        let k = ma * (2.0 * std::f64::consts::PI * f1 * r.uniform(0.5, 6.0)).powi(2);
+        let carried = if r.next() < 0.5 {
+            format!("mass = {}\n", r.log_uniform(0.01, 0.2) * span_mass)
+        } else {
+            String::new()
+        };
+        devices.push(format!(
+            "position = {x}\n{carried}absorber = {{ mass = {ma}, stiffness = {k} }}"
+        ));
+    }
+    let mut text = format!(
+        "[conductor]\nlength = {length}\nmass_per_length = {mass}\ntension = {tension}\n\
+         flexural_rigidity = {ei}\naxial_rigidity = {ea}\n\
+         [supports]\nleft = \"{left}\"\nright = \"{right}\"\n[gravity]\ng = {G}\n"
+    );
+    for d in &devices {
+        text.push_str("[[attachments]]\n");
+        text.push_str(d);
+        text.push('\n');
+    }
+    let model = Model::from_toml_str(&text, &format!("seed {seed}"))
+        .unwrap_or_else(|e| panic!("seed {seed}: the generator's model is refused: {e}"));
+    let summary = format!(
+        "L {length:.1} m, m {mass:.2} kg/m, d/L {:.2} %, EA/H {:.0}, √(EI/H)/L {:.1e}, {left}–{right}, {} device(s)",
+        100.0 * sag,
+        ea / tension,
+        (ei / tension).sqrt() / length,
+        devices.len()
+    );
+    (model, bending, summary)
+}
+
+/// What configuration `seed` asks for, given its reference modes (ascending, Hz): the
+/// lowest N, or a band whose edges lie between two well-separated reference modes. Returns
+/// the request and the index range of the reference modes it holds.
+fn request(seed: u64, reference: &[f64]) -> (Request, std::ops::Range<usize>) {
+    let mut r = Rng(seed.wrapping_mul(0xd1b5_4a32_d192_ed03) | 1);
+    let top = REFERENCE_MODES - 1;
+    if r.next() < 0.5 {
+        let n = 1 + r.below(top);
+        return (Request::Lowest(n), 0..n);
+    }
+    // modes i..j (0-based, j exclusive), edges moved outwards past close pairs
+    let mut i = r.below(top);
+    let mut j = i + 1 + r.below(top - i);
+    let gap = |k: usize| reference[k] / reference[k - 1] - 1.0;
+    while i > 0 && gap(i) < EDGE_GAP {
+        i -= 1;
+    }
+    while j < reference.len() - 1 && gap(j) < EDGE_GAP {
+        j += 1;
+    }
+    let lo_hz = if i == 0 {
+        0.0
+    } else {
+        (reference[i - 1] * reference[i]).sqrt()
+    };
+    let hi_hz = (reference[j - 1] * reference[j]).sqrt();
+    (Request::Band { lo_hz, hi_hz }, i..j)
+}
+
+/// The lowest [`REFERENCE_MODES`] of `model` on `element` at `tolerance`: the rows, or why
+/// they cannot serve as a reference.
+fn reference(model: &Model, element: Kind, tolerance: f64) -> Result<Vec<FrequencyRow>, String> {
+    let mut m = model.clone();
+    m.mesh.element = Some(element);
+    m.mesh.tolerance = tolerance;
+    let t = modal_table::analyse_frequencies(
+        &m,
+        Request::Lowest(REFERENCE_MODES),
+        &Settings::default(),
+    )
+    .map_err(|e| format!("the {element:?} reference failed: {e}"))?;
+    Ok(t.rows)
+}
+
+/// Figures of a run with one element.
+#[derive(Debug, Default)]
+struct Figures {
+    configurations: usize,
+    modes: usize,
+    misses: usize,
+    extras: usize,
+    worst_error: f64,
+    /// Largest ratio of an actual error above [`FLOOR`] to its printed estimate.
+    worst_ratio: f64,
+    /// Modes whose actual error exceeds twice the estimate, and those where it does by
+    /// more than [`FLOOR`].
+    over_twice: usize,
+    over_twice_beyond_floor: usize,
+    /// Tables whose estimate exceeds the tolerance (and say so).
+    not_within: usize,
+    /// Largest element count of an automatic mesh.
+    most_elements: usize,
+    failures: Vec<String>,
+}
+
+/// Figures of the reference and its cross-check.
+#[derive(Debug, Default)]
+struct ReferenceFigures {
+    /// Largest printed estimate of a reference mode.
+    worst_estimate: f64,
+    /// Cross-checked configurations and the worst relative difference there.
+    crossed: usize,
+    worst_cross: f64,
+    failures: Vec<String>,
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a / b - 1.0).abs()
+}
+
+/// Checks configuration `seed` on `element` against the reference rows `want`.
+fn check(
+    seed: u64,
+    model: &Model,
+    element: Kind,
+    req: Request,
+    want: &[FrequencyRow],
+    figures: &mut Figures,
+) {
+    let mut m = model.clone();
+    m.mesh.element = Some(element);
+    let mut fail = |msg: String| {
+        figures
+            .failures
+            .push(format!("{element:?} seed {seed}: {msg}"))
+    };
+    let table: ModalTable = match modal_table::analyse(&m, req, &Settings::default()) {
+        Ok(t) => t,
+        Err(e) => {
+            fail(format!("the engine failed ({req:?}): {e}"));
+            return;
+        }
+    };
+    figures.configurations += 1;
+    figures.modes += want.len();
+    figures.most_elements = figures.most_elements.max(table.mesh.mesh.elements());
+    let got = table.rows.len();
+    figures.misses += want.len().saturating_sub(got);
+    figures.extras += got.saturating_sub(want.len());
+    if got != want.len() {
+        fail(format!(
+            "{got} modes for {req:?}, the reference has {}: {:?} Hz against {:?} Hz",
+            want.len(),
+            table
+                .rows
+                .iter()
+                .map(|r| r.frequency_hz)
+                .collect::<Vec<_>>(),
+            want.iter().map(|r| r.frequency_hz).collect::<Vec<_>>()
+        ));
+        return;
+    }
+    let within = table.within_tolerance();
+    figures.not_within += usize::from(!within);
+    let mut worst: f64 = 0.0;
+    for (row, w) in table.rows.iter().zip(want) {
+        let err = rel(row.frequency_hz, w.frequency_hz);
+        worst = worst.max(err);
+        figures.worst_error = figures.worst_error.max(err);
+        if err > FLOOR {
+            figures.worst_ratio = figures.worst_ratio.max(err / row.estimated_error);
+        }
+        let over = err > ESTIMATE_FACTOR * row.estimated_error;
+        figures.over_twice += usize::from(over);
+        let beyond = err > ESTIMATE_FACTOR * row.estimated_error + FLOOR;
+        figures.over_twice_beyond_floor += usize::from(beyond);
+        let tolerance = if within { TOLERANCE } else { f64::INFINITY };
+        if row.n != w.n || err > tolerance + FLOOR || beyond {
+            fail(format!(
+                "mode {} (reference rank {}) at {} Hz, reference {} Hz: error {err:.2e} \
+                 (estimate {:.2e}, ratio {:.2}, {} elements, axial share {:.3})",
+                row.n,
+                w.n,
+                row.frequency_hz,
+                w.frequency_hz,
+                row.estimated_error,
+                err / row.estimated_error,
+                table.mesh.mesh.elements(),
+                row.axial_energy_fraction.unwrap_or(f64::NAN)
+            ));
+        }
+    }
+    // the table's word on itself: within the tolerance exactly when its printed estimate
+    // is, and then the frequencies are; the automatic mesh is refined until it is, so a
+    // table that is not is a finding (the mesh capped, or the refinements run out)
+    if within != (table.estimated_error() <= TOLERANCE) || (within && worst > TOLERANCE + FLOOR) {
+        fail(format!(
+            "within_tolerance {within}, printed estimate {:.2e}, worst actual {worst:.2e}",
+            table.estimated_error()
+        ));
+    }
+    if !within {
+        fail(format!(
+            "not within the tolerance: printed estimate {:.2e} on {} elements (capped {})",
+            table.estimated_error(),
+            table.mesh.mesh.elements(),
+            table.mesh.capped
+        ));
+    }
+}
+
+/// The figures of one [`Bending`] class.
+#[derive(Debug, Default)]
+struct Class {
+    cubic: Figures,
+    quintic: Figures,
+    reference: ReferenceFigures,
+}
+
+impl Class {
+    /// Every failure of the class, the first `most` of them.
+    fn failures(&self, most: usize) -> Vec<&String> {
+        let all = self.reference.failures.iter();
+        let all = all
+            .chain(&self.cubic.failures)
+            .chain(&self.quintic.failures);
+        all.take(most).collect()
+    }
+}
+
+/// Solves and checks configuration `seed` with both elements (`cross`: check its
+/// reference against the cubic whatever the seed).
+fn certify(seed: u64, cross: bool, classes: &mut [Class; 3]) {
+    let (model, bending, summary) = configuration(seed);
+    let class = &mut classes[Bending::ALL.iter().position(|b| *b == bending).unwrap()];
+    let rows = match reference(&model, Kind::Quintic, REFERENCE_TOLERANCE) {
+        Ok(rows) => rows,
+        Err(e) => {
+            class
+                .reference
+                .failures
+                .push(format!("seed {seed} ({summary}): {e}"));
+            // nothing to compare with, but whether the runs under test solve is a finding
+            for (element, figures) in [
+                (Kind::Cubic, &mut class.cubic),
+                (Kind::Quintic, &mut class.quintic),
+            ] {
+                let mut m = model.clone();
+                m.mesh.element = Some(element);
+                if let Err(e) = modal_table::analyse(&m, Request::Lowest(1), &Settings::default()) {
+                    figures.failures.push(format!(
+                        "{element:?} seed {seed}: the engine failed: {e} [{summary}]"
+                    ));
+                }
+            }
+            return;
+        }
+    };
+    let reference_figures = &mut class.reference;
+    let estimate = rows.iter().map(|r| r.estimated_error).fold(0.0, f64::max);
+    reference_figures.worst_estimate = reference_figures.worst_estimate.max(estimate);
+    if cross || seed % CROSS_EVERY == 0 {
+        match reference(&model, Kind::Cubic, CROSS_TOLERANCE) {
+            Ok(other) => {
+                reference_figures.crossed += 1;
+                for (a, b) in rows.iter().zip(&other) {
+                    let d = rel(b.frequency_hz, a.frequency_hz);
+                    reference_figures.worst_cross = reference_figures.worst_cross.max(d);
+                    if d > CROSS_TOLERANCE + REFERENCE_TOLERANCE + FLOOR {
+                        reference_figures.failures.push(format!(
+                            "seed {seed} ({summary}): mode {} quintic reference {} Hz, cubic {} Hz: {d:.2e}",
+                            a.n, a.frequency_hz, b.frequency_hz
+                        ));
+                    }
+                }
+            }
+            Err(e) => reference_figures
+                .failures
+                .push(format!("seed {seed} ({summary}): {e}")),
+        }
+    }
+    let frequencies: Vec<f64> = rows.iter().map(|r| r.frequency_hz).collect();
+    let (req, held) = request(seed, &frequencies);
+    let want = &rows[held];
+    for (element, figures) in [
+        (Kind::Cubic, &mut class.cubic),
+        (Kind::Quintic, &mut class.quintic),
+    ] {
+        let before = figures.failures.len();
+        check(seed, &model, element, req, want, figures);
+        for f in &mut figures.failures[before..] {
+            f.push_str(&format!(" [{summary}]"));
+        }
+    }
+}
+
+fn report(name: &str, f: &Figures) {
+    eprintln!(
+        "  {name}: {} configurations, {} modes: {} missed, {} extra, worst relative error {:.2e}, \
+         worst actual/estimate {:.2} (above {FLOOR:.0e}), actual > 2 × estimate on {} mode(s) \
+         ({} beyond 2 × estimate + {FLOOR:.0e}), {} not within the tolerance, most elements {}, \
+         {} failure(s)",
+        f.configurations,
+        f.modes,
+        f.misses,
+        f.extras,
+        f.worst_error,
+        f.worst_ratio,
+        f.over_twice,
+        f.over_twice_beyond_floor,
+        f.not_within,
+        f.most_elements,
+        f.failures.len()
+    );
+}
+
+/// Runs the campaign on `seeds` (`cross`: check every reference against the cubic): the
+/// figures of each [`Bending`] class, printed.
+fn run(seeds: impl Iterator<Item = u64>, cross: bool) -> [Class; 3] {
+    let mut classes: [Class; 3] = Default::default();
+    let start = std::time::Instant::now();
+    for seed in seeds {
+        certify(seed, cross, &mut classes);
+    }
+    for (bending, class) in Bending::ALL.iter().zip(&classes) {
+        let r = &class.reference;
+        eprintln!("{}:", bending.name());
+        report("cubic", &class.cubic);
+        report("quintic", &class.quintic);
+        eprintln!(
+            "  reference (quintic at {REFERENCE_TOLERANCE:.0e}): worst printed estimate {:.2e}; \
+             against the cubic at {CROSS_TOLERANCE:.0e} on {} configurations: worst difference \
+             {:.2e}; {} failure(s)",
+            r.worst_estimate,
+            r.crossed,
+            r.worst_cross,
+            r.failures.len(),
+        );
+    }
+    eprintln!("{:.1} s", start.elapsed().as_secs_f64());
+    classes
+}
+
+/// The failures of `classes`, the first `most` of each, one a line.
+fn failures<'a>(classes: impl IntoIterator<Item = &'a Class>, most: usize) -> String {
+    let all: Vec<&str> = classes
+        .into_iter()
+        .flat_map(|c| c.failures(most))
+        .map(|s| s.as_str())
+        .collect();
+    all.join("\n")
+}
+
+#[test]
+fn thirty_random_sagged_configurations_certify() {
+    let classes = run(0..30, false);
+    assert!(classes.iter().all(|c| c.cubic.configurations > 0));
+    let all = failures(&classes, usize::MAX);
+    assert!(all.is_empty(), "{all}");
+}
+
+#[test]
+#[ignore = "1000 sagged configurations: about a minute and a half"]
+fn a_thousand_random_sagged_configurations_certify() {
+    let classes = run(0..1000, false);
+    let all = failures(&classes, 150);
+    assert!(all.is_empty(), "{all}");
+}
+
+#[test]
+#[ignore = "the seeds listed in SAGGED_SEEDS (comma-separated), each cross-checked"]
+fn listed_seeds_certify() {
+    let seeds: Vec<u64> = std::env::var("SAGGED_SEEDS")
+        .unwrap_or_default()
+        .split(',')
+        .filter_map(|s| s.trim().parse().ok())
+        .collect();
+    let classes = run(seeds.into_iter(), true);
+    let all = failures(&classes, usize::MAX);
+    assert!(all.is_empty(), "{all}");
+}
