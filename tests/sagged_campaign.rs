@@ -37,7 +37,10 @@
 //! So the fast test asserts what the tables do (solve, count, rank, word consistent with
 //! the estimate) and prints the accuracy figures; the ignored ones assert everything and
 //! fail until these are fixed. `SAGGED_SEEDS=323,46 cargo test --release --test
-//! sagged_campaign listed -- --ignored --nocapture` reproduces a seed.
+//! sagged_campaign listed -- --ignored --nocapture` reproduces a seed; the two defects'
+//! smallest reproductions are the ignored tests at the end.
+
+mod common;
 
 use spanfe::element::Kind;
 use spanfe::mesh::Mesh;
@@ -598,4 +601,93 @@ fn listed_seeds_certify() {
     let classes = run(seeds.into_iter(), true);
     let all = failures(&classes, true, usize::MAX);
     assert!(all.is_empty(), "{all}");
+}
+
+/// The smallest reproduction of the pinned-end defect: a bare sagged span (180 m, 0.77 %
+/// sag, EI = 7·10⁴ N m², √(EI/H) = 0.94 m) pinned at both ends. The same span with EI = 0,
+/// or clamped, meets the tolerance; with bending and pinned ends, the static curvature falls
+/// from the cable's to zero within about √(EI/H) of each pin, and neither the mesh nor the
+/// estimate sees that layer.
+#[test]
+#[ignore = "fails: mode 2 is 2.2e-6 off on the default quintic mesh, estimate 5e-11"]
+fn a_sagged_span_pinned_with_bending_meets_the_tolerance() {
+    let text = "[conductor]\nlength = 180.0\nmass_per_length = 2.8\ntension = 80000.0\n\
+                flexural_rigidity = 70000.0\naxial_rigidity = 1.0e9\n\
+                [supports]\nleft = \"pinned\"\nright = \"pinned\"\n[gravity]\ng = 9.81\n";
+    let mut model = common::model(text);
+    // the reference: 400 uniform quintic elements (h = 0.45 m, inside the layer), checked
+    // against 4000 cubic ones
+    model.mesh.element = Some(Kind::Quintic);
+    let reference = common::uniform_frequencies(&model, 400, 3);
+    model.mesh.element = Some(Kind::Cubic);
+    let cubic = common::uniform_frequencies(&model, 4000, 3);
+    for (a, b) in reference.iter().zip(&cubic) {
+        assert!(rel(*a, *b) < 1e-11, "{a} vs {b}");
+    }
+    for element in [Kind::Quintic, Kind::Cubic] {
+        model.mesh.element = Some(element);
+        let table = modal_table::analyse(&model, Request::Lowest(3), &Settings::default())
+            .unwrap_or_else(|e| panic!("{e}"));
+        for (row, f) in table.rows.iter().zip(&reference) {
+            let err = rel(row.frequency_hz, *f);
+            eprintln!(
+                "{element:?} mode {}: error {err:.2e}, estimate {:.2e}, {} elements",
+                row.n,
+                row.estimated_error,
+                table.mesh.mesh.elements()
+            );
+            assert!(
+                err <= TOLERANCE && err <= ESTIMATE_FACTOR * row.estimated_error + FLOOR,
+                "{element:?} mode {}: error {err:.2e}, estimate {:.2e}",
+                row.n,
+                row.estimated_error
+            );
+        }
+    }
+}
+
+/// The cable's defect on the taut string, where the answer is exact: a 3 kg mass at 7 m on
+/// a 20 m string (EI = 0). The mode's slope jumps by Mω²w/T at the mass; the C¹ elements
+/// cannot jump at a node, and the estimate, with no bending layer to scale, has no term for
+/// it. Exact: T k (cot ka + cot k(L − a)) = M ω², k = ω √(m/T).
+#[test]
+#[ignore = "fails: mode 1 is 1.8e-4 off, estimate 7e-15"]
+fn a_point_mass_on_a_string_without_bending_meets_the_tolerance() {
+    let (l, a, t, m, mass) = (20.0, 7.0, 2018.0, 1.4, 3.0);
+    let model = common::span(
+        l,
+        m,
+        t,
+        0.0,
+        "pinned",
+        "pinned",
+        &format!("[[attachments]]\nposition = {a}\nmass = {mass}\n"),
+    );
+    let table = modal_table::analyse(&model, Request::Lowest(1), &Settings::default())
+        .unwrap_or_else(|e| panic!("{e}"));
+    let residual = |f: f64| {
+        let w = 2.0 * std::f64::consts::PI * f;
+        let k = w * (m / t).sqrt();
+        t * k * (1.0 / (k * a).tan() + 1.0 / (k * (l - a)).tan()) - mass * w * w
+    };
+    // bisection between 0.5 Hz and c/4a = 1.36 Hz (c = √(T/m)): below both cotangents'
+    // first poles (c/2(L − a) = 1.46 Hz) and the second mode (1.79 Hz), so the one root
+    // there is the fundamental
+    let (mut lo, mut hi) = (0.5, (t / m).sqrt() / (4.0 * a));
+    assert!(residual(lo) * residual(hi) < 0.0);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if residual(lo) * residual(mid) <= 0.0 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    let row = &table.rows[0];
+    let err = rel(row.frequency_hz, lo);
+    eprintln!(
+        "mode 1: {} Hz, exact {lo} Hz: error {err:.2e}, estimate {:.2e}",
+        row.frequency_hz, row.estimated_error
+    );
+    assert!(err <= TOLERANCE && err <= ESTIMATE_FACTOR * row.estimated_error + FLOOR);
 }
