@@ -681,6 +681,13 @@ impl Linearisation {
         }
     }
 
+    /// The static state's unit tangent (t_x, t_y) at the element's Gauss point nearest its
+    /// left (`left`) or right end.
+    pub fn end_tangent(&self, left: bool) -> (f64, f64) {
+        let p = &self.points[if left { 0 } else { 3 }];
+        (p.tx, p.ty)
+    }
+
     /// dzᵀ K_T dz of the tangent with the bubble as an unknown, z = (dq, dα) (dα in m), in
     /// the cancellation-free form of [`Linearisation::energy`].
     pub fn energy_with_bubble(&self, dq: &Vector6, dalpha: f64) -> f64 {

@@ -761,6 +761,16 @@ fn thin_share(model: &Model, k: f64) -> f64 {
     c.tension_n / (c.tension_n + c.flexural_rigidity_nm2 * k * k)
 }
 
+/// Whether `model`'s end (`left`, else right) has a bending layer: a clamp, or on a sagged
+/// span with bending a pinned end too. There the moment vanishes, so the static curvature
+/// of the sagged conductor (m g/H away from the end) falls to zero across a layer
+/// √(EI/H) wide, and a mode's dynamic tension bends the conductor through that layer (see
+/// [`ClampLayer`]).
+pub fn end_layer(model: &Model, left: bool) -> bool {
+    let end = if left { model.left } else { model.right };
+    end == Support::Clamped || model.gravity.is_some()
+}
+
 /// ℓ_b = √(EI/T) when the conductor has a bending boundary layer (EI > 0 and T > 0).
 fn layer_width(model: &Model) -> Option<f64> {
     let c = &model.conductor;
@@ -890,10 +900,10 @@ impl LayerSums {
             .chain(model.stockbridges.iter().map(|s| s.position_m))
             .collect();
         let mut clamps = Vec::new();
-        if model.left == Support::Clamped {
+        if end_layer(model, true) {
             clamps.push(0.0);
         }
-        if model.right == Support::Clamped {
+        if end_layer(model, false) {
             clamps.push(model.conductor.length_m);
         }
         xs.extend(&clamps);
@@ -951,14 +961,14 @@ pub fn layers(model: &Model, f_hz: f64) -> Vec<Layer> {
     }
     let length = model.conductor.length_m;
     let mut out = Vec::new();
-    if model.left == Support::Clamped {
+    if end_layer(model, true) {
         out.push(Layer {
             x_m: 0.0,
             weight: 1.0,
             device_mass_kg: None,
         });
     }
-    if model.right == Support::Clamped {
+    if end_layer(model, false) {
         out.push(Layer {
             x_m: length,
             weight: 1.0,

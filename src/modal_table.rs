@@ -88,6 +88,9 @@ pub struct ModalTable {
     pub rows: Vec<ModeRow>,
     /// The discretised system (for shapes, plots and exports).
     pub system: System,
+    /// Why the error estimate does not cover the model, if it does not
+    /// ([`crate::model::estimate_gap`]).
+    pub estimate_gap: Option<&'static str>,
     /// The modes' vectors, in row order; empty when the job ran with
     /// [`Settings::keep_vectors`] off (the rows were read slice by slice and the vectors
     /// dropped).
@@ -103,11 +106,12 @@ impl ModalTable {
             .fold(0.0, f64::max)
     }
 
-    /// True when every row's estimate is within the tolerance the mesh was chosen for:
-    /// otherwise the frequencies are not certified to it (a fixed mesh too coarse, the
-    /// element cap reached, or a device off the nodes), and reports say so.
+    /// True when every row's estimate is within the tolerance the mesh was chosen for and
+    /// the estimate covers the model ([`crate::model::estimate_gap`]): otherwise the
+    /// frequencies are not certified to it (a fixed mesh too coarse, the element cap
+    /// reached, a device off the nodes, a string's kinks), and reports say so.
     pub fn within_tolerance(&self) -> bool {
-        self.estimated_error() <= self.mesh.tolerance
+        self.estimated_error() <= self.mesh.tolerance && self.estimate_gap.is_none()
     }
 }
 
@@ -209,6 +213,7 @@ pub fn analyse(
         request,
         rows: s.rows,
         system: s.system,
+        estimate_gap: crate::model::estimate_gap(model),
         vectors: s.vectors,
     })
 }
@@ -477,13 +482,11 @@ fn device_forces(model: &Model, sys: &System, mode: &modal::Mode) -> (AtPosition
 fn clamp_layers(model: &Model, sys: &System, phi: &[f64]) -> Vec<mesh::ClampLayer> {
     let last = sys.mesh.elements() - 1;
     let mut out = Vec::new();
-    for (clamped, e, left) in [
-        (model.left == Support::Clamped, 0, true),
-        (model.right == Support::Clamped, last, false),
-    ] {
-        if !clamped {
+    for (e, left) in [(0, true), (last, false)] {
+        if !mesh::end_layer(model, left) {
             continue;
         }
+        let clamped = if left { model.left } else { model.right } == Support::Clamped;
         let h = sys.mesh.element_length(e);
         let curvature = if sys.dofs.element == crate::element::Kind::Cubic {
             let [w1, t1, w2, t2] = sys.element_values(phi, e);
@@ -497,8 +500,11 @@ fn clamp_layers(model: &Model, sys: &System, phi: &[f64]) -> Vec<mesh::ClampLaye
             // the quintic's own w'' at the end node, bubbles included
             sys.field_at(phi, e, if left { 0.0 } else { 1.0 }).2
         };
-        // the dynamic axial force EA u' at the level clamp (the slope is zero there), u
-        // the element's axial field with its bubbles, and the static curvature at the clamp
+        // the dynamic axial force at the end, u the element's axial field with its
+        // bubbles: EA u' at a level clamp (the slope is zero there); at a pinned end of a
+        // sagged span EA (t_x u' + t_y w'), the stretch along the static tangent t there.
+        // And the static curvature the layer carries: at a clamp the static state's own; at
+        // a pinned end, where it vanishes, the m g/H it falls from
         let (axial_force_n, static_curvature) = match (&sys.prestress, sys.dofs.u.is_empty()) {
             (Some(p), false) => {
                 let at = |d: Option<usize>| d.map_or(0.0, |d| phi[d]);
@@ -511,7 +517,19 @@ fn clamp_layers(model: &Model, sys: &System, phi: &[f64]) -> Vec<mesh::ClampLaye
                     .zip(slope)
                     .map(|(d, n)| at(*d) * n)
                     .sum();
-                (p.axial_stiffness_n(e) * du, p.end_turning_rate(e, left))
+                if clamped {
+                    (p.axial_stiffness_n(e) * du, p.end_turning_rate(e, left))
+                } else {
+                    let c = &model.conductor;
+                    let g = model.gravity.as_ref().map_or(0.0, |g| g.g_m_s2);
+                    let q = c.mass_per_length_kg_m * g;
+                    let dw = sys.field_at(phi, e, xi).1;
+                    let (tx, ty) = p.end_tangent(e, left);
+                    (
+                        p.axial_stiffness_n(e) * (tx * du + ty * dw),
+                        q / c.tension_n,
+                    )
+                }
             }
             _ => (0.0, 0.0),
         };

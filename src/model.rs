@@ -530,6 +530,34 @@ pub fn quintic_requirements(model: &Model) -> Result<(), InputError> {
     }
 }
 
+/// Why the error estimate does not cover `model`, or `None` where it does. A conductor
+/// without bending (EI = 0) has no boundary layer to grade into: a point mass, an absorber
+/// or a Stockbridge damper puts a kink (a jump in slope) in its modes, and a clamp one at
+/// the end, which the C¹ Hermite elements cannot follow at a node; the estimate has no term
+/// for it (a 3 kg mass on a 20 m string: 1.8e-4 off, estimated 7e-15). Tables then say the
+/// frequencies are not within the tolerance.
+pub fn estimate_gap(model: &Model) -> Option<&'static str> {
+    if model.conductor.flexural_rigidity_nm2 > 0.0 {
+        return None;
+    }
+    let kinked = model
+        .attachments
+        .iter()
+        .any(|a| a.mass_kg > 0.0 || a.absorber.is_some())
+        || !model.stockbridges.is_empty();
+    if kinked {
+        return Some(
+            "without bending (EI = 0) a device's kink in the mode is not in the error estimate",
+        );
+    }
+    if model.left == Support::Clamped || model.right == Support::Clamped {
+        return Some(
+            "without bending (EI = 0) a clamp's kink in the mode is not in the error estimate",
+        );
+    }
+    None
+}
+
 /// Why `model` cannot use the quintic element, or `None` where it can: its error estimate
 /// (taut, and sagged with [`crate::frame::quintic`]) covers clamps and devices on the nodes,
 /// not (yet) Stockbridge clamps or devices off the nodes.

@@ -21,24 +21,26 @@
 //! What the campaign found (1000 configurations, `cargo test --release --test
 //! sagged_campaign -- --ignored a_thousand`), on both elements: no mode missed or extra, every
 //! rank right, no solve failure of a table at the default tolerance, every table's
-//! `within_tolerance` its printed estimate's word. But the accuracy does not hold:
+//! `within_tolerance` its printed estimate's word. Its accuracy findings, and what changed:
+//! - EI > 0 beside a pinned end: errors up to 2.1·10⁻⁶ in tables that said they were within
+//!   10⁻⁷ (the static curvature falls to zero across a √(EI/H) layer at a pin, which neither
+//!   the mesh nor the estimate saw). A pinned end of a sagged span with bending is now graded
+//!   into and read like a clamp's layer (`mesh::end_layer`): worst errors 6.6·10⁻⁸ (quintic)
+//!   and 1.3·10⁻⁷ (cubic), no quintic table beyond the tolerance, two cubic ones just beyond
+//!   it (1.0·10⁻⁷ and 1.3·10⁻⁷, within 1.6 times their estimates).
+//! - What remains above twice the estimate with EI > 0: ten quintic modes of clamped–clamped
+//!   spans at 4–5 % sag (seeds 314, 696, 980), up to 4.5 times, at errors below 10⁻⁸.
 //! - EI = 0 with a point mass, an absorber or a clamp: errors up to 1.4·10⁻² where the
-//!   estimate prints 10⁻¹⁰ or less (the static shape, and the modes, kink at a point mass;
-//!   the C¹ elements cannot kink at a node and the estimate has no term for it without a
-//!   bending layer; the taut string shows it too). With a clamp, the two elements' references
-//!   disagree by up to 10⁻³, and the quintic's static solve fails on some of them at 10⁻¹¹
-//!   (seeds 8, 16; 80 on its halved mesh): "the end position is insensitive to the
-//!   unstretched length".
-//! - EI > 0 beside a pinned end: errors up to 2.1·10⁻⁶ (seed 323: mode 2 on eight quintic
-//!   elements, estimate 5·10⁻¹¹) in tables that say they are within 10⁻⁷; every error above
-//!   3·10⁻⁷ of a span with EI > 0 has a pinned end (clamped–clamped: at most 1.7·10⁻⁷). At
-//!   10⁻¹¹ too: halving the mesh moves a frequency by up to 3.9·10⁻⁸ (seed 219).
+//!   estimate prints 10⁻¹⁰ or less (the modes kink at a point mass; the C¹ elements cannot
+//!   kink at a node and the estimate has no term for it without a bending layer; the taut
+//!   string shows it too). Such tables now say they are not within the tolerance and why
+//!   (`model::estimate_gap`). With a clamp the two elements' references disagree by up to
+//!   10⁻³, and the quintic's static solve fails on some at 10⁻¹¹ (seeds 8, 16).
 //!
 //! So the fast test asserts what the tables do (solve, count, rank, word consistent with
 //! the estimate) and prints the accuracy figures; the ignored ones assert everything and
-//! fail until these are fixed. `SAGGED_SEEDS=323,46 cargo test --release --test
-//! sagged_campaign listed -- --ignored --nocapture` reproduces a seed; the two defects'
-//! smallest reproductions are the ignored tests at the end.
+//! fail on what remains. `SAGGED_SEEDS=314,696 cargo test --release --test
+//! sagged_campaign listed -- --ignored --nocapture` reproduces a seed.
 
 mod common;
 
@@ -331,6 +333,9 @@ fn check(
         return;
     }
     let within = table.within_tolerance();
+    // a model the estimate says it does not cover (a string's kinks): not within the
+    // tolerance, and saying so; its estimates are then no bound to check
+    let covered = table.estimate_gap.is_none();
     figures.not_within += usize::from(!within);
     let mut worst: f64 = 0.0;
     for (row, w) in table.rows.iter().zip(want) {
@@ -340,9 +345,9 @@ fn check(
         if err > FLOOR {
             figures.worst_ratio = figures.worst_ratio.max(err / row.estimated_error);
         }
-        let over = err > ESTIMATE_FACTOR * row.estimated_error;
+        let over = covered && err > ESTIMATE_FACTOR * row.estimated_error;
         figures.over_twice += usize::from(over);
-        let beyond = err > ESTIMATE_FACTOR * row.estimated_error + FLOOR;
+        let beyond = covered && err > ESTIMATE_FACTOR * row.estimated_error + FLOOR;
         figures.over_twice_beyond_floor += usize::from(beyond);
         let tolerance = if within { TOLERANCE } else { f64::INFINITY };
         figures.beyond_tolerance += usize::from(err > tolerance + FLOOR);
@@ -370,7 +375,7 @@ fn check(
     // the table's word on itself: within the tolerance exactly when its printed estimate
     // is, and then the frequencies are; the automatic mesh is refined until it is, so a
     // table that is not is a finding (the mesh capped, or the refinements run out)
-    if within != (table.estimated_error() <= TOLERANCE) {
+    if within != (table.estimated_error() <= TOLERANCE && covered) {
         figures.failures.push(name(format!(
             "within_tolerance {within}, printed estimate {:.2e}",
             table.estimated_error()
@@ -383,7 +388,7 @@ fn check(
             table.estimated_error()
         )));
     }
-    if !within {
+    if !within && covered {
         figures.failures.push(name(format!(
             "not within the tolerance: printed estimate {:.2e} on {} elements (capped {})",
             table.estimated_error(),
@@ -606,10 +611,11 @@ fn listed_seeds_certify() {
 /// The smallest reproduction of the pinned-end defect: a bare sagged span (180 m, 0.77 %
 /// sag, EI = 7·10⁴ N m², √(EI/H) = 0.94 m) pinned at both ends. The same span with EI = 0,
 /// or clamped, meets the tolerance; with bending and pinned ends, the static curvature falls
-/// from the cable's to zero within about √(EI/H) of each pin, and neither the mesh nor the
-/// estimate sees that layer.
+/// from the cable's to zero within about √(EI/H) of each pin. The mesh and the estimate
+/// did not see that layer (mode 2 was 2.2e-6 off, estimated 5e-11); now a pinned end of a
+/// sagged span with bending is graded into and read like a clamp's layer
+/// (`mesh::end_layer`).
 #[test]
-#[ignore = "fails: mode 2 is 2.2e-6 off on the default quintic mesh, estimate 5e-11"]
 fn a_sagged_span_pinned_with_bending_meets_the_tolerance() {
     let text = "[conductor]\nlength = 180.0\nmass_per_length = 2.8\ntension = 80000.0\n\
                 flexural_rigidity = 70000.0\naxial_rigidity = 1.0e9\n\
@@ -651,8 +657,7 @@ fn a_sagged_span_pinned_with_bending_meets_the_tolerance() {
 /// cannot jump at a node, and the estimate, with no bending layer to scale, has no term for
 /// it. Exact: T k (cot ka + cot k(L − a)) = M ω², k = ω √(m/T).
 #[test]
-#[ignore = "fails: mode 1 is 1.8e-4 off, estimate 7e-15"]
-fn a_point_mass_on_a_string_without_bending_meets_the_tolerance() {
+fn a_point_mass_on_a_string_without_bending_says_its_estimate_does_not_cover_it() {
     let (l, a, t, m, mass) = (20.0, 7.0, 2018.0, 1.4, 3.0);
     let model = common::span(
         l,
@@ -689,5 +694,8 @@ fn a_point_mass_on_a_string_without_bending_meets_the_tolerance() {
         "mode 1: {} Hz, exact {lo} Hz: error {err:.2e}, estimate {:.2e}",
         row.frequency_hz, row.estimated_error
     );
-    assert!(err <= TOLERANCE && err <= ESTIMATE_FACTOR * row.estimated_error + FLOOR);
+    // the C¹ elements cannot follow the kink at the mass and the estimate has no term for
+    // it: the table must not claim the tolerance (it did, 1.8e-4 off, estimating 7e-15)
+    assert!(err > TOLERANCE, "the kink is followed now: {err:.2e}");
+    assert!(!table.within_tolerance() && table.estimate_gap.is_some());
 }

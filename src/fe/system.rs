@@ -139,6 +139,15 @@ impl Prestress {
         }
     }
 
+    /// The static state's unit tangent (t_x, t_y) of element `e` near its left (`left`) or
+    /// right end (at the Gauss point nearest it).
+    pub fn end_tangent(&self, e: usize, left: bool) -> (f64, f64) {
+        match self.elements.get(e) {
+            Some(lin) => lin.end_tangent(left),
+            None => self.quintic[e].end_tangent(left),
+        }
+    }
+
     /// The static turning rate (1/m) at element `e`'s left (`left`) or right end: the
     /// cubic element's at its Gauss point nearest that end, the quintic's at the node.
     pub fn end_turning_rate(&self, e: usize, left: bool) -> f64 {

@@ -840,6 +840,13 @@ impl Linearisation {
         self.end_chi[usize::from(!left)]
     }
 
+    /// The static state's unit tangent (t_x, t_y) at the element's Gauss point nearest its
+    /// left (`left`) or right end.
+    pub fn end_tangent(&self, left: bool) -> (f64, f64) {
+        let p = &self.points[if left { 0 } else { POINTS - 1 }];
+        (p.tx, p.ty)
+    }
+
     /// The static axial force (N) of the element's cubic strain field at ξ ∈ [0, 1].
     pub fn axial_force_at_n(&self, xi: f64) -> f64 {
         let (p, _) = legendre(xi);

@@ -57,6 +57,10 @@ pub struct MeshDoc {
     /// Whether every mode's estimate is within the tolerance (false: the frequencies are
     /// certified present, not to that accuracy).
     pub within_tolerance: bool,
+    /// Why the estimate does not cover the model, when it does not
+    /// ([`crate::model::estimate_gap`]); absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub estimate_gap: Option<&'static str>,
 }
 
 /// The eigensolver used.
@@ -213,6 +217,7 @@ impl ModesDoc {
                 tolerance: t.mesh.tolerance,
                 estimated_max_relative_error: t.estimated_error(),
                 within_tolerance: t.within_tolerance(),
+                estimate_gap: t.estimate_gap,
             },
             solver: SolverDoc {
                 method: t.method.as_str(),
@@ -337,8 +342,11 @@ impl Document for ModesDoc {
         if !self.mesh.within_tolerance {
             writeln!(
                 out,
-                "NOT within the tolerance {:.1e}: the frequencies are certified present, not to that accuracy",
-                self.mesh.tolerance
+                "NOT within the tolerance {:.1e}: the frequencies are certified present, not to that accuracy{}",
+                self.mesh.tolerance,
+                self.mesh
+                    .estimate_gap
+                    .map_or(String::new(), |why| format!(" ({why})"))
             )
             .unwrap();
         }
