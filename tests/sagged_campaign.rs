@@ -28,8 +28,10 @@
 //!   into and read like a clamp's layer (`mesh::end_layer`): worst errors 6.6·10⁻⁸ (quintic)
 //!   and 1.3·10⁻⁷ (cubic), no quintic table beyond the tolerance, two cubic ones just beyond
 //!   it (1.0·10⁻⁷ and 1.3·10⁻⁷, within 1.6 times their estimates).
-//! - What remains above twice the estimate with EI > 0: ten quintic modes of clamped–clamped
-//!   spans at 4–5 % sag (seeds 314, 696, 980), up to 4.5 times, at errors below 10⁻⁸.
+//! - What remains above twice the estimate with EI > 0: 15 quintic modes of four spans at
+//!   4–5 % sag with EA/H 400–2 200 and a clamped end (seeds 314, 696, 980 among them), up to
+//!   4.5 times, at errors of 4·10⁻⁹ to 1.7·10⁻⁸: the sag term is calibrated on stiffer
+//!   conductors.
 //! - EI = 0 with a point mass, an absorber or a clamp: errors up to 1.4·10⁻² where the
 //!   estimate prints 10⁻¹⁰ or less (the modes kink at a point mass; the C¹ elements cannot
 //!   kink at a node and the estimate has no term for it without a bending layer; the taut
