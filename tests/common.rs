@@ -90,3 +90,30 @@ pub fn uniform_frequencies(model: &Model, elements: usize, count: usize) -> Vec<
         .map(|m| m.frequency_hz())
         .collect()
 }
+
+/// A small deterministic generator (xorshift64*) for the random campaigns, so every failure
+/// is reproducible by its seed.
+pub struct Rng(pub u64);
+
+impl Rng {
+    /// A uniform number in [0, 1) (not an iterator: the stream never ends).
+    #[allow(clippy::should_implement_trait)]
+    pub fn next(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// A uniform number in [lo, hi).
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next()
+    }
+    /// A number whose logarithm is uniform in [ln lo, ln hi).
+    pub fn log_uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        (lo.ln() + (hi.ln() - lo.ln()) * self.next()).exp()
+    }
+    /// A uniform integer in 0..n.
+    pub fn below(&mut self, n: usize) -> usize {
+        ((self.next() * n as f64) as usize).min(n - 1)
+    }
+}

@@ -19,26 +19,9 @@ use spanfe::modal::{Request, Settings};
 use spanfe::modal_table::{self, ModalTable};
 use spanfe::model::Model;
 
-/// A small deterministic generator (xorshift64*), so every failure is reproducible by seed.
-struct Rng(u64);
+mod common;
 
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-    fn log_uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        (lo.ln() + (hi.ln() - lo.ln()) * self.next()).exp()
-    }
-    fn below(&mut self, n: usize) -> usize {
-        ((self.next() * n as f64) as usize).min(n - 1)
-    }
-}
+use common::Rng;
 
 /// Relative tolerance the configurations are meshed for (and checked against).
 const TOLERANCE: f64 = 1e-6;
