@@ -276,11 +276,11 @@ impl<S: Scalar> BandMatrix<S> {
     pub fn mul_vec(&self, x: &[S], y: &mut [S]) {
         assert!(x.len() == self.n && y.len() == self.n);
         match self.b {
-            3 if self.n > 3 => mul3(&self.data, x, y),
-            4 if self.n > 4 => mul4(&self.data, x, y),
-            5 if self.n > 5 => mul5(&self.data, x, y),
-            6 if self.n > 6 => mul6(&self.data, x, y),
-            7 if self.n > 7 => mul7(&self.data, x, y),
+            3 if self.n > 3 => mul_fixed::<S, 3>(&self.data, x, y),
+            4 if self.n > 4 => mul_fixed::<S, 4>(&self.data, x, y),
+            5 if self.n > 5 => mul_fixed::<S, 5>(&self.data, x, y),
+            6 if self.n > 6 => mul_fixed::<S, 6>(&self.data, x, y),
+            7 if self.n > 7 => mul_fixed::<S, 7>(&self.data, x, y),
             8 if self.n > 8 => mul_fixed::<S, 8>(&self.data, x, y),
             9 if self.n > 9 => mul_fixed::<S, 9>(&self.data, x, y),
             10 if self.n > 10 => mul_fixed::<S, 10>(&self.data, x, y),
@@ -455,11 +455,11 @@ impl<S: Scalar> BandLdl<S> {
     pub fn solve_in_place(&self, x: &mut [S]) {
         assert_eq!(x.len(), self.n);
         match self.b {
-            3 if self.n > 3 => solve3(&self.data, &self.inv_d, x),
-            4 if self.n > 4 => solve4(&self.data, &self.inv_d, x),
-            5 if self.n > 5 => solve5(&self.data, &self.inv_d, x),
-            6 if self.n > 6 => solve6(&self.data, &self.inv_d, x),
-            7 if self.n > 7 => solve7(&self.data, &self.inv_d, x),
+            3 if self.n > 3 => solve_fixed::<S, 3>(&self.data, &self.inv_d, x),
+            4 if self.n > 4 => solve_fixed::<S, 4>(&self.data, &self.inv_d, x),
+            5 if self.n > 5 => solve_fixed::<S, 5>(&self.data, &self.inv_d, x),
+            6 if self.n > 6 => solve_fixed::<S, 6>(&self.data, &self.inv_d, x),
+            7 if self.n > 7 => solve_fixed::<S, 7>(&self.data, &self.inv_d, x),
             8 if self.n > 8 => solve_fixed::<S, 8>(&self.data, &self.inv_d, x),
             9 if self.n > 9 => solve_fixed::<S, 9>(&self.data, &self.inv_d, x),
             10 if self.n > 10 => solve_fixed::<S, 10>(&self.data, &self.inv_d, x),
@@ -684,16 +684,11 @@ fn subtract_block_product<const B: usize>(y: &mut [f64; B], g: &[f64], v: &[f64;
 }
 
 // Band kernels. Row i of the band layout holds entries (i, i−b … i) at data[i·(b+1) ..
-// i·(b+1) + b + 1], the diagonal last. The `_any` versions take any b. The versions for
-// b = 3 to 7 (the bare conductor, one with an absorber, the quintic, the sagged conductor with
-// its axial bubbles, each with a device) do exactly
-// the same operations in the same order, so their results are bit-identical (a test holds
-// them to it), but carry the last b values of the recurrence in named locals. They are
-// written out by hand on purpose: a generic `[S; B]` window is kept on the stack by the
-// compiler, which then reloads two values at once right after storing one and stalls on
-// store forwarding (the whole Drake band job measured 20 % slower with it than with these);
-// the named locals stay in registers, and the solves run at the latency of their
-// one-multiply-one-subtract chain.
+// i·(b+1) + b + 1], the diagonal last. The `_any` versions take any b. The `_fixed` versions,
+// for b = 3 to 12 (the bare conductor up to the sagged quintic with devices), know b at
+// compile time and do exactly the same operations in the same order, so their results are
+// bit-identical (a test holds them to it). The order of the loops is what makes them fast:
+// see `solve_fixed`.
 
 /// y = A x for the symmetric band A of half-bandwidth `b`.
 fn mul_any<S: Scalar>(b: usize, data: &[S], x: &[S], y: &mut [S]) {
@@ -710,126 +705,6 @@ fn mul_any<S: Scalar>(b: usize, data: &[S], x: &[S], y: &mut [S]) {
         }
         y[i] = s;
     }
-}
-
-/// `mul_any` for b = 3 (a bare conductor's Hermite band), n > 3.
-fn mul3<S: Scalar>(data: &[S], x: &[S], y: &mut [S]) {
-    let n = x.len();
-    mul_any(3, &data[..12], &x[..3], &mut y[..3]);
-    // y[i−3], y[i−2], y[i−1] still being accumulated, kept in locals
-    let (mut y3, mut y2, mut y1) = (y[0], y[1], y[2]);
-    for (i, r) in data.chunks_exact(4).enumerate().skip(3) {
-        let (x3, x2, x1, xi) = (x[i - 3], x[i - 2], x[i - 1], x[i]);
-        let s = r[3] * xi + r[0] * x3 + r[1] * x2 + r[2] * x1;
-        y[i - 3] = y3 + r[0] * xi;
-        y3 = y2 + r[1] * xi;
-        y2 = y1 + r[2] * xi;
-        y1 = s;
-    }
-    y[n - 3] = y3;
-    y[n - 2] = y2;
-    y[n - 1] = y1;
-}
-
-/// `mul_any` for b = 4, n > 4.
-fn mul4<S: Scalar>(data: &[S], x: &[S], y: &mut [S]) {
-    let n = x.len();
-    mul_any(4, &data[..20], &x[..4], &mut y[..4]);
-    let (mut y4, mut y3, mut y2, mut y1) = (y[0], y[1], y[2], y[3]);
-    for (i, r) in data.chunks_exact(5).enumerate().skip(4) {
-        let (x4, x3, x2, x1, xi) = (x[i - 4], x[i - 3], x[i - 2], x[i - 1], x[i]);
-        let s = r[4] * xi + r[0] * x4 + r[1] * x3 + r[2] * x2 + r[3] * x1;
-        y[i - 4] = y4 + r[0] * xi;
-        y4 = y3 + r[1] * xi;
-        y3 = y2 + r[2] * xi;
-        y2 = y1 + r[3] * xi;
-        y1 = s;
-    }
-    (y[n - 4], y[n - 3], y[n - 2], y[n - 1]) = (y4, y3, y2, y1);
-}
-
-/// `mul_any` for b = 5 (the sagged conductor's (u, w, θ) band), n > 5.
-fn mul5<S: Scalar>(data: &[S], x: &[S], y: &mut [S]) {
-    let n = x.len();
-    mul_any(5, &data[..30], &x[..5], &mut y[..5]);
-    let (mut y5, mut y4, mut y3, mut y2, mut y1) = (y[0], y[1], y[2], y[3], y[4]);
-    for (i, r) in data.chunks_exact(6).enumerate().skip(5) {
-        let (x5, x4, x3, x2, x1) = (x[i - 5], x[i - 4], x[i - 3], x[i - 2], x[i - 1]);
-        let xi = x[i];
-        let s = r[5] * xi + r[0] * x5 + r[1] * x4 + r[2] * x3 + r[3] * x2 + r[4] * x1;
-        y[i - 5] = y5 + r[0] * xi;
-        y5 = y4 + r[1] * xi;
-        y4 = y3 + r[2] * xi;
-        y3 = y2 + r[3] * xi;
-        y2 = y1 + r[4] * xi;
-        y1 = s;
-    }
-    (y[n - 5], y[n - 4], y[n - 3], y[n - 2], y[n - 1]) = (y5, y4, y3, y2, y1);
-}
-
-/// `mul_any` for b = 6 (the sagged conductor with its axial bubbles; the quintic with a device), n > 6.
-fn mul6<S: Scalar>(data: &[S], x: &[S], y: &mut [S]) {
-    let n = x.len();
-    mul_any(6, &data[..42], &x[..6], &mut y[..6]);
-    let (mut y6, mut y5, mut y4, mut y3, mut y2, mut y1) = (y[0], y[1], y[2], y[3], y[4], y[5]);
-    for (i, r) in data.chunks_exact(7).enumerate().skip(6) {
-        let (x6, x5, x4, x3, x2, x1) = (x[i - 6], x[i - 5], x[i - 4], x[i - 3], x[i - 2], x[i - 1]);
-        let xi = x[i];
-        let s = r[6] * xi + r[0] * x6 + r[1] * x5 + r[2] * x4 + r[3] * x3 + r[4] * x2 + r[5] * x1;
-        y[i - 6] = y6 + r[0] * xi;
-        y6 = y5 + r[1] * xi;
-        y5 = y4 + r[2] * xi;
-        y4 = y3 + r[3] * xi;
-        y3 = y2 + r[4] * xi;
-        y2 = y1 + r[5] * xi;
-        y1 = s;
-    }
-    (y[n - 6], y[n - 5], y[n - 4], y[n - 3], y[n - 2], y[n - 1]) = (y6, y5, y4, y3, y2, y1);
-}
-
-/// `mul_any` for b = 7 (the sagged conductor with a device), n > 7.
-fn mul7<S: Scalar>(data: &[S], x: &[S], y: &mut [S]) {
-    let n = x.len();
-    mul_any(7, &data[..56], &x[..7], &mut y[..7]);
-    let (mut y7, mut y6, mut y5, mut y4, mut y3, mut y2, mut y1) =
-        (y[0], y[1], y[2], y[3], y[4], y[5], y[6]);
-    for (i, r) in data.chunks_exact(8).enumerate().skip(7) {
-        let (x7, x6, x5, x4, x3, x2, x1) = (
-            x[i - 7],
-            x[i - 6],
-            x[i - 5],
-            x[i - 4],
-            x[i - 3],
-            x[i - 2],
-            x[i - 1],
-        );
-        let xi = x[i];
-        let s = r[7] * xi
-            + r[0] * x7
-            + r[1] * x6
-            + r[2] * x5
-            + r[3] * x4
-            + r[4] * x3
-            + r[5] * x2
-            + r[6] * x1;
-        y[i - 7] = y7 + r[0] * xi;
-        y7 = y6 + r[1] * xi;
-        y6 = y5 + r[2] * xi;
-        y5 = y4 + r[3] * xi;
-        y4 = y3 + r[4] * xi;
-        y3 = y2 + r[5] * xi;
-        y2 = y1 + r[6] * xi;
-        y1 = s;
-    }
-    (
-        y[n - 7],
-        y[n - 6],
-        y[n - 5],
-        y[n - 4],
-        y[n - 3],
-        y[n - 2],
-        y[n - 1],
-    ) = (y7, y6, y5, y4, y3, y2, y1);
 }
 
 /// Solves L D Lᵀ x = rhs in place (`x` holds rhs), factor of half-bandwidth `b`.
@@ -857,204 +732,9 @@ fn solve_any<S: Scalar>(b: usize, data: &[S], inv_d: &[S], x: &mut [S]) {
     }
 }
 
-/// Forward substitution of the first `b` rows (they reach back to column 0 only).
-fn forward_head<S: Scalar>(b: usize, data: &[S], x: &mut [S]) {
-    let w = b + 1;
-    for i in 1..b {
-        let row = i * w + b - i;
-        let mut s = x[i];
-        for j in 0..i {
-            s -= data[row + j] * x[j];
-        }
-        x[i] = s;
-    }
-}
-
-/// Back substitution of rows `b − 1` … 0 (they reach only within the first `b` values).
-fn backward_tail<S: Scalar>(b: usize, data: &[S], x: &mut [S]) {
-    let w = b + 1;
-    for i in (1..b).rev() {
-        let xi = x[i];
-        let row = i * w + b - i;
-        for j in 0..i {
-            x[j] -= data[row + j] * xi;
-        }
-    }
-}
-
-/// `solve_any` for b = 3, n > 3, the last three values carried in locals.
-fn solve3<S: Scalar>(data: &[S], inv_d: &[S], x: &mut [S]) {
-    let n = x.len();
-    forward_head(3, data, x);
-    let (mut x3, mut x2, mut x1) = (x[0], x[1], x[2]);
-    for (i, r) in data.chunks_exact(4).enumerate().skip(3) {
-        let s = x[i] - r[0] * x3 - r[1] * x2 - r[2] * x1;
-        x[i] = s;
-        (x3, x2, x1) = (x2, x1, s);
-    }
-    for (xi, r) in x.iter_mut().zip(inv_d) {
-        *xi = *xi * *r;
-    }
-    // backward: a3, a2, a1 are x[i−3], x[i−2], x[i−1] as the rows below row i update them
-    let (mut a3, mut a2, mut a1) = (x[n - 4], x[n - 3], x[n - 2]);
-    let mut xi = x[n - 1];
-    for i in (3..n).rev() {
-        let r = &data[4 * i..4 * i + 3];
-        x[i] = xi;
-        (xi, a1, a2) = (a1 - r[2] * xi, a2 - r[1] * xi, a3 - r[0] * xi);
-        a3 = if i > 3 { x[i - 4] } else { S::zero() };
-    }
-    (x[2], x[1], x[0]) = (xi, a1, a2);
-    backward_tail(3, data, x);
-}
-
-/// `solve_any` for b = 4 (a conductor with an absorber at a node), n > 4.
-fn solve4<S: Scalar>(data: &[S], inv_d: &[S], x: &mut [S]) {
-    let n = x.len();
-    forward_head(4, data, x);
-    let (mut x4, mut x3, mut x2, mut x1) = (x[0], x[1], x[2], x[3]);
-    for (i, r) in data.chunks_exact(5).enumerate().skip(4) {
-        let s = x[i] - r[0] * x4 - r[1] * x3 - r[2] * x2 - r[3] * x1;
-        x[i] = s;
-        (x4, x3, x2, x1) = (x3, x2, x1, s);
-    }
-    for (xi, r) in x.iter_mut().zip(inv_d) {
-        *xi = *xi * *r;
-    }
-    let (mut a4, mut a3, mut a2, mut a1) = (x[n - 5], x[n - 4], x[n - 3], x[n - 2]);
-    let mut xi = x[n - 1];
-    for i in (4..n).rev() {
-        let r = &data[5 * i..5 * i + 4];
-        x[i] = xi;
-        (xi, a1, a2, a3) = (
-            a1 - r[3] * xi,
-            a2 - r[2] * xi,
-            a3 - r[1] * xi,
-            a4 - r[0] * xi,
-        );
-        a4 = if i > 4 { x[i - 5] } else { S::zero() };
-    }
-    (x[3], x[2], x[1], x[0]) = (xi, a1, a2, a3);
-    backward_tail(4, data, x);
-}
-
-/// `solve_any` for b = 5, n > 5.
-fn solve5<S: Scalar>(data: &[S], inv_d: &[S], x: &mut [S]) {
-    let n = x.len();
-    forward_head(5, data, x);
-    let (mut x5, mut x4, mut x3, mut x2, mut x1) = (x[0], x[1], x[2], x[3], x[4]);
-    for (i, r) in data.chunks_exact(6).enumerate().skip(5) {
-        let s = x[i] - r[0] * x5 - r[1] * x4 - r[2] * x3 - r[3] * x2 - r[4] * x1;
-        x[i] = s;
-        (x5, x4, x3, x2, x1) = (x4, x3, x2, x1, s);
-    }
-    for (xi, r) in x.iter_mut().zip(inv_d) {
-        *xi = *xi * *r;
-    }
-    let (mut a5, mut a4, mut a3, mut a2, mut a1) =
-        (x[n - 6], x[n - 5], x[n - 4], x[n - 3], x[n - 2]);
-    let mut xi = x[n - 1];
-    for i in (5..n).rev() {
-        let r = &data[6 * i..6 * i + 5];
-        x[i] = xi;
-        (xi, a1, a2, a3, a4) = (
-            a1 - r[4] * xi,
-            a2 - r[3] * xi,
-            a3 - r[2] * xi,
-            a4 - r[1] * xi,
-            a5 - r[0] * xi,
-        );
-        a5 = if i > 5 { x[i - 6] } else { S::zero() };
-    }
-    (x[4], x[3], x[2], x[1], x[0]) = (xi, a1, a2, a3, a4);
-    backward_tail(5, data, x);
-}
-
-/// `solve_any` for b = 6, n > 6.
-fn solve6<S: Scalar>(data: &[S], inv_d: &[S], x: &mut [S]) {
-    let n = x.len();
-    forward_head(6, data, x);
-    let (mut x6, mut x5, mut x4, mut x3, mut x2, mut x1) = (x[0], x[1], x[2], x[3], x[4], x[5]);
-    for (i, r) in data.chunks_exact(7).enumerate().skip(6) {
-        let s = x[i] - r[0] * x6 - r[1] * x5 - r[2] * x4 - r[3] * x3 - r[4] * x2 - r[5] * x1;
-        x[i] = s;
-        (x6, x5, x4, x3, x2, x1) = (x5, x4, x3, x2, x1, s);
-    }
-    for (xi, r) in x.iter_mut().zip(inv_d) {
-        *xi = *xi * *r;
-    }
-    let (mut a6, mut a5, mut a4, mut a3, mut a2, mut a1) =
-        (x[n - 7], x[n - 6], x[n - 5], x[n - 4], x[n - 3], x[n - 2]);
-    let mut xi = x[n - 1];
-    for i in (6..n).rev() {
-        let r = &data[7 * i..7 * i + 6];
-        x[i] = xi;
-        (xi, a1, a2, a3, a4, a5) = (
-            a1 - r[5] * xi,
-            a2 - r[4] * xi,
-            a3 - r[3] * xi,
-            a4 - r[2] * xi,
-            a5 - r[1] * xi,
-            a6 - r[0] * xi,
-        );
-        a6 = if i > 6 { x[i - 7] } else { S::zero() };
-    }
-    (x[5], x[4], x[3], x[2], x[1], x[0]) = (xi, a1, a2, a3, a4, a5);
-    backward_tail(6, data, x);
-}
-
-/// `solve_any` for b = 7, n > 7.
-fn solve7<S: Scalar>(data: &[S], inv_d: &[S], x: &mut [S]) {
-    let n = x.len();
-    forward_head(7, data, x);
-    let (mut x7, mut x6, mut x5, mut x4, mut x3, mut x2, mut x1) =
-        (x[0], x[1], x[2], x[3], x[4], x[5], x[6]);
-    for (i, r) in data.chunks_exact(8).enumerate().skip(7) {
-        let s = x[i]
-            - r[0] * x7
-            - r[1] * x6
-            - r[2] * x5
-            - r[3] * x4
-            - r[4] * x3
-            - r[5] * x2
-            - r[6] * x1;
-        x[i] = s;
-        (x7, x6, x5, x4, x3, x2, x1) = (x6, x5, x4, x3, x2, x1, s);
-    }
-    for (xi, r) in x.iter_mut().zip(inv_d) {
-        *xi = *xi * *r;
-    }
-    let (mut a7, mut a6, mut a5, mut a4, mut a3, mut a2, mut a1) = (
-        x[n - 8],
-        x[n - 7],
-        x[n - 6],
-        x[n - 5],
-        x[n - 4],
-        x[n - 3],
-        x[n - 2],
-    );
-    let mut xi = x[n - 1];
-    for i in (7..n).rev() {
-        let r = &data[8 * i..8 * i + 7];
-        x[i] = xi;
-        (xi, a1, a2, a3, a4, a5, a6) = (
-            a1 - r[6] * xi,
-            a2 - r[5] * xi,
-            a3 - r[4] * xi,
-            a4 - r[3] * xi,
-            a5 - r[2] * xi,
-            a6 - r[1] * xi,
-            a7 - r[0] * xi,
-        );
-        a7 = if i > 7 { x[i - 8] } else { S::zero() };
-    }
-    (x[6], x[5], x[4], x[3], x[2], x[1], x[0]) = (xi, a1, a2, a3, a4, a5, a6);
-    backward_tail(7, data, x);
-}
-
-/// `mul_any` for a constant half-bandwidth B (8 to 12: the sagged quintic's band, with
-/// devices), n > B: the operations of `mul7` in the same order, the partial sums of the B
-/// rows still open kept in an array the compiler holds in registers.
+/// `mul_any` for a constant half-bandwidth B, n > B: the same operations in the same order,
+/// the partial sums of the B rows still open kept in an array the compiler holds in
+/// registers.
 fn mul_fixed<S: Scalar, const B: usize>(data: &[S], x: &[S], y: &mut [S]) {
     let n = x.len();
     let w = B + 1;
@@ -1076,46 +756,65 @@ fn mul_fixed<S: Scalar, const B: usize>(data: &[S], x: &[S], y: &mut [S]) {
     y[n - B..].copy_from_slice(&open);
 }
 
-/// `solve_any` for a constant half-bandwidth B (8 to 12), n > B: the operations of
-/// `solve7` in the same order.
+/// `solve_any` for a constant half-bandwidth B, n > B: the same operations on each value in
+/// the same order, so the same bits, but both sweeps column by column.
+///
+/// The row-by-row forward sweep, x_i = r_i − Σ_j L_ij x_j, is one chain of B dependent
+/// subtractions per row: the processor must keep several rows' chains in flight to overlap
+/// them, and ran out of room (about 9 ns a row at any B from 5 to 12 on the Drake band).
+/// Swept by columns instead, each solved x_i is at once subtracted from the B partial values
+/// below it, which are independent of each other, so the only chain from one row to the next
+/// is one multiply and one subtract (about 2 ns a row at B = 5, 3.5 ns at B = 10). The
+/// partial values are kept in a B-array that the compiler holds in registers.
 fn solve_fixed<S: Scalar, const B: usize>(data: &[S], inv_d: &[S], x: &mut [S]) {
     let n = x.len();
     let w = B + 1;
-    forward_head(B, data, x);
-    // open[k]: x[i − B + k], the solved values row i reaches back to
+    // forward, L y = r: open[k] is the partial y[i + k], every column before i subtracted
     let mut open: [S; B] = std::array::from_fn(|k| x[k]);
-    for (i, r) in data.chunks_exact(w).enumerate().skip(B) {
-        let mut s = x[i];
-        for k in 0..B {
-            s -= r[k] * open[k];
-        }
-        x[i] = s;
+    for i in 0..n - B {
+        let yi = open[0];
+        x[i] = yi;
         for k in 1..B {
-            open[k - 1] = open[k];
+            open[k - 1] = open[k] - data[(i + k) * w + B - k] * yi;
         }
-        open[B - 1] = s;
+        open[B - 1] = x[i + B] - data[(i + B) * w] * yi;
+    }
+    for i in n - B..n {
+        let yi = open[0];
+        x[i] = yi;
+        for k in 1..n - i {
+            open[k - 1] = open[k] - data[(i + k) * w + B - k] * yi;
+        }
     }
     for (xi, r) in x.iter_mut().zip(inv_d) {
         *xi = *xi * *r;
     }
-    // acc[k]: the partial x[i − k] (acc[0] the next one finished)
-    let mut acc = [S::zero(); 16];
-    for k in 0..=B {
-        acc[k] = x[n - 1 - k];
-    }
-    for i in (B..n).rev() {
-        let r = &data[w * i..w * i + B];
-        let xi = acc[0];
+    // backward, Lᵀ x = D⁻¹ y: xi is solved; open[k] is the partial x[i − 1 − k], every row
+    // after i subtracted
+    let mut xi = x[n - 1];
+    let mut open: [S; B] = std::array::from_fn(|k| x[n - 2 - k]);
+    for i in (B + 1..n).rev() {
         x[i] = xi;
-        for k in 1..=B {
-            acc[k - 1] = acc[k] - r[B - k] * xi;
+        let r = &data[w * i..w * i + B];
+        let next = open[0] - r[B - 1] * xi;
+        for k in 0..B - 1 {
+            open[k] = open[k + 1] - r[B - 2 - k] * xi;
         }
-        acc[B] = if i > B { x[i - B - 1] } else { S::zero() };
+        open[B - 1] = x[i - B - 1];
+        xi = next;
     }
+    // rows B … 1 reach back only within the first B + 1 values
+    x[B] = xi;
     for k in 0..B {
-        x[B - 1 - k] = acc[k];
+        x[B - 1 - k] = open[k];
     }
-    backward_tail(B, data, x);
+    for i in (1..=B).rev() {
+        let xi = x[i];
+        let row = i * w + B - i;
+        for j in 0..i {
+            x[j] -= data[row + j] * xi;
+        }
+    }
 }
 
 #[cfg(test)]
