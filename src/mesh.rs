@@ -796,7 +796,13 @@ pub struct ClampLayer {
     pub axial_force_n: f64,
     /// The static state's curvature at the clamp (1/m); 0 taut.
     pub static_curvature: f64,
+    /// Length of the element at the clamp (m).
+    pub end_element_m: f64,
 }
+
+/// Constant of the static layer's share of a sagged clamp's layer error (see
+/// [`ClampLayer::static_layer_factor`]), calibrated against converged references.
+pub const STATIC_LAYER_CONSTANT: f64 = 200.0;
 
 impl ClampLayer {
     /// The layer's relative frequency error on `mesh` for a mode of eigenvalue `lambda`
@@ -826,12 +832,43 @@ impl ClampLayer {
             b / lb.powi(n) - f64::from(n) * a / lb.powi(n - 1),
         );
         let sum = p * p * moments[2] + 2.0 * p * q * moments[1] + q * q * moments[0];
+        // the static layer's part goes with the mode's own curvature layer B alone (the
+        // resonant part A, which can cancel B's leading term, does not carry it)
+        let plain = b * b / lb.powi(2 * n) * moments[0];
+        let sum = sum + (self.static_layer_factor(lb, rates.order) - 1.0) * plain;
         let err = 0.5 * rates.bending * ei * sum / lambda * layer_decay_factor(model, lambda);
         if err.is_finite() {
             err.max(0.0)
         } else {
             0.0
         }
+    }
+}
+
+impl ClampLayer {
+    /// What the static state's own layer adds to the mode's layer error at a clamp of a
+    /// sagged span: 1 + C φ_s² (ℓ_b/h)^1.5, φ_s = |y''₀| ℓ_b the static slope the layer
+    /// turns through (y''₀ the static curvature at the clamp), h the clamp's element; 1 taut.
+    ///
+    /// A clamp holds the sagged conductor level while the span around it hangs at its
+    /// support slope, so the static state turns through φ_s across the layer, and its axial
+    /// force, H/cos φ, changes by about H φ_s²/2 there. The element's static state follows
+    /// that with an interpolation error of its own, which the mode's frequency feels at first
+    /// order (the frequency is stationary in the mode's shape, not in the prestress): a
+    /// shift below the exact value, in the modes whose slope rises through the layer,
+    /// measured (on the quintic, clamped spans of 31 m at 1.3–7 % sag, √(EI/H) from 0.6 to
+    /// 1.9 m, h/ℓ_b from 0.5 to 2) at 2.3, 17 and 40 times the layer's own term for φ_s ≈
+    /// 0.08, 0.19 and 0.29 with h = ℓ_b/2, and halving as h doubles: C = 200 covers every
+    /// measured point. Taut spans and pinned ends (φ_s = m g ℓ_b/H there, far below 0.01)
+    /// keep factors of 1 to within 10⁻². On the cubic frame element (`order` 4) the
+    /// factor is 1: its own layer error, O(h⁴), stays above the static layer's (the sagged
+    /// campaign finds no cubic mode beyond twice its estimate at a clamp).
+    pub fn static_layer_factor(&self, lb: f64, order: i32) -> f64 {
+        let phi = self.static_curvature.abs() * lb;
+        if order == 4 || phi == 0.0 || self.end_element_m <= 0.0 {
+            return 1.0;
+        }
+        1.0 + STATIC_LAYER_CONSTANT * phi * phi * (lb / self.end_element_m).powf(1.5)
     }
 }
 

@@ -538,6 +538,7 @@ fn clamp_layers(model: &Model, sys: &System, phi: &[f64]) -> Vec<mesh::ClampLaye
             curvature,
             axial_force_n,
             static_curvature,
+            end_element_m: h,
         });
     }
     out

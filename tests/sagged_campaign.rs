@@ -28,10 +28,18 @@
 //!   into and read like a clamp's layer (`mesh::end_layer`): worst errors 6.6·10⁻⁸ (quintic)
 //!   and 1.3·10⁻⁷ (cubic), no quintic table beyond the tolerance, two cubic ones just beyond
 //!   it (1.0·10⁻⁷ and 1.3·10⁻⁷, within 1.6 times their estimates).
-//! - What remains above twice the estimate with EI > 0: 15 quintic modes of four spans at
-//!   4–5 % sag with EA/H 400–2 200 and a clamped end (seeds 314, 696, 980 among them), up to
-//!   4.5 times, at errors of 4·10⁻⁹ to 1.7·10⁻⁸: the sag term is calibrated on stiffer
-//!   conductors.
+//! - EI > 0 beside a clamp: 15 quintic modes of four short spans at 4–5 % sag (seeds 314,
+//!   696, 980 among them) up to 4.5 times their estimates, at 4·10⁻⁹ to 1.7·10⁻⁸, below the
+//!   reference (the static state turns through the support slope within √(EI/H) of a clamp,
+//!   and the element's static state errs there on its own, which the frequency feels at first
+//!   order). The clamp layer's estimate now carries that share
+//!   (`mesh::ClampLayer::static_layer_factor`): the quintic's worst error is 1.11 times its
+//!   estimate above the 10⁻⁹ floor, and 12 modes are above twice it by less than the floor.
+//! - What remains, on the cubic only (not the sagged default): seed 375 at 5.4 times its
+//!   estimate (9.5·10⁻⁹, clamped–pinned, a device) and seed 467 at 2.1 times; the two tables
+//!   just beyond the tolerance above; and on three spans with two devices each (seeds 260, 460,
+//!   650) the cubic at 10⁻¹⁰ is 1.2·10⁻⁹ to 2.8·10⁻⁹ from the quintic reference, whose own
+//!   halving moves it by 2·10⁻¹².
 //! - EI = 0 with a point mass, an absorber or a clamp: errors up to 1.4·10⁻² where the
 //!   estimate prints 10⁻¹⁰ or less (the modes kink at a point mass; the C¹ elements cannot
 //!   kink at a node and the estimate has no term for it without a bending layer; the taut
@@ -571,7 +579,7 @@ fn forty_random_sagged_configurations_solve_count_and_say_so() {
 
 /// Everything asserted, the accuracy too: fails on the defects of the module docs.
 #[test]
-#[ignore = "1000 sagged configurations: about two and a half minutes; fails (module docs)"]
+#[ignore = "1000 sagged configurations: about three minutes; fails (module docs)"]
 fn a_thousand_random_sagged_configurations_certify() {
     let classes = run(0..1000, false);
     let all = failures(&classes, true, 150);
@@ -633,6 +641,60 @@ fn a_sagged_span_pinned_with_bending_meets_the_tolerance() {
             );
         }
     }
+}
+
+/// Seed 980's smallest reproduction: a short span (31.5 m) clamped at both ends, 4.7 % sag,
+/// √(EI/H) = 0.59 m, EA/H = 2186. A clamp holds the conductor level where the span hangs at
+/// 0.19 rad, so the static state turns through that slope within about √(EI/H) of the
+/// clamp, and the element's static state there errs on its own; the modes whose slope rises
+/// through the layer fell below the reference by up to 19 times their estimates (h = ℓ_b/2:
+/// 7.8e-11 against 4e-12). The estimate now carries the static layer's share
+/// (`mesh::ClampLayer::static_layer_factor`); on uniform meshes with h = ℓ_b/2 and ℓ_b and on
+/// the automatic one, every mode's error is within twice its estimate.
+#[test]
+fn a_short_clamped_sagged_span_with_bending_bounds_its_static_layer() {
+    let text = "[conductor]\nlength = 31.4636\nmass_per_length = 0.393375\n\
+                tension = 342.992\nflexural_rigidity = 118.969\naxial_rigidity = 749649.0\n\
+                [supports]\nleft = \"clamped\"\nright = \"clamped\"\n[gravity]\ng = 9.81\n";
+    let mut model = common::model(text);
+    let modes = 10;
+    // the reference: 400 uniform quintic elements (h = ℓ_b/7.5), checked against 800 and
+    // against 4000 cubic ones (whose error falls as h⁴ only)
+    model.mesh.element = Some(Kind::Quintic);
+    let reference = common::uniform_frequencies(&model, 400, modes);
+    let halved = common::uniform_frequencies(&model, 800, modes);
+    model.mesh.element = Some(Kind::Cubic);
+    let cubic = common::uniform_frequencies(&model, 4000, modes);
+    for ((a, b), c) in reference.iter().zip(&halved).zip(&cubic) {
+        eprintln!(
+            "reference {a}: halved {:.1e}, cubic {:.1e}",
+            rel(*a, *b),
+            rel(*a, *c)
+        );
+        assert!(
+            rel(*a, *b) < 1e-12 && rel(*a, *c) < 1e-10,
+            "{a} vs {b} and {c}"
+        );
+    }
+    model.mesh.element = Some(Kind::Quintic);
+    let mut worst: f64 = 0.0;
+    for elements in [Some(107), Some(53), None] {
+        model.mesh.elements = elements;
+        let table = modal_table::analyse(&model, Request::Lowest(modes), &Settings::default())
+            .unwrap_or_else(|e| panic!("{e}"));
+        for (row, f) in table.rows.iter().zip(&reference) {
+            let err = rel(row.frequency_hz, *f);
+            worst = worst.max(err / row.estimated_error);
+            assert!(
+                err <= ESTIMATE_FACTOR * row.estimated_error + 1e-13,
+                "{} elements, mode {}: error {err:.2e}, estimate {:.2e}",
+                table.mesh.mesh.elements(),
+                row.n,
+                row.estimated_error
+            );
+        }
+    }
+    eprintln!("worst error / estimate {worst:.2}");
 }
 
 /// The cable's defect on the taut string, where the answer is exact: a 3 kg mass at 7 m on
