@@ -533,21 +533,36 @@ pub fn quintic_requirements(model: &Model) -> Result<(), InputError> {
 /// Why the error estimate does not cover `model`, or `None` where it does. A conductor
 /// without bending (EI = 0) has no boundary layer to grade into: a point mass, an absorber
 /// or a Stockbridge damper puts a kink (a jump in slope) in its modes, and a clamp one at
-/// the end, which the C¹ Hermite elements cannot follow at a node; the estimate has no term
-/// for it (a 3 kg mass on a 20 m string: 1.8e-4 off, estimated 7e-15). Tables then say the
+/// the end, which the C¹ Hermite elements cannot follow at a node. On a taut string a point
+/// mass or an absorber on a node is a slope hinge ([`crate::fe::dofs::hinged`]: the two
+/// sides have their own slopes) and the estimate holds; what remains uncovered is a
+/// Stockbridge damper, a device off the nodes (`align_to_devices = false`), a device on a
+/// sagged span (its static state kinks there too) and a clamp. Tables then say the
 /// frequencies are not within the tolerance.
 pub fn estimate_gap(model: &Model) -> Option<&'static str> {
     if model.conductor.flexural_rigidity_nm2 > 0.0 {
         return None;
     }
-    let kinked = model
+    let devices = model
         .attachments
         .iter()
-        .any(|a| a.mass_kg > 0.0 || a.absorber.is_some())
-        || !model.stockbridges.is_empty();
-    if kinked {
+        .any(|a| a.mass_kg > 0.0 || a.absorber.is_some());
+    if !model.stockbridges.is_empty() {
         return Some(
-            "without bending (EI = 0) a device's kink in the mode is not in the error estimate",
+            "without bending (EI = 0) a Stockbridge damper's kink in the mode is not in the \
+             error estimate",
+        );
+    }
+    if devices && model.gravity.is_some() {
+        return Some(
+            "without bending (EI = 0) a device's kink in the sagged span's static state is not \
+             in the error estimate",
+        );
+    }
+    if devices && !model.mesh.align_to_devices {
+        return Some(
+            "without bending (EI = 0) the kink of a device inside an element is not in the \
+             error estimate (keep align_to_devices = true)",
         );
     }
     if model.left == Support::Clamped || model.right == Support::Clamped {

@@ -2,6 +2,8 @@
 //! ([`spanfe::exact`]): natural frequencies, the mode count, and harmonic response, for
 //! spans carrying point masses and absorbers at positions that are not special.
 
+mod common;
+
 use spanfe::banded::{BandLdl, BandMatrix, C64};
 use spanfe::exact;
 use spanfe::fe;
@@ -229,10 +231,11 @@ fn fe_harmonic(md: &Model, f_hz: f64, x_force: f64, loss_factor: f64) -> Vec<C64
     }];
     let choice = mesh::choose(&with_force, f_hz);
     let sys = fe::discretise(&with_force, choice.mesh.clone()).unwrap();
-    // the tension-only conductor stiffness on the same mesh and numbering: K_b = K_c − K_t
-    let mut string = with_force.clone();
-    string.conductor.flexural_rigidity_nm2 = 0.0;
-    let sys_t = fe::discretise(&string, choice.mesh).unwrap();
+    // the bending stiffness on the same mesh and numbering, K_b = K_c(2 EI) − K_c(EI) (K_c
+    // is linear in EI; a string, EI = 0, would be numbered with slope hinges at its devices)
+    let mut stiffer = with_force.clone();
+    stiffer.conductor.flexural_rigidity_nm2 *= 2.0;
+    let sys_2 = fe::discretise(&stiffer, choice.mesh).unwrap();
     let omega = 2.0 * std::f64::consts::PI * f_hz;
     let band = BandMatrix::<C64>::from_terms(
         sys.k.pattern(),
@@ -240,8 +243,8 @@ fn fe_harmonic(md: &Model, f_hz: f64, x_force: f64, loss_factor: f64) -> Vec<C64
             (&sys.k, C64::new(1.0, 0.0)),
             (&sys.m, C64::new(-omega * omega, 0.0)),
             (&sys.c_devices, C64::new(0.0, omega)),
-            (&sys.k_conductor, C64::new(0.0, loss_factor)),
-            (&sys_t.k_conductor, C64::new(0.0, -loss_factor)),
+            (&sys_2.k_conductor, C64::new(0.0, loss_factor)),
+            (&sys.k_conductor, C64::new(0.0, -loss_factor)),
         ],
     );
     let ldl = BandLdl::factor(band).expect("FE harmonic factorisation");
@@ -297,4 +300,54 @@ fn fe_harmonic_response_converges_to_the_exact_solution() {
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// Strings without bending (EI = 0) carrying one to three point masses and sometimes an
+/// absorber, pinned at both ends, at random: the lowest eight modes of the default table
+/// against the exact dynamic stiffness. A device's node is a slope hinge
+/// (`fe::dofs::hinged`), so each side is a smooth string solution and every frequency is
+/// within the tolerance and twice its printed estimate (before the hinge: up to 1e-2 off,
+/// with estimates of 1e-10 and less).
+#[test]
+fn strings_with_devices_meet_their_estimates_against_the_exact_roots() {
+    let mut worst: f64 = 0.0;
+    for seed in 0..40u64 {
+        let mut r = common::Rng(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1);
+        let length = r.log_uniform(1.0, 500.0);
+        let mass = r.log_uniform(0.1, 3.0);
+        let tension = r.log_uniform(100.0, 1e5);
+        let span_mass = mass * length;
+        let f1 = (tension / mass).sqrt() / (2.0 * length);
+        let mut devices = String::new();
+        for _ in 0..1 + r.below(3) {
+            let x = r.uniform(0.03, 0.97) * length;
+            let m = r.log_uniform(0.01, 0.5) * span_mass;
+            devices.push_str(&format!("[[attachments]]\nposition = {x}\nmass = {m}\n"));
+        }
+        if r.next() < 0.5 {
+            let x = r.uniform(0.03, 0.97) * length;
+            let ma = r.log_uniform(0.005, 0.1) * span_mass;
+            let k = ma * (2.0 * std::f64::consts::PI * f1 * r.uniform(0.5, 6.0)).powi(2);
+            devices.push_str(&format!(
+                "[[attachments]]\nposition = {x}\nabsorber = {{ mass = {ma}, stiffness = {k} }}\n"
+            ));
+        }
+        let model = common::span(length, mass, tension, 0.0, "pinned", "pinned", &devices);
+        let exact = exact::natural_frequencies_hz(&model, 8);
+        let table = modal_table::analyse(&model, Request::Lowest(8), &Settings::default())
+            .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+        assert!(table.within_tolerance(), "seed {seed}");
+        for (row, f) in table.rows.iter().zip(&exact) {
+            let err = (row.frequency_hz / f - 1.0).abs();
+            worst = worst.max(err / row.estimated_error.max(1e-13));
+            assert!(
+                err <= 1e-7 && err <= 2.0 * row.estimated_error + 1e-13,
+                "seed {seed} mode {}: {} Hz, exact {f} Hz: error {err:.2e}, estimate {:.2e}",
+                row.n,
+                row.frequency_hz,
+                row.estimated_error
+            );
+        }
+    }
+    eprintln!("worst error / estimate {worst:.2}");
 }

@@ -43,8 +43,10 @@
 //! - EI = 0 with a point mass, an absorber or a clamp: errors up to 1.4·10⁻² where the
 //!   estimate prints 10⁻¹⁰ or less (the modes kink at a point mass; the C¹ elements cannot
 //!   kink at a node and the estimate has no term for it without a bending layer; the taut
-//!   string shows it too). Such tables now say they are not within the tolerance and why
-//!   (`model::estimate_gap`). With a clamp the two elements' references disagree by up to
+//!   string showed it too, and there a device's node is now a slope hinge,
+//!   `fe::dofs::hinged`; the sagged span's static state kinks at the device as well, which
+//!   the static numbering does not hinge). Such tables now say they are not within the
+//!   tolerance and why (`model::estimate_gap`). With a clamp the two elements' references disagree by up to
 //!   10⁻³, and the quintic's static solve fails on some at 10⁻¹¹ (seeds 8, 16).
 //!
 //! So the fast test asserts what the tables do (solve, count, rank, word consistent with
@@ -698,49 +700,72 @@ fn a_short_clamped_sagged_span_with_bending_bounds_its_static_layer() {
 }
 
 /// The cable's defect on the taut string, where the answer is exact: a 3 kg mass at 7 m on
-/// a 20 m string (EI = 0). The mode's slope jumps by Mω²w/T at the mass; the C¹ elements
-/// cannot jump at a node, and the estimate, with no bending layer to scale, has no term for
-/// it. Exact: T k (cot ka + cot k(L − a)) = M ω², k = ω √(m/T).
+/// a 20 m string (EI = 0), alone and carrying an absorber. The mode's slope jumps at the
+/// mass; C¹ elements cannot jump at a node, and the first mode was 1.8e-4 off the exact root
+/// where the estimate printed 7e-15. The device's node is now a slope hinge
+/// (`fe::dofs::hinged`), and every mode of the lowest six is within the tolerance and twice
+/// its estimate against the exact roots of
+/// T k (cot ka + cot k(L − a)) = M ω² + k_s m_s ω²/(k_s − m_s ω²),  k = ω √(m/T).
 #[test]
-fn a_point_mass_on_a_string_without_bending_says_its_estimate_does_not_cover_it() {
+fn a_device_on_a_string_without_bending_is_a_slope_hinge() {
     let (l, a, t, m, mass) = (20.0, 7.0, 2018.0, 1.4, 3.0);
-    let model = common::span(
-        l,
-        m,
-        t,
-        0.0,
-        "pinned",
-        "pinned",
-        &format!("[[attachments]]\nposition = {a}\nmass = {mass}\n"),
-    );
-    let table = modal_table::analyse(&model, Request::Lowest(1), &Settings::default())
-        .unwrap_or_else(|e| panic!("{e}"));
-    let residual = |f: f64| {
-        let w = 2.0 * std::f64::consts::PI * f;
-        let k = w * (m / t).sqrt();
-        t * k * (1.0 / (k * a).tan() + 1.0 / (k * (l - a)).tan()) - mass * w * w
-    };
-    // bisection between 0.5 Hz and c/4a = 1.36 Hz (c = √(T/m)): below both cotangents'
-    // first poles (c/2(L − a) = 1.46 Hz) and the second mode (1.79 Hz), so the one root
-    // there is the fundamental
-    let (mut lo, mut hi) = (0.5, (t / m).sqrt() / (4.0 * a));
-    assert!(residual(lo) * residual(hi) < 0.0);
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if residual(lo) * residual(mid) <= 0.0 {
-            hi = mid;
+    let (ms, ks) = (0.8, 120.0);
+    for absorber in [false, true] {
+        let device = if absorber {
+            format!(
+                "[[attachments]]\nposition = {a}\nmass = {mass}\n\
+                 absorber = {{ mass = {ms}, stiffness = {ks} }}\n"
+            )
         } else {
-            lo = mid;
+            format!("[[attachments]]\nposition = {a}\nmass = {mass}\n")
+        };
+        let model = common::span(l, m, t, 0.0, "pinned", "pinned", &device);
+        let table = modal_table::analyse(&model, Request::Lowest(6), &Settings::default())
+            .unwrap_or_else(|e| panic!("{e}"));
+        assert!(table.within_tolerance() && table.estimate_gap.is_none());
+        // the exact characteristic function, its root bracketed within 1e-3 of each mode
+        // (the modes are far further apart) and found by bisection
+        let residual = |f: f64| {
+            let w = 2.0 * std::f64::consts::PI * f;
+            let k = w * (m / t).sqrt();
+            let device = mass * w * w
+                + if absorber {
+                    ks * ms * w * w / (ks - ms * w * w)
+                } else {
+                    0.0
+                };
+            t * k * (1.0 / (k * a).tan() + 1.0 / (k * (l - a)).tan()) - device
+        };
+        for row in &table.rows {
+            let (mut lo, mut hi) = (
+                row.frequency_hz * (1.0 - 1e-3),
+                row.frequency_hz * (1.0 + 1e-3),
+            );
+            assert!(
+                residual(lo) * residual(hi) < 0.0,
+                "mode {}: no root within 1e-3 of {} Hz",
+                row.n,
+                row.frequency_hz
+            );
+            for _ in 0..200 {
+                let mid = 0.5 * (lo + hi);
+                if residual(lo) * residual(mid) <= 0.0 {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            let err = rel(row.frequency_hz, lo);
+            eprintln!(
+                "absorber {absorber}, mode {}: {} Hz, exact {lo} Hz: error {err:.2e}, estimate {:.2e}",
+                row.n, row.frequency_hz, row.estimated_error
+            );
+            assert!(
+                err <= TOLERANCE && err <= ESTIMATE_FACTOR * row.estimated_error + 1e-14,
+                "absorber {absorber}, mode {}: error {err:.2e}, estimate {:.2e}",
+                row.n,
+                row.estimated_error
+            );
         }
     }
-    let row = &table.rows[0];
-    let err = rel(row.frequency_hz, lo);
-    eprintln!(
-        "mode 1: {} Hz, exact {lo} Hz: error {err:.2e}, estimate {:.2e}",
-        row.frequency_hz, row.estimated_error
-    );
-    // the C¹ elements cannot follow the kink at the mass and the estimate has no term for
-    // it: the table must not claim the tolerance (it did, 1.8e-4 off, estimating 7e-15)
-    assert!(err > TOLERANCE, "the kink is followed now: {err:.2e}");
-    assert!(!table.within_tolerance() && table.estimate_gap.is_some());
 }

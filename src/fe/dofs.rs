@@ -2,7 +2,8 @@
 //!
 //! Unknowns run node by node from the left support: the node's fields ((w, θ) on the taut
 //! span, (u, w, θ) on the sagged one) minus the ones its support holds (u and w at any
-//! support, θ too at a clamp), then the vertical displacement y of every absorber whose
+//! support, θ too at a clamp), a second slope where the node is a slope hinge (a device on
+//! a taut string without bending, [`hinged`]: θ on the node's left, then on its right), then the vertical displacement y of every absorber whose
 //! host element starts at that node, in model order, then the arm tips of every Stockbridge
 //! damper hosted there (per damper: the left arm's tip w and θ, then the right arm's; a tip
 //! whose rotation carries no inertia has no θ unknown), and on the sagged dynamic system the
@@ -33,8 +34,13 @@ pub struct DofMap {
     pub len: usize,
     /// Global index of w at each node (`None` where held).
     pub w: Vec<Option<usize>>,
-    /// Global index of θ at each node (`None` where held).
+    /// Global index of θ at each node (`None` where held); at a slope hinge, the slope on
+    /// the node's left (the element ending there).
     pub theta: Vec<Option<usize>>,
+    /// Global index of the slope on each node's right (the element starting there): the
+    /// same unknown as [`theta`](Self::theta) except at a slope hinge, where the two sides
+    /// have their own (see [`hinged`]).
+    pub theta_after: Vec<Option<usize>>,
     /// Global index of each attachment's absorber displacement (`None` without absorber),
     /// in model order.
     pub absorber: Vec<Option<usize>>,
@@ -70,7 +76,12 @@ impl DofMap {
 
     /// The global DOFs of element `e`'s (w₁, θ₁, w₂, θ₂).
     pub fn element_dofs(&self, e: usize) -> [Option<usize>; 4] {
-        [self.w[e], self.theta[e], self.w[e + 1], self.theta[e + 1]]
+        [
+            self.w[e],
+            self.theta_after[e],
+            self.w[e + 1],
+            self.theta[e + 1],
+        ]
     }
 
     /// The global DOFs of element `e`'s transverse field in the local order of
@@ -79,7 +90,7 @@ impl DofMap {
         let [b1, b2] = self.interior.get(e).copied().unwrap_or([None, None]);
         [
             self.w[e],
-            self.theta[e],
+            self.theta_after[e],
             self.w[e + 1],
             self.theta[e + 1],
             b1,
@@ -95,7 +106,7 @@ impl DofMap {
         [
             self.u[e],
             self.w[e],
-            self.theta[e],
+            self.theta_after[e],
             self.u[e + 1],
             self.w[e + 1],
             self.theta[e + 1],
@@ -187,6 +198,36 @@ pub fn number_static(model: &Model, mesh: &Mesh) -> DofMap {
     build(model, mesh, Fields::Sagged, false, true)
 }
 
+/// The nodes of `model` on `mesh` that are slope hinges: on a taut string without bending
+/// (EI = 0), every inner node that carries a point mass or an absorber.
+///
+/// There the mode's slope jumps (by M ω² w/T at a point mass), which a C¹ element cannot
+/// follow at a node: its frequency error was set by the kink, far above the smooth mode's
+/// estimate (3 kg on a 20 m string: 1.8e-4 off the exact root, estimated 7e-15). With its
+/// own slope on each side of the node, each side is a smooth string solution again, and the
+/// estimate holds. With bending the slope is continuous (the kink is a √(EI/T) layer, which
+/// the mesh grades into), and on a sagged span the static state kinks at the device too,
+/// which the static numbering does not hinge (`model::estimate_gap` says so).
+pub fn hinged(model: &Model, mesh: &Mesh, fields: Fields) -> Vec<bool> {
+    let nodes = mesh.x.len();
+    let mut out = vec![false; nodes];
+    if fields != Fields::Taut || model.conductor.flexural_rigidity_nm2 > 0.0 {
+        return out;
+    }
+    let tol = 1e-9 * model.conductor.length_m;
+    for a in model
+        .attachments
+        .iter()
+        .filter(|a| a.mass_kg > 0.0 || a.absorber.is_some())
+    {
+        let i = mesh.x.partition_point(|&x| x < a.position_m - tol);
+        if i > 0 && i + 1 < nodes && (mesh.x[i] - a.position_m).abs() <= tol {
+            out[i] = true;
+        }
+    }
+    out
+}
+
 fn build(
     model: &Model,
     mesh: &Mesh,
@@ -215,6 +256,8 @@ fn build(
     let mut u = vec![None; if sagged { nodes } else { 0 }];
     let mut w = vec![None; nodes];
     let mut theta = vec![None; nodes];
+    let mut theta_after = vec![None; nodes];
+    let hinge = hinged(model, mesh, fields);
     let mut absorber = vec![None; model.attachments.len()];
     // the dynamic sagged numbering carries the bubbles (see `number`)
     let bubbles = sagged && absorbers;
@@ -245,6 +288,7 @@ fn build(
         if end != Some(Support::Clamped) {
             theta[i] = Some(take());
         }
+        theta_after[i] = if hinge[i] { Some(take()) } else { theta[i] };
         if absorbers && i < last {
             for (a, att) in model.attachments.iter().enumerate() {
                 if att.absorber.is_some() && host[a] == i {
@@ -275,6 +319,7 @@ fn build(
         len: next,
         w,
         theta,
+        theta_after,
         absorber,
         u,
         bubble,
@@ -335,6 +380,35 @@ mod tests {
         assert_eq!(st.len, 11);
         assert_eq!(st.u[4], Some(10));
         assert_eq!(st.absorber, vec![None, None]);
+    }
+
+    #[test]
+    fn a_device_on_a_string_is_a_slope_hinge_with_a_slope_on_each_side() {
+        let mut m = model("pinned", "clamped");
+        m.conductor.flexural_rigidity_nm2 = 0.0;
+        let mesh = Mesh {
+            x: vec![0.0, 1.0, 1.5, 2.0, 2.5, 3.0, 4.0],
+        };
+        assert_eq!(
+            hinged(&m, &mesh, Fields::Taut),
+            vec![false, false, true, false, true, false, false]
+        );
+        // θ₀ | w₁ θ₁ | w₂ θ₂⁻ θ₂⁺ y | w₃ θ₃ | w₄ θ₄⁻ θ₄⁺ | w₅ θ₅ | (clamped)
+        let d = number(&m, &mesh, Fields::Taut);
+        assert_eq!(d.len, 14);
+        assert_eq!(d.theta[2], Some(4));
+        assert_eq!(d.theta_after[2], Some(5));
+        assert_eq!(d.absorber, vec![Some(6), None]);
+        assert_eq!(d.theta_after[1], d.theta[1]);
+        // the element ending at the hinge takes θ⁻, the one starting there θ⁺
+        assert_eq!(d.element_dofs(1), [Some(1), Some(2), Some(3), Some(4)]);
+        assert_eq!(d.element_dofs(2), [Some(3), Some(5), Some(7), Some(8)]);
+        // with bending, or on the sagged numbering, no hinge
+        assert!(!hinged(&m, &mesh, Fields::Sagged).contains(&true));
+        m.conductor.flexural_rigidity_nm2 = 1.0;
+        assert!(!hinged(&m, &mesh, Fields::Taut).contains(&true));
+        let d = number(&m, &mesh, Fields::Taut);
+        assert_eq!(d.theta, d.theta_after);
     }
 
     #[test]
