@@ -170,9 +170,42 @@ pub fn unit_slips(model: &Model) -> Vec<Warning> {
 
 /// Writes every warning of `model` to stderr, one line each.
 pub fn report(model: &Model) {
-    for w in unit_slips(model) {
+    for w in unit_slips(model)
+        .into_iter()
+        .chain(clamps_without_bending(model))
+    {
         eprintln!("{w}");
     }
+}
+
+/// Each clamped end of a conductor without bending (`flexural_rigidity = 0`): such a
+/// conductor carries no moment, so a clamp holds no slope on it and the engine solves the end
+/// as pinned (see [`crate::fe::dofs`]); the frequencies are the string's either way.
+///
+/// ```
+/// use spanfe::model::Model;
+/// let text = "[conductor]\nlength = 20.0\nmass_per_length = 1.4\ntension = 2000.0\n\
+///             flexural_rigidity = 0.0\n[supports]\nleft = \"clamped\"\nright = \"pinned\"\n";
+/// let m = Model::from_toml_str(text, "string.toml").unwrap();
+/// let w = spanfe::warnings::clamps_without_bending(&m);
+/// assert_eq!(w.len(), 1);
+/// assert_eq!(w[0].key, "supports.left");
+/// ```
+pub fn clamps_without_bending(model: &Model) -> Vec<Warning> {
+    if model.conductor.flexural_rigidity_nm2 > 0.0 {
+        return Vec::new();
+    }
+    [("left", model.left), ("right", model.right)]
+        .into_iter()
+        .filter(|(_, s)| *s == crate::model::Support::Clamped)
+        .map(|(side, _)| Warning {
+            file: model.source.clone(),
+            key: format!("supports.{side}"),
+            reason: "a conductor without bending (flexural_rigidity = 0) carries no moment, so \
+                     a clamp holds no slope on it: the end is solved as pinned"
+                .to_string(),
+        })
+        .collect()
 }
 
 /// A value as the user gave it: plain decimal in 10⁻³ … 10⁷, exponent form outside.

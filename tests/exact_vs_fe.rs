@@ -303,11 +303,12 @@ fn fe_harmonic_response_converges_to_the_exact_solution() {
 }
 
 /// Strings without bending (EI = 0) carrying one to three point masses and sometimes an
-/// absorber, pinned at both ends, at random: the lowest eight modes of the default table
-/// against the exact dynamic stiffness. A device's node is a slope hinge
-/// (`fe::dofs::hinged`), so each side is a smooth string solution and every frequency is
-/// within the tolerance and twice its printed estimate (before the hinge: up to 1e-2 off,
-/// with estimates of 1e-10 and less).
+/// absorber, pinned or clamped at either end, at random: the lowest eight modes of the
+/// default table against the exact dynamic stiffness. A device's node is a slope hinge
+/// (`fe::dofs::hinged`), so each side is a smooth string solution, and a clamp holds no
+/// slope on a string (it is a pin, as in the exact solution); every frequency is within the
+/// tolerance and twice its printed estimate (before: up to 1e-2 off, with estimates of 1e-10
+/// and less).
 #[test]
 fn strings_with_devices_meet_their_estimates_against_the_exact_roots() {
     let mut worst: f64 = 0.0;
@@ -332,7 +333,9 @@ fn strings_with_devices_meet_their_estimates_against_the_exact_roots() {
                 "[[attachments]]\nposition = {x}\nabsorber = {{ mass = {ma}, stiffness = {k} }}\n"
             ));
         }
-        let model = common::span(length, mass, tension, 0.0, "pinned", "pinned", &devices);
+        let ends = ["pinned", "clamped"];
+        let (left, right) = (ends[r.below(2)], ends[r.below(2)]);
+        let model = common::span(length, mass, tension, 0.0, left, right, &devices);
         let exact = exact::natural_frequencies_hz(&model, 8);
         let table = modal_table::analyse(&model, Request::Lowest(8), &Settings::default())
             .unwrap_or_else(|e| panic!("seed {seed}: {e}"));

@@ -41,13 +41,15 @@
 //!   650) the cubic at 10⁻¹⁰ is 1.2·10⁻⁹ to 2.8·10⁻⁹ from the quintic reference, whose own
 //!   halving moves it by 2·10⁻¹².
 //! - EI = 0 with a point mass, an absorber or a clamp: errors up to 1.4·10⁻² where the
-//!   estimate prints 10⁻¹⁰ or less (the modes kink at a point mass; the C¹ elements cannot
-//!   kink at a node and the estimate has no term for it without a bending layer; the taut
-//!   string showed it too, and there a device's node is now a slope hinge,
-//!   `fe::dofs::hinged`; the sagged span's static state kinks at the device as well, which
-//!   the static numbering does not hinge). Such tables now say they are not within the
-//!   tolerance and why (`model::estimate_gap`). With a clamp the two elements' references disagree by up to
-//!   10⁻³, and the quintic's static solve fails on some at 10⁻¹¹ (seeds 8, 16).
+//!   estimate printed 10⁻¹⁰ or less. At a clamp the elements held a slope that a conductor
+//!   without bending cannot hold (no moment): a clamp of a string is now a pin, and the
+//!   quintic's static solve at 10⁻¹¹ that failed on such spans (seeds 8, 16) no longer does.
+//!   At a device the modes kink, which C¹ elements cannot follow at a node; on the taut
+//!   string a device's node is now a slope hinge (`fe::dofs::hinged`), but the sagged span's
+//!   static state kinks there as well and the static numbering has no hinge. Those tables
+//!   (116 of the 150, errors up to 5.6·10⁻³) say they are not within the tolerance and why
+//!   (`model::estimate_gap`), and the references there disagree too; the other 34 meet the
+//!   tolerance and twice their estimates.
 //!
 //! So the fast test asserts what the tables do (solve, count, rank, word consistent with
 //! the estimate) and prints the accuracy figures; the ignored ones assert everything and

@@ -2,7 +2,8 @@
 //!
 //! Unknowns run node by node from the left support: the node's fields ((w, θ) on the taut
 //! span, (u, w, θ) on the sagged one) minus the ones its support holds (u and w at any
-//! support, θ too at a clamp), a second slope where the node is a slope hinge (a device on
+//! support, θ too at a clamp of a conductor with bending: without, a clamp holds no slope
+//! and is a pin), a second slope where the node is a slope hinge (a device on
 //! a taut string without bending, [`hinged`]: θ on the node's left, then on its right), then the vertical displacement y of every absorber whose
 //! host element starts at that node, in model order, then the arm tips of every Stockbridge
 //! damper hosted there (per damper: the left arm's tip w and θ, then the right arm's; a tip
@@ -248,6 +249,7 @@ fn build(
         .map(|s| mesh.locate(s.position_m).0)
         .collect();
     let sagged = fields == Fields::Sagged;
+    let bending = model.conductor.flexural_rigidity_nm2 > 0.0;
     let mut next = 0usize;
     let mut take = || {
         next += 1;
@@ -285,7 +287,8 @@ fn build(
         if end.is_none() {
             w[i] = Some(take());
         }
-        if end != Some(Support::Clamped) {
+        // a conductor without bending holds no moment, so a clamp holds no slope on it
+        if end != Some(Support::Clamped) || !bending {
             theta[i] = Some(take());
         }
         theta_after[i] = if hinge[i] { Some(take()) } else { theta[i] };
@@ -393,9 +396,11 @@ mod tests {
             hinged(&m, &mesh, Fields::Taut),
             vec![false, false, true, false, true, false, false]
         );
-        // θ₀ | w₁ θ₁ | w₂ θ₂⁻ θ₂⁺ y | w₃ θ₃ | w₄ θ₄⁻ θ₄⁺ | w₅ θ₅ | (clamped)
+        // θ₀ | w₁ θ₁ | w₂ θ₂⁻ θ₂⁺ y | w₃ θ₃ | w₄ θ₄⁻ θ₄⁺ | w₅ θ₅ | θ₆ (a clamp holds no
+        // slope without bending)
         let d = number(&m, &mesh, Fields::Taut);
-        assert_eq!(d.len, 14);
+        assert_eq!(d.len, 15);
+        assert_eq!(d.theta[6], Some(14));
         assert_eq!(d.theta[2], Some(4));
         assert_eq!(d.theta_after[2], Some(5));
         assert_eq!(d.absorber, vec![Some(6), None]);
@@ -409,6 +414,7 @@ mod tests {
         assert!(!hinged(&m, &mesh, Fields::Taut).contains(&true));
         let d = number(&m, &mesh, Fields::Taut);
         assert_eq!(d.theta, d.theta_after);
+        assert_eq!(d.theta[6], None);
     }
 
     #[test]
