@@ -15,6 +15,12 @@
 //! m_d ÿ + c (ẏ − ẇ(x_r)) + k (y − w(x_r)) = 0                (suspended absorber)
 //! ```
 //!
+//! With EI > 0 the slope w' is continuous everywhere: a device bends the conductor through a
+//! layer √(EI/T) wide, and a clamp holds w' = 0. A string (EI = 0) carries no moment, so its
+//! slope jumps at a device by the device's force over T, and a clamp holds no slope on it
+//! (it is a pin); the elements follow that jump with a slope on each side of the device's
+//! node ([`fe::dofs::hinged`]).
+//!
 //! ## Layers
 //!
 //! Data flows one way, from a model file to a report:
