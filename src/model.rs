@@ -532,14 +532,13 @@ pub fn quintic_requirements(model: &Model) -> Result<(), InputError> {
 
 /// Why the error estimate does not cover `model`, or `None` where it does. A conductor
 /// without bending (EI = 0) has no boundary layer to grade into: a point mass, an absorber
-/// or a Stockbridge damper puts a kink (a jump in slope) in its modes, which the C¹ Hermite
-/// elements cannot follow at a node. On a taut string a point
-/// mass or an absorber on a node is a slope hinge ([`crate::fe::dofs::hinged`]: the two
-/// sides have their own slopes) and the estimate holds; what remains uncovered is a
-/// Stockbridge damper, a device off the nodes (`align_to_devices = false`) and a device on a
-/// sagged span (its static state kinks there too). (A clamp holds no slope without bending:
-/// it is a pin, [`crate::fe::dofs`].) Tables then say the frequencies are not within the
-/// tolerance.
+/// or a Stockbridge damper puts a kink (a jump in slope) in its modes (and, sagged, in its
+/// static state), which the C¹ Hermite elements cannot follow at a node. A point mass or an
+/// absorber on a node is a slope hinge ([`crate::fe::dofs::hinged`]: the two sides have their
+/// own slopes) and the estimate holds; what remains uncovered is a Stockbridge damper and a
+/// device off the nodes (`align_to_devices = false`). (A clamp holds no slope without
+/// bending: it is a pin, [`crate::fe::dofs`].) Tables then say the frequencies are not
+/// within the tolerance.
 pub fn estimate_gap(model: &Model) -> Option<&'static str> {
     if model.conductor.flexural_rigidity_nm2 > 0.0 {
         return None;
@@ -552,12 +551,6 @@ pub fn estimate_gap(model: &Model) -> Option<&'static str> {
         return Some(
             "without bending (EI = 0) a Stockbridge damper's kink in the mode is not in the \
              error estimate",
-        );
-    }
-    if devices && model.gravity.is_some() {
-        return Some(
-            "without bending (EI = 0) a device's kink in the sagged span's static state is not \
-             in the error estimate",
         );
     }
     if devices && !model.mesh.align_to_devices {

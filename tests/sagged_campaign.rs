@@ -41,15 +41,14 @@
 //!   650) the cubic at 10⁻¹⁰ is 1.2·10⁻⁹ to 2.8·10⁻⁹ from the quintic reference, whose own
 //!   halving moves it by 2·10⁻¹².
 //! - EI = 0 with a point mass, an absorber or a clamp: errors up to 1.4·10⁻² where the
-//!   estimate printed 10⁻¹⁰ or less. At a clamp the elements held a slope that a conductor
-//!   without bending cannot hold (no moment): a clamp of a string is now a pin, and the
-//!   quintic's static solve at 10⁻¹¹ that failed on such spans (seeds 8, 16) no longer does.
-//!   At a device the modes kink, which C¹ elements cannot follow at a node; on the taut
-//!   string a device's node is now a slope hinge (`fe::dofs::hinged`), but the sagged span's
-//!   static state kinks there as well and the static numbering has no hinge. Those tables
-//!   (116 of the 150, errors up to 5.6·10⁻³) say they are not within the tolerance and why
-//!   (`model::estimate_gap`), and the references there disagree too; the other 34 meet the
-//!   tolerance and twice their estimates.
+//!   estimate printed 10⁻¹⁰ or less, and the two elements' references up to 10⁻³ apart. At a
+//!   clamp the elements held a slope that a conductor without bending cannot hold (no
+//!   moment): a clamp of a string is now a pin, and the quintic's static solve at 10⁻¹¹ that
+//!   failed on such spans (seeds 8, 16) no longer does. At a device the modes and the static
+//!   state kink, which C¹ elements cannot follow at a node: a device's node is now a slope
+//!   hinge with a slope on each side (`fe::dofs::hinged`, in the static numbering too). Now
+//!   all 150 such configurations meet the tolerance, at most 0.60 (quintic) and 0.79 (cubic)
+//!   times their estimates, and the references agree to 1.6·10⁻¹².
 //!
 //! So the fast test asserts what the tables do (solve, count, rank, word consistent with
 //! the estimate) and prints the accuracy figures; the ignored ones assert everything and

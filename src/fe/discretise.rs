@@ -174,7 +174,7 @@ fn sagged(model: &Model, mesh: Mesh, state: &StaticState) -> System {
     for e in 0..mesh.elements() {
         let h = mesh.element_length(e);
         let (a, b) = (state.nodes[e], state.nodes[e + 1]);
-        let q = [a[0], a[1], a[2], b[0], b[1], b[2]];
+        let q = [a[0], a[1], state.theta_after[e], b[0], b[1], b[2]];
         match dofs.element {
             element::Kind::Cubic => {
                 // the tangent and the consistent mass with the axial bubble as an unknown

@@ -3,10 +3,10 @@
 //! Unknowns run node by node from the left support: the node's fields ((w, θ) on the taut
 //! span, (u, w, θ) on the sagged one) minus the ones its support holds (u and w at any
 //! support, θ too at a clamp of a conductor with bending: without, a clamp holds no slope
-//! and is a pin), a second slope where the node is a slope hinge (a device on
-//! a taut string without bending, [`hinged`]: θ on the node's left, then on its right), then the vertical displacement y of every absorber whose
-//! host element starts at that node, in model order, then the arm tips of every Stockbridge
-//! damper hosted there (per damper: the left arm's tip w and θ, then the right arm's; a tip
+//! and is a pin), a second slope where the node is a slope hinge (a device on a conductor
+//! without bending, [`hinged`]: θ on the node's left, then on its right), then the vertical
+//! displacement y of every absorber whose host element starts at that node, in model
+//! order, then the arm tips of every Stockbridge damper hosted there (per damper: the left arm's tip w and θ, then the right arm's; a tip
 //! whose rotation carries no inertia has no θ unknown), and on the sagged dynamic system the
 //! axial bubble α of the element that starts there (the quintic frame element's three
 //! α₁, α₂, α₃), and on quintic elements ([`crate::element::quintic`],
@@ -199,20 +199,19 @@ pub fn number_static(model: &Model, mesh: &Mesh) -> DofMap {
     build(model, mesh, Fields::Sagged, false, true)
 }
 
-/// The nodes of `model` on `mesh` that are slope hinges: on a taut string without bending
+/// The nodes of `model` on `mesh` that are slope hinges: on a conductor without bending
 /// (EI = 0), every inner node that carries a point mass or an absorber.
 ///
-/// There the mode's slope jumps (by M ω² w/T at a point mass), which a C¹ element cannot
-/// follow at a node: its frequency error was set by the kink, far above the smooth mode's
-/// estimate (3 kg on a 20 m string: 1.8e-4 off the exact root, estimated 7e-15). With its
-/// own slope on each side of the node, each side is a smooth string solution again, and the
-/// estimate holds. With bending the slope is continuous (the kink is a √(EI/T) layer, which
-/// the mesh grades into), and on a sagged span the static state kinks at the device too,
-/// which the static numbering does not hinge (`model::estimate_gap` says so).
-pub fn hinged(model: &Model, mesh: &Mesh, fields: Fields) -> Vec<bool> {
+/// There the slope jumps (by M ω² w/T at a point mass in a mode; by the device's weight
+/// over H in a sagged span's static state), which a C¹ element cannot follow at a node: the
+/// frequency error was set by the kink, far above the smooth mode's estimate (3 kg on a
+/// 20 m string: 1.8e-4 off the exact root, estimated 7e-15). With its own slope on each
+/// side of the node, each side is smooth again, and the estimate holds. With bending the
+/// slope is continuous (the kink is a √(EI/T) layer, which the mesh grades into).
+pub fn hinged(model: &Model, mesh: &Mesh) -> Vec<bool> {
     let nodes = mesh.x.len();
     let mut out = vec![false; nodes];
-    if fields != Fields::Taut || model.conductor.flexural_rigidity_nm2 > 0.0 {
+    if model.conductor.flexural_rigidity_nm2 > 0.0 {
         return out;
     }
     let tol = 1e-9 * model.conductor.length_m;
@@ -259,7 +258,7 @@ fn build(
     let mut w = vec![None; nodes];
     let mut theta = vec![None; nodes];
     let mut theta_after = vec![None; nodes];
-    let hinge = hinged(model, mesh, fields);
+    let hinge = hinged(model, mesh);
     let mut absorber = vec![None; model.attachments.len()];
     // the dynamic sagged numbering carries the bubbles (see `number`)
     let bubbles = sagged && absorbers;
@@ -393,7 +392,7 @@ mod tests {
             x: vec![0.0, 1.0, 1.5, 2.0, 2.5, 3.0, 4.0],
         };
         assert_eq!(
-            hinged(&m, &mesh, Fields::Taut),
+            hinged(&m, &mesh),
             vec![false, false, true, false, true, false, false]
         );
         // θ₀ | w₁ θ₁ | w₂ θ₂⁻ θ₂⁺ y | w₃ θ₃ | w₄ θ₄⁻ θ₄⁺ | w₅ θ₅ | θ₆ (a clamp holds no
@@ -408,10 +407,18 @@ mod tests {
         // the element ending at the hinge takes θ⁻, the one starting there θ⁺
         assert_eq!(d.element_dofs(1), [Some(1), Some(2), Some(3), Some(4)]);
         assert_eq!(d.element_dofs(2), [Some(3), Some(5), Some(7), Some(8)]);
-        // with bending, or on the sagged numbering, no hinge
-        assert!(!hinged(&m, &mesh, Fields::Sagged).contains(&true));
+        // the sagged numberings, dynamic and static, hinge the same nodes
+        let s = number(&m, &mesh, Fields::Sagged);
+        let st = number_static(&m, &mesh);
+        for d in [&s, &st] {
+            assert_ne!(d.theta[2], d.theta_after[2]);
+            assert_eq!(d.theta[3], d.theta_after[3]);
+            assert_eq!(d.frame_dofs(2)[2], d.theta_after[2]);
+            assert_eq!(d.frame_dofs(1)[5], d.theta[2]);
+        }
+        // with bending, no hinge
         m.conductor.flexural_rigidity_nm2 = 1.0;
-        assert!(!hinged(&m, &mesh, Fields::Taut).contains(&true));
+        assert!(!hinged(&m, &mesh).contains(&true));
         let d = number(&m, &mesh, Fields::Taut);
         assert_eq!(d.theta, d.theta_after);
         assert_eq!(d.theta[6], None);

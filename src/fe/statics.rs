@@ -97,6 +97,27 @@ use crate::model::{Model, Support};
 use crate::sparse::{Pattern, SymCsc};
 use std::sync::Arc;
 
+/// A node's static unknowns as the solve carries them: (u, w, θ⁻, θ⁺), the slope on the
+/// node's left and on its right, which differ at a slope hinge only
+/// ([`crate::fe::dofs::hinged`]).
+type Nodal = [f64; 4];
+
+/// The [`Nodal`] slot of an element's local unknown `i` of (u₁, w₁, θ₁, u₂, w₂, θ₂): the
+/// element's slope is θ⁺ of its left node and θ⁻ of its right one.
+fn slot(i: usize) -> usize {
+    match i {
+        2 => 3,
+        5 => 2,
+        i => i % 3,
+    }
+}
+
+/// The global unknowns of node `i`'s [`Nodal`] slots: θ⁻ and θ⁺ are the same one but at a
+/// hinge, so a step moves both and both slots' loads act on it.
+fn node_dofs(d: &DofMap, i: usize) -> [Option<usize>; 4] {
+    [d.u[i], d.w[i], d.theta[i], d.theta_after[i]]
+}
+
 /// Elements the `static` job uses when the model does not fix the mesh (at least).
 pub const DEFAULT_STATIC_ELEMENTS: usize = 400;
 
@@ -188,8 +209,12 @@ pub struct StaticPoint {
 pub struct StaticState {
     /// The mesh (reference positions).
     pub mesh: Mesh,
-    /// (u, w, θ) at every node: horizontal displacement (m), sag (m, downwards), dw/dX.
+    /// (u, w, θ) at every node: horizontal displacement (m), sag (m, downwards), dw/dX (on
+    /// the node's left at a slope hinge, [`crate::fe::dofs::hinged`]).
     pub nodes: Vec<[f64; 3]>,
+    /// dw/dX on the right of every node: θ of [`nodes`](Self::nodes) except at a slope
+    /// hinge.
+    pub theta_after: Vec<f64>,
     /// Section data, with the stretch ratio ρ = L₀/L found.
     pub section: Section,
     /// Mass per reference length m₀ρ (kg/m).
@@ -394,9 +419,10 @@ struct Evaluation {
 }
 
 impl Problem<'_> {
-    fn local(&self, nodal: &[[f64; 3]], e: usize) -> Vector6 {
+    /// Element `e`'s (u₁, w₁, θ₁, u₂, w₂, θ₂): the slope on its side of each node.
+    fn local(&self, nodal: &[Nodal], e: usize) -> Vector6 {
         let (a, b) = (nodal[e], nodal[e + 1]);
-        [a[0], a[1], a[2], b[0], b[1], b[2]]
+        [a[0], a[1], a[3], b[0], b[1], b[2]]
     }
 
     /// The section at unstretched excess `delta` = ρ − 1. The model's EI is the
@@ -410,20 +436,21 @@ impl Problem<'_> {
         }
     }
 
-    /// External load at full weight on every node (N, N m): (u, w, θ) per node.
-    fn external(&self, delta: f64, lambda: f64) -> Vec<[f64; 3]> {
-        let mut f = vec![[0.0; 3]; self.mesh.x.len()];
+    /// External load at full weight on every node (N, N m), in the slots of [`Nodal`]: an
+    /// element's moment on its left node goes to that node's θ⁺, on its right node to θ⁻.
+    fn external(&self, delta: f64, lambda: f64) -> Vec<Nodal> {
+        let mut f = vec![[0.0; 4]; self.mesh.x.len()];
         let q = lambda * self.m0 * (1.0 + delta) * self.g;
         for e in 0..self.mesh.elements() {
             let l = frame::uniform_load(self.mesh.element_length(e), q);
             for i in 0..6 {
-                f[e + i / 3][i % 3] += l[i];
+                f[e + i / 3][slot(i)] += l[i];
             }
         }
         for dv in &self.devices {
             let n = element::shape(dv.xi, self.mesh.element_length(dv.element));
             for (k, &p) in TRANSVERSE.iter().enumerate() {
-                f[dv.element + p / 3][p % 3] += lambda * dv.weight_n * n[k];
+                f[dv.element + p / 3][slot(p)] += lambda * dv.weight_n * n[k];
             }
         }
         f
@@ -434,7 +461,7 @@ impl Problem<'_> {
     /// weight on the quintic's w bubbles.
     fn element(
         &self,
-        nodal: &[[f64; 3]],
+        nodal: &[Nodal],
         e: usize,
         delta: f64,
         lambda: f64,
@@ -475,7 +502,7 @@ impl Problem<'_> {
     /// Residual and derivatives at nodal state `nodal`, excess `delta`, load factor `lambda`.
     fn evaluate(
         &self,
-        nodal: &[[f64; 3]],
+        nodal: &[Nodal],
         starts: Option<&[[f64; 5]]>,
         delta: f64,
         lambda: f64,
@@ -512,10 +539,7 @@ impl Problem<'_> {
         // the support's pull H on the free right end
         r[self.right_u] -= self.h_target;
         for (i, f) in ext.iter().enumerate() {
-            for (c, dof) in [self.dofs.u[i], self.dofs.w[i], self.dofs.theta[i]]
-                .into_iter()
-                .enumerate()
-            {
+            for (c, dof) in node_dofs(&self.dofs, i).into_iter().enumerate() {
                 if let Some(p) = dof {
                     r[p] -= f[c];
                 }
@@ -599,7 +623,13 @@ pub fn solve(
     let nodes = mesh.x.len();
     let mut row_weight = vec![1.0; problem.dofs.len];
     let arm = mesh.length() / mesh.elements() as f64;
-    for d in problem.dofs.theta.iter().flatten() {
+    for d in problem
+        .dofs
+        .theta
+        .iter()
+        .chain(&problem.dofs.theta_after)
+        .flatten()
+    {
         row_weight[*d] = 1.0 / arm;
     }
     let problem = Problem {
@@ -617,7 +647,7 @@ pub fn solve(
         .fold(0.0, f64::max)
         .max(f64::MIN_POSITIVE);
 
-    let mut nodal = vec![[0.0; 3]; nodes];
+    let mut nodal = vec![[0.0; 4]; nodes];
     let mut delta = delta0;
     let mut history = Vec::new();
     let mut iterations = 0usize;
@@ -691,9 +721,10 @@ pub fn solve(
             ends[1] = [resp.force[3], resp.force[4], resp.force[5]];
         }
     }
-    let react = |f: [f64; 3], x: [f64; 3], left: bool, end: Support| {
-        // R = f_int − f_ext is the force of the support on the conductor
-        let r = [f[0] - x[0], f[1] - x[1], f[2] - x[2]];
+    let react = |f: [f64; 3], x: Nodal, left: bool, end: Support| {
+        // R = f_int − f_ext is the force of the support on the conductor; the end
+        // element's moment on it is in θ⁺ at the left support, θ⁻ at the right
+        let r = [f[0] - x[0], f[1] - x[1], f[2] - x[if left { 3 } else { 2 }]];
         Reaction {
             horizontal_n: if left { -r[0] } else { r[0] },
             vertical_n: -r[1],
@@ -721,7 +752,8 @@ pub fn solve(
         iterations,
         history,
         section: sec,
-        nodes: nodal,
+        nodes: nodal.iter().map(|n| [n[0], n[1], n[2]]).collect(),
+        theta_after: nodal.iter().map(|n| n[3]).collect(),
         mesh,
     })
 }
@@ -732,7 +764,7 @@ pub fn solve(
 #[allow(clippy::too_many_arguments)]
 fn load_steps(
     problem: &Problem<'_>,
-    nodal: &mut [[f64; 3]],
+    nodal: &mut [Nodal],
     delta: &mut f64,
     load_scale: f64,
     settings: &StaticSettings,
@@ -812,7 +844,7 @@ fn load_steps(
 /// at both supports, and ρ = σ/(1 + H/EA), so that every element carries H.
 fn predict(
     p: &Problem<'_>,
-    nodal: &mut [[f64; 3]],
+    nodal: &mut [Nodal],
     delta: &mut f64,
     lambda: f64,
 ) -> Result<(), SolveError> {
@@ -898,7 +930,7 @@ fn predict(
 #[allow(clippy::too_many_arguments)]
 fn newton(
     p: &Problem<'_>,
-    nodal: &mut [[f64; 3]],
+    nodal: &mut [Nodal],
     delta: &mut f64,
     lambda: f64,
     load_scale: f64,
@@ -1038,12 +1070,14 @@ fn newton(
 /// (which holds b²) and the bending moment these give force errors of order
 /// ε·EA·|b|·|w|/h and ε·EI·|w|/h³. With the round-off of N itself the floor is 64 ε times
 /// their sum.
-fn round_off_floor(p: &Problem<'_>, nodal: &[[f64; 3]], max_axial: f64) -> f64 {
+fn round_off_floor(p: &Problem<'_>, nodal: &[Nodal], max_axial: f64) -> f64 {
     let h_min = (0..p.mesh.elements())
         .map(|e| p.mesh.element_length(e))
         .fold(f64::INFINITY, f64::min);
     let w_max = nodal.iter().fold(h_min, |m, n| m.max(n[1].abs()));
-    let b_max = nodal.iter().fold(0.0f64, |m, n| m.max(n[2].abs()));
+    let b_max = nodal
+        .iter()
+        .fold(0.0f64, |m, n| m.max(n[2].abs()).max(n[3].abs()));
     64.0 * f64::EPSILON * (max_axial + p.ea * b_max * w_max / h_min + p.ei * w_max / h_min.powi(3))
 }
 
@@ -1061,17 +1095,14 @@ fn round_off_floor(p: &Problem<'_>, nodal: &[[f64; 3]], max_axial: f64) -> f64 {
 /// so the quadratic convergence) unchanged.
 fn updated(
     p: &Problem<'_>,
-    nodal: &[[f64; 3]],
+    nodal: &[Nodal],
     dq: &[f64],
     alpha: f64,
     consistent: bool,
-) -> Vec<[f64; 3]> {
+) -> Vec<Nodal> {
     let mut out = nodal.to_vec();
     for (i, n) in out.iter_mut().enumerate() {
-        for (c, dof) in [p.dofs.u[i], p.dofs.w[i], p.dofs.theta[i]]
-            .into_iter()
-            .enumerate()
-        {
+        for (c, dof) in node_dofs(&p.dofs, i).into_iter().enumerate() {
             if let Some(d) = dof {
                 n[c] += alpha * dq[d];
             }
@@ -1133,7 +1164,7 @@ impl StaticState {
         let h = self.mesh.element_length(e);
         let (a, b) = (self.nodes[e], self.nodes[e + 1]);
         let z = self.element_interior[e];
-        let v = [a[1], a[2], b[1], b[2], z[3], z[4]];
+        let v = [a[1], self.theta_after[e], b[1], b[2], z[3], z[4]];
         let dot = |n: [f64; element::LOCAL]| -> f64 { n.iter().zip(v).map(|(n, v)| n * v).sum() };
         let (n, d) = frame::axial_field(self.element, xi, h);
         let uv = [a[0], b[0], z[0], z[1], z[2]];
@@ -1247,7 +1278,7 @@ impl StaticState {
                 element::Kind::Cubic => {
                     let h = self.mesh.element_length(e);
                     let (a, b) = (self.nodes[e], self.nodes[e + 1]);
-                    let c = cubic(a[1], a[2], b[1], b[2], h);
+                    let c = cubic(a[1], self.theta_after[e], b[1], b[2], h);
                     let (qa, qb, qc) = (3.0 * c[3], 2.0 * c[2], c[1]);
                     // a quadratic whose leading term is round-off beside the others is the line
                     if qa.abs() > 1e-14 * (qb.abs() + qc.abs()) {
