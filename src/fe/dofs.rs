@@ -6,12 +6,13 @@
 //! and is a pin), a second slope where the node is a slope hinge (a device on a conductor
 //! without bending, [`hinged`]: θ on the node's left, then on its right), then the vertical
 //! displacement y of every absorber whose host element starts at that node, in model
-//! order, then the arm tips of every Stockbridge damper hosted there (per damper: the left arm's tip w and θ, then the right arm's; a tip
-//! whose rotation carries no inertia has no θ unknown), and on the sagged dynamic system the
-//! axial bubble α of the element that starts there (the quintic frame element's three
-//! α₁, α₂, α₃), and on quintic elements ([`crate::element::quintic`],
-//! [`crate::frame::quintic`]) the two interior bubbles (b₁, b₂) of that element's w. Keeping
-//! each device and bubble next to its host element keeps the matrices banded: the
+//! order, then the arm tips of every Stockbridge damper hosted there (per damper: the left
+//! arm's tip w and θ, then the right arm's; a tip whose rotation carries no inertia has no
+//! θ unknown), and on the sagged dynamic system the axial bubble α of the element that
+//! starts there (the quintic frame element's three α₁, α₂, α₃), and on quintic elements
+//! ([`crate::element::quintic`], [`crate::frame::quintic`]) the two interior bubbles (b₁, b₂)
+//! of that element's w. Keeping each device and bubble next to its host element keeps the
+//! matrices banded: the
 //! half-bandwidth is 3 (taut cubic), 5 (taut quintic), 6 (sagged cubic; 5 in the static
 //! problem, which condenses the bubbles), 10 (sagged quintic), a few more with devices.
 
