@@ -276,11 +276,11 @@ impl<S: Scalar> BandMatrix<S> {
     pub fn mul_vec(&self, x: &[S], y: &mut [S]) {
         assert!(x.len() == self.n && y.len() == self.n);
         match self.b {
-            3 if self.n > 3 => mul_fixed::<S, 3>(&self.data, x, y),
-            4 if self.n > 4 => mul_fixed::<S, 4>(&self.data, x, y),
-            5 if self.n > 5 => mul_fixed::<S, 5>(&self.data, x, y),
-            6 if self.n > 6 => mul_fixed::<S, 6>(&self.data, x, y),
-            7 if self.n > 7 => mul_fixed::<S, 7>(&self.data, x, y),
+            3 if self.n > 3 => mul3(&self.data, x, y),
+            4 if self.n > 4 => mul4(&self.data, x, y),
+            5 if self.n > 5 => mul5(&self.data, x, y),
+            6 if self.n > 6 => mul6(&self.data, x, y),
+            7 if self.n > 7 => mul7(&self.data, x, y),
             8 if self.n > 8 => mul_fixed::<S, 8>(&self.data, x, y),
             9 if self.n > 9 => mul_fixed::<S, 9>(&self.data, x, y),
             10 if self.n > 10 => mul_fixed::<S, 10>(&self.data, x, y),
@@ -687,8 +687,10 @@ fn subtract_block_product<const B: usize>(y: &mut [f64; B], g: &[f64], v: &[f64;
 // i·(b+1) + b + 1], the diagonal last. The `_any` versions take any b. The `_fixed` versions,
 // for b = 3 to 12 (the bare conductor up to the sagged quintic with devices), know b at
 // compile time and do exactly the same operations in the same order, so their results are
-// bit-identical (a test holds them to it). The order of the loops is what makes them fast:
-// see `solve_fixed`.
+// bit-identical (a test holds them to it). The order of the loops is what makes the solves
+// fast: see `solve_fixed`. The products for b = 3 to 7 (the taut spans, with devices) are
+// written out by hand, the last b partial sums in named locals: a generic `[S; B]` window
+// is kept on the stack there, and the taut Drake band measured 5–8 % slower with it.
 
 /// y = A x for the symmetric band A of half-bandwidth `b`.
 fn mul_any<S: Scalar>(b: usize, data: &[S], x: &[S], y: &mut [S]) {
@@ -730,6 +732,126 @@ fn solve_any<S: Scalar>(b: usize, data: &[S], inv_d: &[S], x: &mut [S]) {
             x[j] -= data[row + j] * xi;
         }
     }
+}
+
+/// `mul_any` for b = 3 (a bare conductor's Hermite band), n > 3.
+fn mul3<S: Scalar>(data: &[S], x: &[S], y: &mut [S]) {
+    let n = x.len();
+    mul_any(3, &data[..12], &x[..3], &mut y[..3]);
+    // y[i−3], y[i−2], y[i−1] still being accumulated, kept in locals
+    let (mut y3, mut y2, mut y1) = (y[0], y[1], y[2]);
+    for (i, r) in data.chunks_exact(4).enumerate().skip(3) {
+        let (x3, x2, x1, xi) = (x[i - 3], x[i - 2], x[i - 1], x[i]);
+        let s = r[3] * xi + r[0] * x3 + r[1] * x2 + r[2] * x1;
+        y[i - 3] = y3 + r[0] * xi;
+        y3 = y2 + r[1] * xi;
+        y2 = y1 + r[2] * xi;
+        y1 = s;
+    }
+    y[n - 3] = y3;
+    y[n - 2] = y2;
+    y[n - 1] = y1;
+}
+
+/// `mul_any` for b = 4, n > 4.
+fn mul4<S: Scalar>(data: &[S], x: &[S], y: &mut [S]) {
+    let n = x.len();
+    mul_any(4, &data[..20], &x[..4], &mut y[..4]);
+    let (mut y4, mut y3, mut y2, mut y1) = (y[0], y[1], y[2], y[3]);
+    for (i, r) in data.chunks_exact(5).enumerate().skip(4) {
+        let (x4, x3, x2, x1, xi) = (x[i - 4], x[i - 3], x[i - 2], x[i - 1], x[i]);
+        let s = r[4] * xi + r[0] * x4 + r[1] * x3 + r[2] * x2 + r[3] * x1;
+        y[i - 4] = y4 + r[0] * xi;
+        y4 = y3 + r[1] * xi;
+        y3 = y2 + r[2] * xi;
+        y2 = y1 + r[3] * xi;
+        y1 = s;
+    }
+    (y[n - 4], y[n - 3], y[n - 2], y[n - 1]) = (y4, y3, y2, y1);
+}
+
+/// `mul_any` for b = 5 (the sagged conductor's (u, w, θ) band), n > 5.
+fn mul5<S: Scalar>(data: &[S], x: &[S], y: &mut [S]) {
+    let n = x.len();
+    mul_any(5, &data[..30], &x[..5], &mut y[..5]);
+    let (mut y5, mut y4, mut y3, mut y2, mut y1) = (y[0], y[1], y[2], y[3], y[4]);
+    for (i, r) in data.chunks_exact(6).enumerate().skip(5) {
+        let (x5, x4, x3, x2, x1) = (x[i - 5], x[i - 4], x[i - 3], x[i - 2], x[i - 1]);
+        let xi = x[i];
+        let s = r[5] * xi + r[0] * x5 + r[1] * x4 + r[2] * x3 + r[3] * x2 + r[4] * x1;
+        y[i - 5] = y5 + r[0] * xi;
+        y5 = y4 + r[1] * xi;
+        y4 = y3 + r[2] * xi;
+        y3 = y2 + r[3] * xi;
+        y2 = y1 + r[4] * xi;
+        y1 = s;
+    }
+    (y[n - 5], y[n - 4], y[n - 3], y[n - 2], y[n - 1]) = (y5, y4, y3, y2, y1);
+}
+
+/// `mul_any` for b = 6 (the sagged conductor with its axial bubbles; the quintic with a device), n > 6.
+fn mul6<S: Scalar>(data: &[S], x: &[S], y: &mut [S]) {
+    let n = x.len();
+    mul_any(6, &data[..42], &x[..6], &mut y[..6]);
+    let (mut y6, mut y5, mut y4, mut y3, mut y2, mut y1) = (y[0], y[1], y[2], y[3], y[4], y[5]);
+    for (i, r) in data.chunks_exact(7).enumerate().skip(6) {
+        let (x6, x5, x4, x3, x2, x1) = (x[i - 6], x[i - 5], x[i - 4], x[i - 3], x[i - 2], x[i - 1]);
+        let xi = x[i];
+        let s = r[6] * xi + r[0] * x6 + r[1] * x5 + r[2] * x4 + r[3] * x3 + r[4] * x2 + r[5] * x1;
+        y[i - 6] = y6 + r[0] * xi;
+        y6 = y5 + r[1] * xi;
+        y5 = y4 + r[2] * xi;
+        y4 = y3 + r[3] * xi;
+        y3 = y2 + r[4] * xi;
+        y2 = y1 + r[5] * xi;
+        y1 = s;
+    }
+    (y[n - 6], y[n - 5], y[n - 4], y[n - 3], y[n - 2], y[n - 1]) = (y6, y5, y4, y3, y2, y1);
+}
+
+/// `mul_any` for b = 7 (the sagged conductor with a device), n > 7.
+fn mul7<S: Scalar>(data: &[S], x: &[S], y: &mut [S]) {
+    let n = x.len();
+    mul_any(7, &data[..56], &x[..7], &mut y[..7]);
+    let (mut y7, mut y6, mut y5, mut y4, mut y3, mut y2, mut y1) =
+        (y[0], y[1], y[2], y[3], y[4], y[5], y[6]);
+    for (i, r) in data.chunks_exact(8).enumerate().skip(7) {
+        let (x7, x6, x5, x4, x3, x2, x1) = (
+            x[i - 7],
+            x[i - 6],
+            x[i - 5],
+            x[i - 4],
+            x[i - 3],
+            x[i - 2],
+            x[i - 1],
+        );
+        let xi = x[i];
+        let s = r[7] * xi
+            + r[0] * x7
+            + r[1] * x6
+            + r[2] * x5
+            + r[3] * x4
+            + r[4] * x3
+            + r[5] * x2
+            + r[6] * x1;
+        y[i - 7] = y7 + r[0] * xi;
+        y7 = y6 + r[1] * xi;
+        y6 = y5 + r[2] * xi;
+        y5 = y4 + r[3] * xi;
+        y4 = y3 + r[4] * xi;
+        y3 = y2 + r[5] * xi;
+        y2 = y1 + r[6] * xi;
+        y1 = s;
+    }
+    (
+        y[n - 7],
+        y[n - 6],
+        y[n - 5],
+        y[n - 4],
+        y[n - 3],
+        y[n - 2],
+        y[n - 1],
+    ) = (y7, y6, y5, y4, y3, y2, y1);
 }
 
 /// `mul_any` for a constant half-bandwidth B, n > B: the same operations in the same order,
