@@ -18,8 +18,8 @@
 
 use super::coupling::{self, ClampCoupling, PointCoupling};
 use super::dofs::{self, DofMap, Fields};
-use super::scatter;
 use super::system::{Prestress, System};
+use super::{scatter, PARALLEL_ELEMENTS};
 use crate::element;
 use crate::error::SolveError;
 use crate::frame;
@@ -27,6 +27,7 @@ use crate::mesh::Mesh;
 use crate::model::Model;
 use crate::sparse::SymCsc;
 use crate::statics::{self, StaticSettings, StaticState};
+use rayon::prelude::*;
 use std::sync::Arc;
 
 /// The system of `model` on `mesh`: taut, or linearised about the sagged static state when
@@ -169,31 +170,43 @@ fn sagged(model: &Model, mesh: Mesh, state: &StaticState) -> System {
     let mut f = Frame::new(model, &mesh, &dofs);
     let sec = state.section;
     let mu = state.mass_per_reference_length_kg_m;
-    let mut elements = Vec::new();
-    let mut quintic = Vec::new();
-    for e in 0..mesh.elements() {
-        let h = mesh.element_length(e);
+    // each element's linearisation is its own (the state's nodes, its interior): built in
+    // parallel, then scattered in element order, so the sums are the same bits
+    let local = |e: usize| {
         let (a, b) = (state.nodes[e], state.nodes[e + 1]);
-        let q = [a[0], a[1], state.theta_after[e], b[0], b[1], b[2]];
-        match dofs.element {
-            element::Kind::Cubic => {
-                // the tangent and the consistent mass with the axial bubble as an unknown
-                // (see `dofs::number`): quadratic u in both, so neither longitudinal waves
-                // nor the stretching of transverse modes lose the h⁴ convergence
-                let lin = frame::Linearisation::new(h, &q, &sec);
+        [a[0], a[1], state.theta_after[e], b[0], b[1], b[2]]
+    };
+    let (mut elements, mut quintic) = (Vec::new(), Vec::new());
+    match dofs.element {
+        element::Kind::Cubic => {
+            // the tangent and the consistent mass with the axial bubble as an unknown
+            // (see `dofs::number`): quadratic u in both, so neither longitudinal waves
+            // nor the stretching of transverse modes lose the h⁴ convergence
+            elements = (0..mesh.elements())
+                .into_par_iter()
+                .with_min_len(PARALLEL_ELEMENTS)
+                .map(|e| frame::Linearisation::new(mesh.element_length(e), &local(e), &sec))
+                .collect();
+            for (e, lin) in elements.iter().enumerate() {
                 let d = dofs.frame_dofs_with_bubble(e);
                 let mb = lin.mass_with_bubble(mu);
                 scatter::add_blocks(&mut f.k, &mut f.m, &d, &lin.tangent, &mb);
-                elements.push(lin);
             }
-            element::Kind::Quintic => {
-                // every interior unknown kept, in the mass as in the stiffness
-                let lin =
-                    frame::quintic::Linearisation::new(h, &q, &state.element_interior[e], &sec);
+        }
+        element::Kind::Quintic => {
+            // every interior unknown kept, in the mass as in the stiffness
+            quintic = (0..mesh.elements())
+                .into_par_iter()
+                .with_min_len(PARALLEL_ELEMENTS)
+                .map(|e| {
+                    let (h, interior) = (mesh.element_length(e), &state.element_interior[e]);
+                    frame::quintic::Linearisation::new(h, &local(e), interior, &sec)
+                })
+                .collect();
+            for (e, lin) in quintic.iter().enumerate() {
                 let d = dofs.frame_dofs_quintic(e);
                 let mb = lin.mass(mu);
                 scatter::add_blocks(&mut f.k, &mut f.m, &d, &lin.tangent, &mb);
-                quintic.push(lin);
             }
         }
     }

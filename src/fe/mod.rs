@@ -38,3 +38,8 @@ pub use coupling::{AscendingLocator, PointCoupling};
 pub use discretise::{discretise, discretise_with_state, static_state};
 pub use dofs::{DofMap, Fields};
 pub use system::{Prestress, System};
+
+/// Fewest elements a thread takes when the element-wise work of a static evaluation or of a
+/// sagged assembly is shared out: below some hundreds of elements the whole loop costs
+/// less than handing it to a second thread.
+pub(crate) const PARALLEL_ELEMENTS: usize = 128;

@@ -89,12 +89,13 @@ use crate::banded::{BandLdl, BandMatrix};
 use crate::element;
 use crate::error::SolveError;
 use crate::fe::dofs::{self, DofMap};
-use crate::fe::scatter;
+use crate::fe::{scatter, PARALLEL_ELEMENTS};
 use crate::frame::{self, Section, Vector6, TRANSVERSE};
 use crate::mesh::{self, Mesh, MeshChoice};
 pub use crate::model::{requirements, Prestressing};
 use crate::model::{Model, Support};
 use crate::sparse::{Pattern, SymCsc};
+use rayon::prelude::*;
 use std::sync::Arc;
 
 /// A node's static unknowns as the solve carries them: (u, w, θ⁻, θ⁺), the slope on the
@@ -517,9 +518,15 @@ impl Problem<'_> {
         let mut k = tangent.then(|| SymCsc::zeros(self.pattern.clone()));
         let q_rho = lambda * self.m0 * self.g;
         let mut max_axial = 0.0f64;
-        for e in 0..self.mesh.elements() {
+        // the elements are independent (each condenses its own interior): evaluated in
+        // parallel, then scattered in element order, so the sums are the same bits
+        let responses: Vec<ElementState> = (0..self.mesh.elements())
+            .into_par_iter()
+            .with_min_len(PARALLEL_ELEMENTS)
+            .map(|e| self.element(nodal, e, delta, lambda, tangent, starts.map(|s| &s[e])))
+            .collect();
+        for (e, resp) in responses.into_iter().enumerate() {
             let h = self.mesh.element_length(e);
-            let resp = self.element(nodal, e, delta, lambda, tangent, starts.map(|s| &s[e]));
             max_axial = max_axial.max(resp.axial_force_n.abs());
             if quintic {
                 interiors.push(resp.interior);
@@ -704,8 +711,12 @@ pub fn solve(
     let mut stretch = Vec::with_capacity(mesh.elements());
     let mut interiors = Vec::with_capacity(mesh.elements());
     let mut ends = [[0.0; 3]; 2];
-    for e in 0..mesh.elements() {
-        let resp = problem.element(&nodal, e, delta, 1.0, false, None);
+    let responses: Vec<ElementState> = (0..mesh.elements())
+        .into_par_iter()
+        .with_min_len(PARALLEL_ELEMENTS)
+        .map(|e| problem.element(&nodal, e, delta, 1.0, false, None))
+        .collect();
+    for (e, resp) in responses.into_iter().enumerate() {
         if resp.interior.iter().any(|v| !v.is_finite()) {
             return Err(SolveError::no_convergence(format!(
                 "static equilibrium under gravity: the interior of element {e} has no equilibrium at the converged nodal state"
