@@ -354,3 +354,49 @@ fn strings_with_devices_meet_their_estimates_against_the_exact_roots() {
     }
     eprintln!("worst error / estimate {worst:.2}");
 }
+
+/// Devices a hair apart on a string (EI = 0), and a mass a hair from a support: two masses,
+/// or a mass and an absorber, 10⁻⁹ to 10⁻² m apart on a 20 m string, and a mass 10⁻⁹ to
+/// 10⁻² m from the left pin, against the exact dynamic stiffness. Where the two share a
+/// node (the mesh does not make an element micrometres long), only one of them has a slope
+/// hinge there and the other's force sits off the node: the off-node term of the estimate
+/// ([`mesh::off_node_length`]) must still bound what that costs.
+#[test]
+fn a_string_with_devices_a_hair_apart_meets_its_estimates() {
+    let mut worst: f64 = 0.0;
+    for gap in [1e-9, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2] {
+        let cases = [
+            format!(
+                "[[attachments]]\nposition = 7.3\nmass = 2.0\n\
+                 [[attachments]]\nposition = {}\nmass = 1.5\n",
+                7.3 + gap
+            ),
+            format!("[[attachments]]\nposition = {gap}\nmass = 2.0\n"),
+            format!(
+                "[[attachments]]\nposition = 7.3\nmass = 2.0\n\
+                 [[attachments]]\nposition = {}\nabsorber = {{ mass = 0.5, stiffness = 3000.0 }}\n",
+                7.3 + gap
+            ),
+        ];
+        for (case, devices) in cases.iter().enumerate() {
+            let model = common::span(20.0, 1.0, 3000.0, 0.0, "pinned", "clamped", devices);
+            let exact = exact::natural_frequencies_hz(&model, 8);
+            let table = modal_table::analyse(&model, Request::Lowest(8), &Settings::default())
+                .unwrap_or_else(|e| panic!("case {case}, gap {gap:e}: {e}"));
+            assert!(table.within_tolerance(), "case {case}, gap {gap:e}");
+            for (row, f) in table.rows.iter().zip(&exact) {
+                let err = (row.frequency_hz / f - 1.0).abs();
+                worst = worst.max(err / row.estimated_error.max(1e-11));
+                assert!(
+                    err <= 1e-7 && err <= 2.0 * row.estimated_error + 1e-11,
+                    "case {case}, gap {gap:e}, mode {}: {} Hz, exact {f} Hz: error {err:.2e}, \
+                     estimate {:.2e}",
+                    row.n,
+                    row.frequency_hz,
+                    row.estimated_error
+                );
+            }
+        }
+    }
+    eprintln!("worst error / estimate {worst:.2}");
+}
