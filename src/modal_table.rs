@@ -625,7 +625,7 @@ fn row(
         placement_error,
         residual: mode.residual,
         devices,
-        axial_energy_fraction: sys.axial_energy_fraction(&mode.vector),
+        axial_energy_fraction: mode.axial_energy_fraction,
     }
 }
 

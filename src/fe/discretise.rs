@@ -113,7 +113,9 @@ impl Frame {
         );
         let messenger_loss =
             coupling::add_stockbridges(model, &dofs, &self.clamps, &mut self.k, &mut self.m);
+        let axial_mass_decoupled = System::axial_mass_is_decoupled(&dofs, &self.m);
         System {
+            axial_mass_decoupled,
             mesh,
             dofs,
             k: self.k,

@@ -52,6 +52,11 @@ pub struct System {
     /// The static state a sagged system is linearised about (`None` for the taut span);
     /// it gives [`System::stiffness_energy`] the tangent's energy.
     pub prestress: Option<Arc<Prestress>>,
+    /// Whether M couples no axial unknown to any other unknown (so on every system
+    /// assembled here: the conductor's mass and a device's act on u and w apart), so that
+    /// a mode's axial kinetic energy φ_uᵀMφ_u is read off Mφ at the axial unknowns
+    /// ([`System::axial_energy_fraction_from`]).
+    pub axial_mass_decoupled: bool,
 }
 
 /// The quintic shape functions' derivatives at the Gauss points of every element of one
@@ -361,6 +366,34 @@ impl System {
         kb
     }
 
+    /// [`System::axial_energy_fraction`] from `m_phi` = M φ already formed: with the axial
+    /// mass decoupled ([`System::axial_mass_decoupled`]) φ_uᵀMφ_u is the sum of φ (Mφ) over
+    /// the axial unknowns, one pass over them instead of one over M.
+    pub fn axial_energy_fraction_from(&self, phi: &[f64], m_phi: &[f64]) -> Option<f64> {
+        if !self.axial_mass_decoupled {
+            return self.axial_energy_fraction(phi);
+        }
+        if self.dofs.u.iter().all(|d| d.is_none()) {
+            return None;
+        }
+        let total: f64 = phi.iter().zip(m_phi).map(|(a, b)| a * b).sum();
+        let axial: f64 = self.dofs.axial_dofs().map(|d| phi[d] * m_phi[d]).sum();
+        (total > 0.0).then(|| axial / total)
+    }
+
+    /// Whether the mass `m` on the numbering `dofs` couples no axial unknown to another
+    /// kind of unknown (see [`System::axial_mass_decoupled`]).
+    pub fn axial_mass_is_decoupled(dofs: &DofMap, m: &SymCsc) -> bool {
+        let mut axial = vec![false; dofs.len];
+        for d in dofs.axial_dofs() {
+            axial[d] = true;
+        }
+        let (p, values) = (m.pattern(), m.values());
+        let (cp, ri) = (p.col_ptr(), p.row_idx());
+        (0..dofs.len)
+            .all(|j| (cp[j]..cp[j + 1]).all(|k| axial[ri[k]] == axial[j] || values[k] == 0.0))
+    }
+
     /// Share of a mode's kinetic energy in axial motion, (φ_uᵀ M φ_u)/(φᵀ M φ), for a
     /// sagged system; `None` for a taut one (no axial unknowns).
     pub fn axial_energy_fraction(&self, phi: &[f64]) -> Option<f64> {
@@ -452,5 +485,46 @@ mod tests {
                 assert!((e / form - 1.0).abs() < 1e-9, "{e} vs {form}");
             }
         }
+    }
+
+    /// The axial share read off Mφ is the one summed over M, on a sagged span with a mass,
+    /// an absorber and (cubic) a Stockbridge damper, on both elements; a taut span has none.
+    #[test]
+    fn the_axial_share_from_m_phi_is_the_one_over_m() {
+        let devices = "[gravity]\ng = 9.81\n\
+             [[attachments]]\nposition = 2.1\nmass = 0.4\n\
+             absorber = { mass = 0.2, stiffness = 900.0 }\n";
+        let damper = "[[attachments]]\nposition = 5.3\nstockbridge = { clamp_mass = 0.35, arms = [\
+             { length = 0.157, messenger_flexural_rigidity = 4.9, loss_factor = 0.1, \
+             messenger_mass_per_length = 0.77, mass = 0.86, rotary_inertia = 1.8e-3, cg_offset = 0.02 },\
+             { length = 0.113, messenger_flexural_rigidity = 4.9, loss_factor = 0.1, \
+             messenger_mass_per_length = 0.77, mass = 0.77, rotary_inertia = 9.6e-4, cg_offset = 0.01 },\
+             ] }\n";
+        // (the quintic takes no Stockbridge damper)
+        for (element, damper) in [("cubic", damper), ("quintic", "")] {
+            let text = format!(
+                "[conductor]\nlength = 7.32\nmass_per_length = 0.3493\ntension = 872.0\n\
+                 diameter = 0.0144\nyoungs_modulus = 71e9\n\
+                 [supports]\nleft = \"pinned\"\nright = \"clamped\"\n\
+                 [mesh]\nelement = \"{element}\"\n{devices}{damper}"
+            );
+            let m = Model::from_toml_str(&text, "t.toml").unwrap();
+            let sys = discretise(&m, Mesh::with_breakpoints(7.32, &[2.1, 5.3], 12)).unwrap();
+            assert!(sys.axial_mass_decoupled, "{element}");
+            let phi: Vec<f64> = (0..sys.len()).map(|i| ((i * 5 + 1) as f64).cos()).collect();
+            let mut m_phi = vec![0.0; sys.len()];
+            sys.m.mul_vec(&phi, &mut m_phi);
+            let (fast, full) = (
+                sys.axial_energy_fraction_from(&phi, &m_phi).unwrap(),
+                sys.axial_energy_fraction(&phi).unwrap(),
+            );
+            assert!(
+                fast > 0.01 && (fast - full).abs() < 1e-14,
+                "{element}: {fast} vs {full}"
+            );
+        }
+        let taut = discretise(&quintic_bench(), Mesh::uniform(7.32, 9)).unwrap();
+        let phi = vec![1.0; taut.len()];
+        assert_eq!(taut.axial_energy_fraction_from(&phi, &phi), None);
     }
 }

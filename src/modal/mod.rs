@@ -133,6 +133,9 @@ pub struct Mode {
     /// Normwise backward error ‖Kφ − λMφ‖∞ / ((‖K‖∞ + |λ|‖M‖∞)‖φ‖∞): round-off level
     /// for a converged pair.
     pub residual: f64,
+    /// Share of the mode's kinetic energy in axial motion on a sagged system
+    /// ([`System::axial_energy_fraction`]); `None` on a taut one.
+    pub axial_energy_fraction: Option<f64>,
 }
 
 impl Mode {
@@ -488,6 +491,7 @@ fn dense_modes(sys: &System, cert: &Certificate) -> Result<Vec<Mode>, SolveError
             lambda,
             vector,
             residual: 0.0,
+            axial_energy_fraction: None,
         })
         .collect())
 }
@@ -612,6 +616,7 @@ fn solve_slice(
             lambda: p.lambda,
             vector: p.vector,
             residual: 0.0,
+            axial_energy_fraction: None,
         })
         .collect())
 }
@@ -690,5 +695,6 @@ fn finish_mode(
         .collect::<Vec<_>>());
     let scale = (norms.0 + mode.lambda.abs() * norms.1) * inf(v);
     mode.residual = if scale > 0.0 { rnorm / scale } else { 0.0 };
+    mode.axial_energy_fraction = sys.axial_energy_fraction_from(v, &mv);
     bounds.bound_from_products(mode.lambda, v, &kv, &mv)
 }
