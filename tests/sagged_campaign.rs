@@ -770,3 +770,37 @@ fn a_device_on_a_string_without_bending_is_a_slope_hinge() {
         }
     }
 }
+
+/// Seed 375's lowest six on the cubic frame element (a 55 m clamped–pinned span, 0.42 %
+/// sag, EA/H = 796, a 32 kg device): the one Lanczos run's factorisation of K − σM met a
+/// small pivot, and its element growth (far below `modal::GROWTH_LIMIT`) perturbed the
+/// operator enough that mode 1 came out with a backward error of 1.05e-8 and 9.5e-9 off the
+/// value its mesh gives, 5.4 times its estimate. A mode whose residual is far above round-off
+/// is now refined by inverse iteration at its own Rayleigh quotient
+/// (`modal::REFINE_RESIDUAL`): every mode must agree with the dense solve of the same system.
+#[test]
+fn a_mode_from_a_slice_with_element_growth_is_refined() {
+    let (mut model, _, summary) = configuration(375);
+    model.mesh.element = Some(Kind::Cubic);
+    let table = modal_table::analyse(&model, Request::Lowest(6), &Settings::default())
+        .unwrap_or_else(|e| panic!("{summary}: {e}"));
+    let dense = Settings {
+        method: spanfe::modal::Method::Dense,
+        ..Settings::default()
+    };
+    let exact = spanfe::modal::solve(&table.system, Request::Lowest(6), &dense).unwrap();
+    for (row, d) in table.rows.iter().zip(&exact.modes) {
+        let diff = rel(row.frequency_hz, d.frequency_hz());
+        eprintln!(
+            "mode {}: residual {:.1e}, against the dense solve {diff:.1e}",
+            row.n, row.residual
+        );
+        assert!(
+            row.residual < 1e-11 && diff < 1e-11,
+            "{summary}, {} elements, mode {}: residual {:.2e}, {diff:.2e} from the dense solve",
+            table.mesh.mesh.elements(),
+            row.n,
+            row.residual
+        );
+    }
+}

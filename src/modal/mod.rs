@@ -639,13 +639,57 @@ impl<F> Finisher<'_, F> {
     where
         F: Fn(&Mode) -> R,
     {
-        let eta = finish_mode(self.sys, &self.bounds, self.norms, &mut mode);
+        let mut eta = finish_mode(self.sys, &self.bounds, self.norms, &mut mode);
+        if mode.residual > REFINE_RESIDUAL {
+            if let Some(mut better) = refined(self.sys, &self.bounds.m, &mode) {
+                let better_eta = finish_mode(self.sys, &self.bounds, self.norms, &mut better);
+                if better.residual < mode.residual {
+                    (mode, eta) = (better, better_eta);
+                }
+            }
+        }
         let reduced = (self.reduce)(&mode);
         if !self.keep_vectors {
             mode.vector = Vec::new();
         }
         (mode, eta, reduced)
     }
+}
+
+/// Backward error ([`Mode::residual`]) above which a finished mode is refined by inverse
+/// iteration at its own Rayleigh quotient ([`refined`]). Converged pairs sit at 10⁻¹⁶ to
+/// 4·10⁻¹² (the Drake bands' worst); a pair far above that came out of a slice whose
+/// factorisation of K − σM met a small pivot: its element growth, far below
+/// [`GROWTH_LIMIT`], still perturbs the operator by parts in 10⁻¹⁰ of ‖K‖, which the lowest
+/// modes of a long, axially stiff span (‖K‖ some 10⁶ times λ‖M‖) feel at parts in 10⁶ in
+/// their Ritz values and 10⁻⁸ in their Rayleigh quotients (a sagged 55 m span's mode 1 at
+/// 9.5e-9 where its discretisation error is 5.6e-10, residual 1.05e-8).
+pub const REFINE_RESIDUAL: f64 = 1e-10;
+
+/// Two steps of inverse iteration on `mode` at a shift one part in 10⁹ above its Rayleigh
+/// quotient, from a factorisation of its own (the slice's shift may be far from it); the
+/// vector M-normalised, λ and the residual left for [`finish_mode`]. `None` when that
+/// factorisation fails (the mode then stays as it was, its bound as rigorous as ever).
+fn refined(sys: &System, m: &BandMatrix<f64>, mode: &Mode) -> Option<Mode> {
+    let (f, _) = factor_shifted(sys, mode.lambda * (1.0 + 1e-9)).ok()?;
+    let n = mode.vector.len();
+    let mut x = mode.vector.clone();
+    let mut mx = vec![0.0; n];
+    for _ in 0..2 {
+        m.mul_vec(&x, &mut mx);
+        f.solve_in_place(&mut mx);
+        std::mem::swap(&mut x, &mut mx);
+        m.mul_vec(&x, &mut mx);
+        let norm = x.iter().zip(&mx).map(|(a, b)| a * b).sum::<f64>().sqrt();
+        if !(norm.is_finite() && norm > 0.0) {
+            return None;
+        }
+        x.iter_mut().for_each(|v| *v /= norm);
+    }
+    Some(Mode {
+        vector: x,
+        ..mode.clone()
+    })
 }
 
 /// Applies the sign convention (first loop from the left positive), replaces λ by the
