@@ -15,8 +15,8 @@
 //! The reference is the quintic frame element at tolerance 10⁻¹¹ with its mesh halved
 //! ([`reference`]; the error falls as h⁶ or faster, tests/sagged_quintic.rs), a
 //! discretisation independent of the cubic's run; on every [`CROSS_EVERY`]-th configuration
-//! the cubic at 10⁻¹⁰, halved too, is solved as well and must agree with it, a check of the
-//! reference itself. Every run prints its figures for each bending class.
+//! the cubic at 10⁻¹⁰ is solved as well, on its own automatic mesh, and must agree with it,
+//! a check of the reference itself. Every run prints its figures for each bending class.
 //!
 //! What the campaign found (1000 configurations, `cargo test --release --test
 //! sagged_campaign -- --ignored a_thousand`), on both elements: no mode missed or extra, every
@@ -35,11 +35,17 @@
 //!   order). The clamp layer's estimate now carries that share
 //!   (`mesh::ClampLayer::static_layer_factor`): the quintic's worst error is 1.11 times its
 //!   estimate above the 10⁻⁹ floor, and 12 modes are above twice it by less than the floor.
-//! - What remains, on the cubic only (not the sagged default): seed 375 at 5.4 times its
-//!   estimate (9.5·10⁻⁹, clamped–pinned, a device) and seed 467 at 2.1 times; the two tables
-//!   just beyond the tolerance above; and on three spans with two devices each (seeds 260, 460,
-//!   650) the cubic at 10⁻¹⁰ is 1.2·10⁻⁹ to 2.8·10⁻⁹ from the quintic reference, whose own
-//!   halving moves it by 2·10⁻¹².
+//! - Seed 375 on the cubic at 5.4 times its estimate (9.5·10⁻⁹, clamped–pinned, a device)
+//!   was the solver's, not the mesh's: the one Lanczos run's factorisation met a small pivot,
+//!   and mode 1 came out with a backward error of 10⁻⁸. Such a mode is now refined by
+//!   inverse iteration (`modal::REFINE_RESIDUAL`, the test below). On three spans with two
+//!   devices each (seeds 260, 460, 650) the cubic at 10⁻¹⁰ was 1.2·10⁻⁹ to 2.8·10⁻⁹ from the
+//!   quintic reference: on its halved mesh (5 000 elements of a few millimetres) the lowest
+//!   mode's value had reached its round-off; unhalved it agrees to 5·10⁻¹¹.
+//! - What remains, on the cubic only (not the sagged default): on clamped–clamped spans the
+//!   antisymmetric modes' errors reach 1.4–2.1 times their estimates (seeds 417, 467, 482; the
+//!   same spans taut are at 0.76), and two tables are just beyond the tolerance (1.0·10⁻⁷ and
+//!   1.3·10⁻⁷).
 //! - EI = 0 with a point mass, an absorber or a clamp: errors up to 1.4·10⁻² where the
 //!   estimate printed 10⁻¹⁰ or less, and the two elements' references up to 10⁻³ apart. At a
 //!   clamp the elements held a slope that a conductor without bending cannot hold (no
@@ -206,15 +212,16 @@ fn request(seed: u64, reference: &[f64]) -> (Request, std::ops::Range<usize>) {
 }
 
 /// The lowest [`REFERENCE_MODES`] of `model` on `element`: the automatic mesh at
-/// `tolerance` with every element halved (that mesh's estimate has fallen short of its error
-/// beside pinned ends, seed 46: halving takes the reference from 2·10⁻⁸ to 6·10⁻¹⁰ of the
-/// converged value there). Returns the rows (ranks and estimates of the automatic mesh,
-/// frequencies of the halved one) and the largest relative change the halving made, or why
-/// they cannot serve as a reference.
+/// `tolerance`, with every element halved if `halve` (that mesh's estimate has fallen short
+/// of its error beside pinned ends, seed 46: halving takes the quintic reference from 2·10⁻⁸
+/// to 6·10⁻¹⁰ of the converged value there). Returns the rows (ranks and estimates of the
+/// automatic mesh, frequencies of the halved one) and the largest relative change the
+/// halving made, or why they cannot serve as a reference.
 fn reference(
     model: &Model,
     element: Kind,
     tolerance: f64,
+    halve: bool,
 ) -> Result<(Vec<FrequencyRow>, f64), String> {
     let mut m = model.clone();
     m.mesh.element = Some(element);
@@ -222,6 +229,9 @@ fn reference(
     let request = Request::Lowest(REFERENCE_MODES);
     let t = modal_table::analyse_frequencies(&m, request, &Settings::default())
         .map_err(|e| format!("the {element:?} reference failed: {e}"))?;
+    if !halve {
+        return Ok((t.rows, 0.0));
+    }
     let x = &t.mesh.mesh.x;
     let mut halved = vec![x[0]];
     for w in x.windows(2) {
@@ -426,7 +436,7 @@ impl Class {
 fn certify(seed: u64, cross: bool, classes: &mut [Class; 3]) {
     let (model, bending, summary) = configuration(seed);
     let class = &mut classes[Bending::ALL.iter().position(|b| *b == bending).unwrap()];
-    let rows = match reference(&model, Kind::Quintic, REFERENCE_TOLERANCE) {
+    let rows = match reference(&model, Kind::Quintic, REFERENCE_TOLERANCE, true) {
         Ok((rows, change)) => {
             let r = &mut class.reference;
             r.worst_halving = r.worst_halving.max(change);
@@ -464,7 +474,11 @@ fn certify(seed: u64, cross: bool, classes: &mut [Class; 3]) {
     let estimate = rows.iter().map(|r| r.estimated_error).fold(0.0, f64::max);
     reference_figures.worst_estimate = reference_figures.worst_estimate.max(estimate);
     if cross || seed % CROSS_EVERY == 0 {
-        match reference(&model, Kind::Cubic, CROSS_TOLERANCE) {
+        // on its own automatic mesh: halved, the cubic's mesh at 10⁻¹⁰ is some 5 000
+        // elements of a few millimetres, where the round-off of the lowest mode's value
+        // (K ∝ EI/h³) reaches 10⁻⁹ (seeds 260, 460 and 650: 1.2–2.8e-9 off the quintic
+        // reference, 2·10⁻¹³ to 5·10⁻¹¹ unhalved)
+        match reference(&model, Kind::Cubic, CROSS_TOLERANCE, false) {
             Ok((other, _)) => {
                 reference_figures.crossed += 1;
                 for (a, b) in rows.iter().zip(&other) {
