@@ -671,6 +671,21 @@ impl Linearisation {
         bxx - bxe * bxe / bee
     }
 
+    /// The stretch of the perturbation (`dq`, `dalpha`) along the static tangent, projected
+    /// onto the element's linear strain field as its Legendre coefficients (mean, slope):
+    /// the element's own dynamic axial force is [`Linearisation::axial_stiffness_n`] times
+    /// mean + slope·(2ξ − 1).
+    pub fn stretch_field(&self, dq: &Vector6, dalpha: f64) -> (f64, f64) {
+        let x = perturbation(self.h, dq, dalpha);
+        let (mut x0, mut x1) = (0.0, 0.0);
+        for (g, ((xi, wg), p)) in gauss4().into_iter().zip(&self.points).enumerate() {
+            let sx = p.tx * x[g][0] + p.ty * x[g][1];
+            x0 += wg * sx;
+            x1 += 3.0 * wg * (2.0 * xi - 1.0) * sx;
+        }
+        (x0, x1)
+    }
+
     /// The static state's turning rate (1/m, the curvature of the deformed axis per unit of
     /// its arc length) at the element's Gauss point nearest its left (`left`) or right end.
     pub fn end_turning_rate(&self, left: bool) -> f64 {
@@ -977,6 +992,30 @@ mod tests {
                 assert!((m[i][j] - m0[i][j]).abs() < 1e-14, "{i},{j}");
             }
         }
+    }
+
+    /// On a straight element, sloped at s and stretched by e, a perturbation that stretches
+    /// it by ε, lifts its right end by δ and moves its bubble by δα has the stretch
+    /// t_x (ε − (4/h) δα P₁(ξ)) + t_y w′(ξ) along the tangent t, w′ = 6(ξ − ξ²) δ/h: the mean
+    /// t_x ε + t_y δ/h and the P₁ coefficient −4 t_x δα/h.
+    #[test]
+    fn the_stretch_field_is_the_projected_stretch_along_the_tangent() {
+        let (h, s, e) = (0.5, 0.2, 3e-3);
+        let sec = Section {
+            axial_rigidity_n: 2.0e5,
+            flexural_rigidity_nm2: 35.0,
+            unstretched_excess: 0.0,
+        };
+        let lin = Linearisation::new(h, &[0.0, 0.0, s, e * h, s * h, s], &sec);
+        let (tx, ty) = lin.end_tangent(true);
+        assert!(
+            (ty / tx - s / (1.0 + e)).abs() < 1e-12,
+            "a straight element's tangent"
+        );
+        let (eps, delta, dalpha) = (2e-4, 1e-3, 3e-5);
+        let (mean, slope) = lin.stretch_field(&[0.0, 0.0, 0.0, eps * h, delta, 0.0], dalpha);
+        let want = (tx * eps + ty * delta / h, -4.0 * tx * dalpha / h);
+        assert!((mean - want.0).abs() < 1e-15 && (slope - want.1).abs() < 1e-15);
     }
 
     #[test]

@@ -42,10 +42,14 @@
 //!   devices each (seeds 260, 460, 650) the cubic at 10⁻¹⁰ was 1.2·10⁻⁹ to 2.8·10⁻⁹ from the
 //!   quintic reference: on its halved mesh (5 000 elements of a few millimetres) the lowest
 //!   mode's value had reached its round-off; unhalved it agrees to 5·10⁻¹¹.
-//! - What remains, on the cubic only (not the sagged default): on clamped–clamped spans the
-//!   antisymmetric modes' errors reach 1.4–2.1 times their estimates (seeds 417, 467, 482; the
-//!   same spans taut are at 0.76), and two tables are just beyond the tolerance (1.0·10⁻⁷ and
-//!   1.3·10⁻⁷).
+//! - On clamped–clamped spans the cubic's antisymmetric modes reached 1.4–2.1 times their
+//!   estimates (seeds 417, 467, 482; the same spans taut are at 0.76): the clamp term read
+//!   the mode's dynamic axial force from the cubic's raw u′ at the clamp, which is no
+//!   estimate of it. It reads the element's projected stretch now (the test below): the
+//!   cubic's worst with bending is 1.69 times its estimate, none above twice it.
+//! - What remains, on the cubic only (not the sagged default): three tables just beyond the
+//!   tolerance (1.01·10⁻⁷, 1.05·10⁻⁷ and 1.31·10⁻⁷; seeds 482, 680, 417, clamped–clamped,
+//!   within 1.1–1.4 times their estimates).
 //! - EI = 0 with a point mass, an absorber or a clamp: errors up to 1.4·10⁻² where the
 //!   estimate printed 10⁻¹⁰ or less, and the two elements' references up to 10⁻³ apart. At a
 //!   clamp the elements held a slope that a conductor without bending cannot hold (no
@@ -817,4 +821,19 @@ fn a_mode_from_a_slice_with_element_growth_is_refined() {
             row.residual
         );
     }
+}
+
+/// Seed 467 (13.4 m clamped at both ends, 3.6 % sag, √(EI/H) = 2 cm, EA/H = 15 461) on both
+/// elements, as the campaign checks it. The cubic's antisymmetric modes were up to 2.14
+/// times their estimates: the clamp layer's term reads the mode's dynamic axial force at
+/// the clamp, and the cubic's raw u′ there (of a quadratic u, where the stretch u′ + y′w′ is
+/// nearly constant but y′w′ rises through the layer) gave +400 N, +139 N and −146 N for mode 2
+/// on three meshes where the quintic gives −1128 N. It is now the end value of the
+/// element's own stretch projected onto its linear strain field, −1130 N on all three
+/// (`frame::Linearisation::stretch_field`).
+#[test]
+fn the_cubic_reads_a_clamps_dynamic_axial_force_off_its_projected_stretch() {
+    let classes = run([467u64].into_iter(), true);
+    let all = failures(&classes, true, usize::MAX);
+    assert!(all.is_empty(), "{all}");
 }

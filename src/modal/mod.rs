@@ -657,12 +657,12 @@ impl<F> Finisher<'_, F> {
 }
 
 /// Backward error ([`Mode::residual`]) above which a finished mode is refined by inverse
-/// iteration at its own Rayleigh quotient ([`refined`]). Converged pairs sit at 10⁻¹⁶ to
-/// 4·10⁻¹² (the Drake bands' worst); a pair far above that came out of a slice whose
-/// factorisation of K − σM met a small pivot: its element growth, far below
-/// [`GROWTH_LIMIT`], still perturbs the operator by parts in 10⁻¹⁰ of ‖K‖, which the lowest
+/// iteration at its own Rayleigh quotient, from a factorisation of its own. Converged pairs
+/// sit at 10⁻¹⁶ to 4·10⁻¹² (the Drake bands' worst); a pair far above that came out of a
+/// slice whose factorisation of K − σM met a small pivot: its element growth, far below
+/// [`GROWTH_LIMIT`], still perturbs the operator by parts in 10¹⁰ of ‖K‖, which the lowest
 /// modes of a long, axially stiff span (‖K‖ some 10⁶ times λ‖M‖) feel at parts in 10⁶ in
-/// their Ritz values and 10⁻⁸ in their Rayleigh quotients (a sagged 55 m span's mode 1 at
+/// their Ritz values and 10⁸ in their Rayleigh quotients (a sagged 55 m span's mode 1 at
 /// 9.5e-9 where its discretisation error is 5.6e-10, residual 1.05e-8).
 pub const REFINE_RESIDUAL: f64 = 1e-10;
 
