@@ -688,7 +688,7 @@ fn refined(sys: &System, m: &BandMatrix<f64>, mode: &Mode) -> Option<Mode> {
     }
     Some(Mode {
         vector: x,
-        ..mode.clone()
+        ..*mode
     })
 }
 
