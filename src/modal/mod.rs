@@ -659,8 +659,8 @@ impl<F> Finisher<'_, F> {
 /// Backward error ([`Mode::residual`]) above which a finished mode is refined by inverse
 /// iteration at its own Rayleigh quotient, from a factorisation of its own. Converged pairs
 /// sit at 10⁻¹⁶ to 6·10⁻¹¹ on the shipped models (the Drake bands' worst 4·10⁻¹², the final
-/// bench with the robot's 5.5·10⁻¹¹); a pair far above that came out of a
-/// slice whose factorisation of K − σM met a small pivot: its element growth, far below
+/// bench with the robot's 5.5·10⁻¹¹); a pair far above that came out of a slice whose
+/// factorisation of K − σM met a small pivot: its element growth, far below
 /// [`GROWTH_LIMIT`], still perturbs the operator by parts in 10¹⁰ of ‖K‖, which the lowest
 /// modes of a long, axially stiff span (‖K‖ some 10⁶ times λ‖M‖) feel at parts in 10⁶ in
 /// their Ritz values and 10⁸ in their Rayleigh quotients (a sagged 55 m span's mode 1 at
