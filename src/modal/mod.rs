@@ -659,12 +659,13 @@ impl<F> Finisher<'_, F> {
 /// Backward error ([`Mode::residual`]) above which a finished mode is refined by inverse
 /// iteration at its own Rayleigh quotient, from a factorisation of its own. Converged pairs
 /// sit at 10⁻¹⁶ to 6·10⁻¹¹ on the shipped models (the Drake bands' worst 4·10⁻¹², the final
-/// bench with the robot's 5.5·10⁻¹¹); a pair far above that came out of a slice whose
-/// factorisation of K − σM met a small pivot: its element growth, far below
-/// [`GROWTH_LIMIT`], still perturbs the operator by parts in 10¹⁰ of ‖K‖, which the lowest
-/// modes of a long, axially stiff span (‖K‖ some 10⁶ times λ‖M‖) feel at parts in 10⁶ in
-/// their Ritz values and 10⁸ in their Rayleigh quotients (a sagged 55 m span's mode 1 at
-/// 9.5e-9 where its discretisation error is 5.6e-10, residual 1.05e-8).
+/// bench with the robot's 5.5·10⁻¹¹). A pair far above that came out of a slice whose
+/// factorisation of K − σM met a small pivot: even an element growth of a few hundred, far
+/// below [`GROWTH_LIMIT`], perturbs the operator by a few hundred ε‖K‖, and where ‖K‖ is
+/// 10⁷ times λ‖M‖ (the lowest modes of a fine mesh on an axially stiff span) the Ritz values
+/// feel that at parts in 10⁶ and the Rayleigh quotients at parts in 10⁸. Seen on a sagged
+/// 55 m span on the cubic frame element: growth 220, mode 1's Ritz value 1.7e-6 off, its
+/// value 9.5e-9 off where its discretisation error is 5.6e-10, residual 1.05e-8.
 pub const REFINE_RESIDUAL: f64 = 1e-10;
 
 /// Two steps of inverse iteration on `mode` at a shift one part in 10⁹ above its Rayleigh
