@@ -671,25 +671,40 @@ pub const REFINE_RESIDUAL: f64 = 1e-10;
 /// Two steps of inverse iteration on `mode` at a shift one part in 10⁹ above its Rayleigh
 /// quotient, from a factorisation of its own (the slice's shift may be far from it); the
 /// vector M-normalised, λ and the residual left for [`finish_mode`]. `None` when that
-/// factorisation fails (the mode then stays as it was, its bound as rigorous as ever).
+/// factorisation fails, or when the result is not the same mode (its M-cosine with the
+/// vector it started from below [`REFINED_COSINE`]: inside a cluster of modes closer than
+/// the shift's offset the iteration could turn it towards another one). The mode then
+/// stays as it was, its bound as rigorous as ever.
 fn refined(sys: &System, m: &BandMatrix<f64>, mode: &Mode) -> Option<Mode> {
     let (f, _) = factor_shifted(sys, mode.lambda * (1.0 + 1e-9)).ok()?;
+    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(p, q)| p * q).sum::<f64>();
     let n = mode.vector.len();
     let mut x = mode.vector.clone();
     let mut mx = vec![0.0; n];
+    m.mul_vec(&x, &mut mx);
+    let m_start = mx.clone();
     for _ in 0..2 {
-        m.mul_vec(&x, &mut mx);
+        // x ← (K − μM)⁻¹ M x, M-normalised, with mx = M x kept alongside
         f.solve_in_place(&mut mx);
         std::mem::swap(&mut x, &mut mx);
         m.mul_vec(&x, &mut mx);
-        let norm = x.iter().zip(&mx).map(|(a, b)| a * b).sum::<f64>().sqrt();
+        let norm = dot(&x, &mx).sqrt();
         if !(norm.is_finite() && norm > 0.0) {
             return None;
         }
         x.iter_mut().for_each(|v| *v /= norm);
+        mx.iter_mut().for_each(|v| *v /= norm);
     }
-    Some(Mode { vector: x, ..*mode })
+    let cosine = dot(&x, &m_start) / dot(&mode.vector, &m_start).sqrt();
+    // (a NaN cosine is no match either)
+    (cosine.abs() >= REFINED_COSINE).then_some(Mode { vector: x, ..*mode })
 }
+
+/// Least M-cosine between a refined mode and the vector it was refined from for the
+/// refinement to count as the same mode (see [`REFINE_RESIDUAL`]): removing the pollution a
+/// poor factorisation left turns a vector by far less (on the case that found it, 1 − cosine
+/// was 10⁻¹⁴ to 10⁻¹³), turning it towards a neighbour in a cluster by far more.
+pub const REFINED_COSINE: f64 = 0.999;
 
 /// Applies the sign convention (first loop from the left positive), replaces λ by the
 /// Rayleigh quotient in cancellation-free form ([`System::stiffness_energy`] over φᵀMφ),
