@@ -506,55 +506,49 @@ fn clamp_layers(model: &Model, sys: &System, phi: &[f64]) -> Vec<mesh::ClampLaye
         // And the static curvature the layer carries: at a clamp the static state's own; at
         // a pinned end, where it vanishes, the m g/H it falls from
         let (axial_force_n, static_curvature) = match (&sys.prestress, sys.dofs.u.is_empty()) {
-            (Some(p), false) if sys.dofs.element == crate::element::Kind::Cubic => {
-                // the cubic frame element's own axial force: its stretch along the static
-                // tangent projected onto a linear strain, at the end. Its raw u' there (of a
-                // quadratic u, where the stretch u' + y'w' is nearly constant but y'w' rises
-                // through the layer) is no estimate of it: on a clamped span at 3.6 % sag it
-                // read +400 N, +139 N and −146 N on three meshes for mode 2, where the
-                // projected end value is −1130 N on all three and the quintic's −1128 N
-                let at = |d: Option<usize>| d.map_or(0.0, |d| phi[d]);
-                let lin = &p.elements[e];
-                let dq = sys.dofs.frame_dofs(e).map(at);
-                // the bubble an unknown of the dynamics, or condensed where it is not
-                let dalpha = match sys.dofs.bubble.get(e).and_then(|b| b[0]) {
-                    Some(b) => phi[b],
-                    None => lin.condensation.iter().zip(&dq).map(|(g, q)| g * q).sum(),
-                };
-                let (mean, slope) = lin.stretch_field(&dq, dalpha);
-                let force = lin.axial_stiffness_n * if left { mean - slope } else { mean + slope };
-                if clamped {
-                    (force, p.end_turning_rate(e, left))
-                } else {
-                    let c = &model.conductor;
-                    let g = model.gravity.as_ref().map_or(0.0, |g| g.g_m_s2);
-                    (force, c.mass_per_length_kg_m * g / c.tension_n)
-                }
-            }
             (Some(p), false) => {
                 let at = |d: Option<usize>| d.map_or(0.0, |d| phi[d]);
-                let xi = if left { 0.0 } else { 1.0 };
-                let slope = crate::frame::axial_field(sys.dofs.element, xi, h).1;
-                let du: f64 = sys
-                    .dofs
-                    .axial_element_dofs(e)
-                    .iter()
-                    .zip(slope)
-                    .map(|(d, n)| at(*d) * n)
-                    .sum();
-                if clamped {
-                    (p.axial_stiffness_n(e) * du, p.end_turning_rate(e, left))
+                let force = if sys.dofs.element == crate::element::Kind::Cubic {
+                    // the cubic frame element's own axial force: its stretch along the
+                    // static tangent projected onto a linear strain, at the end. Its raw u'
+                    // there (of a quadratic u, where the stretch u' + y'w' is nearly
+                    // constant but y'w' rises through the layer) is no estimate of it: on a
+                    // clamped span at 3.6 % sag it read +400 N, +139 N and −146 N on three
+                    // meshes for mode 2, where the projected end value is −1130 N on all
+                    // three and the quintic's −1128 N
+                    let z = sys.dofs.frame_dofs_with_bubble(e).map(at);
+                    let lin = &p.elements[e];
+                    let dq = [z[0], z[1], z[2], z[3], z[4], z[5]];
+                    let (mean, slope) = lin.stretch_field(&dq, z[6]);
+                    lin.axial_stiffness_n * if left { mean - slope } else { mean + slope }
+                } else {
+                    // the quintic's EA u' at a level clamp, EA (t_x u' + t_y w') at a
+                    // pinned end, u its quartic axial field with its bubbles
+                    let xi = if left { 0.0 } else { 1.0 };
+                    let slope = crate::frame::axial_field(sys.dofs.element, xi, h).1;
+                    let du: f64 = sys
+                        .dofs
+                        .axial_element_dofs(e)
+                        .iter()
+                        .zip(slope)
+                        .map(|(d, n)| at(*d) * n)
+                        .sum();
+                    if clamped {
+                        p.axial_stiffness_n(e) * du
+                    } else {
+                        let dw = sys.field_at(phi, e, xi).1;
+                        let (tx, ty) = p.end_tangent(e, left);
+                        p.axial_stiffness_n(e) * (tx * du + ty * dw)
+                    }
+                };
+                let static_curvature = if clamped {
+                    p.end_turning_rate(e, left)
                 } else {
                     let c = &model.conductor;
                     let g = model.gravity.as_ref().map_or(0.0, |g| g.g_m_s2);
-                    let q = c.mass_per_length_kg_m * g;
-                    let dw = sys.field_at(phi, e, xi).1;
-                    let (tx, ty) = p.end_tangent(e, left);
-                    (
-                        p.axial_stiffness_n(e) * (tx * du + ty * dw),
-                        q / c.tension_n,
-                    )
-                }
+                    c.mass_per_length_kg_m * g / c.tension_n
+                };
+                (force, static_curvature)
             }
             _ => (0.0, 0.0),
         };
